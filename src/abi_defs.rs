@@ -1,0 +1,273 @@
+// The one definition of every constant and struct shared by Rust and GLSL.
+//
+// This file is `include!`d twice: by the library (src/abi.rs), which expands it into `pub const`s
+// and `#[repr(C)]` Pod structs, and by build.rs, which expands the same tokens into the GLSL header
+// `abi.glsl` that every shader includes.  Change a field here and both sides change together.
+//
+// Layout rule (checked at compile time in src/abi.rs): every struct is a multiple of 16 bytes and
+// every vec4/ivec4/uvec4/mat4 field sits at a 16-byte offset, so std430 (SSBO) and std140 (UBO,
+// no arrays inside) agree with `repr(C)`.  No vec3: its std430 alignment is 16, not 12.
+macro_rules! with_abi {
+    ($emit:ident) => {
+        $emit! {
+            consts {
+                /// log2 of the number of sub-pixel steps per pixel.  8 bits, like
+                /// Vulkan's subPixelPrecisionBits on lavapipe, so the native pipeline
+                /// snaps vertices to the same grid.
+                SUBPIXEL_BITS: u32 = 8;
+                /// Sub-pixel steps per pixel (1 << SUBPIXEL_BITS).
+                SUBPIXEL_ONE: i32 = 256;
+                /// Half the width of the guard band, in pixels, measured from the
+                /// viewport centre.  Triangles are clipped to it in homogeneous space, so
+                /// every snapped coordinate satisfies |X| < (GUARD_BAND_PX + MAX_VIEWPORT)
+                /// * 256 < 2^24: vertices fit an i32 and edge functions, products of two
+                /// differences below 2^25, stay below 2^51 in an i64.
+                GUARD_BAND_PX: f32 = 32768.0;
+                /// Largest accepted viewport side, in pixels (lavapipe's maximum).
+                MAX_VIEWPORT: u32 = 16384;
+                /// Side of a screen tile, in pixels.  One fill invocation handles one
+                /// (triangle, tile) pair, so this bounds its loop to TILE_SIZE rows and
+                /// TILE_SIZE^2 pixels, far under lavapipe's 65,535-iteration cap.
+                TILE_SIZE: u32 = 16;
+                /// Triangles touching at most this many tiles are binned by one
+                /// invocation; larger ones by a whole workgroup striding over tiles.
+                SMALL_TRI_MAX_TILES: u32 = 64;
+                /// Invocations per workgroup of the one-dimensional stages.
+                WG_SIZE: u32 = 64;
+                /// Invocations of the single-workgroup tile scan.  Each one scans
+                /// ceil(tiles / SCAN_WG_SIZE) <= 4096 tiles serially at 16384^2.
+                SCAN_WG_SIZE: u32 = 256;
+                /// Side of the square workgroup of the shade stage.
+                SHADE_WG: u32 = 8;
+                /// Largest workgroup count per dispatch axis that every Vulkan device
+                /// accepts; larger dispatches fold into a second axis.
+                MAX_GROUPS_X: u32 = 65535;
+                /// Triangle id of a pixel that no triangle covers.
+                NO_TRIANGLE: u32 = 0xFFFFFFFF;
+                /// Vertices of a triangle clipped by the near, far and four guard planes.
+                MAX_CLIP_VERTS: u32 = 9;
+                /// Most lights a scene may hold: bounds the shade loop.
+                MAX_LIGHTS: u32 = 4096;
+                /// ObjectGpu.flags bit: the material is one-sided, cull back faces.
+                OBJECT_CULL_BACK: u32 = 1;
+                /// LightGpu.kind of a point light.
+                LIGHT_POINT: u32 = 0;
+
+                /// Descriptor bindings (one set, shared by every stage).
+                BIND_FRAME: u32 = 0;
+                /// Input vertices (VertexIn).
+                BIND_VERTICES: u32 = 1;
+                /// Input triangles: three uint indices each.
+                BIND_INDICES: u32 = 2;
+                /// Objects (ObjectGpu).
+                BIND_OBJECTS: u32 = 3;
+                /// Materials (MaterialGpu).
+                BIND_MATERIALS: u32 = 4;
+                /// Lights (LightGpu).
+                BIND_LIGHTS: u32 = 5;
+                /// vertex -> setup: clip-space positions, one vec4 per vertex.
+                BIND_CLIP: u32 = 6;
+                /// vertex -> shade: world-space attributes (VertexOut).
+                BIND_WORLD: u32 = 7;
+                /// setup -> binning, fill: snapped triangles (RasterTri).
+                BIND_RASTER: u32 = 8;
+                /// setup -> fill, shade: per input triangle interpolation planes (TriInterp).
+                BIND_INTERP: u32 = 9;
+                /// Counters and indirect dispatch arguments (Counters).
+                BIND_COUNTERS: u32 = 10;
+                /// binning: triangles per tile, then the scatter cursor per tile.
+                BIND_TILE_COUNT: u32 = 11;
+                /// binning: first bin entry of each tile (exclusive prefix sum).
+                BIND_TILE_START: u32 = 12;
+                /// binning: raster triangles too large for one invocation.
+                BIND_LARGE: u32 = 13;
+                /// binning -> fill: bin entries, uvec2(raster triangle, tile), by tile.
+                BIND_BINS: u32 = 14;
+                /// fill -> shade: 64-bit (depth bits << 32 | triangle id) per pixel.
+                BIND_DEPTH: u32 = 15;
+                /// shade -> host: RGBA8 per pixel.
+                BIND_COLOR: u32 = 16;
+                /// Number of bindings.
+                BINDING_COUNT: u32 = 17;
+
+                /// Push constant of indirect.comp: fill Counters.args_raster.
+                INDIRECT_RASTER: u32 = 0;
+                /// Push constant of indirect.comp: fill Counters.args_large.
+                INDIRECT_LARGE: u32 = 1;
+                /// Push constant of indirect.comp: fill Counters.args_fill.
+                INDIRECT_FILL: u32 = 2;
+                /// Push constant of the binning passes: count entries per tile.
+                BINNING_COUNT: u32 = 0;
+                /// Push constant of the binning passes: scatter entries into bins.
+                BINNING_SCATTER: u32 = 1;
+            }
+            structs {
+                /// Per-frame constants (uniform buffer).
+                struct FrameUniforms {
+                    /// Viewport width in pixels.
+                    width: uint,
+                    /// Viewport height in pixels.
+                    height: uint,
+                    /// Tiles per row.
+                    tiles_x: uint,
+                    /// Tile rows.
+                    tiles_y: uint,
+                    /// Number of lights.
+                    light_count: uint,
+                    /// Number of input vertices.
+                    vertex_count: uint,
+                    /// Number of input triangles.
+                    triangle_count: uint,
+                    /// Capacity of the RasterTri buffer.
+                    raster_capacity: uint,
+                    /// Capacity of the bin entry buffer.
+                    bin_capacity: uint,
+                    /// Capacity of the large-triangle list.
+                    large_capacity: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
+                    /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
+                    /// where the guard band is |x_ndc| <= guard x.
+                    ndc_scale: vec4,
+                    /// Ambient intensity I_a (rgb).
+                    ambient: vec4,
+                    /// Background colour (rgba, 0..1).
+                    background: vec4,
+                    /// Camera position in world space (xyz).
+                    eye: vec4,
+                }
+                /// One input vertex, in object space.
+                struct VertexIn {
+                    /// Position x.
+                    px: float,
+                    /// Position y.
+                    py: float,
+                    /// Position z.
+                    pz: float,
+                    /// Index of the object (ObjectGpu) this vertex belongs to.
+                    object: uint,
+                    /// Unit normal x.
+                    nx: float,
+                    /// Unit normal y.
+                    ny: float,
+                    /// Unit normal z.
+                    nz: float,
+                    /// Unused.
+                    pad: uint,
+                }
+                /// One object: transforms and material.
+                struct ObjectGpu {
+                    /// projection * view * model, as f32, computed once on the host.
+                    mvp: mat4,
+                    /// Model (object -> world) matrix.
+                    model: mat4,
+                    /// Normal matrix (inverse transpose of the model's 3x3), column 0.
+                    normal0: vec4,
+                    /// Normal matrix column 1.
+                    normal1: vec4,
+                    /// Normal matrix column 2.
+                    normal2: vec4,
+                    /// Index of the material.
+                    material: uint,
+                    /// OBJECT_* flags.
+                    flags: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
+                }
+                /// Phong material coefficients.
+                struct MaterialGpu {
+                    /// k_a (rgb).
+                    ka: vec4,
+                    /// k_d (rgb).
+                    kd: vec4,
+                    /// k_s (rgb) and the shininess n in w.
+                    ks: vec4,
+                }
+                /// One light.
+                struct LightGpu {
+                    /// World position (xyz); w unused.
+                    position: vec4,
+                    /// RGB intensity I_p.
+                    intensity: vec4,
+                    /// Attenuation 1/(a + b d + c d^2): (a, b, c, unused).
+                    attenuation: vec4,
+                    /// LIGHT_* kind.
+                    kind: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
+                    /// Unused.
+                    pad2: uint,
+                }
+                /// World-space vertex attributes written by the vertex stage.
+                struct VertexOut {
+                    /// World position (xyz, w = 1).
+                    position: vec4,
+                    /// World normal (xyz, not normalised, w = 0).
+                    normal: vec4,
+                }
+                /// A snapped triangle ready for binning and fill, oriented so that its
+                /// interior has positive edge functions.
+                struct RasterTri {
+                    /// Vertex 0 x, sub-pixel units.
+                    x0: int,
+                    /// Vertex 0 y.
+                    y0: int,
+                    /// Vertex 1 x.
+                    x1: int,
+                    /// Vertex 1 y.
+                    y1: int,
+                    /// Vertex 2 x.
+                    x2: int,
+                    /// Vertex 2 y.
+                    y2: int,
+                    /// Id of the input triangle it came from.
+                    tri: uint,
+                    /// Unused.
+                    pad: uint,
+                    /// Pixel bounding box of the covered pixel centres, inclusive,
+                    /// clamped to the viewport: (xmin, ymin, xmax, ymax).
+                    bbox: ivec4,
+                }
+                /// Interpolation planes of one input triangle, in pixel coordinates
+                /// relative to `origin`.  For a pixel centre p, l_i . (dx, dy, 1) is
+                /// b_i / w: the perspective-correct barycentric over clip w.  Derived
+                /// from the unclipped triangle, so clipping needs no new attributes.
+                struct TriInterp {
+                    /// Reference point (x, y) in pixels; z = 1 if the triangle is drawn.
+                    origin: vec4,
+                    /// Depth plane: z/w = d.x dx + d.y dy + d.z.
+                    depth: vec4,
+                    /// Plane of b_0 / w.
+                    l0: vec4,
+                    /// Plane of b_1 / w.
+                    l1: vec4,
+                    /// Plane of b_2 / w.
+                    l2: vec4,
+                }
+                /// Counters written by the GPU stages and read back by the host.
+                struct Counters {
+                    /// Raster triangles written by setup (may exceed capacity: re-run).
+                    raster_count: uint,
+                    /// Triangles in the large list (may exceed capacity: re-run).
+                    large_count: uint,
+                    /// Bin entries in total (may exceed capacity: re-run).
+                    bin_total: uint,
+                    /// Tiles with at least one bin entry.
+                    tiles_nonempty: uint,
+                    /// Indirect dispatch of the small-triangle binning passes.
+                    args_raster: uvec4,
+                    /// Indirect dispatch of the large-triangle binning passes.
+                    args_large: uvec4,
+                    /// Indirect dispatch of fill.
+                    args_fill: uvec4,
+                }
+            }
+        }
+    };
+}

@@ -1,0 +1,259 @@
+//! Scene description shared by both backends: meshes, materials, lights and the camera.
+//!
+//! A [`Scene`] is plain data.  Build one in code from the procedural meshes in
+//! [`procedural`], or load an OBJ file with [`Scene::from_obj`].
+
+pub mod camera;
+pub mod mesh;
+pub mod obj;
+pub mod procedural;
+
+pub use camera::Camera;
+pub use mesh::Mesh;
+
+use crate::{Error, Result};
+use glam::{Mat3, Mat4, Vec3, Vec4};
+
+/// Phong material coefficients (lecture notation: k_a, k_d, k_s, n).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Name (from the MTL file, or chosen in code).
+    pub name: String,
+    /// Ambient reflection coefficient k_a per RGB channel.
+    pub ambient: Vec3,
+    /// Diffuse reflection coefficient k_d per RGB channel.
+    pub diffuse: Vec3,
+    /// Specular reflection coefficient k_s per RGB channel.
+    pub specular: Vec3,
+    /// Specular exponent n.
+    pub shininess: f32,
+    /// Two-sided materials are drawn from both sides; one-sided ones cull back faces.
+    pub two_sided: bool,
+}
+
+impl Material {
+    /// A material with the given coefficients, one-sided.
+    pub fn new(name: &str, ambient: Vec3, diffuse: Vec3, specular: Vec3, shininess: f32) -> Self {
+        Material {
+            name: name.to_string(),
+            ambient,
+            diffuse,
+            specular,
+            shininess,
+            two_sided: false,
+        }
+    }
+
+    /// Shiny plastic: coloured diffuse, white highlight.
+    pub fn plastic(color: Vec3) -> Self {
+        Self::new("plastic", color * 0.2, color * 0.8, Vec3::splat(0.5), 64.0)
+    }
+
+    /// Metal-like: dark diffuse, strong coloured highlight.
+    pub fn metal(color: Vec3) -> Self {
+        Self::new("metal", color * 0.15, color * 0.3, color * 0.9, 200.0)
+    }
+
+    /// Matte: diffuse only.
+    pub fn matte(color: Vec3) -> Self {
+        Self::new("matte", color * 0.25, color * 0.9, Vec3::ZERO, 1.0)
+    }
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self::new(
+            "default",
+            Vec3::splat(0.2),
+            Vec3::splat(0.8),
+            Vec3::splat(0.3),
+            32.0,
+        )
+    }
+}
+
+/// A light source.  Ambient light is [`Scene::ambient`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Light {
+    /// A point light with attenuation f_att = 1 / (a + b d + c d^2).
+    Point {
+        /// World position.
+        position: Vec3,
+        /// RGB intensity I_p.
+        intensity: Vec3,
+        /// (a, b, c) of the attenuation.
+        attenuation: Vec3,
+    },
+}
+
+impl Light {
+    /// A point light with attenuation 1 / (a + b d + c d^2).
+    pub fn point(position: Vec3, intensity: Vec3, attenuation: Vec3) -> Self {
+        Light::Point {
+            position,
+            intensity,
+            attenuation,
+        }
+    }
+}
+
+/// A mesh placed in the world with a material.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// The geometry, in object space.
+    pub mesh: Mesh,
+    /// Object -> world transform.
+    pub transform: Mat4,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+}
+
+impl Object {
+    /// The normal matrix: inverse transpose of the transform's upper 3x3.
+    pub fn normal_matrix(&self) -> Mat3 {
+        Mat3::from_mat4(self.transform).inverse().transpose()
+    }
+}
+
+/// Everything needed to render one image.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The objects.
+    pub objects: Vec<Object>,
+    /// The materials objects refer to.
+    pub materials: Vec<Material>,
+    /// Point (and later other) lights.
+    pub lights: Vec<Light>,
+    /// Ambient intensity I_a per RGB channel.
+    pub ambient: Vec3,
+    /// The camera.
+    pub camera: Camera,
+    /// Colour of pixels no triangle covers (RGBA, 0..1).
+    pub background: Vec4,
+}
+
+impl Scene {
+    /// An empty scene with a default camera, no lights and a dark background.
+    pub fn new(camera: Camera) -> Self {
+        Scene {
+            objects: Vec::new(),
+            materials: Vec::new(),
+            lights: Vec::new(),
+            ambient: Vec3::splat(0.2),
+            camera,
+            background: Vec4::new(0.05, 0.05, 0.08, 1.0),
+        }
+    }
+
+    /// Adds a material and returns its index.
+    pub fn add_material(&mut self, material: Material) -> usize {
+        self.materials.push(material);
+        self.materials.len() - 1
+    }
+
+    /// Adds an object.
+    pub fn add_object(&mut self, mesh: Mesh, transform: Mat4, material: usize) {
+        self.objects.push(Object {
+            mesh,
+            transform,
+            material,
+        });
+    }
+
+    /// Total number of triangles.  Triangle ids number them object by object, in order.
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangles.len()).sum()
+    }
+
+    /// Total number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.positions.len()).sum()
+    }
+
+    /// World-space bounding sphere (centre, radius) of all objects, from their bounding boxes.
+    pub fn bounding_sphere(&self) -> Option<(Vec3, f32)> {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for o in &self.objects {
+            for p in &o.mesh.positions {
+                let w = o.transform.transform_point3(*p);
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        }
+        if !(lo.x <= hi.x) {
+            return None;
+        }
+        let c = (lo + hi) * 0.5;
+        Some((c, ((hi - lo) * 0.5).length().max(1e-6)))
+    }
+
+    /// Checks everything a renderer relies on; both backends call it first.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::InvalidScene(m));
+        if self.lights.len() > crate::abi::MAX_LIGHTS as usize {
+            return bad(format!(
+                "{} lights, at most {} are supported",
+                self.lights.len(),
+                crate::abi::MAX_LIGHTS
+            ));
+        }
+        if self.triangle_count() >= crate::abi::NO_TRIANGLE as usize / 2 {
+            return bad(format!("{} triangles is too many", self.triangle_count()));
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            if o.material >= self.materials.len() {
+                return bad(format!(
+                    "object {i} uses material {} but the scene has {}",
+                    o.material,
+                    self.materials.len()
+                ));
+            }
+            if !o.transform.is_finite() {
+                return bad(format!("object {i} has a non-finite transform"));
+            }
+            if !o.normal_matrix().is_finite() {
+                return bad(format!("object {i} has a singular transform"));
+            }
+            o.mesh
+                .validate()
+                .or_else(|e| bad(format!("object {i}: {e}")))?;
+        }
+        for (i, m) in self.materials.iter().enumerate() {
+            let ok = m.ambient.is_finite()
+                && m.diffuse.is_finite()
+                && m.specular.is_finite()
+                && m.shininess.is_finite()
+                && m.shininess >= 0.0;
+            if !ok {
+                return bad(format!("material {i} ({}) has a non-finite or negative coefficient", m.name));
+            }
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            let Light::Point {
+                position,
+                intensity,
+                attenuation,
+            } = l;
+            if !(position.is_finite() && intensity.is_finite() && attenuation.is_finite()) {
+                return bad(format!("light {i} has a non-finite parameter"));
+            }
+            if attenuation.min_element() < 0.0 || attenuation.max_element() <= 0.0 {
+                return bad(format!(
+                    "light {i}: attenuation (a, b, c) must be >= 0 and not all zero"
+                ));
+            }
+        }
+        if !self.ambient.is_finite() || !self.background.is_finite() {
+            return bad("ambient or background is not finite".into());
+        }
+        self.camera.validate()
+    }
+}
+
+impl Scene {
+    /// The built-in default scene.
+    pub fn default_scene() -> Scene {
+        todo!()
+    }
+}
