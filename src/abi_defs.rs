@@ -236,8 +236,9 @@ macro_rules! with_abi {
                 }
                 /// Interpolation planes of one input triangle, in pixel coordinates
                 /// relative to `origin`.  For a pixel centre p, l_i . (dx, dy, 1) is
-                /// b_i / w: the perspective-correct barycentric over clip w.  Derived
-                /// from the unclipped triangle, so clipping needs no new attributes.
+                /// b_i / w: the perspective-correct barycentric over clip w.  All four
+                /// planes are affine in screen space; setup fits them through the
+                /// largest fan triangle of the clipped polygon.
                 struct TriInterp {
                     /// Reference point (x, y) in pixels; z = 1 if the triangle is drawn.
                     origin: vec4,

@@ -1,10 +1,607 @@
-//! The Vulkan compute path.
-use crate::{Frame, Result, scene::Scene};
-/// GPU renderer.
-pub struct GpuRenderer;
+//! The Vulkan compute path: the only module that uses `ash`.
+//!
+//! [`GpuRenderer`] records one command buffer per frame running the five stages
+//! (`shaders/vertex.comp`, `setup.comp`, `binning*.comp`, `fill.comp`, `shade.comp`), with a
+//! timestamp after each.  Buffers whose size depends on the scene's output (fan triangles,
+//! large triangles, bin entries) are sized from an estimate; the stages count exactly what they
+//! need, and when a count exceeds its buffer the renderer grows it and renders again, so no
+//! triangle is ever dropped.
+
+mod buffer;
+mod context;
+mod pipeline;
+mod shaders;
+
+pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
+
+use crate::abi::*;
+use crate::frame::{Frame, FrameStats, StageTimes};
+use crate::scene::{Light, Scene};
+use crate::{raster, Error, Result};
+use ash::vk;
+use buffer::Buffer;
+use context::vk_err;
+use gpu_allocator::MemoryLocation;
+use pipeline::Pipelines;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Environment variable: fence timeout in seconds (default 120).
+pub const TIMEOUT_ENV: &str = "FIATLUX_GPU_TIMEOUT_S";
+
+/// Timestamps written per frame: before vertex, then after each of the five stages.
+const TIMESTAMPS: u32 = 6;
+
+/// The scene flattened into the buffers the shaders read.
+struct SceneData {
+    frame: FrameUniforms,
+    vertices: Vec<VertexIn>,
+    indices: Vec<u32>,
+    objects: Vec<ObjectGpu>,
+    materials: Vec<MaterialGpu>,
+    lights: Vec<LightGpu>,
+}
+
+fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
+    [v.x, v.y, v.z, w]
+}
+
+impl SceneData {
+    fn new(scene: &Scene, width: u32, height: u32) -> Self {
+        let mut vertices = Vec::with_capacity(scene.vertex_count());
+        let mut indices = Vec::with_capacity(scene.triangle_count() * 3);
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        for (i, o) in scene.objects.iter().enumerate() {
+            let base = vertices.len() as u32;
+            for (p, n) in o.mesh.positions.iter().zip(&o.mesh.normals) {
+                vertices.push(VertexIn {
+                    px: p.x,
+                    py: p.y,
+                    pz: p.z,
+                    object: i as u32,
+                    nx: n.x,
+                    ny: n.y,
+                    nz: n.z,
+                    pad: 0,
+                });
+            }
+            indices.extend(o.mesh.triangles.iter().flatten().map(|&k| base + k));
+            let nm = o.normal_matrix();
+            let material = &scene.materials[o.material];
+            objects.push(ObjectGpu {
+                mvp: raster::object_clip_matrix(scene, i, width, height).to_cols_array_2d(),
+                model: o.transform.to_cols_array_2d(),
+                normal0: v4(nm.x_axis, 0.0),
+                normal1: v4(nm.y_axis, 0.0),
+                normal2: v4(nm.z_axis, 0.0),
+                material: o.material as u32,
+                flags: if material.two_sided { 0 } else { OBJECT_CULL_BACK },
+                pad0: 0,
+                pad1: 0,
+            });
+        }
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| MaterialGpu {
+                ka: v4(m.ambient, 0.0),
+                kd: v4(m.diffuse, 0.0),
+                ks: v4(m.specular, m.shininess),
+            })
+            .collect();
+        let lights = scene
+            .lights
+            .iter()
+            .map(|l| match l {
+                Light::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => LightGpu {
+                    position: v4(*position, 1.0),
+                    intensity: v4(*intensity, 0.0),
+                    attenuation: v4(*attenuation, 0.0),
+                    kind: LIGHT_POINT,
+                    ..Default::default()
+                },
+            })
+            .collect();
+        let (tiles_x, tiles_y) = raster::tile_grid(width, height);
+        let frame = FrameUniforms {
+            width,
+            height,
+            tiles_x,
+            tiles_y,
+            light_count: scene.lights.len() as u32,
+            vertex_count: vertices.len() as u32,
+            triangle_count: (indices.len() / 3) as u32,
+            ndc_scale: raster::ndc_scale(width, height),
+            ambient: v4(scene.ambient, 0.0),
+            background: scene.background.to_array(),
+            eye: v4(scene.camera.eye, 1.0),
+            ..Default::default()
+        };
+        SceneData {
+            frame,
+            vertices,
+            indices,
+            objects,
+            materials,
+            lights,
+        }
+    }
+}
+
+/// Sizes of the buffers whose contents the GPU counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Capacities {
+    raster: u32,
+    large: u32,
+    bins: u32,
+}
+
+impl Capacities {
+    fn estimate(triangles: u32, tiles: u32) -> Self {
+        // Clipping rarely adds more than a few fan triangles; bins start at two tiles per
+        // triangle plus one screen's worth.  Overflow costs one re-run, never a lost triangle.
+        Capacities {
+            raster: triangles + triangles / 8 + 64,
+            large: triangles / 16 + 64,
+            bins: triangles.saturating_mul(2).saturating_add(tiles).max(1024),
+        }
+    }
+}
+
+/// Renders scenes with the compute pipeline.  Create it once and render many frames: the
+/// pipelines are built once, and buffers are kept while they are large enough.
+///
+/// ```no_run
+/// let scene = fiatlux::scene::Scene::default_scene();
+/// let mut gpu = fiatlux::gpu::GpuRenderer::new()?;
+/// let frame = gpu.render(&scene, 1920, 1080)?;
+/// frame.color.save("frame.png").unwrap();
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
+pub struct GpuRenderer {
+    buffers: Vec<Option<Buffer>>,
+    pipelines: Pipelines,
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    queries: vk::QueryPool,
+    ctx: Arc<Context>,
+    timeout: Duration,
+}
+
 impl GpuRenderer {
-    /// New.
-    pub fn new() -> Result<Self> { todo!() }
-    /// Render.
-    pub fn render(&mut self, _scene: &Scene, _width: u32, _height: u32) -> Result<Frame> { todo!() }
+    /// Creates the Vulkan context (see [`Context::new`]) and the pipelines.
+    pub fn new() -> Result<Self> {
+        Self::with_context(Arc::new(Context::new()?))
+    }
+
+    /// Creates a renderer on an existing context.
+    pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
+        let pipelines = Pipelines::new(&ctx)?;
+        let device = &ctx.device;
+        // SAFETY: plain object creation on a valid device; the handles are destroyed in Drop.
+        let (cmd, fence, queries) = unsafe {
+            let cmd = device
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(ctx.command_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .map_err(vk_err("allocating the command buffer"))?[0];
+            let fence = device
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+                .map_err(vk_err("creating the fence"))?;
+            let queries = device
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(TIMESTAMPS),
+                    None,
+                )
+                .map_err(vk_err("creating the timestamp query pool"))?;
+            (cmd, fence, queries)
+        };
+        let timeout = std::env::var(TIMEOUT_ENV)
+            .ok()
+            .and_then(|s| s.parse::<u64>().ok())
+            .unwrap_or(120);
+        ctx.check_validation()?;
+        Ok(GpuRenderer {
+            buffers: (0..BINDING_COUNT).map(|_| None).collect(),
+            pipelines,
+            cmd,
+            fence,
+            queries,
+            ctx,
+            timeout: Duration::from_secs(timeout),
+        })
+    }
+
+    /// The device in use.
+    pub fn device(&self) -> &DeviceInfo {
+        &self.ctx.info
+    }
+
+    /// Runs every pipeline once on a tiny scene and returns the wall time in milliseconds.
+    /// On lavapipe, shaders are compiled at their first dispatch; call this before timing
+    /// frames so that compile time is reported on its own.
+    pub fn warm_up(&mut self) -> Result<f64> {
+        let t = Instant::now();
+        let scene = Scene::default_scene();
+        self.render(&scene, 64, 48)?;
+        Ok(t.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Renders one frame.
+    pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+        scene.validate()?;
+        raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        let data = SceneData::new(scene, width, height);
+        let tiles = data.frame.tiles_x * data.frame.tiles_y;
+        let mut caps = Capacities::estimate(data.frame.triangle_count, tiles);
+        self.upload_scene(&data)?;
+        // Each re-run sizes a buffer from an exact count; a raster overflow hides the true bin
+        // count, so up to three runs can be needed.
+        for _ in 0..4 {
+            let counters = self.run_frame(&data, caps)?;
+            let needed = Capacities {
+                raster: caps.raster.max(counters.raster_count),
+                large: caps.large.max(counters.large_count),
+                bins: caps.bins.max(counters.bin_total),
+            };
+            if needed == caps {
+                return self.read_frame(scene, width, height, &counters);
+            }
+            caps = Capacities {
+                raster: needed.raster.saturating_add(needed.raster / 8),
+                large: needed.large.saturating_add(needed.large / 8),
+                bins: needed.bins.saturating_add(needed.bins / 8),
+            };
+        }
+        Err(Error::InvalidScene(
+            "intermediate buffers kept overflowing after growing".into(),
+        ))
+    }
+
+    fn ensure(
+        &mut self,
+        binding: u32,
+        name: &'static str,
+        size: u64,
+        location: MemoryLocation,
+    ) -> Result<()> {
+        let limit = self.ctx.info.max_storage_buffer_range;
+        if size > limit {
+            return Err(Error::InvalidScene(format!(
+                "buffer {name} needs {size} bytes, more than the device's storage buffer limit \
+                 of {limit} bytes; reduce the triangle count or the resolution"
+            )));
+        }
+        let slot = &mut self.buffers[binding as usize];
+        if slot.as_ref().is_some_and(|b| b.size >= size) {
+            return Ok(());
+        }
+        let usage = if binding == BIND_FRAME {
+            vk::BufferUsageFlags::UNIFORM_BUFFER
+        } else if binding == BIND_COUNTERS {
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER
+        } else {
+            vk::BufferUsageFlags::STORAGE_BUFFER
+        };
+        // Drop the old buffer first so its memory can be reused.
+        *slot = None;
+        *slot = Some(Buffer::new(&self.ctx, name, size, usage, location)?);
+        Ok(())
+    }
+
+    fn buf(&mut self, binding: u32) -> &mut Buffer {
+        self.buffers[binding as usize]
+            .as_mut()
+            .expect("buffer created by ensure")
+    }
+
+    fn upload_scene(&mut self, d: &SceneData) -> Result<()> {
+        use std::mem::size_of_val;
+        let up = MemoryLocation::CpuToGpu;
+        self.ensure(BIND_VERTICES, "vertices", size_of_val(&d.vertices[..]) as u64, up)?;
+        self.ensure(BIND_INDICES, "indices", size_of_val(&d.indices[..]) as u64, up)?;
+        self.ensure(BIND_OBJECTS, "objects", size_of_val(&d.objects[..]) as u64, up)?;
+        self.ensure(BIND_MATERIALS, "materials", size_of_val(&d.materials[..]) as u64, up)?;
+        self.ensure(BIND_LIGHTS, "lights", size_of_val(&d.lights[..]) as u64, up)?;
+        self.buf(BIND_VERTICES).write(&d.vertices)?;
+        self.buf(BIND_INDICES).write(&d.indices)?;
+        self.buf(BIND_OBJECTS).write(&d.objects)?;
+        self.buf(BIND_MATERIALS).write(&d.materials)?;
+        self.buf(BIND_LIGHTS).write(&d.lights)?;
+        Ok(())
+    }
+
+    fn prepare_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<FrameUniforms> {
+        let f = &d.frame;
+        let pixels = f.width as u64 * f.height as u64;
+        let tiles = (f.tiles_x * f.tiles_y) as u64;
+        let v = f.vertex_count as u64;
+        let t = f.triangle_count as u64;
+        let gpu = MemoryLocation::GpuOnly;
+        let down = MemoryLocation::GpuToCpu;
+        self.ensure(BIND_FRAME, "frame", size_of::<FrameUniforms>() as u64, MemoryLocation::CpuToGpu)?;
+        self.ensure(BIND_CLIP, "clip positions", v * 16, gpu)?;
+        self.ensure(BIND_WORLD, "world attributes", v * size_of::<VertexOut>() as u64, gpu)?;
+        self.ensure(BIND_RASTER, "raster triangles", caps.raster as u64 * size_of::<RasterTri>() as u64, gpu)?;
+        self.ensure(BIND_INTERP, "interpolation planes", t * size_of::<TriInterp>() as u64, gpu)?;
+        self.ensure(BIND_COUNTERS, "counters", size_of::<Counters>() as u64, down)?;
+        self.ensure(BIND_TILE_COUNT, "tile counts", tiles * 4, gpu)?;
+        self.ensure(BIND_TILE_START, "tile starts", tiles * 4, gpu)?;
+        self.ensure(BIND_LARGE, "large triangles", caps.large as u64 * 4, gpu)?;
+        self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
+        self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
+        self.ensure(BIND_COLOR, "colour", pixels * 4, down)?;
+        let uniforms = FrameUniforms {
+            raster_capacity: caps.raster,
+            large_capacity: caps.large,
+            bin_capacity: caps.bins,
+            ..*f
+        };
+        self.buf(BIND_FRAME).write(&[uniforms])?;
+
+        let infos: Vec<_> = (0..BINDING_COUNT)
+            .map(|b| {
+                [vk::DescriptorBufferInfo::default()
+                    .buffer(self.buffers[b as usize].as_ref().unwrap().raw)
+                    .offset(0)
+                    .range(vk::WHOLE_SIZE)]
+            })
+            .collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .enumerate()
+            .map(|(b, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(self.pipelines.set)
+                    .dst_binding(b as u32)
+                    .descriptor_type(if b as u32 == BIND_FRAME {
+                        vk::DescriptorType::UNIFORM_BUFFER
+                    } else {
+                        vk::DescriptorType::STORAGE_BUFFER
+                    })
+                    .buffer_info(info)
+            })
+            .collect();
+        // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
+        // buffer is alive.
+        unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
+        Ok(uniforms)
+    }
+
+    fn run_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<Counters> {
+        let u = self.prepare_frame(d, caps)?;
+        let device = &self.ctx.device;
+        let cmd = self.cmd;
+        let p = &self.pipelines;
+        let raw = |b: u32| self.buffers[b as usize].as_ref().unwrap().raw;
+        let counters = raw(BIND_COUNTERS);
+        let barrier = || {
+            let mb = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(
+                    vk::AccessFlags::SHADER_READ
+                        | vk::AccessFlags::SHADER_WRITE
+                        | vk::AccessFlags::INDIRECT_COMMAND_READ,
+                );
+            // SAFETY: recording into a command buffer in the recording state.
+            unsafe {
+                device.cmd_pipeline_barrier(
+                    cmd,
+                    vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+                    vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::DRAW_INDIRECT,
+                    vk::DependencyFlags::empty(),
+                    &[mb],
+                    &[],
+                    &[],
+                )
+            }
+        };
+        // SAFETY (this block): standard command recording; every handle is alive until the
+        // fence below is signalled, and the command buffer is not in use (fence waited).
+        unsafe {
+            device
+                .begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default()
+                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .map_err(vk_err("beginning the command buffer"))?;
+            device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
+            device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
+            device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
+            // All ones: the largest (depth, id) key, i.e. "no triangle".
+            device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
+            barrier();
+            let stamp = |i: u32| {
+                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, i)
+            };
+            let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
+                device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
+                device.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::COMPUTE,
+                    p.layout,
+                    0,
+                    &[p.set],
+                    &[],
+                );
+                if let Some(m) = mode {
+                    device.cmd_push_constants(
+                        cmd,
+                        p.layout,
+                        vk::ShaderStageFlags::COMPUTE,
+                        0,
+                        &m.to_ne_bytes(),
+                    );
+                }
+            };
+            let dispatch_items = |items: u32| {
+                let groups = items.div_ceil(WG_SIZE);
+                let y = groups.div_ceil(MAX_GROUPS_X).max(1);
+                let x = if y > 1 { MAX_GROUPS_X } else { groups };
+                if x > 0 {
+                    device.cmd_dispatch(cmd, x, y, 1);
+                }
+            };
+            let args = |field: usize| {
+                (std::mem::offset_of!(Counters, args_raster) + field * 16) as u64
+            };
+            let indirect = |mode: u32| {
+                bind(p.indirect, Some(mode));
+                device.cmd_dispatch(cmd, 1, 1, 1);
+                barrier();
+            };
+
+            stamp(0);
+            bind(p.vertex, None);
+            dispatch_items(u.vertex_count);
+            barrier();
+            stamp(1);
+            bind(p.setup, None);
+            dispatch_items(u.triangle_count);
+            barrier();
+            stamp(2);
+
+            indirect(INDIRECT_RASTER);
+            bind(p.binning, Some(BINNING_COUNT));
+            device.cmd_dispatch_indirect(cmd, counters, args(0));
+            barrier();
+            indirect(INDIRECT_LARGE);
+            bind(p.binning_large, Some(BINNING_COUNT));
+            device.cmd_dispatch_indirect(cmd, counters, args(1));
+            barrier();
+            bind(p.binning_scan, None);
+            device.cmd_dispatch(cmd, 1, 1, 1);
+            barrier();
+            indirect(INDIRECT_FILL);
+            bind(p.binning, Some(BINNING_SCATTER));
+            device.cmd_dispatch_indirect(cmd, counters, args(0));
+            barrier();
+            bind(p.binning_large, Some(BINNING_SCATTER));
+            device.cmd_dispatch_indirect(cmd, counters, args(1));
+            barrier();
+            stamp(3);
+
+            bind(p.fill, None);
+            device.cmd_dispatch_indirect(cmd, counters, args(2));
+            barrier();
+            stamp(4);
+
+            bind(p.shade, None);
+            device.cmd_dispatch(cmd, u.width.div_ceil(SHADE_WG), u.height.div_ceil(SHADE_WG), 1);
+            let to_host = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ);
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &[to_host],
+                &[],
+                &[],
+            );
+            stamp(5);
+            device
+                .end_command_buffer(cmd)
+                .map_err(vk_err("ending the command buffer"))?;
+
+            let cmds = [cmd];
+            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
+            device
+                .queue_submit(self.ctx.queue, &[submit], self.fence)
+                .map_err(vk_err("submitting the frame"))?;
+            let waited = device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64);
+            match waited {
+                Ok(()) => {}
+                Err(vk::Result::TIMEOUT) => {
+                    return Err(Error::Timeout(self.timeout, "waiting for the frame".into()))
+                }
+                Err(e) => return Err(vk_err("waiting for the frame")(e)),
+            }
+            device
+                .reset_fences(&[self.fence])
+                .map_err(vk_err("resetting the fence"))?;
+        }
+        self.ctx.check_validation()?;
+        Ok(self.buf(BIND_COUNTERS).read::<Counters>(1)?[0])
+    }
+
+    fn stage_times(&self) -> Option<StageTimes> {
+        if !self.ctx.info.timestamps {
+            return None;
+        }
+        let mut ts = [0u64; TIMESTAMPS as usize];
+        // SAFETY: the queries were written by the frame whose fence was waited on.
+        unsafe {
+            self.ctx
+                .device
+                .get_query_pool_results(self.queries, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
+                .ok()?;
+        }
+        let ms = |i: usize| (ts[i + 1].saturating_sub(ts[i])) as f64 * self.ctx.info.timestamp_period_ns * 1e-6;
+        Some(StageTimes {
+            vertex: ms(0),
+            setup: ms(1),
+            binning: ms(2),
+            fill: ms(3),
+            shade: ms(4),
+        })
+    }
+
+    fn read_frame(&mut self, scene: &Scene, width: u32, height: u32, c: &Counters) -> Result<Frame> {
+        let pixels = width as usize * height as usize;
+        let keys = self.buf(BIND_DEPTH).read::<u64>(pixels)?;
+        let rgba = self.buf(BIND_COLOR).read::<u32>(pixels)?;
+        let mut depth = Vec::with_capacity(pixels);
+        let mut triangle = Vec::with_capacity(pixels);
+        for k in keys {
+            let id = k as u32;
+            triangle.push(id);
+            depth.push(if id == NO_TRIANGLE {
+                f32::INFINITY
+            } else {
+                f32::from_bits((k >> 32) as u32)
+            });
+        }
+        let bytes: Vec<u8> = bytemuck::cast_slice(&rgba).to_vec();
+        let color = image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| Error::Vulkan {
+            context: "reading the colour buffer".into(),
+            result: "wrong size".into(),
+        })?;
+        Ok(Frame {
+            color,
+            depth,
+            triangle,
+            stats: FrameStats {
+                triangles_in: scene.triangle_count() as u64,
+                triangles_drawn: c.raster_count as u64,
+                bin_entries: c.bin_total as u64,
+                stage_ms: self.stage_times(),
+            },
+        })
+    }
+}
+
+impl Drop for GpuRenderer {
+    fn drop(&mut self) {
+        let device = &self.ctx.device;
+        // SAFETY: waiting for the device first guarantees nothing below is in use; buffers and
+        // pipelines drop after this (field order), the context last (Arc).
+        unsafe {
+            let _ = device.device_wait_idle();
+            device.destroy_query_pool(self.queries, None);
+            device.destroy_fence(self.fence, None);
+            device.free_command_buffers(self.ctx.command_pool, &[self.cmd]);
+        }
+    }
 }

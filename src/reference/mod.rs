@@ -1,4 +1,491 @@
-//! The CPU reference renderer.
-use crate::{Frame, Result, scene::Scene};
-/// Renders with the reference.
-pub fn render(_scene: &Scene, _width: u32, _height: u32) -> Result<Frame> { todo!() }
+//! The CPU reference renderer: the oracle the GPU path is checked against, pixel by pixel.
+//!
+//! It is written for obvious correctness, not speed, and shares nothing with the GPU path
+//! beyond the scene, the f32 matrices of [`crate::raster::object_clip_matrix`] and the
+//! rasterization contract of [`crate::raster`].  Its stages carry the pipeline's names:
+//!
+//! * **vertex** (`vertex.rs`): clip positions in f32, operation by operation as contract
+//!   step 1; world positions and normals (through the normal matrix, the inverse transpose
+//!   of the model's upper 3x3) in f64.
+//! * **setup** (`setup.rs`): contract steps 2-5 in f32: plane distances, trivial
+//!   accept/reject, Sutherland-Hodgman clipping, snapping with round-half-to-even, the fan
+//!   `(p0, p_i, p_i+1)`, the i64 signed area and face culling.
+//! * **binning**: not needed.  The GPU sorts triangles into screen tiles so that its fill
+//!   invocations have bounded work; the reference simply walks each triangle's pixel
+//!   bounding box, which gives the same coverage without the extra machinery.
+//! * **fill** (`fill.rs`): coverage with i64 edge functions and the top-left rule, depth by
+//!   ray casting, and visibility.
+//! * **shade** (`shade.rs`): the Phong equation below, in f64.
+//!
+//! # Coverage and visibility
+//!
+//! A fan triangle covers pixel (x, y) when the pixel centre `(256x + 128, 256y + 128)` (sub-
+//! pixel units, y down) is strictly inside each edge, or exactly on an edge that is a *top*
+//! edge (horizontal, third vertex below it) or a *left* edge (not horizontal, interior to its
+//! right).  Only pixels whose centres lie in the triangle's integer bounding box, clamped to
+//! the viewport, are tested.
+//!
+//! Depth is computed independently of the GPU's screen-space plane equations: the camera ray
+//! through the pixel centre — NDC `((x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1)` unprojected
+//! at depths 0 and 1 with the f64 inverse of `projection * view` — is intersected with the
+//! world-space plane of the *input* triangle (Moller-Trumbore, barycentrics not clamped), and
+//! the depth is z/w of the hit point through the f64 `projection * view`.  The barycentrics of
+//! the hit are perspective-correct by construction and drive the shading.  Of the triangles
+//! covering a pixel the smallest depth wins; exactly equal f64 depths go to the smaller
+//! triangle id.  Ids number the input triangles object by object, in order; the fan pieces of
+//! a clipped triangle share their input triangle's id.  A covered pixel whose ray is parallel
+//! to the plane (a triangle seen exactly edge-on) has no depth and is skipped.
+//!
+//! # Shading
+//!
+//! With P the interpolated world position, N the normalised interpolated world normal, V the
+//! unit vector from P to the eye and, per point light, L the unit vector from P to the light
+//! at distance d and R = 2 (N·L) N - L:
+//!
+//! ```text
+//! I = I_a k_a + Σ_lights f_att I_p [k_d (N·L) + k_s (R·V)^n],   f_att = 1 / (a + b d + c d²)
+//! ```
+//!
+//! per RGB channel (component-wise products), each channel clamped to [0, 1] and converted
+//! with [`crate::raster::to_unorm8`]; alpha is 255.  Conventions:
+//!
+//! * A light with N·L <= 0 contributes nothing (neither diffuse nor specular).
+//! * R·V is clamped to 0 from below; with n = 0 the specular factor is 1.
+//! * If the interpolated normal is shorter than 1e-12, the geometric face normal
+//!   `normalize((P1 - P0) x (P2 - P0))` replaces it.
+//! * A back face of a two-sided material (positive signed area, see [`crate::raster`]) is lit
+//!   with -N.  Back faces of one-sided materials are culled.
+//! * A light exactly on the surface (d = 0) has no direction and is skipped.
+//! * No NaN reaches the image: a term that would be NaN (only possible as `0 * inf`, e.g. an
+//!   attenuation that underflows to an infinite f_att on a zero coefficient) counts as 0.
+//!
+//! Pixels no triangle covers get the scene's background colour, depth `f32::INFINITY` and
+//! triangle [`NO_TRIANGLE`].
+
+mod fill;
+mod setup;
+mod shade;
+mod vertex;
+
+use crate::abi::{MAX_VIEWPORT, NO_TRIANGLE};
+use crate::raster::{check_resolution, to_unorm8};
+use crate::scene::Scene;
+use crate::{Frame, FrameStats, Result};
+use glam::DVec3;
+use image::{Rgba, RgbaImage};
+
+/// A scene prepared for one resolution: vertex and setup stages done, ready to render or to
+/// answer per-pixel questions about any triangle.
+pub struct Reference {
+    width: u32,
+    height: u32,
+    triangles_in: u64,
+    background: Rgba<u8>,
+    rays: fill::Rays,
+    lighting: shade::Lighting,
+    /// The scene's materials, indexed like [`Scene::materials`].
+    surfaces: Vec<shade::Surface>,
+    vertices: vertex::Vertices,
+    setup: setup::Setup,
+}
+
+impl Reference {
+    /// Validates `scene` and the resolution, then runs the vertex and setup stages.
+    pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self> {
+        scene.validate()?;
+        check_resolution(width, height, MAX_VIEWPORT)?;
+        let vertices = vertex::run(scene, width, height);
+        let setup = setup::run(scene, &vertices, width, height);
+        let bg = scene.background.to_array().map(|c| to_unorm8(c as f64));
+        Ok(Reference {
+            width,
+            height,
+            triangles_in: scene.triangle_count() as u64,
+            background: Rgba(bg),
+            rays: fill::Rays::new(scene, width, height),
+            lighting: shade::Lighting::new(scene),
+            surfaces: scene.materials.iter().map(shade::Surface::from).collect(),
+            vertices,
+            setup,
+        })
+    }
+
+    /// World-space vertices of input triangle `t` (which must be in range).
+    fn world(&self, t: u32) -> [DVec3; 3] {
+        self.setup.tris[t as usize].v.map(|i| self.vertices.world[i])
+    }
+
+    /// World-space normals (not normalised) of input triangle `t`.
+    fn normals(&self, t: u32) -> [DVec3; 3] {
+        self.setup.tris[t as usize].v.map(|i| self.vertices.normal[i])
+    }
+
+    /// The shaded colour of input triangle `t` at pixel (x, y) seen from the `back` side.
+    fn shade_pixel(&self, t: u32, x: u32, y: u32, back: bool) -> Option<[f64; 3]> {
+        let hit = self.rays.cast(&self.world(t), x, y)?;
+        let surface = &self.surfaces[self.setup.tris[t as usize].material];
+        Some(shade::shade(
+            &self.lighting,
+            surface,
+            &self.world(t),
+            &self.normals(t),
+            hit.bary,
+            back,
+        ))
+    }
+
+    /// Renders the prepared scene: fill (coverage, depth, visibility), then shade.
+    pub fn render(&self) -> Frame {
+        let (w, h) = (self.width, self.height);
+        let vis = fill::run(&self.setup.fans, |t| self.world(t), &self.rays, w, h);
+        // The f64 buffer is the largest one; convert it first so it can be freed before the
+        // colour image is allocated (at 16384 x 16384 every buffer is gigabytes).
+        let depth: Vec<f32> = vis.depth.iter().map(|&d| d as f32).collect();
+        drop(vis.depth);
+        let mut color = RgbaImage::from_pixel(w, h, self.background);
+        for y in 0..h {
+            for x in 0..w {
+                let i = y as usize * w as usize + x as usize;
+                let t = vis.tri[i];
+                if t == NO_TRIANGLE {
+                    continue;
+                }
+                // fill::run cast this very ray successfully, so the hit exists; the fallback
+                // to black is only there to keep the function total.
+                let rgb = self.shade_pixel(t, x, y, vis.back[i]).unwrap_or([0.0; 3]);
+                let [r, g, b] = rgb.map(to_unorm8);
+                color.put_pixel(x, y, Rgba([r, g, b, 255]));
+            }
+        }
+        Frame {
+            color,
+            depth,
+            triangle: vis.tri,
+            stats: FrameStats {
+                triangles_in: self.triangles_in,
+                triangles_drawn: self.setup.fans.len() as u64,
+                bin_entries: 0,
+                stage_ms: None,
+            },
+        }
+    }
+
+    /// f64 depth z/w of the plane of input triangle `triangle` at the centre of pixel (x, y),
+    /// by ray casting; `None` if the ray misses the plane (parallel) or the id is out of
+    /// range.  The pixel need not be covered by the triangle (nor lie in the viewport).
+    pub fn depth_at(&self, triangle: u32, x: u32, y: u32) -> Option<f64> {
+        if triangle as usize >= self.setup.tris.len() {
+            return None;
+        }
+        Some(self.rays.cast(&self.world(triangle), x, y)?.depth)
+    }
+
+    /// The f64 shaded colour (rgb, each channel clamped to [0, 1]) of `triangle` at pixel
+    /// (x, y), as [`Reference::render`] computes it when that triangle is visible there;
+    /// `None` if the id is out of range or the ray misses the triangle's plane.
+    ///
+    /// Which side is lit comes from the surviving fan piece of the triangle that covers the
+    /// pixel; if none covers it, from its first surviving piece; if none survived setup, the
+    /// front side.
+    pub fn shade_at(&self, triangle: u32, x: u32, y: u32) -> Option<[f64; 3]> {
+        let t = triangle as usize;
+        if t >= self.setup.tris.len() {
+            return None;
+        }
+        let pieces = &self.setup.fans[self.setup.first[t]..self.setup.first[t + 1]];
+        let back = pieces
+            .iter()
+            .find(|f| fill::covers(f, x, y))
+            .or(pieces.first())
+            .is_some_and(|f| f.back);
+        self.shade_pixel(triangle, x, y, back)
+    }
+}
+
+/// Renders `scene` at `width` x `height` with the reference.
+pub fn render(scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+    Ok(Reference::new(scene, width, height)?.render())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Camera, Light, Material, Mesh};
+    use glam::{Mat4, Vec3};
+
+    /// A camera on the +z axis looking at the origin with a 90 degree field of view: at the
+    /// z = 0 plane one world unit is `size / 10` pixels.
+    fn camera(eye: Vec3, target: Vec3) -> Camera {
+        Camera {
+            eye,
+            target,
+            up: Vec3::Y,
+            fov_y: 90f32.to_radians(),
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+
+    fn material(two_sided: bool) -> Material {
+        Material {
+            two_sided,
+            ..Material::default()
+        }
+    }
+
+    /// A mesh of independent triangles, all with the same normal.
+    fn mesh(tris: &[[Vec3; 3]], normal: Vec3) -> Mesh {
+        let positions: Vec<Vec3> = tris.iter().flatten().copied().collect();
+        Mesh {
+            normals: vec![normal; positions.len()],
+            triangles: (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
+            positions,
+        }
+    }
+
+    /// A scene with one object made of `tris`, front side towards +z, one light at the eye.
+    fn scene(tris: &[[Vec3; 3]], two_sided: bool) -> Scene {
+        let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
+        let m = s.add_material(material(two_sided));
+        s.add_object(mesh(tris, Vec3::Z), Mat4::IDENTITY, m);
+        s.lights.push(Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE, Vec3::new(1.0, 0.0, 0.0)));
+        s
+    }
+
+    fn drawn(f: &Frame) -> usize {
+        f.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count()
+    }
+
+    /// Depth z/w of a point at view distance d.
+    fn depth_at_distance(cam: &Camera, d: f64) -> f64 {
+        let (n, fa) = (cam.near as f64, cam.far as f64);
+        fa * (d - n) / (d * (fa - n))
+    }
+
+    #[test]
+    fn single_triangle_covers_its_area() {
+        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(3.0, -1.0, 0.0), Vec3::new(0.0, 2.5, 0.0)];
+        let s = scene(&[t], false);
+        let f = render(&s, 64, 64).unwrap();
+        // World area 10.25 at 6.4 pixels per unit.
+        let expect = 10.25 * 6.4 * 6.4;
+        let n = drawn(&f) as f64;
+        assert!((n - expect).abs() < 0.05 * expect, "{n} vs {expect}");
+        assert_eq!(f.stats.triangles_in, 1);
+        assert_eq!(f.stats.triangles_drawn, 1);
+        assert_eq!((f.stats.bin_entries, f.stats.stage_ms.clone()), (0, None));
+        let bg = s.background.to_array().map(|c| to_unorm8(c as f64));
+        let d = depth_at_distance(&s.camera, 5.0);
+        for (i, &id) in f.triangle.iter().enumerate() {
+            let px = f.color.as_raw()[4 * i..4 * i + 4].to_vec();
+            if id == NO_TRIANGLE {
+                assert_eq!(f.depth[i], f32::INFINITY);
+                assert_eq!(px, bg);
+            } else {
+                assert_eq!(id, 0);
+                assert!((f.depth[i] as f64 - d).abs() < 1e-6);
+                assert_ne!(px, bg);
+                assert_eq!(px[3], 255);
+            }
+        }
+    }
+
+    #[test]
+    fn quad_halves_cover_the_same_pixels_in_either_split() {
+        // A quad split along either diagonal (and in the other vertex order) must cover the
+        // same pixels: its outer edges are the same snapped segments, and each pixel on the
+        // diagonal goes to exactly one half (counted per pixel in fill.rs's tests).
+        let q = [
+            Vec3::new(-3.1, -2.3, 0.0),
+            Vec3::new(2.7, -3.0, 0.0),
+            Vec3::new(3.3, 2.9, 0.0),
+            Vec3::new(-2.2, 3.4, 0.0),
+        ];
+        let splits = [
+            [[q[0], q[1], q[2]], [q[0], q[2], q[3]]],
+            [[q[1], q[2], q[3]], [q[1], q[3], q[0]]],
+            [[q[3], q[0], q[2]], [q[2], q[0], q[1]]],
+        ];
+        let masks: Vec<Vec<bool>> = splits
+            .iter()
+            .map(|split| {
+                let f = render(&scene(split, false), 64, 64).unwrap();
+                assert!(f.triangle.iter().all(|&t| t <= 1 || t == NO_TRIANGLE));
+                assert!(f.triangle.contains(&0) && f.triangle.contains(&1));
+                f.triangle.iter().map(|&t| t != NO_TRIANGLE).collect()
+            })
+            .collect();
+        assert_eq!(masks[0], masks[1]);
+        assert_eq!(masks[0], masks[2]);
+        // Shoelace area of the quad, in pixels.
+        let area: f32 = (0..4).map(|i| q[i].x * q[(i + 1) % 4].y - q[i].y * q[(i + 1) % 4].x).sum();
+        let expect = (area.abs() / 2.0 * 6.4 * 6.4) as f64;
+        let n = masks[0].iter().filter(|&&b| b).count() as f64;
+        assert!((n - expect).abs() < 0.03 * expect, "{n} vs {expect}");
+    }
+
+    #[test]
+    fn back_faces_are_culled_only_for_one_sided_materials() {
+        let front = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let back = [front[0], front[2], front[1]];
+        let one = render(&scene(&[back], false), 32, 32).unwrap();
+        assert_eq!(drawn(&one), 0);
+        assert_eq!(one.stats.triangles_drawn, 0);
+
+        // Two-sided: drawn, and lit with the negated normal.  The back triangle's own normal
+        // points away from the camera (-z); negated it faces the light at the eye, so the
+        // image equals that of the front triangle with normal +z.
+        let mut s = scene(&[back], true);
+        s.objects[0].mesh.normals = vec![-Vec3::Z; 3];
+        let two = render(&s, 32, 32).unwrap();
+        let reference = render(&scene(&[front], true), 32, 32).unwrap();
+        assert!(drawn(&two) > 50);
+        assert_eq!(two.stats.triangles_drawn, 1);
+        assert_eq!(two.triangle, reference.triangle);
+        assert_eq!(two.color, reference.color);
+        // Diffuse light did reach it: brighter than ambient alone (0.2 * 0.2 -> 10).
+        let i = two.triangle.iter().position(|&t| t == 0).unwrap();
+        assert!(two.color.as_raw()[4 * i] > 100);
+    }
+
+    #[test]
+    fn triangle_crossing_the_near_plane_covers_the_lower_half() {
+        // A ground triangle at y = -1 reaching from far behind the camera to far ahead of it:
+        // clipped by the near plane, the guard band and the far plane, it must cover exactly
+        // the rows below the horizon (the middle of the image).
+        let mut s = Scene::new(camera(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0)));
+        let m = s.add_material(material(false));
+        let t = [
+            Vec3::new(-1000.0, -1.0, 1000.0),
+            Vec3::new(1000.0, -1.0, 1000.0),
+            Vec3::new(0.0, -1.0, -1000.0),
+        ];
+        s.add_object(mesh(&[t], Vec3::Y), Mat4::IDENTITY, m);
+        s.lights.push(Light::point(Vec3::new(0.0, 5.0, -5.0), Vec3::ONE, Vec3::X));
+        let r = Reference::new(&s, 64, 64).unwrap();
+        let f = r.render();
+        assert!(f.stats.triangles_drawn >= 1);
+        for y in 0..64u32 {
+            for x in 0..64u32 {
+                let i = (y * 64 + x) as usize;
+                if y >= 32 {
+                    assert_eq!(f.triangle[i], 0, "pixel ({x},{y})");
+                    assert!((0.0..=1.0).contains(&f.depth[i]), "depth {}", f.depth[i]);
+                    let c = r.shade_at(0, x, y).unwrap();
+                    assert!(c.iter().all(|v| v.is_finite()));
+                } else {
+                    assert_eq!(f.triangle[i], NO_TRIANGLE, "pixel ({x},{y})");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn huge_triangle_is_clipped_to_the_guard_band() {
+        // Vertices about 1e5 pixels from the centre, far beyond the 32768-pixel guard band.
+        let u = 1e5 / 6.4;
+        let t = [Vec3::new(-u, -u, 0.0), Vec3::new(u, -u, 0.0), Vec3::new(0.0, u, 0.0)];
+        let s = scene(&[t], false);
+        let f = render(&s, 64, 64).unwrap();
+        assert!(f.stats.triangles_drawn >= 1);
+        assert!(f.triangle.iter().all(|&t| t == 0));
+        let d = depth_at_distance(&s.camera, 5.0);
+        assert!(f.depth.iter().all(|&z| (z as f64 - d).abs() < 1e-6));
+    }
+
+    #[test]
+    fn equal_depths_go_to_the_smaller_id_and_nearer_wins() {
+        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let f = render(&scene(&[t, t], false), 32, 32).unwrap();
+        assert!(drawn(&f) > 50);
+        assert!(f.triangle.iter().all(|&id| id == 0 || id == NO_TRIANGLE));
+
+        // A smaller triangle in front (z = 1) hides part of the first one.
+        let near = t.map(|v| v * 0.5 + Vec3::Z);
+        let r = Reference::new(&scene(&[t, near], false), 32, 32).unwrap();
+        let f = r.render();
+        let c = (16 * 32 + 16) as usize;
+        assert_eq!(f.triangle[c], 1);
+        assert!(f.triangle.contains(&0));
+        for (i, &id) in f.triangle.iter().enumerate() {
+            if id != NO_TRIANGLE {
+                let (x, y) = (i as u32 % 32, i as u32 / 32);
+                let d = r.depth_at(id, x, y).unwrap();
+                assert_eq!(f.depth[i], d as f32);
+                if id == 1 {
+                    assert!(r.depth_at(0, x, y).unwrap() > d);
+                }
+            }
+        }
+        assert_eq!(r.depth_at(2, 0, 0), None);
+        assert_eq!(r.shade_at(2, 0, 0), None);
+    }
+
+    #[test]
+    fn phong_at_one_pixel_matches_hand_computation() {
+        // 3x3 image: the centre pixel's ray is the camera axis, hitting the z = 0 plane at the
+        // origin, so P = 0, N = V = +z.
+        let big = [Vec3::new(-9.0, -9.0, 0.0), Vec3::new(9.0, -9.0, 0.0), Vec3::new(0.0, 9.0, 0.0)];
+        let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
+        s.ambient = Vec3::splat(0.2);
+        let m = s.add_material(Material::new(
+            "test",
+            Vec3::new(0.1, 0.2, 0.4),
+            Vec3::splat(0.6),
+            Vec3::splat(0.25),
+            2.0,
+        ));
+        s.add_object(mesh(&[big], Vec3::Z), Mat4::IDENTITY, m);
+        // L = (0, 0.6, 0.8), d = 5, f_att = 1 / (1 + 0.04 * 25) = 0.5, N.L = 0.8,
+        // R = (0, -0.6, 0.8), R.V = 0.8, (R.V)^2 = 0.64.
+        s.lights.push(Light::point(Vec3::new(0.0, 3.0, 4.0), Vec3::ONE, Vec3::new(1.0, 0.0, 0.04)));
+        // Behind the surface: contributes nothing.
+        s.lights.push(Light::point(Vec3::new(0.0, 0.0, -3.0), Vec3::ONE, Vec3::X));
+        // I = 0.2 k_a + 0.5 (0.6 * 0.8 + 0.25 * 0.64) = 0.2 k_a + 0.32
+        let expect = [0.02 + 0.32, 0.04 + 0.32, 0.08 + 0.32];
+        let r = Reference::new(&s, 3, 3).unwrap();
+        let got = r.shade_at(0, 1, 1).unwrap();
+        for k in 0..3 {
+            assert!((got[k] - expect[k]).abs() < 1e-6, "{got:?} vs {expect:?}");
+        }
+        let f = r.render();
+        assert_eq!(f.color.get_pixel(1, 1).0, [87, 92, 102, 255]);
+    }
+
+    #[test]
+    fn shading_guards_degenerate_inputs() {
+        let lighting = shade::Lighting::new(&{
+            let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
+            s.ambient = Vec3::ZERO;
+            // Exactly at the shaded point (the origin): skipped.
+            s.lights.push(Light::point(Vec3::ZERO, Vec3::ONE, Vec3::X));
+            // Straight above, with n = 0 a full specular term: 1 * (0.5 * 1 + 0.5 * 1) = 1.
+            s.lights.push(Light::point(Vec3::new(0.0, 0.0, 1.0), Vec3::splat(0.25), Vec3::X));
+            s
+        });
+        let surface = shade::Surface {
+            ka: DVec3::ONE,
+            kd: DVec3::splat(0.5),
+            ks: DVec3::splat(0.5),
+            n: 0.0,
+        };
+        let p = [DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0)];
+        let bary = [0.25, 0.25, 0.5];
+        // Normals that cancel at this point: the face normal (+z) stands in.
+        let n = [DVec3::Z, DVec3::Z, -DVec3::Z];
+        assert_eq!(shade::shade(&lighting, &surface, &p, &n, bary, false), [0.25; 3]);
+        // Seen from the back, N = -z faces away from both lights: black.
+        assert_eq!(shade::shade(&lighting, &surface, &p, &n, bary, true), [0.0; 3]);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let s = scene(&[t], false);
+        assert!(Reference::new(&s, 0, 10).is_err());
+        assert!(Reference::new(&s, 10, MAX_VIEWPORT + 1).is_err());
+        let mut bad = s.clone();
+        bad.objects[0].material = 5;
+        assert!(render(&bad, 10, 10).is_err());
+    }
+}

@@ -6,6 +6,7 @@
 pub mod camera;
 pub mod mesh;
 pub mod obj;
+pub mod presets;
 pub mod procedural;
 
 pub use camera::Camera;
@@ -251,9 +252,3 @@ impl Scene {
     }
 }
 
-impl Scene {
-    /// The built-in default scene.
-    pub fn default_scene() -> Scene {
-        todo!()
-    }
-}

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Sets up the machine if needed, then runs the whole test suite with the Vulkan validation
+# layer on (FIATLUX_VALIDATE=1): any validation message fails the test that caused it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+export PATH="$HOME/.cargo/bin:$PATH"
+export FIATLUX_VALIDATE=1
+# Mesa's shader cache would make compile times depend on earlier runs.
+export MESA_SHADER_CACHE_DISABLE=true
+cargo test --all-targets "$@"
+cargo test --doc

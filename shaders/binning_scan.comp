@@ -1,0 +1,48 @@
+#version 450
+// binning stage, between the count and scatter passes: exclusive prefix sum of tile_count in
+// one workgroup.  Each invocation scans a contiguous run of ceil(tiles / SCAN_WG_SIZE) tiles
+// (<= 4096 at 16384x16384), then the run totals are scanned.
+// Consumes: tile_count[] (entries per tile).  Produces: tile_start[] (first entry of each tile),
+// tile_count[] overwritten with the same values (the scatter cursors), counters.bin_total and
+// counters.tiles_nonempty.
+#include "common.glsl"
+layout(local_size_x = SCAN_WG_SIZE) in;
+
+shared uint run_sum[SCAN_WG_SIZE];
+shared uint run_nonempty[SCAN_WG_SIZE];
+
+void main() {
+    uint tiles = frame.tiles_x * frame.tiles_y;
+    uint per = (tiles + SCAN_WG_SIZE - 1u) / SCAN_WG_SIZE;
+    uint lane = gl_LocalInvocationID.x;
+    uint begin = min(lane * per, tiles);
+    uint end = min(begin + per, tiles);
+    uint sum = 0u, nonempty = 0u;
+    for (uint i = begin; i < end; ++i) {
+        uint c = tile_count[i];
+        sum += c;
+        nonempty += c > 0u ? 1u : 0u;
+    }
+    run_sum[lane] = sum;
+    run_nonempty[lane] = nonempty;
+    barrier();
+    if (lane == 0u) {
+        uint acc = 0u, ne = 0u;
+        for (uint i = 0u; i < SCAN_WG_SIZE; ++i) {
+            uint s = run_sum[i];
+            run_sum[i] = acc;
+            acc += s;
+            ne += run_nonempty[i];
+        }
+        counters.bin_total = acc;
+        counters.tiles_nonempty = ne;
+    }
+    barrier();
+    uint acc = run_sum[lane];
+    for (uint i = begin; i < end; ++i) {
+        uint c = tile_count[i];
+        tile_start[i] = acc;
+        tile_count[i] = acc;
+        acc += c;
+    }
+}

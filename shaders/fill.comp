@@ -1,0 +1,57 @@
+#version 450
+// fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair.
+// Consumes: bins[] (from binning), raster[] (from setup), interp[] (depth planes, from setup).
+// Produces: depth_id[]: per pixel the atomicMin of (depth bits << 32 | triangle id).  Depth is
+// a non-negative float, whose bits order like the values, so the minimum is the nearest surface
+// and equal depths go to the smaller id, whatever order the invocations run in.
+#include "common.glsl"
+#include "raster.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+// Narrows [x0, x1] to the pixels x of a row where the edge value A*(256x + 128) + R >= 0, with
+// R = B*Y + C the row's part of the edge function: exact integer arithmetic, no stepping.
+void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
+    int64_t K = A * 128l + R;
+    if (A > 0l) {
+        x0 = max(x0, -floor_div(K, A * 256l));  // x >= ceil(-K / 256A)
+    } else if (A < 0l) {
+        x1 = min(x1, floor_div(K, -A * 256l));  // x <= floor(K / 256|A|)
+    } else if (K < 0l) {
+        x1 = x0 - 1l;                           // horizontal edge: the row is outside
+    }
+}
+
+void main() {
+    uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    if (k >= counters.bin_total || counters.bin_total > frame.bin_capacity) return;
+    uvec2 entry = bins[k];
+    RasterTri r = raster[entry.x];
+    int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
+    int ts = int(TILE_SIZE);
+    ivec2 lo = max(ivec2(tx, ty) * ts, r.bbox.xy);
+    ivec2 hi = min(ivec2(tx, ty) * ts + ts - 1, r.bbox.zw);
+    Edges e = edges_of(r);
+    TriInterp ti = interp[r.tri];
+    vec3 dp = ti.depth.xyz;
+    uint64_t id = uint64_t(r.tri);
+
+    for (int y = lo.y; y <= hi.y; ++y) {
+        // The span of row y, exactly: for each edge, A*(256x + 128) + (B*Y + C) >= 0 solved
+        // for the integer x.
+        int64_t Y = int64_t(y) * 256l + 128l;
+        int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
+        i64vec3 R = e.B * Y + e.C;
+        span(e.A.x, R.x, x0, x1);
+        span(e.A.y, R.y, x0, x1);
+        span(e.A.z, R.z, x0, x1);
+        float row = dp.y * (float(y) + 0.5 - ti.origin.y) + dp.z;
+        uint base = uint(y) * frame.width;
+        for (int x = int(x0); x <= int(x1); ++x) {
+            float d = dp.x * (float(x) + 0.5 - ti.origin.x) + row;
+            // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
+            d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
+            uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
+            atomicMin(depth_id[base + uint(x)], key);
+        }
+    }
+}

@@ -1,0 +1,61 @@
+// Integer edge functions of a RasterTri, shared by binning and fill.
+// Coordinates are sub-pixel (8 bits) and below 2^24 in magnitude (guard band), so A and B are
+// below 2^25 and every edge value A*(X - Xa) + B*(Y - Ya) below 2^51: exact in int64.
+
+// Pixel centres inside the bounding box of a, b, c, clamped to the viewport:
+// (xmin, ymin, xmax, ymax), empty when min > max.  Centre of pixel x is 256x + 128.
+ivec4 pixel_bbox(ivec2 a, ivec2 b, ivec2 c) {
+    ivec2 lo = min(a, min(b, c));
+    ivec2 hi = max(a, max(b, c));
+    // ceil((lo - 128) / 256) and floor((hi - 128) / 256); arithmetic shift floors.
+    ivec2 plo = (lo - 128 + 255) >> SUBPIXEL_BITS;
+    ivec2 phi = (hi - 128) >> SUBPIXEL_BITS;
+    plo = max(plo, ivec2(0));
+    phi = min(phi, ivec2(int(frame.width) - 1, int(frame.height) - 1));
+    return ivec4(plo, phi);
+}
+
+// Component i belongs to the edge from vertex i to vertex i+1.  (Vectors, not arrays: Mesa
+// 22.3's lavapipe miscompiles dynamically indexed local arrays of 64-bit integers.)
+struct Edges {
+    i64vec3 A;    // coefficient of X (= Ya - Yb)
+    i64vec3 B;    // coefficient of Y (= Xb - Xa)
+    i64vec3 C;    // value at the sub-pixel origin (0, 0), minus the fill-rule bias
+};
+
+// A pixel centre (X, Y) is covered when A X + B Y + C >= 0 for all three edges: C carries a
+// bias of -1 on edges that are neither top (A == 0, B > 0: horizontal with the interior below)
+// nor left (A > 0), which turns > 0 into >= 0 only on top-left edges (Vulkan's fill rule).
+Edges edges_of(RasterTri r) {
+    i64vec3 x = i64vec3(r.x0, r.x1, r.x2);
+    i64vec3 y = i64vec3(r.y0, r.y1, r.y2);
+    i64vec3 xn = x.yzx;  // the edge's end vertex
+    i64vec3 yn = y.yzx;
+    Edges e;
+    e.A = y - yn;
+    e.B = xn - x;
+    i64vec3 bias = i64vec3(
+        (e.A.x > 0l || (e.A.x == 0l && e.B.x > 0l)) ? 0l : 1l,
+        (e.A.y > 0l || (e.A.y == 0l && e.B.y > 0l)) ? 0l : 1l,
+        (e.A.z > 0l || (e.A.z == 0l && e.B.z > 0l)) ? 0l : 1l);
+    e.C = -e.A * x - e.B * y - bias;
+    return e;
+}
+
+// Tiles (tx0, ty0, tx1, ty1) overlapped by the triangle's pixel bounding box.
+ivec4 tile_range(RasterTri r) {
+    return r.bbox / int(TILE_SIZE);
+}
+
+// Whether any pixel centre of tile (tx, ty) inside the triangle's bounding box can be covered:
+// each edge is tested at the box corner where it is largest.  Conservative, never misses.
+bool tile_touched(RasterTri r, Edges e, int tx, int ty) {
+    int ts = int(TILE_SIZE);
+    ivec2 p0 = max(ivec2(tx, ty) * ts, r.bbox.xy);
+    ivec2 p1 = min(ivec2(tx, ty) * ts + ts - 1, r.bbox.zw);
+    int64_t X0 = int64_t(p0.x) * 256l + 128l, X1 = int64_t(p1.x) * 256l + 128l;
+    int64_t Y0 = int64_t(p0.y) * 256l + 128l, Y1 = int64_t(p1.y) * 256l + 128l;
+    i64vec3 X = i64vec3(e.A.x > 0l ? X1 : X0, e.A.y > 0l ? X1 : X0, e.A.z > 0l ? X1 : X0);
+    i64vec3 Y = i64vec3(e.B.x > 0l ? Y1 : Y0, e.B.y > 0l ? Y1 : Y0, e.B.z > 0l ? Y1 : Y0);
+    return !any(lessThan(e.A * X + e.B * Y + e.C, i64vec3(0l)));
+}

@@ -1,0 +1,158 @@
+#version 450
+// setup stage: one invocation per input triangle.
+// Consumes: indices, clip[] (from vertex), objects/materials (culling mode).
+// Produces: raster[] (snapped, oriented fan triangles, appended at counters.raster_count) and
+// interp[t] (perspective-correct interpolation and depth planes of input triangle t).
+// Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
+// value decides coverage.
+#include "common.glsl"
+#include "raster.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+// Signed distance to clip plane p, in the contract's order: near, far, left, right, top, bottom.
+// The guard band (gx, gy) bounds every snapped coordinate (see GUARD_BAND_PX).
+float plane_distance(vec4 c, uint p) {
+    precise float d;
+    float gx = frame.ndc_scale.z;
+    float gy = frame.ndc_scale.w;
+    if (p == 0u) d = c.z;
+    else if (p == 1u) d = c.w - c.z;
+    else if (p == 2u) d = gx * c.w + c.x;
+    else if (p == 3u) d = gx * c.w - c.x;
+    else if (p == 4u) d = gy * c.w + c.y;
+    else d = gy * c.w - c.y;
+    return d;
+}
+
+ivec2 snap(vec4 c) {
+    precise float fx = (c.x / c.w + 1.0) * frame.ndc_scale.x;
+    precise float fy = (c.y / c.w + 1.0) * frame.ndc_scale.y;
+    return ivec2(roundEven(fx), roundEven(fy));
+}
+
+void main() {
+    uint t = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    if (t >= frame.triangle_count) return;
+    uint i0 = indices[3u * t];
+    uint i1 = indices[3u * t + 1u];
+    uint i2 = indices[3u * t + 2u];
+    vec4 c0 = clip[i0];
+    vec4 c1 = clip[i1];
+    vec4 c2 = clip[i2];
+    if (any(isnan(c0)) || any(isnan(c1)) || any(isnan(c2)) ||
+        any(isinf(c0)) || any(isinf(c1)) || any(isinf(c2))) return;
+    // Off the view frustum's sides entirely: nothing to draw (skips clipping work).
+    if ((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w) ||
+        (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) return;
+    bool cull_back = (objects[vertices[i0].object].flags & OBJECT_CULL_BACK) != 0u;
+
+    vec4 poly[MAX_CLIP_VERTS];
+    // Barycentrics of each polygon vertex in the input triangle, for the interpolation planes.
+    vec3 bary[MAX_CLIP_VERTS];
+    poly[0] = c0; poly[1] = c1; poly[2] = c2;
+    bary[0] = vec3(1, 0, 0); bary[1] = vec3(0, 1, 0); bary[2] = vec3(0, 0, 1);
+    uint n = 3u;
+    uint outside_any = 0u;
+    for (uint p = 0u; p < 6u; ++p) {
+        float d0 = plane_distance(c0, p), d1 = plane_distance(c1, p), d2 = plane_distance(c2, p);
+        if (d0 < 0.0 && d1 < 0.0 && d2 < 0.0) return;  // rejected
+        if (d0 < 0.0 || d1 < 0.0 || d2 < 0.0) outside_any |= 1u << p;
+    }
+    if (outside_any != 0u) {
+        // Sutherland-Hodgman against each crossed plane, in order.
+        vec4 next_poly[MAX_CLIP_VERTS];
+        vec3 next_bary[MAX_CLIP_VERTS];
+        for (uint p = 0u; p < 6u; ++p) {
+            if ((outside_any & (1u << p)) == 0u) continue;
+            uint m = 0u;
+            for (uint k = 0u; k < n; ++k) {
+                vec4 cur = poly[k];
+                vec4 nxt = poly[(k + 1u) % n];
+                float dc = plane_distance(cur, p);
+                float dn = plane_distance(nxt, p);
+                if (dc >= 0.0) {
+                    next_bary[m] = bary[k];
+                    next_poly[m++] = cur;
+                }
+                if ((dc >= 0.0) != (dn >= 0.0)) {
+                    // From the inside end toward the outside end, so both triangles sharing
+                    // this edge compute the same point.
+                    vec4 a = dc >= 0.0 ? cur : nxt;
+                    vec4 b = dc >= 0.0 ? nxt : cur;
+                    float da = dc >= 0.0 ? dc : dn;
+                    float db = dc >= 0.0 ? dn : dc;
+                    precise float tt = da / (da - db);
+                    precise vec4 v = a + tt * (b - a);
+                    vec3 ba = dc >= 0.0 ? bary[k] : bary[(k + 1u) % n];
+                    vec3 bb = dc >= 0.0 ? bary[(k + 1u) % n] : bary[k];
+                    next_bary[m] = ba + tt * (bb - ba);
+                    next_poly[m++] = v;
+                }
+            }
+            n = m;
+            if (n < 3u) return;
+            for (uint k = 0u; k < n; ++k) {
+                poly[k] = next_poly[k];
+                bary[k] = next_bary[k];
+            }
+        }
+    }
+
+    ivec2 s0 = snap(poly[0]);
+    ivec2 s1 = snap(poly[1]);
+    ivec4 box = ivec4(int(frame.width), int(frame.height), -1, -1);
+    bool back = false;
+    for (uint k = 2u; k < n; ++k) {
+        ivec2 s2 = snap(poly[k]);
+        ivec2 a = s0, b = s1, c = s2;
+        s1 = s2;
+        int64_t area = int64_t(b.x - a.x) * int64_t(c.y - a.y) - int64_t(b.y - a.y) * int64_t(c.x - a.x);
+        if (area == 0l) continue;                 // zero area
+        if (area > 0l) {
+            back = true;
+            if (cull_back) continue;              // back-facing, one-sided material
+        } else {
+            ivec2 tmp = b; b = c; c = tmp;       // orient: interior has positive edge functions
+        }
+        ivec4 bb = pixel_bbox(a, b, c);
+        if (bb.x > bb.z || bb.y > bb.w) continue; // covers no pixel centre of the viewport
+        uint slot = atomicAdd(counters.raster_count, 1u);
+        if (slot < frame.raster_capacity) {
+            raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, 0u, bb);
+        }
+        box = ivec4(min(box.xy, bb.xy), max(box.zw, bb.zw));
+    }
+    if (box.x > box.z) return;  // nothing drawn: shade never reads interp[t]
+
+    // Interpolation planes: depth z/w and b_i/w are affine in screen space.  They are fitted
+    // through the fan triangle of largest area, in pixels relative to its first vertex (well
+    // conditioned even for tiny triangles, unlike inverting the 3x3 of clip positions in f32).
+    vec2 half_size = 0.5 * vec2(frame.width, frame.height);
+    vec2 q0 = (poly[0].xy / poly[0].w + 1.0) * half_size;
+    uint best = 2u;
+    float best_area = -1.0;
+    for (uint k = 2u; k < n; ++k) {
+        vec2 e1 = (poly[k - 1u].xy / poly[k - 1u].w + 1.0) * half_size - q0;
+        vec2 e2 = (poly[k].xy / poly[k].w + 1.0) * half_size - q0;
+        float area = abs(e1.x * e2.y - e1.y * e2.x);
+        if (area > best_area) { best_area = area; best = k; }
+    }
+    vec4 pa = poly[0], pb = poly[best - 1u], pc = poly[best];
+    vec2 e1 = (pb.xy / pb.w + 1.0) * half_size - q0;
+    vec2 e2 = (pc.xy / pc.w + 1.0) * half_size - q0;
+    float inv_area = 1.0 / (e1.x * e2.y - e1.y * e2.x);
+    // Values at the three vertices: (z/w, b0/w, b1/w, b2/w).
+    vec4 fa = vec4(pa.z, bary[0]) / pa.w;
+    vec4 fb = vec4(pb.z, bary[best - 1u]) / pb.w;
+    vec4 fc = vec4(pc.z, bary[best]) / pc.w;
+    vec4 ddx = ((fb - fa) * e2.y - (fc - fa) * e1.y) * inv_area;
+    vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
+    // Relative to the centre of the drawn pixels, to keep f32 cancellation small.
+    vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
+    vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
+    interp[t].origin = vec4(o, 1.0, back ? 1.0 : 0.0);
+    interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
+    interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
+    interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
+    interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
+}

@@ -1,0 +1,28 @@
+#version 450
+// vertex stage.
+// Consumes: vertices (object space), objects (matrices).
+// Produces: clip[] (clip-space position per vertex, for setup) and world[] (world-space position
+// and normal per vertex, for shade).
+#include "common.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+void main() {
+    uint i = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    if (i >= frame.vertex_count) return;
+    VertexIn v = vertices[i];
+    mat4 m = objects[v.object].mvp;
+    // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
+    // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
+    // coverage, decided by these values alone, matches exactly.
+    precise float cx = ((m[0][0] * v.px + m[1][0] * v.py) + m[2][0] * v.pz) + m[3][0];
+    precise float cy = ((m[0][1] * v.px + m[1][1] * v.py) + m[2][1] * v.pz) + m[3][1];
+    precise float cz = ((m[0][2] * v.px + m[1][2] * v.py) + m[2][2] * v.pz) + m[3][2];
+    precise float cw = ((m[0][3] * v.px + m[1][3] * v.py) + m[2][3] * v.pz) + m[3][3];
+    clip[i] = vec4(cx, cy, cz, cw);
+
+    ObjectGpu o = objects[v.object];
+    vec4 wp = o.model * vec4(v.px, v.py, v.pz, 1.0);
+    vec3 wn = mat3(o.normal0.xyz, o.normal1.xyz, o.normal2.xyz) * vec3(v.nx, v.ny, v.nz);
+    world[i].position = vec4(wp.xyz, 1.0);
+    world[i].normal = vec4(wn, 0.0);
+}

@@ -1,0 +1,152 @@
+//! Pixel-by-pixel agreement between two frames, judged with the CPU reference.
+
+use crate::abi::NO_TRIANGLE;
+use crate::raster::DEPTH_TIE_EPSILON;
+use crate::reference::Reference;
+use crate::{Error, Frame, Result};
+use image::{Rgba, RgbaImage};
+use std::path::Path;
+
+/// How far a frame is from the reference frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Agreement {
+    /// Pixels covered in one frame and not in the other.
+    pub coverage_px: u64,
+    /// Pixels covered in both whose visible triangle differs by more than a depth tie.
+    pub visibility_px: u64,
+    /// Pixels whose visible triangle differs, where the two surfaces' reference depths are
+    /// within [`DEPTH_TIE_EPSILON`]: real ties, reported, not errors.
+    pub tie_px: u64,
+    /// Largest colour difference, in 1/255 steps, over pixels where the triangle agrees.
+    pub max_abs: u8,
+    /// Root mean square colour difference, in 1/255 steps, over the same pixels and channels.
+    pub rmse: f64,
+    /// Peak signal-to-noise ratio in dB from `rmse` (infinite when identical).
+    pub psnr: f64,
+    /// Pixels compared for colour.
+    pub colour_px: u64,
+}
+
+impl Agreement {
+    /// Whether the frames agree within the project's bounds: identical coverage, visibility
+    /// equal up to ties, and colour within `max_colour` steps of 1/255.
+    pub fn within(&self, max_colour: u8) -> bool {
+        self.coverage_px == 0 && self.visibility_px == 0 && self.max_abs <= max_colour
+    }
+}
+
+impl std::fmt::Display for Agreement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "coverage {} px, visibility {} px, ties {} px, colour max {}/255 rmse {:.4} psnr {:.1} dB",
+            self.coverage_px, self.visibility_px, self.tie_px, self.max_abs, self.rmse, self.psnr
+        )
+    }
+}
+
+/// Classification of one pixel.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pixel {
+    Same(u8),
+    Tie,
+    Visibility,
+    Coverage,
+}
+
+fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) -> Pixel {
+    let i = (y * want.color.width() + x) as usize;
+    let (a, b) = (want.triangle[i], got.triangle[i]);
+    if (a == NO_TRIANGLE) != (b == NO_TRIANGLE) {
+        return Pixel::Coverage;
+    }
+    if a != b {
+        let da = reference.depth_at(a, x, y);
+        let db = reference.depth_at(b, x, y);
+        return match (da, db) {
+            (Some(da), Some(db)) if (da - db).abs() <= DEPTH_TIE_EPSILON => Pixel::Tie,
+            _ => Pixel::Visibility,
+        };
+    }
+    let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
+    let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
+    Pixel::Same(d)
+}
+
+/// Compares `got` against `want` (normally the reference's own frame), pixel by pixel.
+pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agreement> {
+    let (w, h) = want.color.dimensions();
+    if got.color.dimensions() != (w, h) {
+        return Err(Error::InvalidScene(format!(
+            "frames differ in size: {:?} vs {:?}",
+            (w, h),
+            got.color.dimensions()
+        )));
+    }
+    let mut r = Agreement::default();
+    let mut sq = 0f64;
+    for y in 0..h {
+        for x in 0..w {
+            match classify(reference, want, got, x, y) {
+                Pixel::Coverage => r.coverage_px += 1,
+                Pixel::Visibility => r.visibility_px += 1,
+                Pixel::Tie => r.tie_px += 1,
+                Pixel::Same(d) => {
+                    r.max_abs = r.max_abs.max(d);
+                    r.colour_px += 1;
+                    let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
+                    for c in 0..3 {
+                        let e = pa[c] as f64 - pb[c] as f64;
+                        sq += e * e;
+                    }
+                }
+            }
+        }
+    }
+    r.rmse = if r.colour_px > 0 {
+        (sq / (3 * r.colour_px) as f64).sqrt()
+    } else {
+        0.0
+    };
+    r.psnr = if r.rmse > 0.0 {
+        20.0 * (255.0 / r.rmse).log10()
+    } else {
+        f64::INFINITY
+    };
+    Ok(r)
+}
+
+/// Writes `want.png`, `got.png` and `diff.png` into `dir`.  In the diff, magenta marks a
+/// coverage difference, red a visibility difference, yellow a depth tie, and grey levels the
+/// colour difference (scaled x32) over a dimmed copy of `want`.
+pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame) -> Result<()> {
+    let io = |e: String| Error::Io {
+        path: dir.to_path_buf(),
+        message: e,
+    };
+    std::fs::create_dir_all(dir).map_err(|e| io(e.to_string()))?;
+    let (w, h) = want.color.dimensions();
+    let mut diff = RgbaImage::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            let p = match classify(reference, want, got, x, y) {
+                Pixel::Coverage => Rgba([255, 0, 255, 255]),
+                Pixel::Visibility => Rgba([255, 0, 0, 255]),
+                Pixel::Tie => Rgba([255, 255, 0, 255]),
+                Pixel::Same(0) => {
+                    let c = want.color.get_pixel(x, y);
+                    Rgba([c[0] / 4, c[1] / 4, c[2] / 4, 255])
+                }
+                Pixel::Same(d) => {
+                    let v = (d as u32 * 32).min(255) as u8;
+                    Rgba([v, v, v, 255])
+                }
+            };
+            diff.put_pixel(x, y, p);
+        }
+    }
+    for (name, img) in [("want.png", &want.color), ("got.png", &got.color), ("diff.png", &diff)] {
+        img.save(dir.join(name)).map_err(|e| io(e.to_string()))?;
+    }
+    Ok(())
+}

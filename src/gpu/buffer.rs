@@ -1,0 +1,113 @@
+//! Storage buffers backed by gpu-allocator.
+
+use super::context::{vk_err, Context};
+use crate::{Error, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// A buffer and its memory; freed on drop.
+pub struct Buffer {
+    ctx: Arc<Context>,
+    pub(crate) raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    /// Size in bytes.
+    pub size: u64,
+    name: &'static str,
+}
+
+impl Buffer {
+    /// Creates a buffer of at least `size` bytes (never zero: Vulkan forbids empty buffers).
+    pub fn new(
+        ctx: &Arc<Context>,
+        name: &'static str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self> {
+        let size = size.max(16).next_multiple_of(16);
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let device = &ctx.device;
+        // SAFETY: valid device and create info.
+        let raw = unsafe { device.create_buffer(&info, None) }
+            .map_err(vk_err(format!("creating buffer {name} ({size} bytes)")))?;
+        // SAFETY: `raw` was just created from this device.
+        let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
+        let allocation = ctx
+            .allocator
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the buffer has no memory bound and is not in use.
+                unsafe { device.destroy_buffer(raw, None) };
+                return Err(Error::Memory {
+                    context: format!("buffer {name} ({size} bytes)"),
+                    message: e.to_string(),
+                });
+            }
+        };
+        // SAFETY: memory and offset come from an allocation made for these requirements.
+        let bound = unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
+        let buffer = Buffer {
+            ctx: ctx.clone(),
+            raw,
+            allocation: Some(allocation),
+            size,
+            name,
+        };
+        bound.map_err(vk_err(format!("binding memory of buffer {name}")))?;
+        Ok(buffer)
+    }
+
+    fn mapped(&mut self) -> Result<&mut [u8]> {
+        let name = self.name;
+        self.allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .ok_or_else(|| Error::Memory {
+                context: format!("buffer {name}"),
+                message: "not host visible".into(),
+            })
+    }
+
+    /// Copies `data` to the start of a host-visible buffer.
+    pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let dst = self.mapped()?;
+        dst[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
+    /// Reads `count` values from the start of a host-visible buffer.
+    pub fn read<T: bytemuck::Pod>(&mut self, count: usize) -> Result<Vec<T>> {
+        let src = self.mapped()?;
+        let n = count * std::mem::size_of::<T>();
+        let mut out = vec![T::zeroed(); count];
+        bytemuck::cast_slice_mut::<T, u8>(&mut out).copy_from_slice(&src[..n]);
+        Ok(out)
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: the renderer waits for its fence before dropping buffers, so the GPU no longer
+        // uses this one; the allocation was made for it by the same allocator.
+        unsafe { self.ctx.device.destroy_buffer(self.raw, None) };
+        if let Some(a) = self.allocation.take() {
+            let _ = self.ctx.allocator.lock().unwrap_or_else(|p| p.into_inner()).free(a);
+        }
+    }
+}

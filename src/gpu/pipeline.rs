@@ -1,0 +1,176 @@
+//! Compute pipelines of all stages, sharing one descriptor set layout.
+
+use super::context::{vk_err, Context};
+use super::shaders;
+use crate::abi::{BINDING_COUNT, BIND_FRAME};
+use crate::Result;
+use ash::vk;
+use std::sync::Arc;
+
+/// Every compute pipeline of the renderer, one descriptor set and the layout they share.
+pub struct Pipelines {
+    ctx: Arc<Context>,
+    set_layout: vk::DescriptorSetLayout,
+    pub(crate) layout: vk::PipelineLayout,
+    pool: vk::DescriptorPool,
+    pub(crate) set: vk::DescriptorSet,
+    /// vertex stage.
+    pub vertex: vk::Pipeline,
+    /// setup stage.
+    pub setup: vk::Pipeline,
+    /// binning, small triangles.
+    pub binning: vk::Pipeline,
+    /// binning, large triangles.
+    pub binning_large: vk::Pipeline,
+    /// binning, tile prefix sum.
+    pub binning_scan: vk::Pipeline,
+    /// indirect arguments.
+    pub indirect: vk::Pipeline,
+    /// fill stage.
+    pub fill: vk::Pipeline,
+    /// shade stage.
+    pub shade: vk::Pipeline,
+}
+
+impl Pipelines {
+    /// Creates the layouts, the descriptor set and every pipeline.
+    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+        let device = &ctx.device;
+        let bindings: Vec<_> = (0..BINDING_COUNT)
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b)
+                    .descriptor_type(if b == BIND_FRAME {
+                        vk::DescriptorType::UNIFORM_BUFFER
+                    } else {
+                        vk::DescriptorType::STORAGE_BUFFER
+                    })
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let mut p = Pipelines {
+            ctx: ctx.clone(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            vertex: vk::Pipeline::null(),
+            setup: vk::Pipeline::null(),
+            binning: vk::Pipeline::null(),
+            binning_large: vk::Pipeline::null(),
+            binning_scan: vk::Pipeline::null(),
+            indirect: vk::Pipeline::null(),
+            fill: vk::Pipeline::null(),
+            shade: vk::Pipeline::null(),
+        };
+        // SAFETY (this block): plain object creation on a valid device; on error the partially
+        // filled struct is dropped, which destroys only the non-null handles.
+        unsafe {
+            p.set_layout = device
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .map_err(vk_err("creating the descriptor set layout"))?;
+            let ranges = [vk::PushConstantRange::default()
+                .stage_flags(vk::ShaderStageFlags::COMPUTE)
+                .offset(0)
+                .size(4)];
+            let set_layouts = [p.set_layout];
+            p.layout = device
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default()
+                        .set_layouts(&set_layouts)
+                        .push_constant_ranges(&ranges),
+                    None,
+                )
+                .map_err(vk_err("creating the pipeline layout"))?;
+            let sizes = [
+                vk::DescriptorPoolSize::default()
+                    .ty(vk::DescriptorType::UNIFORM_BUFFER)
+                    .descriptor_count(1),
+                vk::DescriptorPoolSize::default()
+                    .ty(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(BINDING_COUNT - 1),
+            ];
+            p.pool = device
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&sizes),
+                    None,
+                )
+                .map_err(vk_err("creating the descriptor pool"))?;
+            p.set = device
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(p.pool)
+                        .set_layouts(&set_layouts),
+                )
+                .map_err(vk_err("allocating the descriptor set"))?[0];
+            p.vertex = p.create("vertex", shaders::VERTEX)?;
+            p.setup = p.create("setup", shaders::SETUP)?;
+            p.binning = p.create("binning", shaders::BINNING)?;
+            p.binning_large = p.create("binning_large", shaders::BINNING_LARGE)?;
+            p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN)?;
+            p.indirect = p.create("indirect", shaders::INDIRECT)?;
+            p.fill = p.create("fill", shaders::FILL)?;
+            p.shade = p.create("shade", shaders::SHADE)?;
+        }
+        Ok(p)
+    }
+
+    fn create(&self, name: &str, spirv: &[u8]) -> Result<vk::Pipeline> {
+        let device = &self.ctx.device;
+        let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| crate::Error::Vulkan {
+                context: format!("reading the SPIR-V of {name}"),
+                result: e.to_string(),
+            })?;
+        // SAFETY: the SPIR-V was produced by shaderc at build time for Vulkan 1.2; the module
+        // is destroyed right after pipeline creation, which Vulkan allows.
+        unsafe {
+            let module = device
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)
+                .map_err(vk_err(format!("creating the shader module {name}")))?;
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(module)
+                .name(c"main");
+            let info = [vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(self.layout)];
+            let result = device.create_compute_pipelines(vk::PipelineCache::null(), &info, None);
+            device.destroy_shader_module(module, None);
+            result
+                .map(|v| v[0])
+                .map_err(|(_, e)| vk_err(format!("creating the pipeline {name}"))(e))
+        }
+    }
+}
+
+impl Drop for Pipelines {
+    fn drop(&mut self) {
+        let device = &self.ctx.device;
+        // SAFETY: the renderer waits for the GPU before dropping; null handles are ignored by
+        // Vulkan's destroy functions.
+        unsafe {
+            for p in [
+                self.vertex,
+                self.setup,
+                self.binning,
+                self.binning_large,
+                self.binning_scan,
+                self.indirect,
+                self.fill,
+                self.shade,
+            ] {
+                device.destroy_pipeline(p, None);
+            }
+            device.destroy_descriptor_pool(self.pool, None);
+            device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}

@@ -1,0 +1,339 @@
+//! Fill stage of the reference: coverage (contract step 6), depth by ray casting and
+//! visibility (step 7).
+//!
+//! Coverage is decided on the snapped integer vertices with exact i64 arithmetic, so it is
+//! bit-identical to the GPU's.  Depth is deliberately computed a different way from the GPU:
+//! instead of a plane equation in screen space, a camera ray through the pixel centre is
+//! intersected with the triangle's plane in world space, in f64.  Two unrelated methods that
+//! agree give far more confidence than one method run twice.
+
+use super::setup::FanTri;
+use crate::scene::Scene;
+use glam::{DMat4, DVec3, DVec4};
+
+/// Centre of pixel `i` in sub-pixel units: `256 i + 128`.
+fn centre(i: u32) -> i64 {
+    256 * i as i64 + 128
+}
+
+/// The pixels whose centres lie inside the integer bounding box of `t`, clamped to the
+/// viewport, as inclusive ranges `(x0, x1, y0, y1)`; `None` when there are none.
+pub(super) fn pixel_box(t: &FanTri, width: u32, height: u32) -> Option<(u32, u32, u32, u32)> {
+    let xs = t.v.map(|p| p[0] as i64);
+    let ys = t.v.map(|p| p[1] as i64);
+    let range = |lo: i64, hi: i64, size: u32| {
+        // Smallest i with 256 i + 128 >= lo, largest with 256 i + 128 <= hi.
+        let first = (lo - 128 + 255).div_euclid(256).max(0);
+        let last = (hi - 128).div_euclid(256).min(size as i64 - 1);
+        (first <= last).then_some((first as u32, last as u32))
+    };
+    let (x0, x1) = range(*xs.iter().min()?, *xs.iter().max()?, width)?;
+    let (y0, y1) = range(*ys.iter().min()?, *ys.iter().max()?, height)?;
+    Some((x0, x1, y0, y1))
+}
+
+/// Whether the pixel centre `p` is covered by the edge from `a` to `b` of a triangle whose
+/// third vertex is `c`: strictly on `c`'s side of the edge's line, or exactly on the line of
+/// a top or left edge.
+fn edge_covers(a: [i64; 2], b: [i64; 2], c: [i64; 2], p: [i64; 2]) -> bool {
+    // Cross product of (b - a) and (q - a): its sign tells which side of the line q is on.
+    let side = |q: [i64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+    let (sp, sc) = (side(p), side(c));
+    if sp != 0 {
+        // Strictly off the line: covered when on the same side as the third vertex.
+        return (sp > 0) == (sc > 0);
+    }
+    let dy = b[1] - a[1];
+    if dy == 0 {
+        // Horizontal: a top edge when the third vertex is below it (y grows downwards).
+        c[1] > a[1]
+    } else {
+        // Not horizontal: a left edge when the interior, i.e. the third vertex, lies to its
+        // right.  The edge's line crosses the height of c at
+        //     x_line = a.x + (b.x - a.x) (c.y - a.y) / dy,
+        // and c is to the right when c.x > x_line.  Multiplying by dy (and flipping the
+        // comparison when dy < 0) keeps it exact in integers.
+        let lhs = (c[0] - a[0]) * dy;
+        let rhs = (b[0] - a[0]) * (c[1] - a[1]);
+        if dy > 0 {
+            lhs > rhs
+        } else {
+            lhs < rhs
+        }
+    }
+}
+
+/// Contract step 6: whether `t` covers the centre of pixel (x, y).
+pub(super) fn covers(t: &FanTri, x: u32, y: u32) -> bool {
+    let v = t.v.map(|p| [p[0] as i64, p[1] as i64]);
+    let p = [centre(x), centre(y)];
+    edge_covers(v[0], v[1], v[2], p) && edge_covers(v[1], v[2], v[0], p) && edge_covers(v[2], v[0], v[1], p)
+}
+
+/// Where a camera ray meets the plane of a triangle.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Hit {
+    /// Depth z/w of the hit point.
+    pub depth: f64,
+    /// Barycentric coordinates of the hit point (not clamped: a covered pixel centre may
+    /// lie a hair outside the exact triangle, because coverage uses snapped vertices).
+    pub bary: [f64; 3],
+}
+
+/// The camera in f64, for ray casting.
+pub(super) struct Rays {
+    /// projection * view, f64.
+    view_proj: DMat4,
+    /// Its inverse: NDC -> world.
+    inverse: DMat4,
+    width: f64,
+    height: f64,
+}
+
+impl Rays {
+    /// The camera of `scene` at the given resolution.  The f32 camera matrices are the ones
+    /// both backends start from; the product and the inverse are formed in f64.
+    pub(super) fn new(scene: &Scene, width: u32, height: u32) -> Self {
+        let cam = &scene.camera;
+        let proj = cam.projection(width as f32 / height as f32).as_dmat4();
+        let view_proj = proj * cam.view().as_dmat4();
+        Rays {
+            view_proj,
+            inverse: view_proj.inverse(),
+            width: width as f64,
+            height: height as f64,
+        }
+    }
+
+    /// The world-space ray through the centre of pixel (x, y): its point on the near plane
+    /// and the direction towards its point on the far plane.
+    pub(super) fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
+        let nx = (x as f64 + 0.5) / self.width * 2.0 - 1.0;
+        let ny = (y as f64 + 0.5) / self.height * 2.0 - 1.0;
+        let unproject = |z: f64| {
+            let h = self.inverse * DVec4::new(nx, ny, z, 1.0);
+            h.truncate() / h.w
+        };
+        let near = unproject(0.0);
+        (near, unproject(1.0) - near)
+    }
+
+    /// Depth z/w of a world-space point.
+    pub(super) fn depth(&self, p: DVec3) -> f64 {
+        let c = self.view_proj * p.extend(1.0);
+        c.z / c.w
+    }
+
+    /// Intersects the ray through pixel (x, y) with the plane of triangle `p`
+    /// (Moller-Trumbore, without its inside-the-triangle tests).  `None` when the ray is
+    /// parallel to the plane (or the triangle is degenerate) or the result is not finite.
+    pub(super) fn cast(&self, p: &[DVec3; 3], x: u32, y: u32) -> Option<Hit> {
+        let (orig, dir) = self.ray(x, y);
+        let e1 = p[1] - p[0];
+        let e2 = p[2] - p[0];
+        let pvec = dir.cross(e2);
+        let det = e1.dot(pvec);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let tvec = orig - p[0];
+        let u = tvec.dot(pvec) / det;
+        let qvec = tvec.cross(e1);
+        let v = dir.dot(qvec) / det;
+        let t = e2.dot(qvec) / det;
+        let depth = self.depth(orig + dir * t);
+        let bary = [1.0 - u - v, u, v];
+        (depth.is_finite() && bary.iter().all(|b| b.is_finite())).then_some(Hit { depth, bary })
+    }
+}
+
+/// The visible surface of every pixel, row-major.
+pub(super) struct Visibility {
+    /// Depth of the visible surface; `f64::INFINITY` where nothing is drawn.
+    pub depth: Vec<f64>,
+    /// Id of the visible input triangle; `NO_TRIANGLE` where nothing is drawn.
+    pub tri: Vec<u32>,
+    /// Whether the visible fan piece is a kept back face (two-sided material).
+    pub back: Vec<bool>,
+}
+
+/// Runs coverage and visibility for all fan triangles.  `world(t)` gives the world-space
+/// vertices of input triangle `t`.
+pub(super) fn run(
+    fans: &[FanTri],
+    world: impl Fn(u32) -> [DVec3; 3],
+    rays: &Rays,
+    width: u32,
+    height: u32,
+) -> Visibility {
+    let n = width as usize * height as usize;
+    let mut vis = Visibility {
+        depth: vec![f64::INFINITY; n],
+        tri: vec![crate::abi::NO_TRIANGLE; n],
+        back: vec![false; n],
+    };
+    for fan in fans {
+        let Some((x0, x1, y0, y1)) = pixel_box(fan, width, height) else {
+            continue;
+        };
+        let p = world(fan.tri);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if !covers(fan, x, y) {
+                    continue;
+                }
+                // A pixel whose ray misses the plane has no depth to compare; it can only
+                // happen for a triangle seen exactly edge-on, which snapping almost surely
+                // culls already.  Such a pixel is left to the other triangles.
+                let Some(hit) = rays.cast(&p, x, y) else {
+                    continue;
+                };
+                let i = y as usize * width as usize + x as usize;
+                let (d, id) = (vis.depth[i], vis.tri[i]);
+                // Smallest depth wins; exactly equal depths go to the smaller id.
+                if hit.depth < d || (hit.depth == d && fan.tri < id) {
+                    vis.depth[i] = hit.depth;
+                    vis.tri[i] = fan.tri;
+                    vis.back[i] = fan.back;
+                }
+            }
+        }
+    }
+    vis
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fan triangle from pixel-unit coordinates (multiplied by 256).
+    fn tri(v: [[f64; 2]; 3]) -> FanTri {
+        FanTri {
+            tri: 0,
+            v: v.map(|p| p.map(|c| (c * 256.0).round() as i32)),
+            back: false,
+        }
+    }
+
+    /// Hit count per pixel of a list of triangles over a w x h viewport.
+    fn hits(tris: &[FanTri], w: u32, h: u32) -> Vec<u32> {
+        let mut count = vec![0; (w * h) as usize];
+        for t in tris {
+            if let Some((x0, x1, y0, y1)) = pixel_box(t, w, h) {
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        if covers(t, x, y) {
+                            count[(y * w + x) as usize] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        count
+    }
+
+    /// Coverage must not depend on where the vertex list starts or on its orientation.
+    fn orders(v: [[f64; 2]; 3]) -> Vec<[[f64; 2]; 3]> {
+        let [a, b, c] = v;
+        vec![[a, b, c], [b, c, a], [c, a, b], [a, c, b], [c, b, a], [b, a, c]]
+    }
+
+    #[test]
+    fn top_left_rule_on_square_with_vertices_on_pixel_centres() {
+        // Square with corners on the centres of pixels (2,2) and (6,6): left and top edges
+        // are included, right and bottom excluded, so exactly x, y in 2..6 is covered.
+        let c = |x: f64, y: f64| [x + 0.5, y + 0.5];
+        let (tl, tr, br, bl) = (c(2.0, 2.0), c(6.0, 2.0), c(6.0, 6.0), c(2.0, 6.0));
+        let splits = [[[tl, tr, br], [tl, br, bl]], [[tl, tr, bl], [tr, br, bl]]];
+        for split in splits {
+            for o0 in orders(split[0]) {
+                for o1 in orders(split[1]) {
+                    let count = hits(&[tri(o0), tri(o1)], 10, 10);
+                    for y in 0..10 {
+                        for x in 0..10 {
+                            let expect = (2..6).contains(&x) && (2..6).contains(&y);
+                            assert_eq!(count[y * 10 + x], expect as u32, "pixel ({x},{y})");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Independent point-in-convex-polygon test in f64: `Some(true)` strictly inside,
+    /// `Some(false)` strictly outside, `None` on the boundary (where the top-left rule
+    /// decides and the polygon alone does not).
+    fn in_convex(q: &[[f64; 2]], p: [f64; 2]) -> Option<bool> {
+        let sides: Vec<f64> = (0..q.len())
+            .map(|i| {
+                let (a, b) = (q[i], q[(i + 1) % q.len()]);
+                (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+            })
+            .collect();
+        if sides.iter().all(|&s| s > 0.0) || sides.iter().all(|&s| s < 0.0) {
+            Some(true)
+        } else if sides.iter().any(|&s| s > 0.0) && sides.iter().any(|&s| s < 0.0) {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    #[test]
+    fn shared_edges_cover_each_pixel_once() {
+        // Two quads: one whose diagonals both pass through pixel centres, one at odd
+        // sub-pixel positions.  Each is split along either diagonal, in every vertex order.
+        let quads = [
+            [[1.5, 1.5], [14.5, 2.5], [13.5, 13.5], [2.5, 10.5]],
+            [[1.3, 1.7], [13.5, 3.5], [15.0 + 3.0 / 256.0, 14.25], [2.75, 11.5]],
+        ];
+        for q in quads {
+            let mut coverage: Option<Vec<u32>> = None;
+            for split in [[[0, 1, 2], [0, 2, 3]], [[0, 1, 3], [1, 2, 3]]] {
+                let [s0, s1] = split.map(|ix| ix.map(|i| q[i]));
+                for o0 in orders(s0) {
+                    for o1 in orders(s1) {
+                        let count = hits(&[tri(o0), tri(o1)], 17, 17);
+                        for y in 0..17 {
+                            for x in 0..17 {
+                                let c = count[y * 17 + x];
+                                let centre = [x as f64 + 0.5, y as f64 + 0.5];
+                                match in_convex(&q, centre) {
+                                    Some(true) => assert_eq!(c, 1, "pixel ({x},{y})"),
+                                    Some(false) => assert_eq!(c, 0, "pixel ({x},{y})"),
+                                    None => assert!(c <= 1, "pixel ({x},{y})"),
+                                }
+                            }
+                        }
+                        // The union does not depend on the split or the order.
+                        match &coverage {
+                            None => coverage = Some(count),
+                            Some(c) => assert_eq!(c, &count),
+                        }
+                    }
+                }
+            }
+            // And it covers about the quad's area in pixels (shoelace formula).
+            let area: f64 = (0..4)
+                .map(|i| {
+                    let (a, b) = (q[i], q[(i + 1) % 4]);
+                    a[0] * b[1] - a[1] * b[0]
+                })
+                .sum::<f64>()
+                .abs()
+                / 2.0;
+            let covered: u32 = coverage.unwrap().iter().sum();
+            assert!((covered as f64 - area).abs() < 0.15 * area, "{covered} vs {area}");
+        }
+    }
+
+    #[test]
+    fn pixel_box_clamps_and_rounds_towards_centres() {
+        let t = tri([[0.5, 0.5], [2.49, 0.5], [0.5, 3.6]]);
+        assert_eq!(pixel_box(&t, 10, 10), Some((0, 1, 0, 3)));
+        let big = tri([[-100.0, -100.0], [100.0, -100.0], [0.0, 100.0]]);
+        assert_eq!(pixel_box(&big, 10, 8), Some((0, 9, 0, 7)));
+        let off = tri([[20.0, 0.0], [30.0, 0.0], [25.0, 5.0]]);
+        assert_eq!(pixel_box(&off, 10, 10), None);
+    }
+}

@@ -1,0 +1,94 @@
+//! Differential tests: the GPU compute path against the CPU reference on procedural scenes.
+//! Coverage must be identical, visibility equal up to reported depth ties, colour within 1/255.
+
+mod common;
+
+use fiatlux::scene::{procedural, Camera, Light, Material, Mesh, Scene};
+use glam::{Mat4, Vec3};
+
+fn lit(camera: Camera) -> Scene {
+    let mut s = Scene::new(camera);
+    s.lights.push(Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::new(1.0, 0.9, 0.8), Vec3::new(1.0, 0.0, 0.01)));
+    s.lights.push(Light::point(Vec3::new(-4.0, 1.0, 3.0), Vec3::new(0.3, 0.4, 0.6), Vec3::new(1.0, 0.05, 0.0)));
+    s
+}
+
+fn two_sided(m: Material) -> Material {
+    Material { two_sided: true, ..m }
+}
+
+#[test]
+fn closed_sphere() {
+    let mut s = lit(Camera::default());
+    let m = s.add_material(Material::plastic(Vec3::new(0.9, 0.2, 0.1)));
+    s.add_object(procedural::uv_sphere(1.5, 48, 24), Mat4::IDENTITY, m);
+    let a = common::check("closed_sphere", &s, 320, 240);
+    assert!(a.colour_px > 0);
+}
+
+#[test]
+fn overlapping_and_interpenetrating_planes() {
+    let mut s = lit(Camera::default());
+    let a = s.add_material(two_sided(Material::plastic(Vec3::new(0.2, 0.8, 0.3))));
+    let b = s.add_material(two_sided(Material::metal(Vec3::new(0.9, 0.7, 0.3))));
+    let c = s.add_material(two_sided(Material::matte(Vec3::new(0.3, 0.3, 0.9))));
+    let facing = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    s.add_object(procedural::plane(3.0, 3.0, 4), Mat4::from_rotation_y(0.5) * facing, a);
+    s.add_object(procedural::plane(3.0, 3.0, 4), Mat4::from_rotation_y(-0.5) * facing, b);
+    s.add_object(procedural::plane(4.0, 2.0, 1), Mat4::from_translation(Vec3::new(0.5, 0.3, -0.4)) * facing, c);
+    common::check("planes", &s, 320, 240);
+}
+
+fn single_triangle(s: &mut Scene, p: [Vec3; 3], m: usize) {
+    let mesh = Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap();
+    s.add_object(mesh, Mat4::IDENTITY, m);
+}
+
+#[test]
+fn triangle_crossing_the_near_plane() {
+    let mut s = lit(Camera::default());
+    let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.8, 0.8, 0.2))));
+    // The eye is at z = 5: one vertex lies behind it, so the triangle must be clipped, not
+    // dropped, inverted or stretched to infinity.
+    single_triangle(&mut s, [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -0.5, 0.0), Vec3::new(0.2, 0.5, 8.0)], m);
+    let a = common::check("near_plane", &s, 320, 240);
+    assert!(a.colour_px > 1000);
+}
+
+#[test]
+fn triangle_far_larger_than_the_screen() {
+    let mut s = lit(Camera::default());
+    let m = s.add_material(two_sided(Material::matte(Vec3::new(0.6, 0.6, 0.6))));
+    single_triangle(&mut s, [Vec3::new(-1e4, -1e4, -1.0), Vec3::new(1e4, -1e4, -1.0), Vec3::new(0.0, 1e4, -1.0)], m);
+    let mut gpu = common::gpu();
+    let a = common::check_with(&mut gpu, "huge_triangle", &s, 320, 240);
+    let frame = gpu.render(&s, 320, 240).unwrap();
+    assert!(frame.triangle.iter().all(|&t| t == 0), "every pixel is covered by triangle 0");
+    assert_eq!(a.coverage_px, 0);
+}
+
+#[test]
+fn thousands_of_small_triangles() {
+    let mut s = lit(Camera::default());
+    let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.3, 0.6, 0.9))));
+    s.add_object(procedural::triangle_soup(20_000, 7, 3.0, 0.06), Mat4::IDENTITY, m);
+    common::check("small_triangles", &s, 640, 480);
+}
+
+#[test]
+fn default_scene() {
+    common::check("default_scene", &Scene::default_scene(), 640, 360);
+}
+
+#[test]
+fn gpu_output_is_deterministic() {
+    let s = Scene::default_scene();
+    let mut gpu = common::gpu();
+    let a = gpu.render(&s, 400, 300).unwrap();
+    for _ in 0..3 {
+        let b = gpu.render(&s, 400, 300).unwrap();
+        assert_eq!(a.color.as_raw(), b.color.as_raw());
+        assert_eq!(a.triangle, b.triangle);
+        assert_eq!(a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>());
+    }
+}
