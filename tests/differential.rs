@@ -48,11 +48,14 @@ fn single_triangle(s: &mut Scene, p: [Vec3; 3], m: usize) {
 fn triangle_crossing_the_near_plane() {
     let mut s = lit(Camera::default());
     let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.8, 0.8, 0.2))));
-    // The eye is at z = 5: one vertex lies behind it, so the triangle must be clipped, not
-    // dropped, inverted or stretched to infinity.
-    single_triangle(&mut s, [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -0.5, 0.0), Vec3::new(0.2, 0.5, 8.0)], m);
-    let a = common::check("near_plane", &s, 320, 240);
-    assert!(a.colour_px > 1000);
+    // A floor under the eye (at z = 5) reaching behind it: the triangle must be clipped at the
+    // near plane, not dropped, inverted or stretched to infinity.
+    single_triangle(&mut s, [Vec3::new(-3.0, -1.0, 0.0), Vec3::new(3.0, -1.0, 0.0), Vec3::new(0.0, -1.0, 12.0)], m);
+    common::check("near_plane", &s, 320, 240);
+    let frame = common::gpu().render(&s, 320, 240).unwrap();
+    let covered = frame.triangle.iter().filter(|&&t| t == 0).count();
+    // The floor fills most of the lower half of the image.
+    assert!(covered > 320 * 240 / 4, "{covered} px covered");
 }
 
 #[test]
