@@ -7,24 +7,52 @@
 
 /// Rust type of a GLSL type name.
 macro_rules! rust_type {
-    (uint) => { u32 };
-    (int) => { i32 };
-    (float) => { f32 };
-    (vec4) => { [f32; 4] };
-    (ivec4) => { [i32; 4] };
-    (uvec4) => { [u32; 4] };
-    (mat4) => { [[f32; 4]; 4] };
+    (uint) => {
+        u32
+    };
+    (int) => {
+        i32
+    };
+    (float) => {
+        f32
+    };
+    (vec4) => {
+        [f32; 4]
+    };
+    (ivec4) => {
+        [i32; 4]
+    };
+    (uvec4) => {
+        [u32; 4]
+    };
+    (mat4) => {
+        [[f32; 4]; 4]
+    };
 }
 
 /// Base alignment of a GLSL type in std430.
 macro_rules! glsl_align {
-    (uint) => { 4 };
-    (int) => { 4 };
-    (float) => { 4 };
-    (vec4) => { 16 };
-    (ivec4) => { 16 };
-    (uvec4) => { 16 };
-    (mat4) => { 16 };
+    (uint) => {
+        4
+    };
+    (int) => {
+        4
+    };
+    (float) => {
+        4
+    };
+    (vec4) => {
+        16
+    };
+    (ivec4) => {
+        16
+    };
+    (uvec4) => {
+        16
+    };
+    (mat4) => {
+        16
+    };
 }
 
 macro_rules! emit_rust {

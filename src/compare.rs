@@ -145,7 +145,11 @@ pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame
             diff.put_pixel(x, y, p);
         }
     }
-    for (name, img) in [("want.png", &want.color), ("got.png", &got.color), ("diff.png", &diff)] {
+    for (name, img) in [
+        ("want.png", &want.color),
+        ("got.png", &got.color),
+        ("diff.png", &diff),
+    ] {
         img.save(dir.join(name)).map_err(|e| io(e.to_string()))?;
     }
     Ok(())

@@ -58,7 +58,12 @@ pub fn object_clip_matrix(scene: &Scene, object: usize, width: u32, height: u32)
 /// the viewport centre, which keeps every sub-pixel coordinate under 2^24 (see abi.rs).
 pub fn ndc_scale(width: u32, height: u32) -> [f32; 4] {
     let (w, h) = (width as f32, height as f32);
-    [w * 128.0, h * 128.0, GUARD_BAND_PX / (w * 0.5), GUARD_BAND_PX / (h * 0.5)]
+    [
+        w * 128.0,
+        h * 128.0,
+        GUARD_BAND_PX / (w * 0.5),
+        GUARD_BAND_PX / (h * 0.5),
+    ]
 }
 
 /// Number of tiles (columns, rows) covering the viewport.

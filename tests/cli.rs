@@ -9,7 +9,10 @@ fn fiatlux(args: &[&str]) -> (bool, String) {
         .env("FIATLUX_VALIDATE", "1")
         .output()
         .expect("run fiatlux");
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -20,7 +23,11 @@ fn tmp(name: &str) -> PathBuf {
 
 fn error_line(stderr: &str) -> &str {
     let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(lines.len(), 1, "exactly one error line expected in:\n{stderr}");
+    assert_eq!(
+        lines.len(),
+        1,
+        "exactly one error line expected in:\n{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "no panic expected:\n{stderr}");
     lines[0]
 }
@@ -29,7 +36,17 @@ fn error_line(stderr: &str) -> &str {
 fn renders_the_default_scene_with_both_backends() {
     for backend in ["gpu", "cpu"] {
         let out = tmp(&format!("default-{backend}.png"));
-        let (ok, err) = fiatlux(&["render", "--backend", backend, "--width", "160", "--height", "90", "--out", out.to_str().unwrap()]);
+        let (ok, err) = fiatlux(&[
+            "render",
+            "--backend",
+            backend,
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert!(ok, "{err}");
         let img = image::open(&out).unwrap().to_rgba8();
         assert_eq!(img.dimensions(), (160, 90));
@@ -37,13 +54,22 @@ fn renders_the_default_scene_with_both_backends() {
         let mut colours: Vec<_> = img.pixels().map(|p| p.0).collect();
         colours.sort();
         colours.dedup();
-        assert!(colours.len() > 50, "{backend}: only {} colours", colours.len());
+        assert!(
+            colours.len() > 50,
+            "{backend}: only {} colours",
+            colours.len()
+        );
     }
 }
 
 #[test]
 fn missing_file_is_one_line_error() {
-    let (ok, err) = fiatlux(&["render", "no-such-mesh.obj", "--out", tmp("x.png").to_str().unwrap()]);
+    let (ok, err) = fiatlux(&[
+        "render",
+        "no-such-mesh.obj",
+        "--out",
+        tmp("x.png").to_str().unwrap(),
+    ]);
     assert!(!ok);
     assert!(error_line(&err).contains("no-such-mesh.obj"), "{err}");
 }
@@ -51,24 +77,51 @@ fn missing_file_is_one_line_error() {
 #[test]
 fn bad_meshes_are_one_line_errors() {
     let cases = [
-        ("out_of_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", "line 4"),
-        ("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "line 2"),
-        ("inf.obj", "v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", "line 2"),
+        (
+            "out_of_range.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n",
+            "line 4",
+        ),
+        (
+            "nan.obj",
+            "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            "line 2",
+        ),
+        (
+            "inf.obj",
+            "v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n",
+            "line 2",
+        ),
         ("empty.obj", "# nothing here\n", "no triangles"),
     ];
     for (name, text, needle) in cases {
         let p = tmp(name);
         std::fs::write(&p, text).unwrap();
         for backend in ["gpu", "cpu"] {
-            let (ok, err) = fiatlux(&["render", p.to_str().unwrap(), "--backend", backend, "--out", tmp("x.png").to_str().unwrap()]);
+            let (ok, err) = fiatlux(&[
+                "render",
+                p.to_str().unwrap(),
+                "--backend",
+                backend,
+                "--out",
+                tmp("x.png").to_str().unwrap(),
+            ]);
             assert!(!ok, "{name} should fail");
             let line = error_line(&err);
-            assert!(line.contains(name) && line.contains(needle), "{name}: {line}");
+            assert!(
+                line.contains(name) && line.contains(needle),
+                "{name}: {line}"
+            );
         }
     }
     let p = tmp("garbage.obj");
     std::fs::write(&p, [0u8, 159, 146, 150, 255, 0, 1, 2, 3]).unwrap();
-    let (ok, err) = fiatlux(&["render", p.to_str().unwrap(), "--out", tmp("x.png").to_str().unwrap()]);
+    let (ok, err) = fiatlux(&[
+        "render",
+        p.to_str().unwrap(),
+        "--out",
+        tmp("x.png").to_str().unwrap(),
+    ]);
     assert!(!ok);
     assert!(error_line(&err).contains("garbage.obj"));
 }
@@ -77,7 +130,17 @@ fn bad_meshes_are_one_line_errors() {
 fn impossible_resolutions_are_one_line_errors() {
     for (w, h) in [("0", "100"), ("100", "0"), ("100000", "100")] {
         for backend in ["gpu", "cpu"] {
-            let (ok, err) = fiatlux(&["render", "--backend", backend, "--width", w, "--height", h, "--out", tmp("x.png").to_str().unwrap()]);
+            let (ok, err) = fiatlux(&[
+                "render",
+                "--backend",
+                backend,
+                "--width",
+                w,
+                "--height",
+                h,
+                "--out",
+                tmp("x.png").to_str().unwrap(),
+            ]);
             assert!(!ok);
             assert!(error_line(&err).contains("resolution"), "{err}");
         }

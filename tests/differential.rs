@@ -8,13 +8,24 @@ use glam::{Mat4, Vec3};
 
 fn lit(camera: Camera) -> Scene {
     let mut s = Scene::new(camera);
-    s.lights.push(Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::new(1.0, 0.9, 0.8), Vec3::new(1.0, 0.0, 0.01)));
-    s.lights.push(Light::point(Vec3::new(-4.0, 1.0, 3.0), Vec3::new(0.3, 0.4, 0.6), Vec3::new(1.0, 0.05, 0.0)));
+    s.lights.push(Light::point(
+        Vec3::new(3.0, 4.0, 5.0),
+        Vec3::new(1.0, 0.9, 0.8),
+        Vec3::new(1.0, 0.0, 0.01),
+    ));
+    s.lights.push(Light::point(
+        Vec3::new(-4.0, 1.0, 3.0),
+        Vec3::new(0.3, 0.4, 0.6),
+        Vec3::new(1.0, 0.05, 0.0),
+    ));
     s
 }
 
 fn two_sided(m: Material) -> Material {
-    Material { two_sided: true, ..m }
+    Material {
+        two_sided: true,
+        ..m
+    }
 }
 
 #[test]
@@ -33,9 +44,21 @@ fn overlapping_and_interpenetrating_planes() {
     let b = s.add_material(two_sided(Material::metal(Vec3::new(0.9, 0.7, 0.3))));
     let c = s.add_material(two_sided(Material::matte(Vec3::new(0.3, 0.3, 0.9))));
     let facing = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
-    s.add_object(procedural::plane(3.0, 3.0, 4), Mat4::from_rotation_y(0.5) * facing, a);
-    s.add_object(procedural::plane(3.0, 3.0, 4), Mat4::from_rotation_y(-0.5) * facing, b);
-    s.add_object(procedural::plane(4.0, 2.0, 1), Mat4::from_translation(Vec3::new(0.5, 0.3, -0.4)) * facing, c);
+    s.add_object(
+        procedural::plane(3.0, 3.0, 4),
+        Mat4::from_rotation_y(0.5) * facing,
+        a,
+    );
+    s.add_object(
+        procedural::plane(3.0, 3.0, 4),
+        Mat4::from_rotation_y(-0.5) * facing,
+        b,
+    );
+    s.add_object(
+        procedural::plane(4.0, 2.0, 1),
+        Mat4::from_translation(Vec3::new(0.5, 0.3, -0.4)) * facing,
+        c,
+    );
     common::check("planes", &s, 320, 240);
 }
 
@@ -50,7 +73,15 @@ fn triangle_crossing_the_near_plane() {
     let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.8, 0.8, 0.2))));
     // A floor under the eye (at z = 5) reaching behind it: the triangle must be clipped at the
     // near plane, not dropped, inverted or stretched to infinity.
-    single_triangle(&mut s, [Vec3::new(-3.0, -1.0, 0.0), Vec3::new(3.0, -1.0, 0.0), Vec3::new(0.0, -1.0, 12.0)], m);
+    single_triangle(
+        &mut s,
+        [
+            Vec3::new(-3.0, -1.0, 0.0),
+            Vec3::new(3.0, -1.0, 0.0),
+            Vec3::new(0.0, -1.0, 12.0),
+        ],
+        m,
+    );
     common::check("near_plane", &s, 320, 240);
     let frame = common::gpu().render(&s, 320, 240).unwrap();
     let covered = frame.triangle.iter().filter(|&&t| t == 0).count();
@@ -62,11 +93,22 @@ fn triangle_crossing_the_near_plane() {
 fn triangle_far_larger_than_the_screen() {
     let mut s = lit(Camera::default());
     let m = s.add_material(two_sided(Material::matte(Vec3::new(0.6, 0.6, 0.6))));
-    single_triangle(&mut s, [Vec3::new(-1e4, -1e4, -1.0), Vec3::new(1e4, -1e4, -1.0), Vec3::new(0.0, 1e4, -1.0)], m);
+    single_triangle(
+        &mut s,
+        [
+            Vec3::new(-1e4, -1e4, -1.0),
+            Vec3::new(1e4, -1e4, -1.0),
+            Vec3::new(0.0, 1e4, -1.0),
+        ],
+        m,
+    );
     let mut gpu = common::gpu();
     let a = common::check_with(&mut gpu, "huge_triangle", &s, 320, 240);
     let frame = gpu.render(&s, 320, 240).unwrap();
-    assert!(frame.triangle.iter().all(|&t| t == 0), "every pixel is covered by triangle 0");
+    assert!(
+        frame.triangle.iter().all(|&t| t == 0),
+        "every pixel is covered by triangle 0"
+    );
     assert_eq!(a.coverage_px, 0);
 }
 
@@ -74,7 +116,11 @@ fn triangle_far_larger_than_the_screen() {
 fn thousands_of_small_triangles() {
     let mut s = lit(Camera::default());
     let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.3, 0.6, 0.9))));
-    s.add_object(procedural::triangle_soup(20_000, 7, 3.0, 0.06), Mat4::IDENTITY, m);
+    s.add_object(
+        procedural::triangle_soup(20_000, 7, 3.0, 0.06),
+        Mat4::IDENTITY,
+        m,
+    );
     common::check("small_triangles", &s, 640, 480);
 }
 
@@ -92,6 +138,9 @@ fn gpu_output_is_deterministic() {
         let b = gpu.render(&s, 400, 300).unwrap();
         assert_eq!(a.color.as_raw(), b.color.as_raw());
         assert_eq!(a.triangle, b.triangle);
-        assert_eq!(a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
     }
 }

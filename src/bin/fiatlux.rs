@@ -9,7 +9,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "fiatlux", version, about = "A triangle rasterizer in Vulkan compute shaders")]
+#[command(
+    name = "fiatlux",
+    version,
+    about = "A triangle rasterizer in Vulkan compute shaders"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -39,6 +43,10 @@ enum Command {
         /// Output PNG.
         #[arg(long, default_value = "fiatlux.png")]
         out: PathBuf,
+        /// Frames to render and time (the median is reported; the GPU compiles its shaders
+        /// in a warm-up first, timed on its own).
+        #[arg(long, default_value_t = 1)]
+        frames: u32,
     },
 }
 
@@ -56,21 +64,53 @@ fn load(mesh: &Option<PathBuf>, width: u32, height: u32) -> Result<Scene> {
     }
 }
 
-fn report(frame: &Frame, ms: f64) {
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Renders `frames` times and prints the median wall time per frame (and of each GPU stage).
+fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Result<Frame> {
+    let mut wall = Vec::new();
+    let mut stages = Vec::new();
+    let mut last = None;
+    for _ in 0..frames.max(1) {
+        let t = Instant::now();
+        let frame = render()?;
+        wall.push(t.elapsed().as_secs_f64() * 1e3);
+        if let Some(s) = &frame.stats.stage_ms {
+            stages.push(s.clone());
+        }
+        last = Some(frame);
+    }
+    let frame = last.expect("at least one frame");
     let s = &frame.stats;
+    let mut gpu = String::new();
+    if !stages.is_empty() {
+        let m = |f: fn(&fiatlux::StageTimes) -> f64| {
+            median(&mut stages.iter().map(f).collect::<Vec<_>>())
+        };
+        gpu = format!(
+            "; GPU timestamps: vertex {:.2}, setup {:.2}, binning {:.2}, fill {:.2}, shade {:.2}, total {:.2} ms",
+            m(|t| t.vertex),
+            m(|t| t.setup),
+            m(|t| t.binning),
+            m(|t| t.fill),
+            m(|t| t.shade),
+            m(|t| t.total())
+        );
+    }
     eprintln!(
-        "{} triangles in, {} drawn, {:.1} ms{}",
+        "{} triangles in, {} drawn, {} bin entries; frame {:.1} ms (median of {}, min {:.1}, max {:.1}){gpu}",
         s.triangles_in,
         s.triangles_drawn,
-        ms,
-        s.stage_ms
-            .as_ref()
-            .map(|t| format!(
-                " (GPU: vertex {:.2}, setup {:.2}, binning {:.2}, fill {:.2}, shade {:.2} ms)",
-                t.vertex, t.setup, t.binning, t.fill, t.shade
-            ))
-            .unwrap_or_default()
+        s.bin_entries,
+        median(&mut wall.clone()),
+        wall.len(),
+        wall.iter().cloned().fold(f64::INFINITY, f64::min),
+        wall.iter().cloned().fold(0.0, f64::max),
     );
+    Ok(frame)
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -81,17 +121,23 @@ fn run(cli: Cli) -> Result<()> {
             width,
             height,
             out,
+            frames,
         } => {
             let scene = load(&mesh, width, height)?;
-            let t = Instant::now();
             let frame = match backend {
-                BackendArg::Cpu => fiatlux::render(&scene, width, height, Backend::Cpu)?,
+                BackendArg::Cpu => timed(frames, || {
+                    fiatlux::render(&scene, width, height, Backend::Cpu)
+                })?,
                 BackendArg::Gpu => {
                     let mut gpu = fiatlux::gpu::GpuRenderer::new()?;
-                    gpu.render(&scene, width, height)?
+                    let d = gpu.device();
+                    eprintln!("device: {} ({})", d.name, d.device_type);
+                    if frames > 1 {
+                        eprintln!("shader compile (warm-up frame): {:.1} ms", gpu.warm_up()?);
+                    }
+                    timed(frames, || gpu.render(&scene, width, height))?
                 }
             };
-            report(&frame, t.elapsed().as_secs_f64() * 1e3);
             frame
                 .color
                 .save(&out)

@@ -60,7 +60,8 @@ impl Buffer {
             }
         };
         // SAFETY: memory and offset come from an allocation made for these requirements.
-        let bound = unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
+        let bound =
+            unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
         let buffer = Buffer {
             ctx: ctx.clone(),
             raw,
@@ -107,7 +108,12 @@ impl Drop for Buffer {
         // uses this one; the allocation was made for it by the same allocator.
         unsafe { self.ctx.device.destroy_buffer(self.raw, None) };
         if let Some(a) = self.allocation.take() {
-            let _ = self.ctx.allocator.lock().unwrap_or_else(|p| p.into_inner()).free(a);
+            let _ = self
+                .ctx
+                .allocator
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .free(a);
         }
     }
 }

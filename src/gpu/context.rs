@@ -5,7 +5,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use std::ffi::{c_void, CStr, CString};
 use std::mem::ManuallyDrop;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 /// Environment variable that turns the validation layer and a debug messenger on.
 pub const VALIDATE_ENV: &str = "FIATLUX_VALIDATE";
@@ -48,7 +48,7 @@ pub struct Context {
     pub(crate) instance: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     // Boxed so its address, handed to the messenger as user data, never moves.
-    messages: Option<Box<Arc<Mutex<Vec<String>>>>>,
+    messages: Option<Box<Mutex<Vec<String>>>>,
     pub(crate) device: ash::Device,
     pub(crate) queue: vk::Queue,
     pub(crate) command_pool: vk::CommandPool,
@@ -64,7 +64,7 @@ unsafe extern "system" fn debug_callback(
     user: *mut c_void,
 ) -> vk::Bool32 {
     // SAFETY: the loader passes a valid callback data pointer for the duration of the call,
-    // and `user` is the Arc<Mutex<..>> boxed in Context, alive until the messenger is destroyed.
+    // and `user` is the Mutex boxed in Context, alive until the messenger is destroyed.
     let message = unsafe {
         let d = &*data;
         if d.p_message.is_null() {
@@ -75,7 +75,7 @@ unsafe extern "system" fn debug_callback(
     };
     let line = format!("[{severity:?}] {message}");
     eprintln!("vulkan: {line}");
-    let sink = unsafe { &*(user as *const Arc<Mutex<Vec<String>>>) };
+    let sink = unsafe { &*(user as *const Mutex<Vec<String>>) };
     if let Ok(mut v) = sink.lock() {
         v.push(line);
     }
@@ -95,7 +95,9 @@ fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
 impl Context {
     /// Creates the context.  Validation is on when `FIATLUX_VALIDATE=1`.
     pub fn new() -> Result<Self> {
-        let validate = std::env::var(VALIDATE_ENV).map(|v| v == "1").unwrap_or(false);
+        let validate = std::env::var(VALIDATE_ENV)
+            .map(|v| v == "1")
+            .unwrap_or(false);
         Self::with_validation(validate)
     }
 
@@ -135,7 +137,8 @@ impl Context {
         }
         // Synchronization validation rides along with the validation layer.
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut create = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers)
@@ -158,7 +161,7 @@ impl Context {
         let mut messages = None;
         let mut debug = None;
         if validate {
-            let sink: Box<Arc<Mutex<Vec<String>>>> = Box::new(Arc::new(Mutex::new(Vec::new())));
+            let sink: Box<Mutex<Vec<String>>> = Box::new(Mutex::new(Vec::new()));
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
             let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(
@@ -171,7 +174,7 @@ impl Context {
                         | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
                 )
                 .pfn_user_callback(Some(debug_callback))
-                .user_data(&*sink as *const Arc<Mutex<Vec<String>>> as *mut c_void);
+                .user_data(&*sink as *const Mutex<Vec<String>> as *mut c_void);
             // SAFETY: `sink` is boxed and kept in the context until after the messenger is
             // destroyed, so the user-data pointer stays valid.
             let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
@@ -273,9 +276,9 @@ impl Context {
             Ok(want) if !want.is_empty() => {
                 let idx = match want.parse::<usize>() {
                     Ok(i) => (i < candidates.len()).then_some(i),
-                    Err(_) => candidates.iter().position(|c| {
-                        c.info.name.to_lowercase().contains(&want.to_lowercase())
-                    }),
+                    Err(_) => candidates
+                        .iter()
+                        .position(|c| c.info.name.to_lowercase().contains(&want.to_lowercase())),
                 };
                 let names: Vec<_> = candidates.iter().map(|c| c.info.name.clone()).collect();
                 idx.ok_or_else(|| {
@@ -295,7 +298,9 @@ impl Context {
                     None => {
                         let why: Vec<_> = candidates
                             .iter()
-                            .map(|c| format!("{} {}", c.info.name, c.problem.as_deref().unwrap_or("")))
+                            .map(|c| {
+                                format!("{} {}", c.info.name, c.problem.as_deref().unwrap_or(""))
+                            })
                             .collect();
                         return Err(Error::VulkanUnavailable(format!(
                             "no device has what fiatlux needs: {}",
@@ -307,7 +312,10 @@ impl Context {
         };
         let c = candidates.swap_remove(chosen);
         if let Some(p) = c.problem {
-            return Err(Error::VulkanUnavailable(format!("device {} {p}", c.info.name)));
+            return Err(Error::VulkanUnavailable(format!(
+                "device {} {p}",
+                c.info.name
+            )));
         }
         Ok((c.physical, c.family, c.info))
     }
@@ -316,7 +324,7 @@ impl Context {
         entry: ash::Entry,
         instance: ash::Instance,
         debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-        messages: Option<Box<Arc<Mutex<Vec<String>>>>>,
+        messages: Option<Box<Mutex<Vec<String>>>>,
         physical: vk::PhysicalDevice,
         family: u32,
         info: DeviceInfo,
@@ -328,7 +336,8 @@ impl Context {
         // The features the shaders use, enabled explicitly: lavapipe runs int64 shaders even
         // without them, but only a validated, conformant setup catches that on other drivers.
         let base = vk::PhysicalDeviceFeatures::default().shader_int64(true);
-        let mut v12 = vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
+        let mut v12 =
+            vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
         let mut f2 = vk::PhysicalDeviceFeatures2::default()
             .features(base)
             .push_next(&mut v12);

@@ -75,7 +75,11 @@ impl SceneData {
                 normal1: v4(nm.y_axis, 0.0),
                 normal2: v4(nm.z_axis, 0.0),
                 material: o.material as u32,
-                flags: if material.two_sided { 0 } else { OBJECT_CULL_BACK },
+                flags: if material.two_sided {
+                    0
+                } else {
+                    OBJECT_CULL_BACK
+                },
                 pad0: 0,
                 pad1: 0,
             });
@@ -307,10 +311,30 @@ impl GpuRenderer {
     fn upload_scene(&mut self, d: &SceneData) -> Result<()> {
         use std::mem::size_of_val;
         let up = MemoryLocation::CpuToGpu;
-        self.ensure(BIND_VERTICES, "vertices", size_of_val(&d.vertices[..]) as u64, up)?;
-        self.ensure(BIND_INDICES, "indices", size_of_val(&d.indices[..]) as u64, up)?;
-        self.ensure(BIND_OBJECTS, "objects", size_of_val(&d.objects[..]) as u64, up)?;
-        self.ensure(BIND_MATERIALS, "materials", size_of_val(&d.materials[..]) as u64, up)?;
+        self.ensure(
+            BIND_VERTICES,
+            "vertices",
+            size_of_val(&d.vertices[..]) as u64,
+            up,
+        )?;
+        self.ensure(
+            BIND_INDICES,
+            "indices",
+            size_of_val(&d.indices[..]) as u64,
+            up,
+        )?;
+        self.ensure(
+            BIND_OBJECTS,
+            "objects",
+            size_of_val(&d.objects[..]) as u64,
+            up,
+        )?;
+        self.ensure(
+            BIND_MATERIALS,
+            "materials",
+            size_of_val(&d.materials[..]) as u64,
+            up,
+        )?;
         self.ensure(BIND_LIGHTS, "lights", size_of_val(&d.lights[..]) as u64, up)?;
         self.buf(BIND_VERTICES).write(&d.vertices)?;
         self.buf(BIND_INDICES).write(&d.indices)?;
@@ -328,12 +352,37 @@ impl GpuRenderer {
         let t = f.triangle_count as u64;
         let gpu = MemoryLocation::GpuOnly;
         let down = MemoryLocation::GpuToCpu;
-        self.ensure(BIND_FRAME, "frame", size_of::<FrameUniforms>() as u64, MemoryLocation::CpuToGpu)?;
+        self.ensure(
+            BIND_FRAME,
+            "frame",
+            size_of::<FrameUniforms>() as u64,
+            MemoryLocation::CpuToGpu,
+        )?;
         self.ensure(BIND_CLIP, "clip positions", v * 16, gpu)?;
-        self.ensure(BIND_WORLD, "world attributes", v * size_of::<VertexOut>() as u64, gpu)?;
-        self.ensure(BIND_RASTER, "raster triangles", caps.raster as u64 * size_of::<RasterTri>() as u64, gpu)?;
-        self.ensure(BIND_INTERP, "interpolation planes", t * size_of::<TriInterp>() as u64, gpu)?;
-        self.ensure(BIND_COUNTERS, "counters", size_of::<Counters>() as u64, down)?;
+        self.ensure(
+            BIND_WORLD,
+            "world attributes",
+            v * size_of::<VertexOut>() as u64,
+            gpu,
+        )?;
+        self.ensure(
+            BIND_RASTER,
+            "raster triangles",
+            caps.raster as u64 * size_of::<RasterTri>() as u64,
+            gpu,
+        )?;
+        self.ensure(
+            BIND_INTERP,
+            "interpolation planes",
+            t * size_of::<TriInterp>() as u64,
+            gpu,
+        )?;
+        self.ensure(
+            BIND_COUNTERS,
+            "counters",
+            size_of::<Counters>() as u64,
+            down,
+        )?;
         self.ensure(BIND_TILE_COUNT, "tile counts", tiles * 4, gpu)?;
         self.ensure(BIND_TILE_START, "tile starts", tiles * 4, gpu)?;
         self.ensure(BIND_LARGE, "large triangles", caps.large as u64 * 4, gpu)?;
@@ -422,7 +471,12 @@ impl GpuRenderer {
             device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
             barrier();
             let stamp = |i: u32| {
-                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, i)
+                device.cmd_write_timestamp(
+                    cmd,
+                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                    self.queries,
+                    i,
+                )
             };
             let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
                 device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
@@ -452,9 +506,8 @@ impl GpuRenderer {
                     device.cmd_dispatch(cmd, x, y, 1);
                 }
             };
-            let args = |field: usize| {
-                (std::mem::offset_of!(Counters, args_raster) + field * 16) as u64
-            };
+            let args =
+                |field: usize| (std::mem::offset_of!(Counters, args_raster) + field * 16) as u64;
             let indirect = |mode: u32| {
                 bind(p.indirect, Some(mode));
                 device.cmd_dispatch(cmd, 1, 1, 1);
@@ -497,7 +550,12 @@ impl GpuRenderer {
             stamp(4);
 
             bind(p.shade, None);
-            device.cmd_dispatch(cmd, u.width.div_ceil(SHADE_WG), u.height.div_ceil(SHADE_WG), 1);
+            device.cmd_dispatch(
+                cmd,
+                u.width.div_ceil(SHADE_WG),
+                u.height.div_ceil(SHADE_WG),
+                1,
+            );
             let to_host = vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::SHADER_WRITE)
                 .dst_access_mask(vk::AccessFlags::HOST_READ);
@@ -520,7 +578,8 @@ impl GpuRenderer {
             device
                 .queue_submit(self.ctx.queue, &[submit], self.fence)
                 .map_err(vk_err("submitting the frame"))?;
-            let waited = device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64);
+            let waited =
+                device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64);
             match waited {
                 Ok(()) => {}
                 Err(vk::Result::TIMEOUT) => {
@@ -548,7 +607,9 @@ impl GpuRenderer {
                 .get_query_pool_results(self.queries, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
                 .ok()?;
         }
-        let ms = |i: usize| (ts[i + 1].saturating_sub(ts[i])) as f64 * self.ctx.info.timestamp_period_ns * 1e-6;
+        let ms = |i: usize| {
+            (ts[i + 1].saturating_sub(ts[i])) as f64 * self.ctx.info.timestamp_period_ns * 1e-6
+        };
         Some(StageTimes {
             vertex: ms(0),
             setup: ms(1),
@@ -558,7 +619,13 @@ impl GpuRenderer {
         })
     }
 
-    fn read_frame(&mut self, scene: &Scene, width: u32, height: u32, c: &Counters) -> Result<Frame> {
+    fn read_frame(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        c: &Counters,
+    ) -> Result<Frame> {
         let pixels = width as usize * height as usize;
         let keys = self.buf(BIND_DEPTH).read::<u64>(pixels)?;
         let rgba = self.buf(BIND_COLOR).read::<u32>(pixels)?;
@@ -574,10 +641,11 @@ impl GpuRenderer {
             });
         }
         let bytes: Vec<u8> = bytemuck::cast_slice(&rgba).to_vec();
-        let color = image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| Error::Vulkan {
-            context: "reading the colour buffer".into(),
-            result: "wrong size".into(),
-        })?;
+        let color =
+            image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| Error::Vulkan {
+                context: "reading the colour buffer".into(),
+                result: "wrong size".into(),
+            })?;
         Ok(Frame {
             color,
             depth,

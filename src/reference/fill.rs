@@ -67,7 +67,9 @@ fn edge_covers(a: [i64; 2], b: [i64; 2], c: [i64; 2], p: [i64; 2]) -> bool {
 pub(super) fn covers(t: &FanTri, x: u32, y: u32) -> bool {
     let v = t.v.map(|p| [p[0] as i64, p[1] as i64]);
     let p = [centre(x), centre(y)];
-    edge_covers(v[0], v[1], v[2], p) && edge_covers(v[1], v[2], v[0], p) && edge_covers(v[2], v[0], v[1], p)
+    edge_covers(v[0], v[1], v[2], p)
+        && edge_covers(v[1], v[2], v[0], p)
+        && edge_covers(v[2], v[0], v[1], p)
 }
 
 /// Where a camera ray meets the plane of a triangle.
@@ -148,6 +150,7 @@ impl Rays {
 }
 
 /// The visible surface of every pixel, row-major.
+#[derive(Debug, PartialEq)]
 pub(super) struct Visibility {
     /// Depth of the visible surface; `f64::INFINITY` where nothing is drawn.
     pub depth: Vec<f64>,
@@ -157,14 +160,42 @@ pub(super) struct Visibility {
     pub back: Vec<bool>,
 }
 
+/// Number of worker threads for per-pixel work on an image `rows` high.
+pub(super) fn threads(rows: u32) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cores.min(rows as usize).max(1)
+}
+
+/// Rows per band when `rows` rows are split over `threads` bands.
+pub(super) fn band_rows(rows: u32, threads: usize) -> usize {
+    (rows as usize).div_ceil(threads.max(1)).max(1)
+}
+
 /// Runs coverage and visibility for all fan triangles.  `world(t)` gives the world-space
 /// vertices of input triangle `t`.
 pub(super) fn run(
     fans: &[FanTri],
-    world: impl Fn(u32) -> [DVec3; 3],
+    world: &(impl Fn(u32) -> [DVec3; 3] + Sync),
     rays: &Rays,
     width: u32,
     height: u32,
+) -> Visibility {
+    run_banded(fans, world, rays, width, height, threads(height))
+}
+
+/// [`run`] with the image split into `threads` horizontal bands, one thread each.
+///
+/// Each band walks every fan triangle in order, restricted to its own rows, so each pixel
+/// sees exactly the same sequence of candidates as in a single pass: the result does not
+/// depend on the number of bands (checked in the tests).  The bands only buy wall-clock
+/// time for the large images of the tests.
+pub(super) fn run_banded(
+    fans: &[FanTri],
+    world: &(impl Fn(u32) -> [DVec3; 3] + Sync),
+    rays: &Rays,
+    width: u32,
+    height: u32,
+    threads: usize,
 ) -> Visibility {
     let n = width as usize * height as usize;
     let mut vis = Visibility {
@@ -172,10 +203,58 @@ pub(super) fn run(
         tri: vec![crate::abi::NO_TRIANGLE; n],
         back: vec![false; n],
     };
+    let rows = band_rows(height, threads);
+    let chunk = rows * width as usize;
+    std::thread::scope(|scope| {
+        let bands = vis
+            .depth
+            .chunks_mut(chunk)
+            .zip(vis.tri.chunks_mut(chunk))
+            .zip(vis.back.chunks_mut(chunk));
+        for (b, ((depth, tri), back)) in bands.enumerate() {
+            let first_row = (b * rows) as u32;
+            scope.spawn(move || {
+                let band = Band {
+                    width,
+                    first_row,
+                    depth,
+                    tri,
+                    back,
+                };
+                fill_band(fans, world, rays, height, band);
+            });
+        }
+    });
+    vis
+}
+
+/// The rows `first_row..first_row + depth.len() / width` of the visibility buffers.
+struct Band<'a> {
+    width: u32,
+    first_row: u32,
+    depth: &'a mut [f64],
+    tri: &'a mut [u32],
+    back: &'a mut [bool],
+}
+
+/// Coverage and visibility of all `fans` within one band of rows.
+fn fill_band(
+    fans: &[FanTri],
+    world: &impl Fn(u32) -> [DVec3; 3],
+    rays: &Rays,
+    height: u32,
+    band: Band<'_>,
+) {
+    let width = band.width;
+    let band_end = band.first_row + (band.depth.len() / width as usize) as u32;
     for fan in fans {
         let Some((x0, x1, y0, y1)) = pixel_box(fan, width, height) else {
             continue;
         };
+        let (y0, y1) = (y0.max(band.first_row), y1.min(band_end - 1));
+        if y0 > y1 {
+            continue;
+        }
         let p = world(fan.tri);
         for y in y0..=y1 {
             for x in x0..=x1 {
@@ -188,18 +267,17 @@ pub(super) fn run(
                 let Some(hit) = rays.cast(&p, x, y) else {
                     continue;
                 };
-                let i = y as usize * width as usize + x as usize;
-                let (d, id) = (vis.depth[i], vis.tri[i]);
+                let i = (y - band.first_row) as usize * width as usize + x as usize;
+                let (d, id) = (band.depth[i], band.tri[i]);
                 // Smallest depth wins; exactly equal depths go to the smaller id.
                 if hit.depth < d || (hit.depth == d && fan.tri < id) {
-                    vis.depth[i] = hit.depth;
-                    vis.tri[i] = fan.tri;
-                    vis.back[i] = fan.back;
+                    band.depth[i] = hit.depth;
+                    band.tri[i] = fan.tri;
+                    band.back[i] = fan.back;
                 }
             }
         }
     }
-    vis
 }
 
 #[cfg(test)]
@@ -235,7 +313,14 @@ mod tests {
     /// Coverage must not depend on where the vertex list starts or on its orientation.
     fn orders(v: [[f64; 2]; 3]) -> Vec<[[f64; 2]; 3]> {
         let [a, b, c] = v;
-        vec![[a, b, c], [b, c, a], [c, a, b], [a, c, b], [c, b, a], [b, a, c]]
+        vec![
+            [a, b, c],
+            [b, c, a],
+            [c, a, b],
+            [a, c, b],
+            [c, b, a],
+            [b, a, c],
+        ]
     }
 
     #[test]
@@ -285,7 +370,12 @@ mod tests {
         // sub-pixel positions.  Each is split along either diagonal, in every vertex order.
         let quads = [
             [[1.5, 1.5], [14.5, 2.5], [13.5, 13.5], [2.5, 10.5]],
-            [[1.3, 1.7], [13.5, 3.5], [15.0 + 3.0 / 256.0, 14.25], [2.75, 11.5]],
+            [
+                [1.3, 1.7],
+                [13.5, 3.5],
+                [15.0 + 3.0 / 256.0, 14.25],
+                [2.75, 11.5],
+            ],
         ];
         for q in quads {
             let mut coverage: Option<Vec<u32>> = None;
@@ -323,7 +413,10 @@ mod tests {
                 .abs()
                 / 2.0;
             let covered: u32 = coverage.unwrap().iter().sum();
-            assert!((covered as f64 - area).abs() < 0.15 * area, "{covered} vs {area}");
+            assert!(
+                (covered as f64 - area).abs() < 0.15 * area,
+                "{covered} vs {area}"
+            );
         }
     }
 

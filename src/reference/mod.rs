@@ -112,22 +112,27 @@ impl Reference {
 
     /// World-space vertices of input triangle `t` (which must be in range).
     fn world(&self, t: u32) -> [DVec3; 3] {
-        self.setup.tris[t as usize].v.map(|i| self.vertices.world[i])
+        self.setup.tris[t as usize]
+            .v
+            .map(|i| self.vertices.world[i])
     }
 
     /// World-space normals (not normalised) of input triangle `t`.
     fn normals(&self, t: u32) -> [DVec3; 3] {
-        self.setup.tris[t as usize].v.map(|i| self.vertices.normal[i])
+        self.setup.tris[t as usize]
+            .v
+            .map(|i| self.vertices.normal[i])
     }
 
     /// The shaded colour of input triangle `t` at pixel (x, y) seen from the `back` side.
     fn shade_pixel(&self, t: u32, x: u32, y: u32, back: bool) -> Option<[f64; 3]> {
-        let hit = self.rays.cast(&self.world(t), x, y)?;
+        let p = self.world(t);
+        let hit = self.rays.cast(&p, x, y)?;
         let surface = &self.surfaces[self.setup.tris[t as usize].material];
         Some(shade::shade(
             &self.lighting,
             surface,
-            &self.world(t),
+            &p,
             &self.normals(t),
             hit.bary,
             back,
@@ -137,26 +142,34 @@ impl Reference {
     /// Renders the prepared scene: fill (coverage, depth, visibility), then shade.
     pub fn render(&self) -> Frame {
         let (w, h) = (self.width, self.height);
-        let vis = fill::run(&self.setup.fans, |t| self.world(t), &self.rays, w, h);
+        let vis = fill::run(&self.setup.fans, &|t| self.world(t), &self.rays, w, h);
         // The f64 buffer is the largest one; convert it first so it can be freed before the
         // colour image is allocated (at 16384 x 16384 every buffer is gigabytes).
         let depth: Vec<f32> = vis.depth.iter().map(|&d| d as f32).collect();
         drop(vis.depth);
         let mut color = RgbaImage::from_pixel(w, h, self.background);
-        for y in 0..h {
-            for x in 0..w {
-                let i = y as usize * w as usize + x as usize;
-                let t = vis.tri[i];
-                if t == NO_TRIANGLE {
-                    continue;
-                }
-                // fill::run cast this very ray successfully, so the hit exists; the fallback
-                // to black is only there to keep the function total.
-                let rgb = self.shade_pixel(t, x, y, vis.back[i]).unwrap_or([0.0; 3]);
-                let [r, g, b] = rgb.map(to_unorm8);
-                color.put_pixel(x, y, Rgba([r, g, b, 255]));
+        // Shading is independent per pixel: bands of rows go to separate threads.
+        let rows = fill::band_rows(h, fill::threads(h));
+        let (tri, back) = (&vis.tri, &vis.back);
+        std::thread::scope(|scope| {
+            for (band, out) in color.chunks_mut(rows * w as usize * 4).enumerate() {
+                scope.spawn(move || {
+                    for (j, px) in out.chunks_exact_mut(4).enumerate() {
+                        let i = band * rows * w as usize + j;
+                        let t = tri[i];
+                        if t == NO_TRIANGLE {
+                            continue;
+                        }
+                        let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
+                        // fill::run cast this very ray successfully, so the hit exists; the
+                        // fallback to black only keeps the function total.
+                        let rgb = self.shade_pixel(t, x, y, back[i]).unwrap_or([0.0; 3]);
+                        let [r, g, b] = rgb.map(to_unorm8);
+                        px.copy_from_slice(&[r, g, b, 255]);
+                    }
+                });
             }
-        }
+        });
         Frame {
             color,
             depth,
@@ -238,7 +251,9 @@ mod tests {
         let positions: Vec<Vec3> = tris.iter().flatten().copied().collect();
         Mesh {
             normals: vec![normal; positions.len()],
-            triangles: (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
+            triangles: (0..tris.len() as u32)
+                .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+                .collect(),
             positions,
         }
     }
@@ -248,7 +263,11 @@ mod tests {
         let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
         let m = s.add_material(material(two_sided));
         s.add_object(mesh(tris, Vec3::Z), Mat4::IDENTITY, m);
-        s.lights.push(Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE, Vec3::new(1.0, 0.0, 0.0)));
+        s.lights.push(Light::point(
+            Vec3::new(0.0, 0.0, 5.0),
+            Vec3::ONE,
+            Vec3::new(1.0, 0.0, 0.0),
+        ));
         s
     }
 
@@ -264,7 +283,11 @@ mod tests {
 
     #[test]
     fn single_triangle_covers_its_area() {
-        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(3.0, -1.0, 0.0), Vec3::new(0.0, 2.5, 0.0)];
+        let t = [
+            Vec3::new(-2.0, -2.0, 0.0),
+            Vec3::new(3.0, -1.0, 0.0),
+            Vec3::new(0.0, 2.5, 0.0),
+        ];
         let s = scene(&[t], false);
         let f = render(&s, 64, 64).unwrap();
         // World area 10.25 at 6.4 pixels per unit.
@@ -301,24 +324,31 @@ mod tests {
             Vec3::new(3.3, 2.9, 0.0),
             Vec3::new(-2.2, 3.4, 0.0),
         ];
+        // (triangles, two-sided): the last two are wound clockwise, i.e. back faces, and
+        // need a two-sided material to be drawn at all.
         let splits = [
-            [[q[0], q[1], q[2]], [q[0], q[2], q[3]]],
-            [[q[1], q[2], q[3]], [q[1], q[3], q[0]]],
-            [[q[3], q[0], q[2]], [q[2], q[0], q[1]]],
+            ([[q[0], q[1], q[2]], [q[0], q[2], q[3]]], false),
+            ([[q[1], q[2], q[3]], [q[1], q[3], q[0]]], false),
+            ([[q[3], q[0], q[2]], [q[2], q[0], q[1]]], false),
+            ([[q[0], q[2], q[1]], [q[0], q[3], q[2]]], true),
+            ([[q[3], q[2], q[1]], [q[1], q[0], q[3]]], true),
         ];
         let masks: Vec<Vec<bool>> = splits
             .iter()
-            .map(|split| {
-                let f = render(&scene(split, false), 64, 64).unwrap();
+            .map(|(split, two_sided)| {
+                let f = render(&scene(split, *two_sided), 64, 64).unwrap();
                 assert!(f.triangle.iter().all(|&t| t <= 1 || t == NO_TRIANGLE));
                 assert!(f.triangle.contains(&0) && f.triangle.contains(&1));
                 f.triangle.iter().map(|&t| t != NO_TRIANGLE).collect()
             })
             .collect();
-        assert_eq!(masks[0], masks[1]);
-        assert_eq!(masks[0], masks[2]);
+        for m in &masks[1..] {
+            assert_eq!(&masks[0], m);
+        }
         // Shoelace area of the quad, in pixels.
-        let area: f32 = (0..4).map(|i| q[i].x * q[(i + 1) % 4].y - q[i].y * q[(i + 1) % 4].x).sum();
+        let area: f32 = (0..4)
+            .map(|i| q[i].x * q[(i + 1) % 4].y - q[i].y * q[(i + 1) % 4].x)
+            .sum();
         let expect = (area.abs() / 2.0 * 6.4 * 6.4) as f64;
         let n = masks[0].iter().filter(|&&b| b).count() as f64;
         assert!((n - expect).abs() < 0.03 * expect, "{n} vs {expect}");
@@ -326,7 +356,11 @@ mod tests {
 
     #[test]
     fn back_faces_are_culled_only_for_one_sided_materials() {
-        let front = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let front = [
+            Vec3::new(-2.0, -2.0, 0.0),
+            Vec3::new(2.0, -2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
         let back = [front[0], front[2], front[1]];
         let one = render(&scene(&[back], false), 32, 32).unwrap();
         assert_eq!(drawn(&one), 0);
@@ -361,7 +395,8 @@ mod tests {
             Vec3::new(0.0, -1.0, -1000.0),
         ];
         s.add_object(mesh(&[t], Vec3::Y), Mat4::IDENTITY, m);
-        s.lights.push(Light::point(Vec3::new(0.0, 5.0, -5.0), Vec3::ONE, Vec3::X));
+        s.lights
+            .push(Light::point(Vec3::new(0.0, 5.0, -5.0), Vec3::ONE, Vec3::X));
         let r = Reference::new(&s, 64, 64).unwrap();
         let f = r.render();
         assert!(f.stats.triangles_drawn >= 1);
@@ -384,7 +419,11 @@ mod tests {
     fn huge_triangle_is_clipped_to_the_guard_band() {
         // Vertices about 1e5 pixels from the centre, far beyond the 32768-pixel guard band.
         let u = 1e5 / 6.4;
-        let t = [Vec3::new(-u, -u, 0.0), Vec3::new(u, -u, 0.0), Vec3::new(0.0, u, 0.0)];
+        let t = [
+            Vec3::new(-u, -u, 0.0),
+            Vec3::new(u, -u, 0.0),
+            Vec3::new(0.0, u, 0.0),
+        ];
         let s = scene(&[t], false);
         let f = render(&s, 64, 64).unwrap();
         assert!(f.stats.triangles_drawn >= 1);
@@ -395,7 +434,11 @@ mod tests {
 
     #[test]
     fn equal_depths_go_to_the_smaller_id_and_nearer_wins() {
-        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let t = [
+            Vec3::new(-2.0, -2.0, 0.0),
+            Vec3::new(2.0, -2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
         let f = render(&scene(&[t, t], false), 32, 32).unwrap();
         assert!(drawn(&f) > 50);
         assert!(f.triangle.iter().all(|&id| id == 0 || id == NO_TRIANGLE));
@@ -425,7 +468,11 @@ mod tests {
     fn phong_at_one_pixel_matches_hand_computation() {
         // 3x3 image: the centre pixel's ray is the camera axis, hitting the z = 0 plane at the
         // origin, so P = 0, N = V = +z.
-        let big = [Vec3::new(-9.0, -9.0, 0.0), Vec3::new(9.0, -9.0, 0.0), Vec3::new(0.0, 9.0, 0.0)];
+        let big = [
+            Vec3::new(-9.0, -9.0, 0.0),
+            Vec3::new(9.0, -9.0, 0.0),
+            Vec3::new(0.0, 9.0, 0.0),
+        ];
         let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
         s.ambient = Vec3::splat(0.2);
         let m = s.add_material(Material::new(
@@ -438,9 +485,14 @@ mod tests {
         s.add_object(mesh(&[big], Vec3::Z), Mat4::IDENTITY, m);
         // L = (0, 0.6, 0.8), d = 5, f_att = 1 / (1 + 0.04 * 25) = 0.5, N.L = 0.8,
         // R = (0, -0.6, 0.8), R.V = 0.8, (R.V)^2 = 0.64.
-        s.lights.push(Light::point(Vec3::new(0.0, 3.0, 4.0), Vec3::ONE, Vec3::new(1.0, 0.0, 0.04)));
+        s.lights.push(Light::point(
+            Vec3::new(0.0, 3.0, 4.0),
+            Vec3::ONE,
+            Vec3::new(1.0, 0.0, 0.04),
+        ));
         // Behind the surface: contributes nothing.
-        s.lights.push(Light::point(Vec3::new(0.0, 0.0, -3.0), Vec3::ONE, Vec3::X));
+        s.lights
+            .push(Light::point(Vec3::new(0.0, 0.0, -3.0), Vec3::ONE, Vec3::X));
         // I = 0.2 k_a + 0.5 (0.6 * 0.8 + 0.25 * 0.64) = 0.2 k_a + 0.32
         let expect = [0.02 + 0.32, 0.04 + 0.32, 0.08 + 0.32];
         let r = Reference::new(&s, 3, 3).unwrap();
@@ -460,7 +512,11 @@ mod tests {
             // Exactly at the shaded point (the origin): skipped.
             s.lights.push(Light::point(Vec3::ZERO, Vec3::ONE, Vec3::X));
             // Straight above, with n = 0 a full specular term: 1 * (0.5 * 1 + 0.5 * 1) = 1.
-            s.lights.push(Light::point(Vec3::new(0.0, 0.0, 1.0), Vec3::splat(0.25), Vec3::X));
+            s.lights.push(Light::point(
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::splat(0.25),
+                Vec3::X,
+            ));
             s
         });
         let surface = shade::Surface {
@@ -469,18 +525,57 @@ mod tests {
             ks: DVec3::splat(0.5),
             n: 0.0,
         };
-        let p = [DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(0.0, 1.0, 0.0)];
+        let p = [
+            DVec3::new(-1.0, -1.0, 0.0),
+            DVec3::new(1.0, -1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
         let bary = [0.25, 0.25, 0.5];
         // Normals that cancel at this point: the face normal (+z) stands in.
         let n = [DVec3::Z, DVec3::Z, -DVec3::Z];
-        assert_eq!(shade::shade(&lighting, &surface, &p, &n, bary, false), [0.25; 3]);
+        assert_eq!(
+            shade::shade(&lighting, &surface, &p, &n, bary, false),
+            [0.25; 3]
+        );
         // Seen from the back, N = -z faces away from both lights: black.
-        assert_eq!(shade::shade(&lighting, &surface, &p, &n, bary, true), [0.0; 3]);
+        assert_eq!(
+            shade::shade(&lighting, &surface, &p, &n, bary, true),
+            [0.0; 3]
+        );
+    }
+
+    #[test]
+    fn bands_do_not_change_the_result() {
+        // Overlapping, intersecting and duplicated triangles at an odd size.
+        let t = [
+            Vec3::new(-3.0, -2.0, 0.0),
+            Vec3::new(2.5, -2.5, 1.0),
+            Vec3::new(0.5, 3.0, -1.0),
+        ];
+        let u = [
+            Vec3::new(-2.0, 2.0, 0.5),
+            Vec3::new(-1.0, -3.0, -0.5),
+            Vec3::new(3.0, 0.5, 0.0),
+        ];
+        let r = Reference::new(&scene(&[t, u, t], true), 37, 23).unwrap();
+        let world = |t| r.world(t);
+        let one = fill::run_banded(&r.setup.fans, &world, &r.rays, 37, 23, 1);
+        assert!(one.tri.contains(&0) && one.tri.contains(&1) && !one.tri.contains(&2));
+        for n in [2, 3, 7, 23, 40] {
+            assert_eq!(
+                one,
+                fill::run_banded(&r.setup.fans, &world, &r.rays, 37, 23, n)
+            );
+        }
     }
 
     #[test]
     fn bad_input_is_an_error() {
-        let t = [Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, -2.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let t = [
+            Vec3::new(-2.0, -2.0, 0.0),
+            Vec3::new(2.0, -2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
         let s = scene(&[t], false);
         assert!(Reference::new(&s, 0, 10).is_err());
         assert!(Reference::new(&s, 10, MAX_VIEWPORT + 1).is_err());

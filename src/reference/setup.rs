@@ -199,7 +199,10 @@ mod tests {
     fn snapping_rounds_half_to_even() {
         // 64x64: sx = sy = 8192.  x/w = 0.5/8192 gives X = 8192.5 -> 8192 (even).
         let [sx, sy, ..] = ndc_scale(64, 64);
-        assert_eq!(snap([0.5 / 8192.0, 1.5 / 8192.0, 0.0, 1.0], sx, sy), [8192, 8194]);
+        assert_eq!(
+            snap([0.5 / 8192.0, 1.5 / 8192.0, 0.0, 1.0], sx, sy),
+            [8192, 8194]
+        );
         assert_eq!(snap([-1.0, 1.0, 0.0, 1.0], sx, sy), [0, 16384]);
     }
 
@@ -228,7 +231,11 @@ mod tests {
     #[test]
     fn non_finite_and_outside_triangles_are_dropped() {
         let mut out = Vec::new();
-        let ok = [[0.0, 0.0, 0.5, 1.0], [0.5, 0.0, 0.5, 1.0], [0.0, 0.5, 0.5, 1.0]];
+        let ok = [
+            [0.0, 0.0, 0.5, 1.0],
+            [0.5, 0.0, 0.5, 1.0],
+            [0.0, 0.5, 0.5, 1.0],
+        ];
         let mut bad = ok;
         bad[1][0] = f32::NAN;
         setup_triangle(0, bad, true, 64, 64, &mut out);

@@ -134,7 +134,11 @@ pub(super) fn shade(
         let r = normal * (2.0 * ndl) - l;
         let rv = r.dot(view).max(0.0);
         // n = 0 means a constant specular term; spelled out so that 0^0 is never evaluated.
-        let spec = if surface.n == 0.0 { 1.0 } else { rv.powf(surface.n) };
+        let spec = if surface.n == 0.0 {
+            1.0
+        } else {
+            rv.powf(surface.n)
+        };
         for k in 0..3 {
             let term = f_att * light.intensity[k] * (surface.kd[k] * ndl + surface.ks[k] * spec);
             color[k] += finite_or_zero(term);

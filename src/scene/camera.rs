@@ -72,7 +72,11 @@ impl Camera {
         let half = (fov_y * 0.5).tan().min((fov_y * 0.5).tan() * aspect).atan();
         let distance = radius / half.sin() * 1.05;
         let dir = direction.normalize();
-        let up = if dir.cross(Vec3::Y).length() < 1e-3 { Vec3::Z } else { Vec3::Y };
+        let up = if dir.cross(Vec3::Y).length() < 1e-3 {
+            Vec3::Z
+        } else {
+            Vec3::Y
+        };
         Camera {
             eye: center - dir * distance,
             target: center,

@@ -182,7 +182,7 @@ impl Scene {
                 hi = hi.max(w);
             }
         }
-        if !(lo.x <= hi.x) {
+        if lo.x > hi.x {
             return None;
         }
         let c = (lo + hi) * 0.5;
@@ -227,7 +227,10 @@ impl Scene {
                 && m.shininess.is_finite()
                 && m.shininess >= 0.0;
             if !ok {
-                return bad(format!("material {i} ({}) has a non-finite or negative coefficient", m.name));
+                return bad(format!(
+                    "material {i} ({}) has a non-finite or negative coefficient",
+                    m.name
+                ));
             }
         }
         for (i, l) in self.lights.iter().enumerate() {
@@ -251,4 +254,3 @@ impl Scene {
         self.camera.validate()
     }
 }
-

@@ -9,9 +9,21 @@ pub fn light_rig(center: Vec3, radius: f32, view_dir: Vec3) -> Vec<Light> {
     let side = back.cross(Vec3::Y).normalize_or(Vec3::X);
     let att = Vec3::new(1.0, 0.0, 0.1 / (radius * radius));
     vec![
-        Light::point(center + (back * 2.0 + side * 1.5 + Vec3::Y * 2.0) * radius, Vec3::new(1.0, 0.95, 0.9) * 1.6, att),
-        Light::point(center + (back * 2.0 - side * 2.0 + Vec3::Y * 0.5) * radius, Vec3::new(0.6, 0.65, 0.8) * 0.9, att),
-        Light::point(center + (-back * 2.5 + Vec3::Y * 1.5) * radius, Vec3::splat(0.8), att),
+        Light::point(
+            center + (back * 2.0 + side * 1.5 + Vec3::Y * 2.0) * radius,
+            Vec3::new(1.0, 0.95, 0.9) * 1.6,
+            att,
+        ),
+        Light::point(
+            center + (back * 2.0 - side * 2.0 + Vec3::Y * 0.5) * radius,
+            Vec3::new(0.6, 0.65, 0.8) * 0.9,
+            att,
+        ),
+        Light::point(
+            center + (-back * 2.5 + Vec3::Y * 1.5) * radius,
+            Vec3::splat(0.8),
+            att,
+        ),
     ]
 }
 
@@ -33,11 +45,21 @@ impl Scene {
         let red = s.add_material(Material::plastic(Vec3::new(0.85, 0.12, 0.1)));
         let gold = s.add_material(Material::metal(Vec3::new(1.0, 0.78, 0.34)));
         let blue = s.add_material(Material::matte(Vec3::new(0.2, 0.35, 0.8)));
-        s.add_object(procedural::plane(12.0, 12.0, 8), Mat4::from_translation(Vec3::new(0.0, -0.6, 0.0)), floor);
-        s.add_object(procedural::uv_sphere(0.8, 64, 32), Mat4::from_translation(Vec3::new(-1.6, 0.2, 0.0)), red);
+        s.add_object(
+            procedural::plane(12.0, 12.0, 8),
+            Mat4::from_translation(Vec3::new(0.0, -0.6, 0.0)),
+            floor,
+        );
+        s.add_object(
+            procedural::uv_sphere(0.8, 64, 32),
+            Mat4::from_translation(Vec3::new(-1.6, 0.2, 0.0)),
+            red,
+        );
         s.add_object(
             procedural::torus(0.7, 0.25, 64, 24),
-            Mat4::from_translation(Vec3::new(0.6, 0.1, -0.4)) * Mat4::from_rotation_x(1.1) * Mat4::from_rotation_z(0.3),
+            Mat4::from_translation(Vec3::new(0.6, 0.1, -0.4))
+                * Mat4::from_rotation_x(1.1)
+                * Mat4::from_rotation_z(0.3),
             gold,
         );
         s.add_object(

@@ -12,17 +12,25 @@ use std::sync::Arc;
 /// A renderer with the validation layer on, whatever the environment says: any validation
 /// message makes render() return an error, which fails the test.
 pub fn gpu() -> GpuRenderer {
-    let ctx = Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)");
+    let ctx =
+        Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)");
     GpuRenderer::with_context(Arc::new(ctx)).expect("GPU renderer")
 }
 
 /// Where a failing test leaves its images.
 pub fn output_dir(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("differential").join(name)
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("differential")
+        .join(name)
 }
 
 /// Renders `scene` with both backends and returns (reference frame, gpu frame, agreement).
-pub fn render_both(gpu: &mut GpuRenderer, scene: &Scene, w: u32, h: u32) -> (Reference, Frame, Frame, Agreement) {
+pub fn render_both(
+    gpu: &mut GpuRenderer,
+    scene: &Scene,
+    w: u32,
+    h: u32,
+) -> (Reference, Frame, Frame, Agreement) {
     let reference = Reference::new(scene, w, h).expect("reference setup");
     let want = reference.render();
     let got = gpu.render(scene, w, h).expect("GPU render");
@@ -40,23 +48,38 @@ pub fn check(name: &str, scene: &Scene, w: u32, h: u32) -> Agreement {
 /// [`check`] with a renderer the caller keeps.
 pub fn check_with(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u32) -> Agreement {
     let (reference, want, got, a) = render_both(gpu, scene, w, h);
-    let covered = want.triangle.iter().filter(|&&t| t != fiatlux::abi::NO_TRIANGLE).count();
-    eprintln!("{name} {w}x{h}: {} triangles, {} drawn, {covered} px covered: {a}", want.stats.triangles_in, got.stats.triangles_drawn);
+    let covered = want
+        .triangle
+        .iter()
+        .filter(|&&t| t != fiatlux::abi::NO_TRIANGLE)
+        .count();
+    eprintln!(
+        "{name} {w}x{h}: {} triangles, {} drawn, {covered} px covered: {a}",
+        want.stats.triangles_in, got.stats.triangles_drawn
+    );
     if !a.within(1) {
         let dir = output_dir(name);
         compare::write_images(&dir, &reference, &want, &got).expect("write failure images");
-        panic!("{name}: GPU and reference disagree: {a}; images in {}", dir.display());
+        panic!(
+            "{name}: GPU and reference disagree: {a}; images in {}",
+            dir.display()
+        );
     }
     a
 }
 
 /// The shared meshes folder beside the project, if present.
 pub fn shared_mesh(relative: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes").join(relative);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/meshes")
+        .join(relative);
     if p.exists() {
         Some(p)
     } else {
-        eprintln!("skipping: {} is absent (the shared meshes live in ../shared/meshes)", p.display());
+        eprintln!(
+            "skipping: {} is absent (the shared meshes live in ../shared/meshes)",
+            p.display()
+        );
         None
     }
 }
