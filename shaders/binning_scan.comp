@@ -2,9 +2,9 @@
 // binning stage, between the count and scatter passes: exclusive prefix sum of tile_count in
 // one workgroup.  Each invocation scans a contiguous run of ceil(tiles / SCAN_WG_SIZE) tiles
 // (<= 4096 at 16384x16384), then the run totals are scanned.
-// Consumes: tile_count[] (entries per tile).  Produces: tile_start[] (first entry of each tile),
-// tile_count[] overwritten with the same values (the scatter cursors), counters.bin_total and
-// counters.tiles_nonempty.
+// Consumes: tile_count[] (entries per tile).  Produces: tile_count[] overwritten with the first
+// entry of each tile (the scatter cursors), tile_list[] (the non-empty tiles, in order, for
+// shade), counters.bin_total and counters.tiles_nonempty.
 #include "common.glsl"
 layout(local_size_x = SCAN_WG_SIZE) in;
 
@@ -32,17 +32,20 @@ void main() {
             uint s = run_sum[i];
             run_sum[i] = acc;
             acc += s;
-            ne += run_nonempty[i];
+            uint e = run_nonempty[i];
+            run_nonempty[i] = ne;
+            ne += e;
         }
         counters.bin_total = acc;
         counters.tiles_nonempty = ne;
     }
     barrier();
     uint acc = run_sum[lane];
+    uint listed = run_nonempty[lane];
     for (uint i = begin; i < end; ++i) {
         uint c = tile_count[i];
-        tile_start[i] = acc;
         tile_count[i] = acc;
         acc += c;
+        if (c > 0u) tile_list[listed++] = i;
     }
 }

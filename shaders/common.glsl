@@ -16,7 +16,7 @@ layout(std430, set = 0, binding = BIND_RASTER) buffer RasterBlock { RasterTri ra
 layout(std430, set = 0, binding = BIND_INTERP) buffer InterpBlock { TriInterp interp[]; };
 layout(std430, set = 0, binding = BIND_COUNTERS) buffer CountersBlock { Counters counters; };
 layout(std430, set = 0, binding = BIND_TILE_COUNT) buffer TileCountBlock { uint tile_count[]; };
-layout(std430, set = 0, binding = BIND_TILE_START) buffer TileStartBlock { uint tile_start[]; };
+layout(std430, set = 0, binding = BIND_TILE_LIST) buffer TileListBlock { uint tile_list[]; };
 layout(std430, set = 0, binding = BIND_LARGE) buffer LargeBlock { uint large[]; };
 layout(std430, set = 0, binding = BIND_BINS) buffer BinsBlock { uvec2 bins[]; };
 layout(std430, set = 0, binding = BIND_DEPTH) buffer DepthBlock { uint64_t depth_id[]; };
@@ -26,10 +26,4 @@ layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; 
 // axis (see indirect.comp and the host's dispatch helper).
 uint linear_group() {
     return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-}
-
-// floor(n / d) for d > 0; GLSL integer division truncates toward zero.
-int64_t floor_div(int64_t n, int64_t d) {
-    int64_t q = n / d;
-    return (q * d != n && n < 0l) ? q - 1l : q;
 }

@@ -8,16 +8,32 @@
 #include "raster.glsl"
 layout(local_size_x = WG_SIZE) in;
 
-// Narrows [x0, x1] to the pixels x of a row where the edge value A*(256x + 128) + R >= 0, with
-// R = B*Y + C the row's part of the edge function: exact integer arithmetic, no stepping.
+// Narrows [x0, x1] to the pixels x of a row where the edge value e(x) = 256 A x + K >= 0, with
+// K = 128 A + R and R = B*Y + C the row's part of the edge function.  The crossing is estimated
+// in f32, then settled with exact int64 edge values, so the span is exact; the estimate only
+// replaces the 64-bit divisions, which lavapipe runs one lane at a time.  The settling loops run
+// at most TILE_SIZE + 1 times (the range is one tile row), in practice once or twice.
 void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
+    if (x0 > x1) return;
     int64_t K = A * 128l + R;
+    int64_t step = A * 256l;
+    if (A == 0l) {
+        if (K < 0l) x1 = x0 - 1l;  // horizontal edge: the row is outside
+        return;
+    }
+    float crossing = -float(K) / float(step);
     if (A > 0l) {
-        x0 = max(x0, -floor_div(K, A * 256l));  // x >= ceil(-K / 256A)
-    } else if (A < 0l) {
-        x1 = min(x1, floor_div(K, -A * 256l));  // x <= floor(K / 256|A|)
-    } else if (K < 0l) {
-        x1 = x0 - 1l;                           // horizontal edge: the row is outside
+        // The first x inside.
+        int64_t x = int64_t(clamp(ceil(crossing), float(x0), float(x1 + 1l)));
+        while (x <= x1 && step * x + K < 0l) ++x;
+        while (x > x0 && step * (x - 1l) + K >= 0l) --x;
+        x0 = x;
+    } else {
+        // The last x inside.
+        int64_t x = int64_t(clamp(floor(crossing), float(x0 - 1l), float(x1)));
+        while (x >= x0 && step * x + K < 0l) --x;
+        while (x < x1 && step * (x + 1l) + K >= 0l) ++x;
+        x1 = x;
     }
 }
 

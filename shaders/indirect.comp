@@ -1,7 +1,7 @@
 #version 450
 // Helper of the binning and fill stages: turns a counter written by the previous pass into
 // indirect dispatch arguments, folding more than MAX_GROUPS_X workgroups into a second axis.
-// Consumes: counters.{raster_count, large_count, bin_total}. Produces: counters.args_*.
+// Consumes: counters.{raster_count, large_count, bin_total, tiles_nonempty}. Produces: counters.args_*.
 #include "common.glsl"
 layout(local_size_x = 1) in;
 layout(push_constant) uniform Push { uint mode; };
@@ -19,6 +19,8 @@ void main() {
     } else if (mode == INDIRECT_LARGE) {
         // One workgroup per large triangle.
         counters.args_large = fold(min(counters.large_count, frame.large_capacity));
+    } else if (mode == INDIRECT_SHADE) {
+        counters.args_shade = fold(counters.tiles_nonempty);
     } else {
         // An overflowing bin buffer is not scattered (the host grows it and re-runs).
         uint n = counters.bin_total <= frame.bin_capacity ? counters.bin_total : 0u;

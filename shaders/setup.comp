@@ -30,6 +30,51 @@ ivec2 snap(vec4 c) {
     return ivec2(roundEven(fx), roundEven(fy));
 }
 
+// Contract step 5: culls a fan triangle or appends it to raster[].  Returns its
+// pixel box, empty (min > max) when culled; sets `back` when it faces away.
+ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back) {
+    const ivec4 culled = ivec4(0, 0, -1, -1);
+    int64_t area = int64_t(b.x - a.x) * int64_t(c.y - a.y) - int64_t(b.y - a.y) * int64_t(c.x - a.x);
+    if (area == 0l) return culled;                  // zero area
+    if (area > 0l) {
+        back = true;
+        if (cull_back) return culled;               // back-facing, one-sided material
+    } else {
+        ivec2 tmp = b; b = c; c = tmp;              // orient: interior has positive edge functions
+    }
+    ivec4 bb = pixel_bbox(a, b, c);
+    if (bb.x > bb.z || bb.y > bb.w) return culled;  // covers no pixel centre of the viewport
+    uint slot = atomicAdd(counters.raster_count, 1u);
+    if (slot < frame.raster_capacity) raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, 0u, bb);
+    return bb;
+}
+
+// Interpolation planes of input triangle t: depth z/w and b_i/w are affine in screen space, so
+// they are fitted through three points of the (clipped) triangle, in pixels relative to the
+// first (well conditioned even for tiny triangles, unlike inverting the 3x3 matrix of clip
+// positions in f32).  (pa, ba) is a clip position and its barycentrics in the input triangle.
+void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back) {
+    vec2 half_size = 0.5 * vec2(frame.width, frame.height);
+    vec2 q0 = (pa.xy / pa.w + 1.0) * half_size;
+    vec2 e1 = (pb.xy / pb.w + 1.0) * half_size - q0;
+    vec2 e2 = (pc.xy / pc.w + 1.0) * half_size - q0;
+    float inv_area = 1.0 / (e1.x * e2.y - e1.y * e2.x);
+    // Values at the three points: (z/w, b0/w, b1/w, b2/w).
+    vec4 fa = vec4(pa.z, ba) / pa.w;
+    vec4 fb = vec4(pb.z, bb) / pb.w;
+    vec4 fc = vec4(pc.z, bc) / pc.w;
+    vec4 ddx = ((fb - fa) * e2.y - (fc - fa) * e1.y) * inv_area;
+    vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
+    // Relative to the centre of the drawn pixels, to keep f32 cancellation small.
+    vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
+    vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
+    interp[t].origin = vec4(o, 1.0, back ? 1.0 : 0.0);
+    interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
+    interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
+    interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
+    interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
+}
+
 void main() {
     uint t = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (t >= frame.triangle_count) return;
@@ -46,113 +91,79 @@ void main() {
         (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) return;
     bool cull_back = (objects[vertices[i0].object].flags & OBJECT_CULL_BACK) != 0u;
 
-    vec4 poly[MAX_CLIP_VERTS];
-    // Barycentrics of each polygon vertex in the input triangle, for the interpolation planes.
-    vec3 bary[MAX_CLIP_VERTS];
-    poly[0] = c0; poly[1] = c1; poly[2] = c2;
-    bary[0] = vec3(1, 0, 0); bary[1] = vec3(0, 1, 0); bary[2] = vec3(0, 0, 1);
-    uint n = 3u;
     uint outside_any = 0u;
     for (uint p = 0u; p < 6u; ++p) {
         float d0 = plane_distance(c0, p), d1 = plane_distance(c1, p), d2 = plane_distance(c2, p);
         if (d0 < 0.0 && d1 < 0.0 && d2 < 0.0) return;  // rejected
         if (d0 < 0.0 || d1 < 0.0 || d2 < 0.0) outside_any |= 1u << p;
     }
-    if (outside_any != 0u) {
-        // Sutherland-Hodgman against each crossed plane, in order.
-        vec4 next_poly[MAX_CLIP_VERTS];
-        vec3 next_bary[MAX_CLIP_VERTS];
-        for (uint p = 0u; p < 6u; ++p) {
-            if ((outside_any & (1u << p)) == 0u) continue;
-            uint m = 0u;
-            for (uint k = 0u; k < n; ++k) {
-                vec4 cur = poly[k];
-                vec4 nxt = poly[(k + 1u) % n];
-                float dc = plane_distance(cur, p);
-                float dn = plane_distance(nxt, p);
-                if (dc >= 0.0) {
-                    next_bary[m] = bary[k];
-                    next_poly[m++] = cur;
-                }
-                if ((dc >= 0.0) != (dn >= 0.0)) {
-                    // From the inside end toward the outside end, so both triangles sharing
-                    // this edge compute the same point.
-                    vec4 a = dc >= 0.0 ? cur : nxt;
-                    vec4 b = dc >= 0.0 ? nxt : cur;
-                    float da = dc >= 0.0 ? dc : dn;
-                    float db = dc >= 0.0 ? dn : dc;
-                    precise float tt = da / (da - db);
-                    precise vec4 v = a + tt * (b - a);
-                    vec3 ba = dc >= 0.0 ? bary[k] : bary[(k + 1u) % n];
-                    vec3 bb = dc >= 0.0 ? bary[(k + 1u) % n] : bary[k];
-                    next_bary[m] = ba + tt * (bb - ba);
-                    next_poly[m++] = v;
-                }
+    bool back = false;
+    if (outside_any == 0u) {
+        // The common case: nothing to clip, one raster triangle, no polygon arrays.
+        ivec4 box = emit(t, snap(c0), snap(c1), snap(c2), cull_back, back);
+        if (box.x <= box.z) write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back);
+        return;
+    }
+
+    // Sutherland-Hodgman against each crossed plane, in order, carrying the barycentrics of
+    // each polygon vertex in the input triangle for the interpolation planes.
+    vec4 poly[MAX_CLIP_VERTS];
+    vec3 bary[MAX_CLIP_VERTS];
+    poly[0] = c0; poly[1] = c1; poly[2] = c2;
+    bary[0] = vec3(1, 0, 0); bary[1] = vec3(0, 1, 0); bary[2] = vec3(0, 0, 1);
+    uint n = 3u;
+    vec4 next_poly[MAX_CLIP_VERTS];
+    vec3 next_bary[MAX_CLIP_VERTS];
+    for (uint p = 0u; p < 6u; ++p) {
+        if ((outside_any & (1u << p)) == 0u) continue;
+        uint m = 0u;
+        for (uint k = 0u; k < n; ++k) {
+            uint k1 = (k + 1u) % n;
+            float dc = plane_distance(poly[k], p);
+            float dn = plane_distance(poly[k1], p);
+            if (dc >= 0.0) {
+                next_bary[m] = bary[k];
+                next_poly[m++] = poly[k];
             }
-            n = m;
-            if (n < 3u) return;
-            for (uint k = 0u; k < n; ++k) {
-                poly[k] = next_poly[k];
-                bary[k] = next_bary[k];
+            if ((dc >= 0.0) != (dn >= 0.0)) {
+                // From the inside end toward the outside end, so both triangles sharing this
+                // edge compute the same point.
+                uint ia = dc >= 0.0 ? k : k1;
+                uint ib = dc >= 0.0 ? k1 : k;
+                vec4 a = poly[ia], b = poly[ib];
+                float da = dc >= 0.0 ? dc : dn;
+                float db = dc >= 0.0 ? dn : dc;
+                precise float tt = da / (da - db);
+                precise vec4 v = a + tt * (b - a);
+                next_bary[m] = bary[ia] + tt * (bary[ib] - bary[ia]);
+                next_poly[m++] = v;
             }
+        }
+        n = m;
+        if (n < 3u) return;
+        for (uint k = 0u; k < n; ++k) {
+            poly[k] = next_poly[k];
+            bary[k] = next_bary[k];
         }
     }
 
+    // The fan (p0, p_k-1, p_k); the interpolation planes go through its largest triangle.
     ivec2 s0 = snap(poly[0]);
     ivec2 s1 = snap(poly[1]);
     ivec4 box = ivec4(int(frame.width), int(frame.height), -1, -1);
-    bool back = false;
-    for (uint k = 2u; k < n; ++k) {
-        ivec2 s2 = snap(poly[k]);
-        ivec2 a = s0, b = s1, c = s2;
-        s1 = s2;
-        int64_t area = int64_t(b.x - a.x) * int64_t(c.y - a.y) - int64_t(b.y - a.y) * int64_t(c.x - a.x);
-        if (area == 0l) continue;                 // zero area
-        if (area > 0l) {
-            back = true;
-            if (cull_back) continue;              // back-facing, one-sided material
-        } else {
-            ivec2 tmp = b; b = c; c = tmp;       // orient: interior has positive edge functions
-        }
-        ivec4 bb = pixel_bbox(a, b, c);
-        if (bb.x > bb.z || bb.y > bb.w) continue; // covers no pixel centre of the viewport
-        uint slot = atomicAdd(counters.raster_count, 1u);
-        if (slot < frame.raster_capacity) {
-            raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, 0u, bb);
-        }
-        box = ivec4(min(box.xy, bb.xy), max(box.zw, bb.zw));
-    }
-    if (box.x > box.z) return;  // nothing drawn: shade never reads interp[t]
-
-    // Interpolation planes: depth z/w and b_i/w are affine in screen space.  They are fitted
-    // through the fan triangle of largest area, in pixels relative to its first vertex (well
-    // conditioned even for tiny triangles, unlike inverting the 3x3 of clip positions in f32).
-    vec2 half_size = 0.5 * vec2(frame.width, frame.height);
-    vec2 q0 = (poly[0].xy / poly[0].w + 1.0) * half_size;
+    vec2 q0 = poly[0].xy / poly[0].w;
     uint best = 2u;
     float best_area = -1.0;
     for (uint k = 2u; k < n; ++k) {
-        vec2 e1 = (poly[k - 1u].xy / poly[k - 1u].w + 1.0) * half_size - q0;
-        vec2 e2 = (poly[k].xy / poly[k].w + 1.0) * half_size - q0;
+        ivec2 s2 = snap(poly[k]);
+        ivec4 bb = emit(t, s0, s1, s2, cull_back, back);
+        s1 = s2;
+        if (bb.x <= bb.z) box = ivec4(min(box.xy, bb.xy), max(box.zw, bb.zw));
+        vec2 e1 = poly[k - 1u].xy / poly[k - 1u].w - q0;
+        vec2 e2 = poly[k].xy / poly[k].w - q0;
         float area = abs(e1.x * e2.y - e1.y * e2.x);
         if (area > best_area) { best_area = area; best = k; }
     }
-    vec4 pa = poly[0], pb = poly[best - 1u], pc = poly[best];
-    vec2 e1 = (pb.xy / pb.w + 1.0) * half_size - q0;
-    vec2 e2 = (pc.xy / pc.w + 1.0) * half_size - q0;
-    float inv_area = 1.0 / (e1.x * e2.y - e1.y * e2.x);
-    // Values at the three vertices: (z/w, b0/w, b1/w, b2/w).
-    vec4 fa = vec4(pa.z, bary[0]) / pa.w;
-    vec4 fb = vec4(pb.z, bary[best - 1u]) / pb.w;
-    vec4 fc = vec4(pc.z, bary[best]) / pc.w;
-    vec4 ddx = ((fb - fa) * e2.y - (fc - fa) * e1.y) * inv_area;
-    vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
-    // Relative to the centre of the drawn pixels, to keep f32 cancellation small.
-    vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
-    vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
-    interp[t].origin = vec4(o, 1.0, back ? 1.0 : 0.0);
-    interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
-    interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
-    interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
-    interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
+    if (box.x > box.z) return;  // nothing drawn: shade never reads interp[t]
+    write_interp(t, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back);
 }

@@ -1,20 +1,19 @@
 #version 450
-// shade stage: one invocation per pixel, shading each visible pixel exactly once.
-// Consumes: depth_id[] (from fill), interp[] (from setup), world[] (from vertex), indices,
-// objects, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
+// shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
+// pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
+// Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
+// (from vertex), indices, objects, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
 // I = I_a k_a + sum_i f_att,i I_p,i [k_d (N.L_i) + k_s (R_i.V)^n], per channel, clamped.
 #include "common.glsl"
-layout(local_size_x = SHADE_WG, local_size_y = SHADE_WG) in;
+layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 void main() {
-    uvec2 px = gl_GlobalInvocationID.xy;
+    uint tile = tile_list[linear_group()];
+    uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     if (px.x >= frame.width || px.y >= frame.height) return;
     uint idx = px.y * frame.width + px.x;
     uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
-    if (t == NO_TRIANGLE) {
-        color[idx] = packUnorm4x8(frame.background);
-        return;
-    }
+    if (t == NO_TRIANGLE) return;  // background, already cleared
     TriInterp ti = interp[t];
     vec3 d = vec3(vec2(px) + 0.5 - ti.origin.xy, 1.0);
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.

@@ -37,8 +37,6 @@ macro_rules! with_abi {
                 /// Invocations of the single-workgroup tile scan.  Each one scans
                 /// ceil(tiles / SCAN_WG_SIZE) <= 4096 tiles serially at 16384^2.
                 SCAN_WG_SIZE: u32 = 256;
-                /// Side of the square workgroup of the shade stage.
-                SHADE_WG: u32 = 8;
                 /// Largest workgroup count per dispatch axis that every Vulkan device
                 /// accepts; larger dispatches fold into a second axis.
                 MAX_GROUPS_X: u32 = 65535;
@@ -77,8 +75,8 @@ macro_rules! with_abi {
                 BIND_COUNTERS: u32 = 10;
                 /// binning: triangles per tile, then the scatter cursor per tile.
                 BIND_TILE_COUNT: u32 = 11;
-                /// binning: first bin entry of each tile (exclusive prefix sum).
-                BIND_TILE_START: u32 = 12;
+                /// binning -> shade: the tiles with at least one bin entry, compacted.
+                BIND_TILE_LIST: u32 = 12;
                 /// binning: raster triangles too large for one invocation.
                 BIND_LARGE: u32 = 13;
                 /// binning -> fill: bin entries, uvec2(raster triangle, tile), by tile.
@@ -96,6 +94,8 @@ macro_rules! with_abi {
                 INDIRECT_LARGE: u32 = 1;
                 /// Push constant of indirect.comp: fill Counters.args_fill.
                 INDIRECT_FILL: u32 = 2;
+                /// Push constant of indirect.comp: fill Counters.args_shade.
+                INDIRECT_SHADE: u32 = 3;
                 /// Push constant of the binning passes: count entries per tile.
                 BINNING_COUNT: u32 = 0;
                 /// Push constant of the binning passes: scatter entries into bins.
@@ -267,6 +267,8 @@ macro_rules! with_abi {
                     args_large: uvec4,
                     /// Indirect dispatch of fill.
                     args_fill: uvec4,
+                    /// Indirect dispatch of shade: one workgroup per non-empty tile.
+                    args_shade: uvec4,
                 }
             }
         }

@@ -40,6 +40,8 @@ struct SceneData {
     objects: Vec<ObjectGpu>,
     materials: Vec<MaterialGpu>,
     lights: Vec<LightGpu>,
+    /// The background as the shader's packUnorm4x8 would write it.
+    background_rgba8: u32,
 }
 
 fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
@@ -125,7 +127,10 @@ impl SceneData {
             eye: v4(scene.camera.eye, 1.0),
             ..Default::default()
         };
+        let b = scene.background.as_dvec4();
+        let background_rgba8 = u32::from_le_bytes([b.x, b.y, b.z, b.w].map(raster::to_unorm8));
         SceneData {
+            background_rgba8,
             frame,
             vertices,
             indices,
@@ -384,7 +389,7 @@ impl GpuRenderer {
             down,
         )?;
         self.ensure(BIND_TILE_COUNT, "tile counts", tiles * 4, gpu)?;
-        self.ensure(BIND_TILE_START, "tile starts", tiles * 4, gpu)?;
+        self.ensure(BIND_TILE_LIST, "non-empty tiles", tiles * 4, gpu)?;
         self.ensure(BIND_LARGE, "large triangles", caps.large as u64 * 4, gpu)?;
         self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
         self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
@@ -469,6 +474,8 @@ impl GpuRenderer {
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
             // All ones: the largest (depth, id) key, i.e. "no triangle".
             device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
+            // Shade only visits non-empty tiles: everything else is background.
+            device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
             barrier();
             let stamp = |i: u32| {
                 device.cmd_write_timestamp(
@@ -549,13 +556,9 @@ impl GpuRenderer {
             barrier();
             stamp(4);
 
+            indirect(INDIRECT_SHADE);
             bind(p.shade, None);
-            device.cmd_dispatch(
-                cmd,
-                u.width.div_ceil(SHADE_WG),
-                u.height.div_ceil(SHADE_WG),
-                1,
-            );
+            device.cmd_dispatch_indirect(cmd, counters, args(3));
             let to_host = vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::SHADER_WRITE)
                 .dst_access_mask(vk::AccessFlags::HOST_READ);
