@@ -1,6 +1,7 @@
 #version 450
 // setup stage: one invocation per input triangle.
-// Consumes: indices, clip[] (from vertex), objects/materials (culling mode).
+// Consumes: indices, clip[] (from vertex), vertices[].object and objects[] (culling mode and
+// material).
 // Produces: raster[] (snapped, oriented fan triangles, appended at counters.raster_count) and
 // interp[t] (perspective-correct interpolation and depth planes of input triangle t).
 // Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
@@ -53,7 +54,8 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back) {
 // they are fitted through three points of the (clipped) triangle, in pixels relative to the
 // first (well conditioned even for tiny triangles, unlike inverting the 3x3 matrix of clip
 // positions in f32).  (pa, ba) is a clip position and its barycentrics in the input triangle.
-void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back) {
+void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back,
+                  uint material) {
     vec2 half_size = 0.5 * vec2(frame.width, frame.height);
     vec2 q0 = (pa.xy / pa.w + 1.0) * half_size;
     vec2 e1 = (pb.xy / pb.w + 1.0) * half_size - q0;
@@ -68,7 +70,9 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     // Relative to the centre of the drawn pixels, to keep f32 cancellation small.
     vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
     vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
-    interp[t].origin = vec4(o, 1.0, back ? 1.0 : 0.0);
+    interp[t].origin = vec4(o, 0.0, 0.0);
+    interp[t].material = material;
+    interp[t].flags = back ? INTERP_BACK : 0u;
     interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
     interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
     interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
@@ -89,7 +93,9 @@ void main() {
     // Off the view frustum's sides entirely: nothing to draw (skips clipping work).
     if ((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w) ||
         (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) return;
-    bool cull_back = (objects[vertices[i0].object].flags & OBJECT_CULL_BACK) != 0u;
+    uint object = vertices[i0].object;
+    bool cull_back = (objects[object].flags & OBJECT_CULL_BACK) != 0u;
+    uint material = objects[object].material;
 
     uint outside_any = 0u;
     for (uint p = 0u; p < 6u; ++p) {
@@ -101,7 +107,7 @@ void main() {
     if (outside_any == 0u) {
         // The common case: nothing to clip, one raster triangle, no polygon arrays.
         ivec4 box = emit(t, snap(c0), snap(c1), snap(c2), cull_back, back);
-        if (box.x <= box.z) write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back);
+        if (box.x <= box.z) write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back, material);
         return;
     }
 
@@ -165,5 +171,5 @@ void main() {
         if (area > best_area) { best_area = area; best = k; }
     }
     if (box.x > box.z) return;  // nothing drawn: shade never reads interp[t]
-    write_interp(t, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back);
+    write_interp(t, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back, material);
 }

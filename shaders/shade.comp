@@ -2,7 +2,7 @@
 // shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
-// (from vertex), indices, objects, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
+// (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
 // I = I_a k_a + sum_i f_att,i I_p,i [k_d (N.L_i) + k_s (R_i.V)^n], per channel, clamped.
 #include "common.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
@@ -31,9 +31,9 @@ void main() {
         len = length(N);
     }
     N = N / len;
-    if (ti.origin.w > 0.5) N = -N;  // back face of a two-sided material
+    if ((ti.flags & INTERP_BACK) != 0u) N = -N;  // back face of a two-sided material
 
-    MaterialGpu m = materials[objects[vertices[i0].object].material];
+    MaterialGpu m = materials[ti.material];
     vec3 V = normalize(frame.eye.xyz - P);
     vec3 I = frame.ambient.rgb * m.ka.rgb;
     float n = m.ks.w;

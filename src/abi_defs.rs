@@ -48,6 +48,8 @@ macro_rules! with_abi {
                 MAX_LIGHTS: u32 = 4096;
                 /// ObjectGpu.flags bit: the material is one-sided, cull back faces.
                 OBJECT_CULL_BACK: u32 = 1;
+                /// TriInterp.flags bit: the triangle faces away (drawn because two-sided).
+                INTERP_BACK: u32 = 1;
                 /// LightGpu.kind of a point light.
                 LIGHT_POINT: u32 = 0;
 
@@ -240,7 +242,7 @@ macro_rules! with_abi {
                 /// planes are affine in screen space; setup fits them through the
                 /// largest fan triangle of the clipped polygon.
                 struct TriInterp {
-                    /// Reference point (x, y) in pixels; z = 1 if the triangle is drawn.
+                    /// Reference point (x, y) in pixels; z, w unused.
                     origin: vec4,
                     /// Depth plane: z/w = d.x dx + d.y dy + d.z.
                     depth: vec4,
@@ -250,6 +252,14 @@ macro_rules! with_abi {
                     l1: vec4,
                     /// Plane of b_2 / w.
                     l2: vec4,
+                    /// Index of the material, so shade needs no object lookup.
+                    material: uint,
+                    /// INTERP_* flags.
+                    flags: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
                 }
                 /// Counters written by the GPU stages and read back by the host.
                 struct Counters {

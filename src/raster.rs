@@ -24,7 +24,8 @@
 //! 5. **Triangles** are the fan `(p0, p_i, p_i+1)` of the clipped polygon.  Each has the signed
 //!    area `A = (X1-X0)(Y2-Y0) - (Y1-Y0)(X2-X0)` (i64).  `A == 0`: culled.  `A < 0` is
 //!    front-facing (counter-clockwise as the viewer sees it, the OBJ convention); `A > 0` is
-//!    back-facing and culled when the object's material is one-sided.
+//!    back-facing and culled when the object's material is one-sided.  A triangle whose
+//!    bounding box holds no pixel centre of the viewport covers nothing and is culled too.
 //! 6. **Coverage.** Pixel (x, y) has its centre at `(256x + 128, 256y + 128)`.  It is covered
 //!    when the centre is strictly inside each edge, or exactly on an edge that is a *top* edge
 //!    (horizontal, with the third vertex below it) or a *left* edge (not horizontal, with the

@@ -6,6 +6,7 @@
 //! fused multiply-add, give the same snapped integer vertices as the GPU.
 
 use super::vertex::Vertices;
+use crate::abi::SUBPIXEL_ONE;
 use crate::raster::ndc_scale;
 use crate::scene::Scene;
 
@@ -152,7 +153,7 @@ pub(super) fn setup_triangle(
     for i in 1..snapped.len() - 1 {
         let v = [snapped[0], snapped[i], snapped[i + 1]];
         let area = signed_area(&v);
-        if area == 0 || (area > 0 && !two_sided) {
+        if area == 0 || (area > 0 && !two_sided) || !holds_pixel_centre(&v, width, height) {
             continue;
         }
         out.push(FanTri {
@@ -161,6 +162,21 @@ pub(super) fn setup_triangle(
             back: area > 0,
         });
     }
+}
+
+/// Whether the triangle's bounding box contains the centre of a pixel of the viewport: if not,
+/// it covers nothing and is culled (this only changes the count of drawn triangles).
+fn holds_pixel_centre(v: &[[i32; 2]; 3], width: u32, height: u32) -> bool {
+    let one = SUBPIXEL_ONE as i64;
+    let axis = |k: usize, size: u32| {
+        let lo = v.iter().map(|p| p[k] as i64).min().unwrap();
+        let hi = v.iter().map(|p| p[k] as i64).max().unwrap();
+        // Pixel centres c*one + one/2 inside [lo, hi], clamped to 0..size.
+        let first = (lo - one / 2).div_euclid(one) + i64::from((lo - one / 2).rem_euclid(one) != 0);
+        let last = (hi - one / 2).div_euclid(one);
+        first.max(0) <= last.min(size as i64 - 1)
+    };
+    axis(0, width) && axis(1, height)
 }
 
 /// Runs the setup stage on every input triangle.
