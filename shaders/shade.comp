@@ -3,8 +3,9 @@
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
 // (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
-// I = I_a k_a + sum_i f_att,i I_p,i [k_d (N.L_i) + k_s (R_i.V)^n], per channel, clamped.
+// The material's model picks where the equation (lighting.glsl) is evaluated.
 #include "common.glsl"
+#include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 void main() {
@@ -22,35 +23,30 @@ void main() {
 
     uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
     VertexOut v0 = world[i0], v1 = world[i1], v2 = world[i2];
-    vec3 P = b.x * v0.position.xyz + b.y * v1.position.xyz + b.z * v2.position.xyz;
-    vec3 N = b.x * v0.normal.xyz + b.y * v1.normal.xyz + b.z * v2.normal.xyz;
-    float len = length(N);
-    if (!(len > 1e-12)) {
-        // Opposite vertex normals cancelled: fall back to the geometric normal.
-        N = cross(v1.position.xyz - v0.position.xyz, v2.position.xyz - v0.position.xyz);
-        len = length(N);
-    }
-    N = N / len;
-    if ((ti.flags & INTERP_BACK) != 0u) N = -N;  // back face of a two-sided material
-
     MaterialGpu m = materials[ti.material];
-    vec3 V = normalize(frame.eye.xyz - P);
-    vec3 I = frame.ambient.rgb * m.ka.rgb;
-    float n = m.ks.w;
-    for (uint k = 0u; k < frame.light_count; ++k) {
-        LightGpu light = lights[k];
-        vec3 Lv = light.position.xyz - P;
-        float dist = length(Lv);
-        if (!(dist > 0.0)) continue;  // light on the surface: no direction
-        vec3 L = Lv / dist;
-        float ndl = dot(N, L);
-        if (ndl <= 0.0) continue;
-        vec3 R = 2.0 * ndl * N - L;
-        float rv = max(dot(R, V), 0.0);
-        float spec = n == 0.0 ? 1.0 : pow(rv, n);
-        vec3 att = light.attenuation.xyz;
-        float f_att = 1.0 / (att.x + att.y * dist + att.z * dist * dist);
-        I += f_att * light.intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * spec);
+    float side = (ti.flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face of a two-sided material
+    vec3 I;
+    if (m.mode.x == SHADING_GOURAUD) {
+        vec4 c0 = side > 0.0 ? v0.color_front : v0.color_back;
+        vec4 c1 = side > 0.0 ? v1.color_front : v1.color_back;
+        vec4 c2 = side > 0.0 ? v2.color_front : v2.color_back;
+        I = b.x * c0.rgb + b.y * c1.rgb + b.z * c2.rgb;
+    } else if (m.mode.x == SHADING_FLAT) {
+        // One colour per triangle: its centroid and its face normal (counter-clockwise front).
+        vec3 P = (v0.position.xyz + v1.position.xyz + v2.position.xyz) / 3.0;
+        vec3 N = cross(v1.position.xyz - v0.position.xyz, v2.position.xyz - v0.position.xyz);
+        float len = length(N);
+        I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
+    } else {
+        vec3 P = b.x * v0.position.xyz + b.y * v1.position.xyz + b.z * v2.position.xyz;
+        vec3 N = b.x * v0.normal.xyz + b.y * v1.normal.xyz + b.z * v2.normal.xyz;
+        float len = length(N);
+        if (!(len > 1e-12)) {
+            // Opposite vertex normals cancelled: fall back to the geometric normal.
+            N = cross(v1.position.xyz - v0.position.xyz, v2.position.xyz - v0.position.xyz);
+            len = length(N);
+        }
+        I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
     }
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }

@@ -2,8 +2,9 @@
 // vertex stage.
 // Consumes: vertices (object space), objects (matrices).
 // Produces: clip[] (clip-space position per vertex, for setup) and world[] (world-space position
-// and normal per vertex, for shade).
+// and normal per vertex, for shade; for Gouraud materials also the vertex's colour, both sides).
 #include "common.glsl"
+#include "lighting.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
@@ -25,4 +26,11 @@ void main() {
     vec3 wn = mat3(o.normal0.xyz, o.normal1.xyz, o.normal2.xyz) * vec3(v.nx, v.ny, v.nz);
     world[i].position = vec4(wp.xyz, 1.0);
     world[i].normal = vec4(wn, 0.0);
+    MaterialGpu mat = materials[o.material];
+    if (mat.mode.x == SHADING_GOURAUD) {
+        // Scene validation guarantees unit object normals and an invertible transform.
+        vec3 n = normalize(wn);
+        world[i].color_front = vec4(illuminate(mat, wp.xyz, n), 1.0);
+        world[i].color_back = vec4(illuminate(mat, wp.xyz, -n), 1.0);
+    }
 }

@@ -52,6 +52,18 @@ macro_rules! with_abi {
                 INTERP_BACK: u32 = 1;
                 /// LightGpu.kind of a point light.
                 LIGHT_POINT: u32 = 0;
+                /// LightGpu.kind of a spot light.
+                LIGHT_SPOT: u32 = 1;
+                /// LightGpu.kind of a directional light.
+                LIGHT_DIRECTIONAL: u32 = 2;
+                /// MaterialGpu.mode.x: flat shading (centroid, face normal).
+                SHADING_FLAT: u32 = 0;
+                /// MaterialGpu.mode.x: Gouraud shading (colours from the vertex stage).
+                SHADING_GOURAUD: u32 = 1;
+                /// MaterialGpu.mode.x: Phong shading (interpolated normals).
+                SHADING_PHONG: u32 = 2;
+                /// MaterialGpu.mode.y bit: Blinn-Phong specular with the half vector.
+                MATERIAL_BLINN: u32 = 1;
 
                 /// Descriptor bindings (one set, shared by every stage).
                 BIND_FRAME: u32 = 0;
@@ -188,12 +200,17 @@ macro_rules! with_abi {
                     kd: vec4,
                     /// k_s (rgb) and the shininess n in w.
                     ks: vec4,
+                    /// (SHADING_*, MATERIAL_* flags, unused, unused).
+                    mode: uvec4,
                 }
                 /// One light.
                 struct LightGpu {
                     /// World position (xyz); w unused.
                     position: vec4,
-                    /// RGB intensity I_p.
+                    /// Unit direction the light travels (spot axis v_s, or the directional
+                    /// light's direction); w = cos(cutoff) of a spot.
+                    direction: vec4,
+                    /// RGB intensity I_p; w = the spot falloff exponent e.
                     intensity: vec4,
                     /// Attenuation 1/(a + b d + c d^2): (a, b, c, unused).
                     attenuation: vec4,
@@ -212,6 +229,10 @@ macro_rules! with_abi {
                     position: vec4,
                     /// World normal (xyz, not normalised, w = 0).
                     normal: vec4,
+                    /// Gouraud: the illumination at this vertex, front side (rgb, clamped).
+                    color_front: vec4,
+                    /// Gouraud: the same with the negated normal (back faces, two-sided).
+                    color_back: vec4,
                 }
                 /// A snapped triangle ready for binning and fill, oriented so that its
                 /// interior has positive edge functions.

@@ -16,7 +16,7 @@ pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats, StageTimes};
-use crate::scene::{Light, Scene};
+use crate::scene::{Light, Scene, Shading};
 use crate::{raster, Error, Result};
 use ash::vk;
 use buffer::Buffer;
@@ -46,6 +46,46 @@ struct SceneData {
 
 fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
+}
+
+fn light_gpu(light: &Light) -> LightGpu {
+    match *light {
+        Light::Point {
+            position,
+            intensity,
+            attenuation,
+        } => LightGpu {
+            position: v4(position, 1.0),
+            intensity: v4(intensity, 0.0),
+            attenuation: v4(attenuation, 0.0),
+            kind: LIGHT_POINT,
+            ..Default::default()
+        },
+        Light::Spot {
+            position,
+            direction,
+            cutoff,
+            exponent,
+            intensity,
+            attenuation,
+        } => LightGpu {
+            position: v4(position, 1.0),
+            direction: v4(direction.normalize(), cutoff.cos()),
+            intensity: v4(intensity, exponent),
+            attenuation: v4(attenuation, 0.0),
+            kind: LIGHT_SPOT,
+            ..Default::default()
+        },
+        Light::Directional {
+            direction,
+            intensity,
+        } => LightGpu {
+            direction: v4(direction.normalize(), 0.0),
+            intensity: v4(intensity, 0.0),
+            kind: LIGHT_DIRECTIONAL,
+            ..Default::default()
+        },
+    }
 }
 
 impl SceneData {
@@ -93,25 +133,19 @@ impl SceneData {
                 ka: v4(m.ambient, 0.0),
                 kd: v4(m.diffuse, 0.0),
                 ks: v4(m.specular, m.shininess),
+                mode: [
+                    match m.shading {
+                        Shading::Flat => SHADING_FLAT,
+                        Shading::Gouraud => SHADING_GOURAUD,
+                        Shading::Phong => SHADING_PHONG,
+                    },
+                    if m.blinn { MATERIAL_BLINN } else { 0 },
+                    0,
+                    0,
+                ],
             })
             .collect();
-        let lights = scene
-            .lights
-            .iter()
-            .map(|l| match l {
-                Light::Point {
-                    position,
-                    intensity,
-                    attenuation,
-                } => LightGpu {
-                    position: v4(*position, 1.0),
-                    intensity: v4(*intensity, 0.0),
-                    attenuation: v4(*attenuation, 0.0),
-                    kind: LIGHT_POINT,
-                    ..Default::default()
-                },
-            })
-            .collect();
+        let lights = scene.lights.iter().map(light_gpu).collect();
         let (tiles_x, tiles_y) = raster::tile_grid(width, height);
         let frame = FrameUniforms {
             width,

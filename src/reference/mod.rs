@@ -524,6 +524,8 @@ mod tests {
             kd: DVec3::splat(0.5),
             ks: DVec3::splat(0.5),
             n: 0.0,
+            shading: crate::scene::Shading::Phong,
+            blinn: false,
         };
         let p = [
             DVec3::new(-1.0, -1.0, 0.0),

@@ -1,7 +1,9 @@
 //! Shade stage of the reference: the Phong illumination equation in f64 (see the module docs
-//! of [`crate::reference`] for the equation and its conventions).
+//! of [`crate::reference`] for the equation and its conventions), evaluated where the
+//! material's shading model says: at the centroid (flat), at the vertices (Gouraud) or at the
+//! pixel (Phong).
 
-use crate::scene::{Light, Material, Scene};
+use crate::scene::{Light, Material, Scene, Shading};
 use glam::DVec3;
 
 /// Length under which an interpolated normal is treated as zero.
@@ -18,6 +20,10 @@ pub(super) struct Surface {
     pub ks: DVec3,
     /// Shininess n.
     pub n: f64,
+    /// Where the equation is evaluated.
+    pub shading: Shading,
+    /// Blinn-Phong half-vector specular.
+    pub blinn: bool,
 }
 
 impl From<&Material> for Surface {
@@ -27,17 +33,35 @@ impl From<&Material> for Surface {
             kd: m.diffuse.as_dvec3(),
             ks: m.specular.as_dvec3(),
             n: m.shininess as f64,
+            shading: m.shading,
+            blinn: m.blinn,
         }
     }
 }
 
-/// A point light in f64.
+/// A light in f64.
 #[derive(Clone, Copy, Debug)]
-struct PointLight {
-    position: DVec3,
-    intensity: DVec3,
-    /// (a, b, c) of f_att = 1 / (a + b d + c d^2).
-    attenuation: DVec3,
+enum RefLight {
+    Point {
+        position: DVec3,
+        intensity: DVec3,
+        /// (a, b, c) of f_att = 1 / (a + b d + c d^2).
+        attenuation: DVec3,
+    },
+    Spot {
+        position: DVec3,
+        /// Unit cone axis v_s.
+        axis: DVec3,
+        cos_cutoff: f64,
+        exponent: f64,
+        intensity: DVec3,
+        attenuation: DVec3,
+    },
+    Directional {
+        /// Unit direction of travel.
+        direction: DVec3,
+        intensity: DVec3,
+    },
 }
 
 /// The scene-wide inputs of shading, copied out of the scene so that a prepared
@@ -46,7 +70,7 @@ struct PointLight {
 pub(super) struct Lighting {
     eye: DVec3,
     ambient: DVec3,
-    lights: Vec<PointLight>,
+    lights: Vec<RefLight>,
 }
 
 impl Lighting {
@@ -55,15 +79,37 @@ impl Lighting {
         let lights = scene
             .lights
             .iter()
-            .map(|l| match l {
+            .map(|l| match *l {
                 Light::Point {
                     position,
                     intensity,
                     attenuation,
-                } => PointLight {
+                } => RefLight::Point {
                     position: position.as_dvec3(),
                     intensity: intensity.as_dvec3(),
                     attenuation: attenuation.as_dvec3(),
+                },
+                Light::Spot {
+                    position,
+                    direction,
+                    cutoff,
+                    exponent,
+                    intensity,
+                    attenuation,
+                } => RefLight::Spot {
+                    position: position.as_dvec3(),
+                    axis: direction.as_dvec3().normalize(),
+                    cos_cutoff: (cutoff as f64).cos(),
+                    exponent: exponent as f64,
+                    intensity: intensity.as_dvec3(),
+                    attenuation: attenuation.as_dvec3(),
+                },
+                Light::Directional {
+                    direction,
+                    intensity,
+                } => RefLight::Directional {
+                    direction: direction.as_dvec3().normalize(),
+                    intensity: intensity.as_dvec3(),
                 },
             })
             .collect();
@@ -86,9 +132,107 @@ fn finite_or_zero(c: f64) -> f64 {
     }
 }
 
+/// `x^n` with `0^0 = 1` spelled out (n = 0 means a constant term).
+fn power(x: f64, n: f64) -> f64 {
+    if n == 0.0 {
+        1.0
+    } else {
+        x.powf(n)
+    }
+}
+
+/// The illumination equation at world point `pos` with unit normal `normal`, each channel
+/// clamped to [0, 1]:
+/// I = I_a k_a + sum f_att I_p [k_d (N.L) + k_s (R.V)^n] (Blinn: (N.H)^n).
+pub(super) fn illuminate(
+    lighting: &Lighting,
+    surface: &Surface,
+    pos: DVec3,
+    normal: DVec3,
+) -> [f64; 3] {
+    // The visible point is never at the eye (it lies beyond the near plane), but a zero V
+    // would only zero the specular term rather than produce a NaN.
+    let view = (lighting.eye - pos).normalize_or_zero();
+    let mut color = lighting.ambient * surface.ka;
+    for light in &lighting.lights {
+        // Direction to the light, and the factor f_att (times the spot falloff).
+        let (l, factor, intensity) = match *light {
+            RefLight::Directional {
+                direction,
+                intensity,
+            } => (-direction, 1.0, intensity),
+            RefLight::Point {
+                position,
+                intensity,
+                attenuation,
+            }
+            | RefLight::Spot {
+                position,
+                intensity,
+                attenuation,
+                ..
+            } => {
+                let lvec = position - pos;
+                let d = lvec.length();
+                if d == 0.0 || !d.is_finite() {
+                    // A light exactly on the surface has no direction: it contributes nothing.
+                    continue;
+                }
+                let l = lvec / d;
+                let [a, b, c] = attenuation.to_array();
+                // Scene::validate makes a, b, c >= 0 and not all zero, so the denominator is
+                // > 0 for d > 0 (it may only underflow, giving an infinite f_att: see
+                // finite_or_zero).
+                let mut f = 1.0 / (a + b * d + c * d * d);
+                if let RefLight::Spot {
+                    axis,
+                    cos_cutoff,
+                    exponent,
+                    ..
+                } = *light
+                {
+                    let cos = (-l).dot(axis);
+                    if cos < cos_cutoff {
+                        continue; // outside the cone
+                    }
+                    f *= power(cos, exponent);
+                }
+                (l, f, intensity)
+            }
+        };
+        let ndl = normal.dot(l);
+        if ndl <= 0.0 {
+            // The light is behind the surface (or grazing it).
+            continue;
+        }
+        let specular_base = if surface.blinn {
+            normal.dot((l + view).normalize_or_zero()).max(0.0)
+        } else {
+            (normal * (2.0 * ndl) - l).dot(view).max(0.0)
+        };
+        let spec = power(specular_base, surface.n);
+        for k in 0..3 {
+            let term = factor * intensity[k] * (surface.kd[k] * ndl + surface.ks[k] * spec);
+            color[k] += finite_or_zero(term);
+        }
+    }
+    color.to_array().map(|c| finite_or_zero(c).clamp(0.0, 1.0))
+}
+
+/// The unit normal at barycentrics `bary`: the interpolated vertex normal, or the face normal
+/// when opposite vertex normals cancel (zero for a degenerate triangle, leaving only ambient).
+fn interpolated_normal(p: &[DVec3; 3], n: &[DVec3; 3], bary: [f64; 3]) -> DVec3 {
+    let interpolated = n[0] * bary[0] + n[1] * bary[1] + n[2] * bary[2];
+    if interpolated.length() >= MIN_NORMAL {
+        interpolated.normalize()
+    } else {
+        (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
+    }
+}
+
 /// The shaded colour, each channel clamped to [0, 1], of the triangle with world vertices
-/// `p` and world normals `n` at barycentric coordinates `bary`.  `back`: the pixel shows a
-/// back face of a two-sided material, which is lit with the negated normal.
+/// `p` and world normals `n` at barycentric coordinates `bary`, by the surface's shading model.
+/// `back`: the pixel shows a back face of a two-sided material, lit with the negated normal.
 pub(super) fn shade(
     lighting: &Lighting,
     surface: &Surface,
@@ -97,52 +241,33 @@ pub(super) fn shade(
     bary: [f64; 3],
     back: bool,
 ) -> [f64; 3] {
-    let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
-    let interpolated = n[0] * bary[0] + n[1] * bary[1] + n[2] * bary[2];
-    let mut normal = if interpolated.length() >= MIN_NORMAL {
-        interpolated.normalize()
-    } else {
-        // Opposite vertex normals can cancel; the face normal is the best substitute.  A
-        // degenerate triangle has none either: zero then, which leaves only ambient light.
-        (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
-    };
-    if back {
-        normal = -normal;
-    }
-    // The visible point is never at the eye (it lies beyond the near plane), but a zero V
-    // would only zero the specular term rather than produce a NaN.
-    let view = (lighting.eye - pos).normalize_or_zero();
-
-    let mut color = lighting.ambient * surface.ka;
-    for light in &lighting.lights {
-        let lvec = light.position - pos;
-        let d = lvec.length();
-        if d == 0.0 || !d.is_finite() {
-            // A light exactly on the surface has no direction: it contributes nothing.
-            continue;
+    let side = if back { -1.0 } else { 1.0 };
+    match surface.shading {
+        Shading::Flat => {
+            // One colour per triangle: its centroid, its face normal (counter-clockwise front).
+            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+            let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            illuminate(lighting, surface, centroid, face * side)
         }
-        let l = lvec / d;
-        let ndl = normal.dot(l);
-        if ndl <= 0.0 {
-            // The light is behind the surface (or grazing it).
-            continue;
+        Shading::Gouraud => {
+            // The equation at each vertex with its own normal, then the colours interpolated.
+            let corner = |i: usize| {
+                let normal = n[i].normalize_or_zero() * side;
+                illuminate(lighting, surface, p[i], normal)
+            };
+            let c = [corner(0), corner(1), corner(2)];
+            [0, 1, 2].map(|k| {
+                (c[0][k] * bary[0] + c[1][k] * bary[1] + c[2][k] * bary[2]).clamp(0.0, 1.0)
+            })
         }
-        let [a, b, c] = light.attenuation.to_array();
-        // Scene::validate makes a, b, c >= 0 and not all zero, so the denominator is > 0
-        // for d > 0 (it may only underflow, giving an infinite f_att: see finite_or_zero).
-        let f_att = 1.0 / (a + b * d + c * d * d);
-        let r = normal * (2.0 * ndl) - l;
-        let rv = r.dot(view).max(0.0);
-        // n = 0 means a constant specular term; spelled out so that 0^0 is never evaluated.
-        let spec = if surface.n == 0.0 {
-            1.0
-        } else {
-            rv.powf(surface.n)
-        };
-        for k in 0..3 {
-            let term = f_att * light.intensity[k] * (surface.kd[k] * ndl + surface.ks[k] * spec);
-            color[k] += finite_or_zero(term);
+        Shading::Phong => {
+            let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
+            illuminate(
+                lighting,
+                surface,
+                pos,
+                interpolated_normal(p, n, bary) * side,
+            )
         }
     }
-    color.to_array().map(|c| finite_or_zero(c).clamp(0.0, 1.0))
 }

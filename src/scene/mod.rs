@@ -28,8 +28,42 @@ pub struct Material {
     pub specular: Vec3,
     /// Specular exponent n.
     pub shininess: f32,
-    /// Two-sided materials are drawn from both sides; one-sided ones cull back faces.
+    /// Two-sided materials are drawn from both sides, back faces lit with the negated normal;
+    /// one-sided ones cull back faces.
     pub two_sided: bool,
+    /// How the illumination equation is evaluated over a triangle.
+    pub shading: Shading,
+    /// Blinn-Phong: the specular term uses (N.H)^n with the half vector H = norm(L + V)
+    /// instead of the lecture's (R.V)^n.
+    pub blinn: bool,
+}
+
+/// Where the illumination equation is evaluated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shading {
+    /// One colour per triangle: the equation at the triangle's centroid with its face normal
+    /// (the triangle's, not the original n-gon's: files are triangulated on load).
+    Flat,
+    /// The equation at the vertices (vertex normals), colours interpolated
+    /// perspective-correctly.
+    Gouraud,
+    /// Normals interpolated perspective-correctly, the equation per pixel in world space.
+    #[default]
+    Phong,
+}
+
+impl Shading {
+    /// Every model, in the order of the lecture.
+    pub const ALL: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+
+    /// Lower-case name, as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Flat => "flat",
+            Shading::Gouraud => "gouraud",
+            Shading::Phong => "phong",
+        }
+    }
 }
 
 impl Material {
@@ -42,6 +76,8 @@ impl Material {
             specular,
             shininess,
             two_sided: false,
+            shading: Shading::Phong,
+            blinn: false,
         }
     }
 
@@ -85,6 +121,30 @@ pub enum Light {
         /// (a, b, c) of the attenuation.
         attenuation: Vec3,
     },
+    /// A spot light: a point light restricted to the cone of half-angle `cutoff` around
+    /// `direction`, with the soft falloff (s . v_s)^exponent inside it (s: from the light to
+    /// the lit point), times the attenuation.
+    Spot {
+        /// World position.
+        position: Vec3,
+        /// Axis of the cone v_s (normalised when rendering).
+        direction: Vec3,
+        /// Cone half-angle theta in radians, in (0, pi/2].
+        cutoff: f32,
+        /// Falloff exponent e >= 0.
+        exponent: f32,
+        /// RGB intensity I_p.
+        intensity: Vec3,
+        /// (a, b, c) of the attenuation.
+        attenuation: Vec3,
+    },
+    /// A parallel (directional) light: the same direction everywhere, no attenuation.
+    Directional {
+        /// Direction the light travels (normalised when rendering).
+        direction: Vec3,
+        /// RGB intensity I_p.
+        intensity: Vec3,
+    },
 }
 
 impl Light {
@@ -95,6 +155,91 @@ impl Light {
             intensity,
             attenuation,
         }
+    }
+
+    /// A directional light travelling along `direction`.
+    pub fn directional(direction: Vec3, intensity: Vec3) -> Self {
+        Light::Directional {
+            direction,
+            intensity,
+        }
+    }
+
+    /// A spot light at `position` pointing along `direction`.
+    pub fn spot(
+        position: Vec3,
+        direction: Vec3,
+        cutoff: f32,
+        exponent: f32,
+        intensity: Vec3,
+        attenuation: Vec3,
+    ) -> Self {
+        Light::Spot {
+            position,
+            direction,
+            cutoff,
+            exponent,
+            intensity,
+            attenuation,
+        }
+    }
+
+    /// Checks the parameters; `Err` says what is wrong.
+    fn check(&self) -> std::result::Result<(), String> {
+        let attenuation_ok =
+            |a: &Vec3| a.is_finite() && a.min_element() >= 0.0 && a.max_element() > 0.0;
+        let direction_ok = |d: &Vec3| d.is_finite() && d.length() > 0.0;
+        match self {
+            Light::Point {
+                position,
+                intensity,
+                attenuation,
+            } => {
+                if !(position.is_finite() && intensity.is_finite()) {
+                    return Err("non-finite position or intensity".into());
+                }
+                if !attenuation_ok(attenuation) {
+                    return Err(
+                        "attenuation (a, b, c) must be finite, >= 0 and not all zero".into(),
+                    );
+                }
+            }
+            Light::Spot {
+                position,
+                direction,
+                cutoff,
+                exponent,
+                intensity,
+                attenuation,
+            } => {
+                if !(position.is_finite() && intensity.is_finite()) {
+                    return Err("non-finite position or intensity".into());
+                }
+                if !direction_ok(direction) {
+                    return Err("spot direction must be finite and non-zero".into());
+                }
+                if !(*cutoff > 0.0 && *cutoff <= std::f32::consts::FRAC_PI_2) {
+                    return Err(format!("spot cutoff {cutoff} must be in (0, pi/2] radians"));
+                }
+                if !(exponent.is_finite() && *exponent >= 0.0) {
+                    return Err(format!("spot exponent {exponent} must be finite and >= 0"));
+                }
+                if !attenuation_ok(attenuation) {
+                    return Err(
+                        "attenuation (a, b, c) must be finite, >= 0 and not all zero".into(),
+                    );
+                }
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => {
+                if !direction_ok(direction) || !intensity.is_finite() {
+                    return Err("directional light needs a finite non-zero direction and a finite intensity".into());
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -234,19 +379,7 @@ impl Scene {
             }
         }
         for (i, l) in self.lights.iter().enumerate() {
-            let Light::Point {
-                position,
-                intensity,
-                attenuation,
-            } = l;
-            if !(position.is_finite() && intensity.is_finite() && attenuation.is_finite()) {
-                return bad(format!("light {i} has a non-finite parameter"));
-            }
-            if attenuation.min_element() < 0.0 || attenuation.max_element() <= 0.0 {
-                return bad(format!(
-                    "light {i}: attenuation (a, b, c) must be >= 0 and not all zero"
-                ));
-            }
+            l.check().or_else(|e| bad(format!("light {i}: {e}")))?;
         }
         if !self.ambient.is_finite() || !self.background.is_finite() {
             return bad("ambient or background is not finite".into());

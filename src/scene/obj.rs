@@ -608,7 +608,7 @@ fn convert_material(m: &tobj::Material) -> Material {
         diffuse: m.diffuse.map_or(d.diffuse, Vec3::from),
         specular: m.specular.map_or(d.specular, Vec3::from),
         shininess: m.shininess.unwrap_or(d.shininess),
-        two_sided: d.two_sided,
+        ..d
     }
 }
 
