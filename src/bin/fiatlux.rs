@@ -2,7 +2,7 @@
 
 use anyhow::{Context as _, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use fiatlux::scene::Scene;
+use fiatlux::scene::{Scene, Shading};
 use fiatlux::{Backend, Frame};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,6 +25,23 @@ enum BackendArg {
     Cpu,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+impl From<ShadingArg> for Shading {
+    fn from(s: ShadingArg) -> Self {
+        match s {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG.
@@ -43,6 +60,9 @@ enum Command {
         /// Output PNG.
         #[arg(long, default_value = "fiatlux.png")]
         out: PathBuf,
+        /// Shading model for every material (otherwise each material's own, Phong by default).
+        #[arg(long, value_enum)]
+        shading: Option<ShadingArg>,
         /// Frames to render and time (the median is reported; the GPU compiles its shaders
         /// in a warm-up first, timed on its own).
         #[arg(long, default_value_t = 1)]
@@ -122,8 +142,14 @@ fn run(cli: Cli) -> Result<()> {
             height,
             out,
             frames,
+            shading,
         } => {
-            let scene = load(&mesh, width, height)?;
+            let mut scene = load(&mesh, width, height)?;
+            if let Some(shading) = shading {
+                for m in &mut scene.materials {
+                    m.shading = shading.into();
+                }
+            }
             let frame = match backend {
                 BackendArg::Cpu => timed(frames, || {
                     fiatlux::render(&scene, width, height, Backend::Cpu)
