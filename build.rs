@@ -1,5 +1,10 @@
 //! Compiles every `shaders/*.comp` to SPIR-V (Vulkan 1.2) with shaderc and writes the shared
 //! GLSL header `abi.glsl`, both into OUT_DIR.  A shader error fails the build with file:line.
+//!
+//! `shaders/*.vert` and `*.frag` (the graphics pipeline of `src/gpu/native.rs`) are compiled
+//! the same way as vertex and fragment shaders.  A compute shader `x.comp` becomes `x.spv`;
+//! the graphics stages keep their extension (`x.vert.spv`, `x.frag.spv`), since a vertex and a
+//! fragment shader of one pipeline share a stem.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,6 +44,11 @@ macro_rules! emit_glsl {
 
 include!("src/abi_defs.rs");
 
+/// `x.vert` -> `x.vert.spv`.
+fn graphics_spv_name(path: &Path) -> String {
+    format!("{}.spv", path.file_name().unwrap().to_str().unwrap())
+}
+
 fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
     let header = with_abi!(emit_glsl);
@@ -56,9 +66,15 @@ fn main() {
     let mut failed = Vec::new();
     for path in &entries {
         println!("cargo:rerun-if-changed={}", path.display());
-        if path.extension().and_then(|e| e.to_str()) != Some("comp") {
-            continue;
-        }
+        let (kind, spv_name) = match path.extension().and_then(|e| e.to_str()) {
+            Some("comp") => (
+                shaderc::ShaderKind::Compute,
+                format!("{}.spv", path.file_stem().unwrap().to_str().unwrap()),
+            ),
+            Some("vert") => (shaderc::ShaderKind::Vertex, graphics_spv_name(path)),
+            Some("frag") => (shaderc::ShaderKind::Fragment, graphics_spv_name(path)),
+            _ => continue,
+        };
         let source = std::fs::read_to_string(path).unwrap();
         let mut options = shaderc::CompileOptions::new().unwrap();
         options.set_target_env(
@@ -85,16 +101,9 @@ fn main() {
                 .map_err(|e| format!("{}: {e}", p.display()))
         });
         let name = path.display().to_string();
-        match compiler.compile_into_spirv(
-            &source,
-            shaderc::ShaderKind::Compute,
-            &name,
-            "main",
-            Some(&options),
-        ) {
+        match compiler.compile_into_spirv(&source, kind, &name, "main", Some(&options)) {
             Ok(spv) => {
-                let stem = path.file_stem().unwrap().to_str().unwrap();
-                std::fs::write(out.join(format!("{stem}.spv")), spv.as_binary_u8()).unwrap();
+                std::fs::write(out.join(spv_name), spv.as_binary_u8()).unwrap();
             }
             Err(e) => failed.push(e.to_string()),
         }

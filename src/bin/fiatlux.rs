@@ -46,8 +46,11 @@ impl From<ShadingArg> for Shading {
 enum Command {
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG.
     Render {
-        /// OBJ file; without it the built-in default scene is rendered.
+        /// OBJ file; without it (and without --scene) the built-in default scene is rendered.
         mesh: Option<PathBuf>,
+        /// Scene description file (JSON with // comments; see README).
+        #[arg(long, conflicts_with = "mesh")]
+        scene: Option<PathBuf>,
         /// Which renderer to use.
         #[arg(long, value_enum, default_value = "gpu")]
         backend: BackendArg,
@@ -70,7 +73,14 @@ enum Command {
     },
 }
 
-fn load(mesh: &Option<PathBuf>, width: u32, height: u32) -> Result<Scene> {
+fn load(mesh: &Option<PathBuf>, scene: &Option<PathBuf>, width: u32, height: u32) -> Result<Scene> {
+    if let Some(path) = scene {
+        let (scene, warnings) = fiatlux::scene::file::load_scene(path)?;
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+        return Ok(scene);
+    }
     match mesh {
         None => Ok(Scene::default_scene()),
         Some(path) => {
@@ -137,6 +147,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render {
             mesh,
+            scene,
             backend,
             width,
             height,
@@ -144,7 +155,7 @@ fn run(cli: Cli) -> Result<()> {
             frames,
             shading,
         } => {
-            let mut scene = load(&mesh, width, height)?;
+            let mut scene = load(&mesh, &scene, width, height)?;
             if let Some(shading) = shading {
                 for m in &mut scene.materials {
                     m.shading = shading.into();

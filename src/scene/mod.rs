@@ -4,6 +4,7 @@
 //! [`procedural`], or load an OBJ file with [`Scene::from_obj`].
 
 pub mod camera;
+pub mod file;
 pub mod mesh;
 pub mod obj;
 pub mod presets;

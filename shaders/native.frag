@@ -1,0 +1,48 @@
+#version 450
+// native pipeline, fragment shader: the Phong model of shade.comp (normals interpolated
+// perspective-correctly, the equation of lighting.glsl per pixel in world space).
+// Consumes: the interpolated world position and normal, frame (eye, ambient, light count),
+// objects[] (material), materials[], lights[], the push constant of native.vert.
+// Produces: colour (RGBA8 UNORM attachment) and the triangle id (R32_UINT attachment), so that
+// coverage and visibility can be compared pixel by pixel with the compute path.
+#include "abi.glsl"
+
+// Bindings: the NATIVE_BIND_* constants of src/gpu/native.rs.
+layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
+layout(std430, set = 0, binding = 1) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
+layout(std430, set = 0, binding = 2) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
+layout(std430, set = 0, binding = 3) readonly buffer LightsBlock { LightGpu lights[]; };
+layout(push_constant) uniform Push {
+    uint object;
+    uint first_triangle;
+} pc;
+
+#include "lighting.glsl"
+
+layout(location = 0) in vec3 world_position;
+layout(location = 1) in vec3 world_normal;
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out uint out_triangle;
+
+void main() {
+    vec3 P = world_position;
+    // The geometric normal, should the interpolated one vanish (opposite vertex normals): from
+    // the screen-space derivatives of P, so it is taken in uniform control flow.  Turned to
+    // face the eye, it is what shade.comp's winding normal is after its back-face flip.
+    vec3 G = cross(dFdx(P), dFdy(P));
+    vec3 N = world_normal;
+    float len = length(N);
+    if (len > 1e-12) {
+        N = N / len;
+        // Back face of a two-sided material (one-sided ones are culled by the pipeline).
+        if (!gl_FrontFacing) N = -N;
+    } else {
+        float g = length(G);
+        N = g > 0.0 ? G / g : vec3(0.0);
+        if (dot(N, frame.eye.xyz - P) < 0.0) N = -N;
+    }
+    MaterialGpu m = materials[objects[pc.object].material];
+    out_color = vec4(illuminate(m, P, N), 1.0);
+    // Vulkan numbers the primitives of each draw from 0; one draw per object.
+    out_triangle = uint(gl_PrimitiveID) + pc.first_triangle;
+}
