@@ -15,28 +15,31 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
     vec3 I = frame.ambient.rgb * m.ka.rgb;
     bool blinn = (m.mode.y & MATERIAL_BLINN) != 0u;
     for (uint k = 0u; k < frame.light_count; ++k) {
-        LightGpu light = lights[k];
+        // Fields are read one by one, only where the light's kind uses them: every load is
+        // paid per lane on lavapipe.
+        uint kind = lights[k].kind;
         vec3 L;
         float f = 1.0;
-        if (light.kind == LIGHT_DIRECTIONAL) {
-            L = -light.direction.xyz;
+        if (kind == LIGHT_DIRECTIONAL) {
+            L = -lights[k].direction.xyz;
         } else {
-            vec3 Lv = light.position.xyz - P;
+            vec3 Lv = lights[k].position.xyz - P;
             float d = length(Lv);
             if (!(d > 0.0)) continue;  // light on the surface: no direction
             L = Lv / d;
-            vec3 att = light.attenuation.xyz;
+            vec3 att = lights[k].attenuation.xyz;
             f = 1.0 / (att.x + att.y * d + att.z * d * d);
-            if (light.kind == LIGHT_SPOT) {
-                float c = dot(-L, light.direction.xyz);
-                if (c < light.direction.w) continue;  // outside the cone
-                f *= power(c, light.intensity.w);
+            if (kind == LIGHT_SPOT) {
+                vec4 axis = lights[k].direction;
+                float c = dot(-L, axis.xyz);
+                if (c < axis.w) continue;  // outside the cone
+                f *= power(c, lights[k].intensity.w);
             }
         }
         float ndl = dot(N, L);
         if (ndl <= 0.0) continue;
         float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
-        I += f * light.intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * power(base, m.ks.w));
+        I += f * lights[k].intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * power(base, m.ks.w));
     }
     return clamp(I, 0.0, 1.0);
 }

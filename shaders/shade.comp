@@ -22,31 +22,33 @@ void main() {
     vec3 b = l / (l.x + l.y + l.z);
 
     uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
-    VertexOut v0 = world[i0], v1 = world[i1], v2 = world[i2];
     MaterialGpu m = materials[ti.material];
     float side = (ti.flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face of a two-sided material
     vec3 I;
     if (m.mode.x == SHADING_GOURAUD) {
-        vec4 c0 = side > 0.0 ? v0.color_front : v0.color_back;
-        vec4 c1 = side > 0.0 ? v1.color_front : v1.color_back;
-        vec4 c2 = side > 0.0 ? v2.color_front : v2.color_back;
-        I = b.x * c0.rgb + b.y * c1.rgb + b.z * c2.rgb;
-    } else if (m.mode.x == SHADING_FLAT) {
-        // One colour per triangle: its centroid and its face normal (counter-clockwise front).
-        vec3 P = (v0.position.xyz + v1.position.xyz + v2.position.xyz) / 3.0;
-        vec3 N = cross(v1.position.xyz - v0.position.xyz, v2.position.xyz - v0.position.xyz);
-        float len = length(N);
-        I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
+        vec3 c0 = side > 0.0 ? world[i0].color_front.rgb : world[i0].color_back.rgb;
+        vec3 c1 = side > 0.0 ? world[i1].color_front.rgb : world[i1].color_back.rgb;
+        vec3 c2 = side > 0.0 ? world[i2].color_front.rgb : world[i2].color_back.rgb;
+        I = b.x * c0 + b.y * c1 + b.z * c2;
     } else {
-        vec3 P = b.x * v0.position.xyz + b.y * v1.position.xyz + b.z * v2.position.xyz;
-        vec3 N = b.x * v0.normal.xyz + b.y * v1.normal.xyz + b.z * v2.normal.xyz;
-        float len = length(N);
-        if (!(len > 1e-12)) {
-            // Opposite vertex normals cancelled: fall back to the geometric normal.
-            N = cross(v1.position.xyz - v0.position.xyz, v2.position.xyz - v0.position.xyz);
-            len = length(N);
+        // Only the attributes this model reads are loaded.
+        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        if (m.mode.x == SHADING_FLAT) {
+            // One colour per triangle: its centroid and face normal (counter-clockwise front).
+            vec3 N = cross(p1 - p0, p2 - p0);
+            float len = length(N);
+            I = illuminate(m, (p0 + p1 + p2) / 3.0, len > 0.0 ? side * N / len : vec3(0.0));
+        } else {
+            vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
+            vec3 N = b.x * world[i0].normal.xyz + b.y * world[i1].normal.xyz + b.z * world[i2].normal.xyz;
+            float len = length(N);
+            if (!(len > 1e-12)) {
+                // Opposite vertex normals cancelled: fall back to the geometric normal.
+                N = cross(p1 - p0, p2 - p0);
+                len = length(N);
+            }
+            I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
         }
-        I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
     }
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }

@@ -21,13 +21,15 @@ void main() {
     precise float cw = ((m[0][3] * v.px + m[1][3] * v.py) + m[2][3] * v.pz) + m[3][3];
     clip[i] = vec4(cx, cy, cz, cw);
 
-    ObjectGpu o = objects[v.object];
-    vec4 wp = o.model * vec4(v.px, v.py, v.pz, 1.0);
-    vec3 wn = mat3(o.normal0.xyz, o.normal1.xyz, o.normal2.xyz) * vec3(v.nx, v.ny, v.nz);
+    // Members one by one: each load costs per lane on lavapipe, and the mvp is already read.
+    vec4 wp = objects[v.object].model * vec4(v.px, v.py, v.pz, 1.0);
+    mat3 nm = mat3(objects[v.object].normal0.xyz, objects[v.object].normal1.xyz, objects[v.object].normal2.xyz);
+    vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
     world[i].position = vec4(wp.xyz, 1.0);
     world[i].normal = vec4(wn, 0.0);
-    MaterialGpu mat = materials[o.material];
-    if (mat.mode.x == SHADING_GOURAUD) {
+    uint material = objects[v.object].material;
+    if (materials[material].mode.x == SHADING_GOURAUD) {
+        MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.
         vec3 n = normalize(wn);
         world[i].color_front = vec4(illuminate(mat, wp.xyz, n), 1.0);
