@@ -6,6 +6,7 @@
 // interp[t] (perspective-correct interpolation and depth planes of input triangle t).
 // Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
 // value decides coverage.
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "raster.glsl"
 layout(local_size_x = WG_SIZE) in;
@@ -32,14 +33,18 @@ ivec2 snap(vec4 c) {
 }
 
 // Contract step 5: culls a fan triangle or appends it to raster[].  Returns its
-// pixel box, empty (min > max) when culled; sets `back` when it faces away.
-ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back) {
+// pixel box, empty (min > max) when culled; sets `back` when it faces away, and `reason` to
+// OUTCOME_BACKFACE when culled for that.
+ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, inout uint reason) {
     const ivec4 culled = ivec4(0, 0, -1, -1);
     int64_t area = int64_t(b.x - a.x) * int64_t(c.y - a.y) - int64_t(b.y - a.y) * int64_t(c.x - a.x);
     if (area == 0l) return culled;                  // zero area
     if (area > 0l) {
         back = true;
-        if (cull_back) return culled;               // back-facing, one-sided material
+        if (cull_back) {                            // back-facing, one-sided material
+            reason = OUTCOME_BACKFACE;
+            return culled;
+        }
     } else {
         ivec2 tmp = b; b = c; c = tmp;              // orient: interior has positive edge functions
     }
@@ -79,9 +84,10 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
 }
 
-void main() {
-    uint t = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    if (t >= frame.triangle_count) return;
+// Sets up input triangle t and returns its OUTCOME_*; `clipped` tells whether it needed
+// clipping.
+uint setup_triangle(uint t, out bool clipped) {
+    clipped = false;
     uint i0 = indices[3u * t];
     uint i1 = indices[3u * t + 1u];
     uint i2 = indices[3u * t + 2u];
@@ -89,10 +95,12 @@ void main() {
     vec4 c1 = clip[i1];
     vec4 c2 = clip[i2];
     if (any(isnan(c0)) || any(isnan(c1)) || any(isnan(c2)) ||
-        any(isinf(c0)) || any(isinf(c1)) || any(isinf(c2))) return;
+        any(isinf(c0)) || any(isinf(c1)) || any(isinf(c2))) return OUTCOME_DEGENERATE;
     // Off the view frustum's sides entirely: nothing to draw (skips clipping work).
     if ((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w) ||
-        (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) return;
+        (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) {
+        return OUTCOME_FRUSTUM;
+    }
     uint object = vertices[i0].object;
     bool cull_back = (objects[object].flags & OBJECT_CULL_BACK) != 0u;
     uint material = objects[object].material;
@@ -100,16 +108,19 @@ void main() {
     uint outside_any = 0u;
     for (uint p = 0u; p < 6u; ++p) {
         float d0 = plane_distance(c0, p), d1 = plane_distance(c1, p), d2 = plane_distance(c2, p);
-        if (d0 < 0.0 && d1 < 0.0 && d2 < 0.0) return;  // rejected
+        if (d0 < 0.0 && d1 < 0.0 && d2 < 0.0) return OUTCOME_FRUSTUM;  // rejected
         if (d0 < 0.0 || d1 < 0.0 || d2 < 0.0) outside_any |= 1u << p;
     }
     bool back = false;
+    uint reason = OUTCOME_DEGENERATE;
     if (outside_any == 0u) {
         // The common case: nothing to clip, one raster triangle, no polygon arrays.
-        ivec4 box = emit(t, snap(c0), snap(c1), snap(c2), cull_back, back);
-        if (box.x <= box.z) write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back, material);
-        return;
+        ivec4 box = emit(t, snap(c0), snap(c1), snap(c2), cull_back, back, reason);
+        if (box.x > box.z) return reason;
+        write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back, material);
+        return OUTCOME_DRAWN;
     }
+    clipped = true;
 
     // Sutherland-Hodgman against each crossed plane, in order, carrying the barycentrics of
     // each polygon vertex in the input triangle for the interpolation planes.
@@ -146,7 +157,7 @@ void main() {
             }
         }
         n = m;
-        if (n < 3u) return;
+        if (n < 3u) return OUTCOME_FRUSTUM;
         for (uint k = 0u; k < n; ++k) {
             poly[k] = next_poly[k];
             bary[k] = next_bary[k];
@@ -162,7 +173,7 @@ void main() {
     float best_area = -1.0;
     for (uint k = 2u; k < n; ++k) {
         ivec2 s2 = snap(poly[k]);
-        ivec4 bb = emit(t, s0, s1, s2, cull_back, back);
+        ivec4 bb = emit(t, s0, s1, s2, cull_back, back, reason);
         s1 = s2;
         if (bb.x <= bb.z) box = ivec4(min(box.xy, bb.xy), max(box.zw, bb.zw));
         vec2 e1 = poly[k - 1u].xy / poly[k - 1u].w - q0;
@@ -170,6 +181,30 @@ void main() {
         float area = abs(e1.x * e2.y - e1.y * e2.x);
         if (area > best_area) { best_area = area; best = k; }
     }
-    if (box.x > box.z) return;  // nothing drawn: shade never reads interp[t]
+    if (box.x > box.z) return reason;  // nothing drawn: shade never reads interp[t]
     write_interp(t, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back, material);
+    return OUTCOME_DRAWN;
+}
+
+// Adds this subgroup's total to a counter with one atomic: a single hot counter hit by every
+// lane costs ~24 ns per atomic on lavapipe.
+void count(uint value, uint which) {
+    uint total = subgroupAdd(value);
+    if (subgroupElect() && total > 0u) {
+        if (which == OUTCOME_BACKFACE) atomicAdd(counters.culled_backface, total);
+        else if (which == OUTCOME_FRUSTUM) atomicAdd(counters.culled_frustum, total);
+        else if (which == OUTCOME_DEGENERATE) atomicAdd(counters.culled_degenerate, total);
+        else atomicAdd(counters.clipped, total);
+    }
+}
+
+void main() {
+    uint t = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    bool clipped = false;
+    uint outcome = t < frame.triangle_count ? setup_triangle(t, clipped) : OUTCOME_NONE;
+    // Every lane reaches here (no early return above), so the subgroup sums are complete.
+    count(outcome == OUTCOME_BACKFACE ? 1u : 0u, OUTCOME_BACKFACE);
+    count(outcome == OUTCOME_FRUSTUM ? 1u : 0u, OUTCOME_FRUSTUM);
+    count(outcome == OUTCOME_DEGENERATE ? 1u : 0u, OUTCOME_DEGENERATE);
+    count(clipped ? 1u : 0u, OUTCOME_DRAWN);
 }

@@ -4,17 +4,28 @@
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
 // (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
 // The material's model picks where the equation (lighting.glsl) is evaluated.
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
+void shade_pixel(uvec2 px);
+
 void main() {
     uint tile = tile_list[linear_group()];
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
-    if (px.x >= frame.width || px.y >= frame.height) return;
+    bool covered = px.x < frame.width && px.y < frame.height &&
+        uint(depth_id[px.y * frame.width + px.x] & 0xFFFFFFFFul) != NO_TRIANGLE;
+    // One atomic per subgroup: every lane takes part (no early return before this).
+    uint shaded = subgroupAdd(covered ? 1u : 0u);
+    if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
+    if (covered) shade_pixel(px);
+}
+
+// Shades the covered pixel px.
+void shade_pixel(uvec2 px) {
     uint idx = px.y * frame.width + px.x;
     uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
-    if (t == NO_TRIANGLE) return;  // background, already cleared
     TriInterp ti = interp[t];
     vec3 d = vec3(vec2(px) + 0.5 - ti.origin.xy, 1.0);
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.

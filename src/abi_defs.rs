@@ -50,6 +50,16 @@ macro_rules! with_abi {
                 OBJECT_CULL_BACK: u32 = 1;
                 /// TriInterp.flags bit: the triangle faces away (drawn because two-sided).
                 INTERP_BACK: u32 = 1;
+                /// setup outcome of an input triangle: at least one fan triangle drawn.
+                OUTCOME_DRAWN: u32 = 0;
+                /// setup outcome: culled as back-facing.
+                OUTCOME_BACKFACE: u32 = 1;
+                /// setup outcome: outside the frustum or a clip plane.
+                OUTCOME_FRUSTUM: u32 = 2;
+                /// setup outcome: zero area, no pixel centre, or non-finite.
+                OUTCOME_DEGENERATE: u32 = 3;
+                /// setup outcome: not a triangle of this dispatch (padding lanes).
+                OUTCOME_NONE: u32 = 4;
                 /// LightGpu.kind of a point light.
                 LIGHT_POINT: u32 = 0;
                 /// LightGpu.kind of a spot light.
@@ -292,6 +302,22 @@ macro_rules! with_abi {
                     bin_total: uint,
                     /// Tiles with at least one bin entry.
                     tiles_nonempty: uint,
+                    /// Input triangles culled as back-facing.
+                    culled_backface: uint,
+                    /// Input triangles outside the frustum or a clip plane.
+                    culled_frustum: uint,
+                    /// Input triangles of zero area, no pixel centre or non-finite positions.
+                    culled_degenerate: uint,
+                    /// Input triangles that needed clipping.
+                    clipped: uint,
+                    /// Pixels shaded.
+                    pixels_shaded: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
+                    /// Unused.
+                    pad2: uint,
                     /// Indirect dispatch of the small-triangle binning passes.
                     args_raster: uvec4,
                     /// Indirect dispatch of the large-triangle binning passes.

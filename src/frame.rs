@@ -32,8 +32,21 @@ pub struct FrameStats {
     /// Triangles that reached the rasterizer after clipping and culling (clipped polygons
     /// count once per fan triangle).
     pub triangles_drawn: u64,
+    /// Input triangles culled because they face away (one-sided materials).
+    pub culled_backface: u64,
+    /// Input triangles outside the view frustum (or a clip plane): nothing of them on screen.
+    pub culled_frustum: u64,
+    /// Input triangles culled for zero area, or for covering no pixel centre, or for
+    /// non-finite clip coordinates.
+    pub culled_degenerate: u64,
+    /// Input triangles that needed clipping (near, far or guard band).
+    pub clipped: u64,
     /// (triangle, tile) bin entries (GPU only).
     pub bin_entries: u64,
+    /// Tiles with at least one bin entry (GPU only).
+    pub tiles_nonempty: u64,
+    /// Pixels shaded: exactly the covered pixels, each once.
+    pub pixels_shaded: u64,
     /// Per-stage GPU times (GPU only).
     pub stage_ms: Option<StageTimes>,
 }

@@ -131,6 +131,10 @@ fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Res
         );
     }
     eprintln!(
+        "counters: culled back-facing {}, frustum {}, degenerate {}; clipped {}; tiles non-empty {}; pixels shaded {}",
+        s.culled_backface, s.culled_frustum, s.culled_degenerate, s.clipped, s.tiles_nonempty, s.pixels_shaded
+    );
+    eprintln!(
         "{} triangles in, {} drawn, {} bin entries; frame {:.1} ms (median of {}, min {:.1}, max {:.1}){gpu}",
         s.triangles_in,
         s.triangles_drawn,

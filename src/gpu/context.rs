@@ -228,6 +228,17 @@ impl Context {
             let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut v12);
             // SAFETY: f2 chains only v12, both alive across the call.
             unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+            let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
+            // SAFETY: p2 chains only `subgroup`, both alive across the call.
+            unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+            // The counters are summed per subgroup before one atomic (setup, shade).
+            let subgroups = subgroup
+                .supported_stages
+                .contains(vk::ShaderStageFlags::COMPUTE)
+                && subgroup.supported_operations.contains(
+                    vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC,
+                );
             let int64 = f2.features.shader_int64 == vk::TRUE;
             let atomics = v12.shader_buffer_int64_atomics == vk::TRUE;
             let family = families
@@ -239,6 +250,8 @@ impl Context {
                 Some("lacks the shaderInt64 feature".to_string())
             } else if !atomics {
                 Some("lacks the shaderBufferInt64Atomics feature".to_string())
+            } else if !subgroups {
+                Some("lacks subgroup arithmetic in compute shaders".to_string())
             } else if family.is_none() {
                 Some("has no compute queue".to_string())
             } else {

@@ -9,6 +9,7 @@
 
 mod buffer;
 mod context;
+pub mod native;
 mod pipeline;
 mod shaders;
 
@@ -690,7 +691,13 @@ impl GpuRenderer {
             stats: FrameStats {
                 triangles_in: scene.triangle_count() as u64,
                 triangles_drawn: c.raster_count as u64,
+                culled_backface: c.culled_backface as u64,
+                culled_frustum: c.culled_frustum as u64,
+                culled_degenerate: c.culled_degenerate as u64,
+                clipped: c.clipped as u64,
                 bin_entries: c.bin_total as u64,
+                tiles_nonempty: c.tiles_nonempty as u64,
+                pixels_shaded: c.pixels_shaded as u64,
                 stage_ms: self.stage_times(),
             },
         })

@@ -170,6 +170,7 @@ impl Reference {
                 });
             }
         });
+        let covered = vis.tri.iter().filter(|&&t| t != NO_TRIANGLE).count() as u64;
         Frame {
             color,
             depth,
@@ -177,8 +178,12 @@ impl Reference {
             stats: FrameStats {
                 triangles_in: self.triangles_in,
                 triangles_drawn: self.setup.fans.len() as u64,
-                bin_entries: 0,
-                stage_ms: None,
+                culled_backface: self.setup.counts.backface,
+                culled_frustum: self.setup.counts.frustum,
+                culled_degenerate: self.setup.counts.degenerate,
+                clipped: self.setup.counts.clipped,
+                pixels_shaded: covered,
+                ..Default::default()
             },
         }
     }

@@ -30,8 +30,32 @@ pub(super) struct FanTri {
     pub back: bool,
 }
 
+/// What setup did with one input triangle (the categories of the frame counters).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Outcome {
+    /// At least one fan triangle survived.
+    Drawn,
+    /// Culled as back-facing (one-sided material).
+    Backface,
+    /// Outside a clip plane, or entirely beyond one side of the view frustum.
+    Frustum,
+    /// Non-finite, zero area, or no pixel centre covered.
+    Degenerate,
+}
+
+/// Input triangles per outcome, and how many needed clipping.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Counts {
+    pub backface: u64,
+    pub frustum: u64,
+    pub degenerate: u64,
+    pub clipped: u64,
+}
+
 /// Output of the setup stage.
 pub(super) struct Setup {
+    /// Outcome counts over all input triangles.
+    pub counts: Counts,
     /// The input triangles in id order.
     pub tris: Vec<InputTri>,
     /// Surviving fan triangles, grouped by input triangle in id order.
@@ -126,16 +150,22 @@ pub(super) fn setup_triangle(
     width: u32,
     height: u32,
     out: &mut Vec<FanTri>,
-) {
+) -> (Outcome, bool) {
     // Step 1's rule: any non-finite clip coordinate drops the triangle.
     if clip.iter().flatten().any(|c| !c.is_finite()) {
-        return;
+        return (Outcome::Degenerate, false);
     }
     let [sx, sy, gx, gy] = ndc_scale(width, height);
     let inside = |plane: usize, v: [f32; 4]| distance(plane, v, gx, gy) >= 0.0;
     // Trivial reject: all three vertices outside one plane.
     if (0..PLANES).any(|p| clip.iter().all(|&v| !inside(p, v))) {
-        return;
+        return (Outcome::Frustum, false);
+    }
+    // Entirely beyond one side of the view frustum: it covers no pixel.  Only the counters
+    // see the difference from the no-pixel-centre cull below.
+    let beyond = |k: usize, sign: f32| clip.iter().all(|v| sign * v[k] > v[3]);
+    if beyond(0, 1.0) || beyond(0, -1.0) || beyond(1, 1.0) || beyond(1, -1.0) {
+        return (Outcome::Frustum, false);
     }
     // Trivial accept: every vertex inside every plane, kept as it is.  (Sutherland-Hodgman
     // would return the same three vertices, but the contract states it as its own case.)
@@ -146,14 +176,19 @@ pub(super) fn setup_triangle(
         clip_polygon(clip, gx, gy)
     };
     if poly.len() < 3 {
-        return;
+        return (Outcome::Frustum, !all_inside);
     }
     let snapped: Vec<[i32; 2]> = poly.iter().map(|&v| snap(v, sx, sy)).collect();
     // Step 5: the fan (p0, p_i, p_i+1).
+    let mut outcome = Outcome::Degenerate;
     for i in 1..snapped.len() - 1 {
         let v = [snapped[0], snapped[i], snapped[i + 1]];
         let area = signed_area(&v);
-        if area == 0 || (area > 0 && !two_sided) || !holds_pixel_centre(&v, width, height) {
+        if area > 0 && !two_sided {
+            outcome = Outcome::Backface;
+            continue;
+        }
+        if area == 0 || !holds_pixel_centre(&v, width, height) {
             continue;
         }
         out.push(FanTri {
@@ -162,6 +197,8 @@ pub(super) fn setup_triangle(
             back: area > 0,
         });
     }
+    let drawn = out.last().is_some_and(|f| f.tri == id);
+    (if drawn { Outcome::Drawn } else { outcome }, !all_inside)
 }
 
 /// Whether the triangle's bounding box contains the centre of a pixel of the viewport: if not,
@@ -183,6 +220,7 @@ fn holds_pixel_centre(v: &[[i32; 2]; 3], width: u32, height: u32) -> bool {
 pub(super) fn run(scene: &Scene, vertices: &Vertices, width: u32, height: u32) -> Setup {
     let n = scene.triangle_count();
     let mut s = Setup {
+        counts: Counts::default(),
         tris: Vec::with_capacity(n),
         fans: Vec::with_capacity(n),
         first: Vec::with_capacity(n + 1),
@@ -200,7 +238,16 @@ pub(super) fn run(scene: &Scene, vertices: &Vertices, width: u32, height: u32) -
             });
             s.first.push(s.fans.len());
             let clip = v.map(|i| vertices.clip[i]);
-            setup_triangle(id, clip, two_sided, width, height, &mut s.fans);
+            let (outcome, clipped) =
+                setup_triangle(id, clip, two_sided, width, height, &mut s.fans);
+            let c = &mut s.counts;
+            c.clipped += clipped as u64;
+            match outcome {
+                Outcome::Drawn => {}
+                Outcome::Backface => c.backface += 1,
+                Outcome::Frustum => c.frustum += 1,
+                Outcome::Degenerate => c.degenerate += 1,
+            }
         }
     }
     s.first.push(s.fans.len());

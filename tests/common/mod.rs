@@ -57,6 +57,24 @@ pub fn check_with(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u
         "{name} {w}x{h}: {} triangles, {} drawn, {covered} px covered: {a}",
         want.stats.triangles_in, got.stats.triangles_drawn
     );
+    // The frame counters must agree too: they count the same contract's decisions.
+    let (ws, gs) = (&want.stats, &got.stats);
+    let counts = |s: &fiatlux::FrameStats| {
+        [
+            s.triangles_in,
+            s.triangles_drawn,
+            s.culled_backface,
+            s.culled_frustum,
+            s.culled_degenerate,
+            s.clipped,
+            s.pixels_shaded,
+        ]
+    };
+    assert_eq!(
+        counts(ws),
+        counts(gs),
+        "{name}: counters (in, drawn, back, frustum, degenerate, clipped, shaded) differ"
+    );
     if !a.within(1) {
         let dir = output_dir(name);
         compare::write_images(&dir, &reference, &want, &got).expect("write failure images");

@@ -1,0 +1,1180 @@
+//! The native backend: the same scene through an ordinary Vulkan graphics pipeline on the same
+//! device, as the speed baseline and as an independent oracle for coverage.
+//!
+//! `shaders/native.vert` computes the clip position exactly as `vertex.comp` does (the same
+//! f32 matrix of [`crate::raster::object_clip_matrix`], the same operation order, no fused
+//! multiply-add) and passes the world-space position and normal on; `shaders/native.frag`
+//! evaluates the Phong model of `shade.comp` (the shared `lighting.glsl`) per fragment.
+//! The device's own rasterizer decides coverage.  On lavapipe it snaps to 8 sub-pixel bits and
+//! applies the top-left rule like [`crate::raster`]'s contract, so the covered pixels should be
+//! the same; the frame's triangle ids (an R32_UINT attachment written from `gl_PrimitiveID`
+//! plus the object's first triangle id) make that checkable pixel by pixel.
+//!
+//! One render pass: colour (R8G8B8A8_UNORM, cleared to the background), triangle id (R32_UINT,
+//! cleared to [`NO_TRIANGLE`]) and depth (D32_SFLOAT, cleared to 1, test LESS), then copies of
+//! all three into one host-visible buffer.  One draw per object, with the pipeline that culls
+//! back faces for one-sided materials and the one that culls nothing for two-sided ones.
+//!
+//! # Orientation
+//!
+//! The contract calls a triangle front-facing when its snapped signed area
+//! `A = (X1-X0)(Y2-Y0) - (Y1-Y0)(X2-X0)` (framebuffer coordinates, y down) is negative.
+//! Vulkan computes `a = -A/2` from the same framebuffer coordinates and, with
+//! `FrontFace::COUNTER_CLOCKWISE`, calls `a > 0` front-facing: the same triangles.  (The
+//! projection already flips y, see [`crate::scene::Camera`], so the viewport is not flipped.)
+//!
+//! # Timing on lavapipe
+//!
+//! llvmpipe records a timestamp when its rasterizer threads reach the query in the binned
+//! scene, not when the command is recorded: a timestamp at the start of a render pass would
+//! be taken only after every draw was binned, leaving vertex shading and triangle setup out of
+//! the frame.  The first timestamp is therefore followed by a pipeline barrier, which makes
+//! lavapipe flush the scene holding it before the draws are binned, and the last one by
+//! another, so that it is not held back until the read-back copies are done.
+
+use super::buffer::Buffer;
+use super::context::{vk_err, Context};
+use super::{SceneData, TIMEOUT_ENV};
+use crate::abi::*;
+use crate::frame::{Frame, FrameStats};
+use crate::scene::{Material, Scene};
+use crate::{raster, Error, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+const VERT_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.vert.spv"));
+const FRAG_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.frag.spv"));
+
+/// Descriptor bindings of shaders/native.vert and native.frag (set 0).
+const NATIVE_BIND_FRAME: u32 = 0;
+/// Objects (ObjectGpu): matrices, material.
+const NATIVE_BIND_OBJECTS: u32 = 1;
+/// Materials (MaterialGpu).
+const NATIVE_BIND_MATERIALS: u32 = 2;
+/// Lights (LightGpu).
+const NATIVE_BIND_LIGHTS: u32 = 3;
+
+const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+const ID_FORMAT: vk::Format = vk::Format::R32_UINT;
+const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// Timestamps per frame: before the render pass and after it.
+const TIMESTAMPS: u32 = 2;
+
+/// The push constant of both shaders (one draw per object).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Push {
+    object: u32,
+    first_triangle: u32,
+}
+
+/// A 2D image with its memory and view; freed on drop.
+struct Image {
+    ctx: Arc<Context>,
+    raw: vk::Image,
+    view: vk::ImageView,
+    allocation: Option<Allocation>,
+}
+
+impl Image {
+    fn new(
+        ctx: &Arc<Context>,
+        name: &'static str,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage | vk::ImageUsageFlags::TRANSFER_SRC)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid device and create info; the image is destroyed in Drop (or below).
+        let raw = unsafe { device.create_image(&info, None) }
+            .map_err(vk_err(format!("creating image {name} ({width}x{height})")))?;
+        let mut image = Image {
+            ctx: ctx.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+        };
+        // SAFETY: `raw` was just created from this device.
+        let requirements = unsafe { device.get_image_memory_requirements(raw) };
+        let allocation = ctx
+            .allocator
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|e| Error::Memory {
+                context: format!("image {name} ({width}x{height})"),
+                message: e.to_string(),
+            })?;
+        // SAFETY: memory and offset come from an allocation made for these requirements, and
+        // the image has no memory bound yet.
+        let bound =
+            unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
+        image.allocation = Some(allocation);
+        bound.map_err(vk_err(format!("binding memory of image {name}")))?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(
+                vk::ImageSubresourceRange::default()
+                    .aspect_mask(aspect)
+                    .level_count(1)
+                    .layer_count(1),
+            );
+        // SAFETY: the image is valid and bound to memory; the view is destroyed in Drop.
+        image.view = unsafe { device.create_image_view(&view_info, None) }
+            .map_err(vk_err(format!("creating the view of image {name}")))?;
+        Ok(image)
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: the owner waits for its fence (or the device) before dropping images, so the
+        // GPU no longer uses this one; null handles are ignored by the destroy functions.
+        unsafe {
+            self.ctx.device.destroy_image_view(self.view, None);
+            self.ctx.device.destroy_image(self.raw, None);
+        }
+        if let Some(a) = self.allocation.take() {
+            let _ = self
+                .ctx
+                .allocator
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .free(a);
+        }
+    }
+}
+
+/// The attachments of one resolution, their framebuffer and the read-back buffer.
+struct Target {
+    ctx: Arc<Context>,
+    width: u32,
+    height: u32,
+    framebuffer: vk::Framebuffer,
+    color: Image,
+    id: Image,
+    depth: Image,
+    /// Colour, then ids, then depth: 4 bytes per pixel each.
+    readback: Buffer,
+}
+
+impl Target {
+    fn new(
+        ctx: &Arc<Context>,
+        render_pass: vk::RenderPass,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        let color = Image::new(
+            ctx,
+            "native colour",
+            COLOR_FORMAT,
+            color_usage,
+            vk::ImageAspectFlags::COLOR,
+            width,
+            height,
+        )?;
+        let id = Image::new(
+            ctx,
+            "native triangle ids",
+            ID_FORMAT,
+            color_usage,
+            vk::ImageAspectFlags::COLOR,
+            width,
+            height,
+        )?;
+        let depth = Image::new(
+            ctx,
+            "native depth",
+            DEPTH_FORMAT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            vk::ImageAspectFlags::DEPTH,
+            width,
+            height,
+        )?;
+        let pixels = width as u64 * height as u64;
+        let readback = Buffer::new(
+            ctx,
+            "native read-back",
+            pixels * 12,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let views = [color.view, id.view, depth.view];
+        let info = vk::FramebufferCreateInfo::default()
+            .render_pass(render_pass)
+            .attachments(&views)
+            .width(width)
+            .height(height)
+            .layers(1);
+        // SAFETY: the views and the render pass are alive and compatible (same formats,
+        // single samples); the framebuffer is destroyed in Drop, before the images.
+        let framebuffer = unsafe { ctx.device.create_framebuffer(&info, None) }
+            .map_err(vk_err("creating the native framebuffer"))?;
+        Ok(Target {
+            ctx: ctx.clone(),
+            width,
+            height,
+            framebuffer,
+            color,
+            id,
+            depth,
+            readback,
+        })
+    }
+}
+
+impl Drop for Target {
+    fn drop(&mut self) {
+        // SAFETY: the renderer waits for its fence before replacing or dropping the target;
+        // the images it refers to are dropped after this (field order).
+        unsafe { self.ctx.device.destroy_framebuffer(self.framebuffer, None) };
+    }
+}
+
+/// The host-visible buffers the shaders read.
+#[derive(Default)]
+struct SceneBuffers {
+    vertices: Option<Buffer>,
+    indices: Option<Buffer>,
+    frame: Option<Buffer>,
+    objects: Option<Buffer>,
+    materials: Option<Buffer>,
+    lights: Option<Buffer>,
+}
+
+/// Keeps `slot` at least `size` bytes large and writes `data` to it.
+fn upload<T: bytemuck::Pod>(
+    ctx: &Arc<Context>,
+    slot: &mut Option<Buffer>,
+    name: &'static str,
+    usage: vk::BufferUsageFlags,
+    data: &[T],
+) -> Result<()> {
+    let size = std::mem::size_of_val(data) as u64;
+    if !slot.as_ref().is_some_and(|b| b.size >= size) {
+        // Drop the old buffer first so its memory can be reused.
+        *slot = None;
+        *slot = Some(Buffer::new(
+            ctx,
+            name,
+            size,
+            usage,
+            MemoryLocation::CpuToGpu,
+        )?);
+    }
+    slot.as_mut().expect("just created").write(data)
+}
+
+/// Renders scenes with the device's own graphics pipeline.  Create it once and render many
+/// frames: the pipelines are built once; attachments and buffers are kept while they fit.
+///
+/// ```no_run
+/// use std::sync::Arc;
+/// let ctx = Arc::new(fiatlux::gpu::Context::new()?);
+/// let mut native = fiatlux::gpu::native::NativeRenderer::with_context(ctx)?;
+/// let frame = native.render(&fiatlux::scene::Scene::default_scene(), 640, 360)?;
+/// println!("{:?} ms", native.last_frame_ms());
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
+pub struct NativeRenderer {
+    target: Option<Target>,
+    buffers: SceneBuffers,
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    render_pass: vk::RenderPass,
+    /// Culls back faces: one-sided materials.
+    cull_back: vk::Pipeline,
+    /// Culls nothing: two-sided materials.
+    two_sided: vk::Pipeline,
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    queries: vk::QueryPool,
+    last_ms: Option<f64>,
+    timeout: Duration,
+    ctx: Arc<Context>,
+}
+
+/// Checks that the context's queue can draw and that the attachment formats are supported.
+///
+/// The context chose the first queue family with compute; on lavapipe (and the first family of
+/// desktop GPUs) it also does graphics, but nothing guarantees it, so it is checked here.
+fn check_device(ctx: &Context) -> Result<()> {
+    let instance = &ctx.instance;
+    // SAFETY: enumeration and property queries on a valid instance and the handles it returns.
+    let found = unsafe {
+        let devices = instance
+            .enumerate_physical_devices()
+            .map_err(vk_err("enumerating physical devices"))?;
+        devices.into_iter().find(|&p| {
+            instance
+                .get_physical_device_properties(p)
+                .device_name_as_c_str()
+                .is_ok_and(|n| n.to_string_lossy() == ctx.info.name)
+        })
+    };
+    let Some(physical) = found else {
+        return Err(Error::VulkanUnavailable(format!(
+            "native backend: cannot find the device {} again",
+            ctx.info.name
+        )));
+    };
+    // SAFETY: queries on a physical device handle returned by the instance.
+    let (families, features) = unsafe {
+        (
+            instance.get_physical_device_queue_family_properties(physical),
+            instance.get_physical_device_features(physical),
+        )
+    };
+    let family = families
+        .iter()
+        .find(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE));
+    if !family.is_some_and(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)) {
+        return Err(Error::VulkanUnavailable(format!(
+            "native backend: the compute queue of {} cannot draw",
+            ctx.info.name
+        )));
+    }
+    if features.geometry_shader != vk::TRUE {
+        // gl_PrimitiveID in a fragment shader needs the Geometry capability.
+        return Err(Error::VulkanUnavailable(format!(
+            "native backend: {} lacks the geometryShader feature (needed for gl_PrimitiveID)",
+            ctx.info.name
+        )));
+    }
+    for (format, feature, what) in [
+        (
+            COLOR_FORMAT,
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT,
+            "R8G8B8A8_UNORM colour attachments",
+        ),
+        (
+            ID_FORMAT,
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT,
+            "R32_UINT colour attachments",
+        ),
+        (
+            DEPTH_FORMAT,
+            vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT,
+            "D32_SFLOAT depth attachments",
+        ),
+    ] {
+        // SAFETY: a property query on a valid physical device.
+        let props = unsafe { instance.get_physical_device_format_properties(physical, format) };
+        if !props.optimal_tiling_features.contains(feature) {
+            return Err(Error::VulkanUnavailable(format!(
+                "native backend: {} does not support {what}",
+                ctx.info.name
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl NativeRenderer {
+    /// Creates the render pass and the two pipelines on an existing context.
+    pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
+        check_device(&ctx)?;
+        let timeout = std::env::var(TIMEOUT_ENV)
+            .ok()
+            .and_then(|s| s.parse::<u64>().ok())
+            .unwrap_or(120);
+        let mut r = NativeRenderer {
+            target: None,
+            buffers: SceneBuffers::default(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            render_pass: vk::RenderPass::null(),
+            cull_back: vk::Pipeline::null(),
+            two_sided: vk::Pipeline::null(),
+            cmd: vk::CommandBuffer::null(),
+            fence: vk::Fence::null(),
+            queries: vk::QueryPool::null(),
+            last_ms: None,
+            timeout: Duration::from_secs(timeout),
+            ctx,
+        };
+        r.create_objects()?;
+        r.ctx.check_validation()?;
+        Ok(r)
+    }
+
+    /// Creates every Vulkan object of the renderer.  On error the partially filled renderer
+    /// is dropped, which destroys only the non-null handles.
+    fn create_objects(&mut self) -> Result<()> {
+        let device = &self.ctx.device;
+        let vf = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let bindings = [
+            (NATIVE_BIND_FRAME, vk::DescriptorType::UNIFORM_BUFFER, vf),
+            (NATIVE_BIND_OBJECTS, vk::DescriptorType::STORAGE_BUFFER, vf),
+            (
+                NATIVE_BIND_MATERIALS,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ),
+            (
+                NATIVE_BIND_LIGHTS,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ),
+        ]
+        .map(|(binding, ty, stages)| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(binding)
+                .descriptor_type(ty)
+                .descriptor_count(1)
+                .stage_flags(stages)
+        });
+        // SAFETY (this block): plain object creation on a valid device, every create info
+        // refers to locals alive across its call; each handle is stored at once so Drop
+        // destroys it should a later step fail.
+        unsafe {
+            self.set_layout = device
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .map_err(vk_err("creating the native descriptor set layout"))?;
+            let set_layouts = [self.set_layout];
+            let ranges = [vk::PushConstantRange::default()
+                .stage_flags(vf)
+                .offset(0)
+                .size(std::mem::size_of::<Push>() as u32)];
+            self.layout = device
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default()
+                        .set_layouts(&set_layouts)
+                        .push_constant_ranges(&ranges),
+                    None,
+                )
+                .map_err(vk_err("creating the native pipeline layout"))?;
+            let sizes = [
+                vk::DescriptorPoolSize::default()
+                    .ty(vk::DescriptorType::UNIFORM_BUFFER)
+                    .descriptor_count(1),
+                vk::DescriptorPoolSize::default()
+                    .ty(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(3),
+            ];
+            self.pool = device
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&sizes),
+                    None,
+                )
+                .map_err(vk_err("creating the native descriptor pool"))?;
+            self.set = device
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(self.pool)
+                        .set_layouts(&set_layouts),
+                )
+                .map_err(vk_err("allocating the native descriptor set"))?[0];
+            self.render_pass = create_render_pass(device)?;
+            let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;
+            self.cull_back = cull_back;
+            self.two_sided = two_sided;
+            self.cmd = device
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.ctx.command_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .map_err(vk_err("allocating the native command buffer"))?[0];
+            self.fence = device
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+                .map_err(vk_err("creating the native fence"))?;
+            self.queries = device
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(TIMESTAMPS),
+                    None,
+                )
+                .map_err(vk_err("creating the native timestamp query pool"))?;
+        }
+        Ok(())
+    }
+
+    /// The device in use.
+    pub fn device(&self) -> &super::DeviceInfo {
+        &self.ctx.info
+    }
+
+    /// GPU time of the last frame in milliseconds, from the timestamps around its render pass
+    /// (clears included, read-back excluded); `None` without timestamp support.
+    pub fn last_frame_ms(&self) -> Option<f64> {
+        self.last_ms
+    }
+
+    /// Renders a small scene with one-sided and two-sided materials, so that both pipelines
+    /// have run once, and returns the wall time in milliseconds.  lavapipe compiles shader
+    /// variants when they are first used; call this before timing frames.
+    pub fn warm_up(&mut self) -> Result<f64> {
+        let t = Instant::now();
+        let mut scene = Scene::default_scene();
+        scene.materials.push(Material {
+            two_sided: true,
+            ..Material::default()
+        });
+        if let Some(floor) = scene.objects.first_mut() {
+            floor.material = scene.materials.len() - 1;
+        }
+        self.render(&scene, 64, 48)?;
+        Ok(t.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Renders one frame: colour, depth (z/w, `f32::INFINITY` where nothing is drawn) and the
+    /// visible triangle's id per pixel.  `stats.triangles_drawn` is not counted by this path
+    /// (0) and `stats.stage_ms` is `None`; the frame's GPU time is [`Self::last_frame_ms`].
+    pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+        scene.validate()?;
+        raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        let data = SceneData::new(scene, width, height);
+        self.upload(&data)?;
+        if !self
+            .target
+            .as_ref()
+            .is_some_and(|t| (t.width, t.height) == (width, height))
+        {
+            self.target = None;
+            self.target = Some(Target::new(&self.ctx, self.render_pass, width, height)?);
+        }
+        self.update_descriptors();
+        self.record_and_submit(scene, &data)?;
+        self.last_ms = self.frame_ms();
+        self.read_frame(scene)
+    }
+
+    fn upload(&mut self, d: &SceneData) -> Result<()> {
+        let ctx = &self.ctx;
+        let b = &mut self.buffers;
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        upload(
+            ctx,
+            &mut b.vertices,
+            "native vertices",
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            &d.vertices,
+        )?;
+        upload(
+            ctx,
+            &mut b.indices,
+            "native indices",
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            &d.indices,
+        )?;
+        upload(
+            ctx,
+            &mut b.frame,
+            "native frame",
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            std::slice::from_ref(&d.frame),
+        )?;
+        upload(ctx, &mut b.objects, "native objects", storage, &d.objects)?;
+        upload(
+            ctx,
+            &mut b.materials,
+            "native materials",
+            storage,
+            &d.materials,
+        )?;
+        upload(ctx, &mut b.lights, "native lights", storage, &d.lights)?;
+        Ok(())
+    }
+
+    fn update_descriptors(&mut self) {
+        let b = &self.buffers;
+        let slots = [
+            (
+                NATIVE_BIND_FRAME,
+                &b.frame,
+                vk::DescriptorType::UNIFORM_BUFFER,
+            ),
+            (
+                NATIVE_BIND_OBJECTS,
+                &b.objects,
+                vk::DescriptorType::STORAGE_BUFFER,
+            ),
+            (
+                NATIVE_BIND_MATERIALS,
+                &b.materials,
+                vk::DescriptorType::STORAGE_BUFFER,
+            ),
+            (
+                NATIVE_BIND_LIGHTS,
+                &b.lights,
+                vk::DescriptorType::STORAGE_BUFFER,
+            ),
+        ];
+        let infos: Vec<_> = slots
+            .iter()
+            .map(|(_, buf, _)| {
+                [vk::DescriptorBufferInfo::default()
+                    .buffer(buf.as_ref().expect("uploaded").raw)
+                    .offset(0)
+                    .range(vk::WHOLE_SIZE)]
+            })
+            .collect();
+        let writes: Vec<_> = slots
+            .iter()
+            .zip(&infos)
+            .map(|((binding, _, ty), info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(self.set)
+                    .dst_binding(*binding)
+                    .descriptor_type(*ty)
+                    .buffer_info(info)
+            })
+            .collect();
+        // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
+        // buffer is alive.
+        unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
+    }
+
+    fn record_and_submit(&mut self, scene: &Scene, d: &SceneData) -> Result<()> {
+        let device = &self.ctx.device;
+        let cmd = self.cmd;
+        let t = self.target.as_ref().expect("target created");
+        let (w, h) = (t.width, t.height);
+        let bg = scene.background.to_array();
+        let clears = [
+            vk::ClearValue {
+                color: vk::ClearColorValue { float32: bg },
+            },
+            vk::ClearValue {
+                color: vk::ClearColorValue {
+                    uint32: [NO_TRIANGLE; 4],
+                },
+            },
+            vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            },
+        ];
+        let full = vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent: vk::Extent2D {
+                width: w,
+                height: h,
+            },
+        };
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: w as f32,
+            height: h as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        let pixels = w as u64 * h as u64;
+        let copy = |aspect: vk::ImageAspectFlags, slot: u64| {
+            vk::BufferImageCopy::default()
+                .buffer_offset(slot * pixels * 4)
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(aspect)
+                        .layer_count(1),
+                )
+                .image_offset(vk::Offset3D::default())
+                .image_extent(vk::Extent3D {
+                    width: w,
+                    height: h,
+                    depth: 1,
+                })
+        };
+        let copies = [
+            (t.color.raw, copy(vk::ImageAspectFlags::COLOR, 0)),
+            (t.id.raw, copy(vk::ImageAspectFlags::COLOR, 1)),
+            (t.depth.raw, copy(vk::ImageAspectFlags::DEPTH, 2)),
+        ];
+        let vertices = self.buffers.vertices.as_ref().expect("uploaded").raw;
+        let indices = self.buffers.indices.as_ref().expect("uploaded").raw;
+        // SAFETY (this block): standard command recording; every handle is alive until the
+        // fence below is signalled, and the command buffer is not in use (fence waited on).
+        unsafe {
+            device
+                .begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default()
+                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .map_err(vk_err("beginning the native command buffer"))?;
+            device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
+            device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, 0);
+            // Orders the previous frame's read-back copies (another submission, already
+            // finished: the fence was waited on) before this frame's clears; on lavapipe it
+            // also flushes the timestamp above out before the draws are binned (module docs).
+            let before = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_READ)
+                .dst_access_mask(
+                    vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                );
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                    | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
+                vk::DependencyFlags::empty(),
+                &[before],
+                &[],
+                &[],
+            );
+            device.cmd_begin_render_pass(
+                cmd,
+                &vk::RenderPassBeginInfo::default()
+                    .render_pass(self.render_pass)
+                    .framebuffer(t.framebuffer)
+                    .render_area(full)
+                    .clear_values(&clears),
+                vk::SubpassContents::INLINE,
+            );
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[full]);
+            device.cmd_bind_vertex_buffers(cmd, 0, &[vertices], &[0]);
+            device.cmd_bind_index_buffer(cmd, indices, 0, vk::IndexType::UINT32);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout,
+                0,
+                &[self.set],
+                &[],
+            );
+            let mut bound = vk::Pipeline::null();
+            let mut first_triangle = 0u32;
+            for (i, o) in scene.objects.iter().enumerate() {
+                let count = o.mesh.triangles.len() as u32;
+                if count > 0 {
+                    let pipeline = if d.objects[i].flags & OBJECT_CULL_BACK != 0 {
+                        self.cull_back
+                    } else {
+                        self.two_sided
+                    };
+                    if pipeline != bound {
+                        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                        bound = pipeline;
+                    }
+                    let push = Push {
+                        object: i as u32,
+                        first_triangle,
+                    };
+                    device.cmd_push_constants(
+                        cmd,
+                        self.layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        bytemuck::bytes_of(&push),
+                    );
+                    // The indices already hold each object's base vertex (SceneData).
+                    device.cmd_draw_indexed(cmd, 3 * count, 1, 3 * first_triangle, 0, 0);
+                }
+                first_triangle += count;
+            }
+            device.cmd_end_render_pass(cmd);
+            device.cmd_write_timestamp(
+                cmd,
+                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                self.queries,
+                1,
+            );
+            // The render pass's own dependency already orders the attachment writes before
+            // the copies; this barrier repeats it so that lavapipe flushes the timestamp above
+            // now rather than after the copies (module docs).
+            let after = vk::MemoryBarrier::default()
+                .src_access_mask(
+                    vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                )
+                .dst_access_mask(vk::AccessFlags::TRANSFER_READ);
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[after],
+                &[],
+                &[],
+            );
+            for (image, region) in &copies {
+                device.cmd_copy_image_to_buffer(
+                    cmd,
+                    *image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    t.readback.raw,
+                    std::slice::from_ref(region),
+                );
+            }
+            let to_host = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ);
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &[to_host],
+                &[],
+                &[],
+            );
+            device
+                .end_command_buffer(cmd)
+                .map_err(vk_err("ending the native command buffer"))?;
+            let cmds = [cmd];
+            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
+            device
+                .queue_submit(self.ctx.queue, &[submit], self.fence)
+                .map_err(vk_err("submitting the native frame"))?;
+            match device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64) {
+                Ok(()) => {}
+                Err(vk::Result::TIMEOUT) => {
+                    return Err(Error::Timeout(
+                        self.timeout,
+                        "waiting for the native frame".into(),
+                    ))
+                }
+                Err(e) => return Err(vk_err("waiting for the native frame")(e)),
+            }
+            device
+                .reset_fences(&[self.fence])
+                .map_err(vk_err("resetting the native fence"))?;
+        }
+        self.ctx.check_validation()
+    }
+
+    fn frame_ms(&self) -> Option<f64> {
+        if !self.ctx.info.timestamps {
+            return None;
+        }
+        let mut ts = [0u64; TIMESTAMPS as usize];
+        // SAFETY: the queries were written by the frame whose fence was waited on.
+        unsafe {
+            self.ctx
+                .device
+                .get_query_pool_results(self.queries, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
+                .ok()?;
+        }
+        Some(ts[1].saturating_sub(ts[0]) as f64 * self.ctx.info.timestamp_period_ns * 1e-6)
+    }
+
+    fn read_frame(&mut self, scene: &Scene) -> Result<Frame> {
+        let t = self.target.as_mut().expect("target created");
+        let (w, h) = (t.width, t.height);
+        let pixels = w as usize * h as usize;
+        let all = t.readback.read::<u32>(3 * pixels)?;
+        let (rgba, rest) = all.split_at(pixels);
+        let (ids, depth_bits) = rest.split_at(pixels);
+        let depth = ids
+            .iter()
+            .zip(depth_bits)
+            .map(|(&id, &d)| {
+                if id == NO_TRIANGLE {
+                    f32::INFINITY
+                } else {
+                    f32::from_bits(d)
+                }
+            })
+            .collect();
+        let color = image::RgbaImage::from_raw(w, h, bytemuck::cast_slice(rgba).to_vec())
+            .ok_or_else(|| Error::Vulkan {
+                context: "reading the native colour image".into(),
+                result: "wrong size".into(),
+            })?;
+        Ok(Frame {
+            color,
+            depth,
+            triangle: ids.to_vec(),
+            stats: FrameStats {
+                triangles_in: scene.triangle_count() as u64,
+                triangles_drawn: 0,
+                bin_entries: 0,
+                stage_ms: None,
+                ..Default::default()
+            },
+        })
+    }
+}
+
+/// Colour and triangle id as colour attachments, depth; all cleared, all kept for the copies.
+fn create_render_pass(device: &ash::Device) -> Result<vk::RenderPass> {
+    let attachment = |format: vk::Format| {
+        vk::AttachmentDescription::default()
+            .format(format)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            // The previous contents are cleared anyway.
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+    };
+    let attachments = [
+        attachment(COLOR_FORMAT),
+        attachment(ID_FORMAT),
+        attachment(DEPTH_FORMAT),
+    ];
+    let color_refs = [
+        vk::AttachmentReference {
+            attachment: 0,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        },
+        vk::AttachmentReference {
+            attachment: 1,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        },
+    ];
+    let depth_ref = vk::AttachmentReference {
+        attachment: 2,
+        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    };
+    let subpasses = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color_refs)
+        .depth_stencil_attachment(&depth_ref)];
+    let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+    let attachment_writes =
+        vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+    let dependencies = [
+        // The previous frame's copies read these images: its reads before our layout
+        // transitions and clears.
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(vk::PipelineStageFlags::TRANSFER)
+            .dst_stage_mask(attachment_stages)
+            .src_access_mask(vk::AccessFlags::empty())
+            .dst_access_mask(attachment_writes | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ),
+        // Our attachment writes (and the transitions to TRANSFER_SRC) before the copies.
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(attachment_stages)
+            .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+            .src_access_mask(attachment_writes)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
+    ];
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpasses)
+        .dependencies(&dependencies);
+    // SAFETY: valid device; the create info refers to locals alive across the call.
+    unsafe { device.create_render_pass(&info, None) }
+        .map_err(vk_err("creating the native render pass"))
+}
+
+/// The two graphics pipelines: culling back faces, and culling nothing.
+fn create_pipelines(
+    device: &ash::Device,
+    layout: vk::PipelineLayout,
+    render_pass: vk::RenderPass,
+) -> Result<(vk::Pipeline, vk::Pipeline)> {
+    let read = |name: &str, spirv: &[u8]| {
+        ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Vulkan {
+            context: format!("reading the SPIR-V of {name}"),
+            result: e.to_string(),
+        })
+    };
+    let vert_code = read("native.vert", VERT_SPV)?;
+    let frag_code = read("native.frag", FRAG_SPV)?;
+    // SAFETY: the SPIR-V was produced by shaderc at build time for Vulkan 1.2.
+    let vert = unsafe {
+        device.create_shader_module(
+            &vk::ShaderModuleCreateInfo::default().code(&vert_code),
+            None,
+        )
+    }
+    .map_err(vk_err("creating the shader module native.vert"))?;
+    // SAFETY: as above; the vertex module is destroyed if this fails.
+    let frag = match unsafe {
+        device.create_shader_module(
+            &vk::ShaderModuleCreateInfo::default().code(&frag_code),
+            None,
+        )
+    } {
+        Ok(m) => m,
+        Err(e) => {
+            // SAFETY: the module is not used by anything yet.
+            unsafe { device.destroy_shader_module(vert, None) };
+            return Err(vk_err("creating the shader module native.frag")(e));
+        }
+    };
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vert)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(frag)
+            .name(c"main"),
+    ];
+    // VertexIn: object-space position at offset 0, normal at 16 (src/abi_defs.rs).
+    let vertex_bindings = [vk::VertexInputBindingDescription {
+        binding: 0,
+        stride: std::mem::size_of::<VertexIn>() as u32,
+        input_rate: vk::VertexInputRate::VERTEX,
+    }];
+    let vertex_attributes = [
+        vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: std::mem::offset_of!(VertexIn, px) as u32,
+        },
+        vk::VertexInputAttributeDescription {
+            location: 1,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: std::mem::offset_of!(VertexIn, nx) as u32,
+        },
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&vertex_bindings)
+        .vertex_attribute_descriptions(&vertex_attributes);
+    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    let raster = |cull: vk::CullModeFlags| {
+        vk::PipelineRasterizationStateCreateInfo::default()
+            // Depth clip on (no clamp): the compute path clips at the near and far planes.
+            .depth_clamp_enable(false)
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(cull)
+            // Same triangles front-facing as in the contract: see the module docs.
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0)
+    };
+    let raster_cull = raster(vk::CullModeFlags::BACK);
+    let raster_none = raster(vk::CullModeFlags::NONE);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        .depth_compare_op(vk::CompareOp::LESS);
+    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+        .blend_enable(false)
+        .color_write_mask(vk::ColorComponentFlags::RGBA); 2];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let base = vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&assembly)
+        .viewport_state(&viewport)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(layout)
+        .render_pass(render_pass)
+        .subpass(0);
+    let infos = [
+        base.rasterization_state(&raster_cull),
+        base.rasterization_state(&raster_none),
+    ];
+    // SAFETY: every create info refers to locals alive across the call; the modules may be
+    // destroyed once the pipelines exist.
+    let result =
+        unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &infos, None) };
+    // SAFETY: pipeline creation is over; nothing else uses the modules.
+    unsafe {
+        device.destroy_shader_module(vert, None);
+        device.destroy_shader_module(frag, None);
+    }
+    match result {
+        Ok(p) => Ok((p[0], p[1])),
+        Err((partial, e)) => {
+            for p in partial {
+                // SAFETY: unused pipelines (null handles are ignored).
+                unsafe { device.destroy_pipeline(p, None) };
+            }
+            Err(vk_err("creating the native graphics pipelines")(e))
+        }
+    }
+}
+
+impl Drop for NativeRenderer {
+    fn drop(&mut self) {
+        let device = &self.ctx.device;
+        // SAFETY: waiting for the device first guarantees nothing below is in use; the target
+        // and buffers are dropped here too, before the context (an Arc, dropped last); null
+        // handles are ignored by the destroy functions.
+        unsafe {
+            let _ = device.device_wait_idle();
+            self.target = None;
+            self.buffers = SceneBuffers::default();
+            device.destroy_query_pool(self.queries, None);
+            device.destroy_fence(self.fence, None);
+            if self.cmd != vk::CommandBuffer::null() {
+                device.free_command_buffers(self.ctx.command_pool, &[self.cmd]);
+            }
+            device.destroy_pipeline(self.cull_back, None);
+            device.destroy_pipeline(self.two_sided, None);
+            device.destroy_render_pass(self.render_pass, None);
+            device.destroy_descriptor_pool(self.pool, None);
+            device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertex_layout_matches_the_shader() {
+        // native.vert reads the position at location 0 and the normal at location 1.
+        assert_eq!(std::mem::offset_of!(VertexIn, px), 0);
+        assert_eq!(std::mem::offset_of!(VertexIn, nx), 16);
+        assert_eq!(std::mem::size_of::<VertexIn>(), 32);
+    }
+}
