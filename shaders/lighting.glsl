@@ -39,7 +39,14 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
         float ndl = dot(N, L);
         if (ndl <= 0.0) continue;
         float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
-        I += f * lights[k].intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * power(base, m.ks.w));
+        float spec = power(base, m.ks.w);
+        if (m.mode.x == SHADING_TOON) {
+            // Cel bands: diffuse rounded up to the next level, specular down.
+            float bands = float(m.mode.z);
+            ndl = ceil(ndl * bands) / bands;
+            spec = floor(spec * bands) / bands;
+        }
+        I += f * lights[k].intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * spec);
     }
     return clamp(I, 0.0, 1.0);
 }

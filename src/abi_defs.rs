@@ -72,6 +72,8 @@ macro_rules! with_abi {
                 SHADING_GOURAUD: u32 = 1;
                 /// MaterialGpu.mode.x: Phong shading (interpolated normals).
                 SHADING_PHONG: u32 = 2;
+                /// MaterialGpu.mode.x: toon shading, with mode.z bands.
+                SHADING_TOON: u32 = 3;
                 /// MaterialGpu.mode.y bit: Blinn-Phong specular with the half vector.
                 MATERIAL_BLINN: u32 = 1;
 
@@ -210,7 +212,7 @@ macro_rules! with_abi {
                     kd: vec4,
                     /// k_s (rgb) and the shininess n in w.
                     ks: vec4,
-                    /// (SHADING_*, MATERIAL_* flags, unused, unused).
+                    /// (SHADING_*, MATERIAL_* flags, toon bands, unused).
                     mode: uvec4,
                 }
                 /// One light.

@@ -30,6 +30,8 @@ enum ShadingArg {
     Flat,
     Gouraud,
     Phong,
+    /// Toon (cel) shading with 4 bands.
+    Toon,
 }
 
 impl From<ShadingArg> for Shading {
@@ -38,6 +40,7 @@ impl From<ShadingArg> for Shading {
             ShadingArg::Flat => Shading::Flat,
             ShadingArg::Gouraud => Shading::Gouraud,
             ShadingArg::Phong => Shading::Phong,
+            ShadingArg::Toon => Shading::Toon { bands: 4 },
         }
     }
 }

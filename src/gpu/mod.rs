@@ -139,9 +139,13 @@ impl SceneData {
                         Shading::Flat => SHADING_FLAT,
                         Shading::Gouraud => SHADING_GOURAUD,
                         Shading::Phong => SHADING_PHONG,
+                        Shading::Toon { .. } => SHADING_TOON,
                     },
                     if m.blinn { MATERIAL_BLINN } else { 0 },
-                    0,
+                    match m.shading {
+                        Shading::Toon { bands } => bands,
+                        _ => 0,
+                    },
                     0,
                 ],
             })

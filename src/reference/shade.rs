@@ -210,7 +210,14 @@ pub(super) fn illuminate(
         } else {
             (normal * (2.0 * ndl) - l).dot(view).max(0.0)
         };
-        let spec = power(specular_base, surface.n);
+        let mut spec = power(specular_base, surface.n);
+        let mut ndl = ndl;
+        if let Shading::Toon { bands } = surface.shading {
+            // Cel bands: diffuse rounded up to the next level, specular down.
+            let b = bands as f64;
+            ndl = (ndl * b).ceil() / b;
+            spec = (spec * b).floor() / b;
+        }
         for k in 0..3 {
             let term = factor * intensity[k] * (surface.kd[k] * ndl + surface.ks[k] * spec);
             color[k] += finite_or_zero(term);
@@ -260,7 +267,7 @@ pub(super) fn shade(
                 (c[0][k] * bary[0] + c[1][k] * bary[1] + c[2][k] * bary[2]).clamp(0.0, 1.0)
             })
         }
-        Shading::Phong => {
+        Shading::Phong | Shading::Toon { .. } => {
             let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
             illuminate(
                 lighting,

@@ -72,6 +72,7 @@ enum ShadingFile {
     Flat,
     Gouraud,
     Phong,
+    Toon,
 }
 
 impl From<ShadingFile> for Shading {
@@ -80,6 +81,7 @@ impl From<ShadingFile> for Shading {
             ShadingFile::Flat => Shading::Flat,
             ShadingFile::Gouraud => Shading::Gouraud,
             ShadingFile::Phong => Shading::Phong,
+            ShadingFile::Toon => Shading::Toon { bands: 4 },
         }
     }
 }
@@ -96,6 +98,8 @@ struct MaterialFile {
     shading: Option<ShadingFile>,
     #[serde(default)]
     blinn: bool,
+    /// Levels of toon shading (default 4).
+    toon_bands: Option<u32>,
 }
 
 #[derive(Deserialize)]
@@ -246,7 +250,13 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
             specular: m.specular.map_or(d.specular, Vec3::from),
             shininess: m.shininess.unwrap_or(d.shininess),
             two_sided: m.two_sided,
-            shading: m.shading.map_or(default_shading, Shading::from),
+            shading: match (
+                m.shading.map_or(default_shading, Shading::from),
+                m.toon_bands,
+            ) {
+                (Shading::Toon { .. }, Some(bands)) => Shading::Toon { bands },
+                (shading, _) => shading,
+            },
             blinn: m.blinn,
         };
         names.insert(name.clone(), scene.add_material(material));

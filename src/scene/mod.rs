@@ -51,11 +51,23 @@ pub enum Shading {
     /// Normals interpolated perspective-correctly, the equation per pixel in world space.
     #[default]
     Phong,
+    /// Cel shading: Phong's per-pixel evaluation with N.L quantised up to one of `bands`
+    /// levels (ceil(N.L * bands) / bands) and the specular factor down to one
+    /// (floor(s * bands) / bands), so light falls in flat bands with hard edges.
+    Toon {
+        /// Number of levels, at least 1.
+        bands: u32,
+    },
 }
 
 impl Shading {
-    /// Every model, in the order of the lecture.
-    pub const ALL: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+    /// Every model, in the order of the lecture (toon with 4 bands).
+    pub const ALL: [Shading; 4] = [
+        Shading::Flat,
+        Shading::Gouraud,
+        Shading::Phong,
+        Shading::Toon { bands: 4 },
+    ];
 
     /// Lower-case name, as the command line spells it.
     pub fn name(self) -> &'static str {
@@ -63,6 +75,7 @@ impl Shading {
             Shading::Flat => "flat",
             Shading::Gouraud => "gouraud",
             Shading::Phong => "phong",
+            Shading::Toon { .. } => "toon",
         }
     }
 }
