@@ -92,6 +92,11 @@ impl Buffer {
         Ok(())
     }
 
+    /// The first `len` bytes of a host-visible buffer, in place.
+    pub fn bytes(&mut self, len: usize) -> Result<&[u8]> {
+        Ok(&self.mapped()?[..len])
+    }
+
     /// Reads `count` values from the start of a host-visible buffer.
     pub fn read<T: bytemuck::Pod>(&mut self, count: usize) -> Result<Vec<T>> {
         let src = self.mapped()?;

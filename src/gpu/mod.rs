@@ -669,11 +669,11 @@ impl GpuRenderer {
         c: &Counters,
     ) -> Result<Frame> {
         let pixels = width as usize * height as usize;
-        let keys = self.buf(BIND_DEPTH).read::<u64>(pixels)?;
-        let rgba = self.buf(BIND_COLOR).read::<u32>(pixels)?;
+        // Decoded straight from the mapped buffers: one pass, no intermediate copies.
         let mut depth = Vec::with_capacity(pixels);
         let mut triangle = Vec::with_capacity(pixels);
-        for k in keys {
+        for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
+            let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
             let id = k as u32;
             triangle.push(id);
             depth.push(if id == NO_TRIANGLE {
@@ -682,7 +682,7 @@ impl GpuRenderer {
                 f32::from_bits((k >> 32) as u32)
             });
         }
-        let bytes: Vec<u8> = bytemuck::cast_slice(&rgba).to_vec();
+        let bytes = self.buf(BIND_COLOR).bytes(pixels * 4)?.to_vec();
         let color =
             image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| Error::Vulkan {
                 context: "reading the colour buffer".into(),
