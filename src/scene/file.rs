@@ -12,12 +12,15 @@
 //!   "lights": [
 //!     { "type": "point", "position": [3, 4, 5], "intensity": [1, 1, 1], "attenuation": [1, 0, 0.01] }
 //!   ],
-//!   "objects": [ { "mesh": { "sphere": { "radius": 1 } }, "material": "red" } ]
+//!   "objects": [ { "mesh": { "sphere": { "radius": 1 } }, "material": "red" },
+//!                // "normals": "average" | "area" | "angle" | { "crease": degrees }
+//!                { "mesh": { "cube": { "size": 1 } }, "normals": { "crease": 30 } } ]
 //! }
 //! ```
 //!
 //! The README documents every field.
 
+use super::mesh::NormalKind;
 use super::{obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
 use crate::{Error, Result};
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
@@ -181,11 +184,46 @@ fn one() -> u32 {
     1
 }
 
+/// How an object's vertex normals are computed: `"average"`, `"area"`, `"angle"` or
+/// `{"crease": degrees}` (serde's external tagging gives exactly these spellings).
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+enum NormalsFile {
+    Average,
+    Area,
+    Angle,
+    Crease(f32),
+}
+
+impl NormalsFile {
+    /// The kind, or why the file's value is unusable.  `Mesh::compute_normals` would clamp a
+    /// crease angle outside 0..=180, but in a hand-written file that is more likely a typo
+    /// (radians, a sign) than a wish for flat or fully smooth normals.
+    fn kind(self) -> std::result::Result<NormalKind, String> {
+        Ok(match self {
+            NormalsFile::Average => NormalKind::Average,
+            NormalsFile::Area => NormalKind::AreaWeighted,
+            NormalsFile::Angle => NormalKind::AngleWeighted,
+            NormalsFile::Crease(degrees) if (0.0..=180.0).contains(&degrees) => {
+                NormalKind::Crease { degrees }
+            }
+            NormalsFile::Crease(degrees) => {
+                return Err(format!(
+                    "crease angle {degrees} must be between 0 and 180 degrees"
+                ))
+            }
+        })
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObjectFile {
     mesh: MeshFile,
     material: Option<String>,
+    /// Recompute the normals this way; without it generated meshes keep their analytic
+    /// normals and OBJ files their own (see `obj::LoadOptions`).
+    normals: Option<NormalsFile>,
     #[serde(default)]
     translate: [f32; 3],
     /// Rotation about x, then y, then z, in degrees.
@@ -307,6 +345,11 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
             Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
             o.translate.into(),
         );
+        let normals = o
+            .normals
+            .map(NormalsFile::kind)
+            .transpose()
+            .map_err(|e| err(format!("object {i}: {e}")))?;
         let mut fallback = |scene: &mut Scene| {
             *default_material.get_or_insert_with(|| {
                 scene.add_material(Material {
@@ -339,7 +382,10 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
             } => Some(procedural::torus(major, minor, segments, sides)),
             MeshFile::Obj(_) => None,
         };
-        if let Some(mesh) = generated {
+        if let Some(mut mesh) = generated {
+            if let Some(kind) = normals {
+                mesh.compute_normals(kind);
+            }
             let m = named.unwrap_or_else(|| fallback(&mut scene));
             scene.add_object(mesh, transform, m);
             continue;
@@ -348,7 +394,7 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
             unreachable!("every generated mesh continued above")
         };
         let obj_path = path.parent().unwrap_or(Path::new(".")).join(relative);
-        let model = obj::load_obj(&obj_path)?;
+        let model = obj::load_obj_with(&obj_path, &obj::LoadOptions { normals })?;
         warnings.extend(model.warnings);
         let base = scene.materials.len();
         if named.is_none() {
@@ -368,4 +414,93 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
     }
     scene.validate().map_err(|e| err(e.to_string()))?;
     Ok((scene, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Writes `files` into a fresh temporary folder and loads `scene.json` from it.
+    fn load(files: &[(&str, &str)]) -> Result<(Scene, Vec<String>)> {
+        static NEXT: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "fiatlux-scene-{}-{}",
+            std::process::id(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, text) in files {
+            std::fs::write(dir.join(name), text).unwrap();
+        }
+        let result = load_scene(&dir.join("scene.json"));
+        let _ = std::fs::remove_dir_all(&dir);
+        result
+    }
+
+    fn corner_normals(mesh: &Mesh) -> Vec<Vec3> {
+        mesh.triangles
+            .iter()
+            .flat_map(|t| t.map(|i| mesh.normals[i as usize]))
+            .collect()
+    }
+
+    #[test]
+    fn objects_choose_how_normals_are_computed() {
+        let scene = r#"{ "objects": [
+            { "mesh": { "cube": { "size": 2 } } },
+            { "mesh": { "cube": { "size": 2 } }, "normals": "angle" },
+            { "mesh": { "cube": { "size": 2 } }, "normals": { "crease": 30 } },
+            { "mesh": { "sphere": { "radius": 1 } }, "normals": "area" },
+            { "mesh": { "sphere": { "radius": 1 } }, "normals": "average" },
+            { "mesh": { "obj": "fold.obj" }, "normals": { "crease": 45 } },
+            { "mesh": { "obj": "fold.obj" } }
+        ] }"#;
+        // Two triangles folded by 90 degrees, with normals given in the file.
+        let fold = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 1 1\n\
+                    f 1//1 2//1 3//1\nf 2//1 1//1 4//1\n";
+        let (scene, _) = load(&[("scene.json", scene), ("fold.obj", fold)]).unwrap();
+        let meshes: Vec<&Mesh> = scene.objects.iter().map(|o| &o.mesh).collect();
+        let analytic = procedural::cube(2.0);
+        // Without "normals", the analytic face normals; "angle" smooths the corners.
+        assert_eq!(meshes[0].normals, analytic.normals);
+        for (p, n) in meshes[1].positions.iter().zip(&meshes[1].normals) {
+            assert!((*n - p.signum().normalize()).length() < 1e-6, "{p}: {n}");
+        }
+        // A 30 degree crease gives the analytic normals back.
+        assert_eq!(corner_normals(meshes[2]), corner_normals(&analytic));
+        for sphere in &meshes[3..5] {
+            for (p, n) in sphere.positions.iter().zip(&sphere.normals) {
+                assert!(n.dot(p.normalize()) > 0.98, "{p}: {n}");
+            }
+        }
+        // OBJ: the crease replaces the file's normals and splits the fold ...
+        assert_eq!(meshes[5].positions.len(), 6);
+        assert_eq!(
+            corner_normals(meshes[5]),
+            [[Vec3::Z; 3], [Vec3::Y; 3]].concat()
+        );
+        // ... which are kept without "normals".
+        let given = Vec3::new(0.0, 1.0, 1.0).normalize();
+        assert!(meshes[6]
+            .normals
+            .iter()
+            .all(|n| (*n - given).length() < 1e-6));
+    }
+
+    #[test]
+    fn bad_normals_are_errors() {
+        for (normals, expected) in [
+            (r#"{ "crease": 200 }"#, "crease angle 200"),
+            (r#"{ "crease": -1 }"#, "crease angle -1"),
+            (r#""smooth""#, "unknown variant"),
+            (r#"{ "crease": "30" }"#, "invalid type"),
+        ] {
+            let scene = format!(
+                r#"{{ "objects": [ {{ "mesh": {{ "cube": {{ "size": 1 }} }}, "normals": {normals} }} ] }}"#
+            );
+            let e = load(&[("scene.json", &scene)]).unwrap_err().to_string();
+            assert!(e.contains(expected), "{normals}: {e}");
+        }
+    }
 }

@@ -11,7 +11,7 @@ pub mod presets;
 pub mod procedural;
 
 pub use camera::Camera;
-pub use mesh::Mesh;
+pub use mesh::{Mesh, NormalKind};
 
 use crate::{Error, Result};
 use glam::{Mat3, Mat4, Vec3, Vec4};

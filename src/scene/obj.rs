@@ -13,6 +13,7 @@
 //! missing or broken MTL file, unsupported MTL properties, ignored `l` elements, faces with
 //! fewer than three vertices, objects without faces, a cut-off last line.
 
+use super::mesh::NormalKind;
 use super::{Material, Mesh};
 use crate::{Error, Result};
 use glam::Vec3;
@@ -42,12 +43,27 @@ impl ObjModel {
     }
 }
 
+/// What [`load_obj_with`] does beyond parsing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// `None`: the file's normals are used where it has them (zero or non-finite ones are
+    /// recomputed, see [`Mesh::repair_normals`]), meshes without normals get
+    /// [`NormalKind::AngleWeighted`].  `Some(kind)`: every mesh's normals are computed with
+    /// `kind`, whatever the file says ([`NormalKind::Crease`] may then add vertices).
+    pub normals: Option<NormalKind>,
+}
+
+/// Loads an OBJ file and the MTL libraries it names (relative to the OBJ file's folder), with
+/// the default [`LoadOptions`]: see [`load_obj_with`].
+pub fn load_obj(path: &Path) -> Result<ObjModel> {
+    load_obj_with(path, &LoadOptions::default())
+}
+
 /// Loads an OBJ file and the MTL libraries it names (relative to the OBJ file's folder).
 ///
-/// Polygons are fan-triangulated; points and lines are ignored.  Normals from the file are
-/// kept (zero or non-finite ones are recomputed, see [`Mesh::repair_normals`]); meshes
-/// without normals get [`Mesh::compute_vertex_normals`].  Every returned mesh passes
-/// [`Mesh::validate`].
+/// Polygons are fan-triangulated; points and lines are ignored.  Normals are chosen by
+/// `options` (by default: kept from the file, computed where it has none; see
+/// [`LoadOptions::normals`]).  Every returned mesh passes [`Mesh::validate`].
 ///
 /// Errors are [`Error::Load`], with the line number where the problem is on one line: an
 /// unreadable or binary file, a malformed or non-finite vertex, a face index that is 0, not
@@ -66,13 +82,18 @@ impl ObjModel {
 /// assert_eq!(model.triangle_count(), 2);
 /// assert!(model.warnings.is_empty());
 ///
+/// use fiatlux::scene::{mesh::NormalKind, obj::LoadOptions};
+/// let flat = LoadOptions { normals: Some(NormalKind::Crease { degrees: 30.0 }) };
+/// let model = fiatlux::scene::obj::load_obj_with(&path, &flat)?;
+/// assert_eq!(model.meshes[0].0.positions.len(), 4); // a flat quad needs no split
+///
 /// std::fs::write(&path, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
 /// let err = fiatlux::scene::obj::load_obj(&path).unwrap_err();
 /// assert!(err.to_string().contains("line 3"));
 /// # std::fs::remove_dir_all(&dir).ok();
 /// # Ok::<(), fiatlux::Error>(())
 /// ```
-pub fn load_obj(path: &Path) -> Result<ObjModel> {
+pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     let fail = |message: String| Error::Load {
         path: path.to_path_buf(),
         message,
@@ -88,7 +109,7 @@ pub fn load_obj(path: &Path) -> Result<ObjModel> {
         reported: RefCell::new(HashSet::new()),
         failed: Cell::new(false),
     };
-    let options = tobj::LoadOptions {
+    let tobj_options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ignore_points: true,
@@ -98,7 +119,7 @@ pub fn load_obj(path: &Path) -> Result<ObjModel> {
     // it becomes an error here instead of taking the caller down.
     let parsed = std::panic::catch_unwind(AssertUnwindSafe(|| {
         let mut reader = prepared.text.as_bytes();
-        tobj::load_obj_buf(&mut reader, &options, |p| libraries.load(p))
+        tobj::load_obj_buf(&mut reader, &tobj_options, |p| libraries.load(p))
     }));
     warnings.append(&mut libraries.warnings.borrow_mut());
     let (models, tobj_materials) = match parsed {
@@ -148,7 +169,10 @@ pub fn load_obj(path: &Path) -> Result<ObjModel> {
             normals: Vec::new(),
             triangles,
         };
-        if m.normals.len() == m.positions.len() {
+        if let Some(kind) = options.normals {
+            // Asked for explicitly: the file's normals, complete or not, are not used.
+            mesh.compute_normals(kind);
+        } else if m.normals.len() == m.positions.len() {
             mesh.normals = m
                 .normals
                 .chunks_exact(3)
@@ -775,6 +799,62 @@ mod tests {
             model.warnings
         );
         assert!(model.meshes[0].0.normals.iter().all(|n| *n == Vec3::Z));
+    }
+
+    #[test]
+    fn load_options_recompute_normals() {
+        // A welded cube whose file normals all point along +x.
+        let mut text = String::new();
+        for p in 0..8 {
+            let c = |bit: i32| if p & bit == 0 { -1 } else { 1 };
+            text += &format!("v {} {} {}\n", c(1), c(2), c(4));
+        }
+        text += "vn 1 0 0\n";
+        // Quads counter-clockwise seen from outside, by corner numbers (bit 0: x, 1: y, 2: z).
+        for [a, b, c, d] in [
+            [1, 3, 7, 5],
+            [0, 4, 6, 2],
+            [2, 6, 7, 3],
+            [0, 1, 5, 4],
+            [4, 5, 7, 6],
+            [0, 2, 3, 1],
+        ] {
+            text += &format!("f {}//1 {}//1 {}//1 {}//1\n", a + 1, b + 1, c + 1, d + 1);
+        }
+        let dir = TempDir::new("normals");
+        let path = dir.write("cube.obj", &text);
+
+        let given = load_obj(&path).unwrap();
+        assert!(given.meshes[0].0.normals.iter().all(|n| *n == Vec3::X));
+        assert_eq!(
+            load_obj_with(&path, &LoadOptions::default())
+                .unwrap()
+                .meshes[0]
+                .0,
+            given.meshes[0].0
+        );
+
+        let options = LoadOptions {
+            normals: Some(NormalKind::Crease { degrees: 30.0 }),
+        };
+        let model = load_obj_with(&path, &options).unwrap();
+        let mesh = &model.meshes[0].0;
+        mesh.validate().unwrap();
+        assert_eq!(mesh.triangles.len(), 12);
+        assert_eq!(mesh.positions.len(), 24);
+        for t in &mesh.triangles {
+            let p = t.map(|i| mesh.positions[i as usize]);
+            let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+            assert!(t.iter().all(|&i| mesh.normals[i as usize] == face), "{t:?}");
+        }
+
+        let options = LoadOptions {
+            normals: Some(NormalKind::AngleWeighted),
+        };
+        let mesh = &load_obj_with(&path, &options).unwrap().meshes[0].0;
+        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            assert!((*n - p.normalize()).length() < 1e-6, "{p}: {n}");
+        }
     }
 
     #[test]

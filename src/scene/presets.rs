@@ -77,7 +77,9 @@ impl Scene {
     }
 
     /// Loads an OBJ (+ MTL) file and frames it: the camera looks at the mesh's bounding sphere
-    /// and [`light_rig`] lights it.  Returns the scene and the loader's warnings.
+    /// and [`light_rig`] lights it.  Returns the scene and the loader's warnings.  Normals are
+    /// as [`obj::load_obj`] gives them: the file's own, else angle-weighted (use
+    /// [`obj::load_obj_with`] and build the scene yourself for another [`obj::LoadOptions`]).
     ///
     /// ```no_run
     /// let (scene, warnings) = fiatlux::scene::Scene::from_obj("bunny.obj".as_ref(), 16.0 / 9.0)?;
