@@ -62,9 +62,26 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, i
 void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back,
                   uint material) {
     vec2 half_size = 0.5 * vec2(frame.width, frame.height);
-    vec2 q0 = (pa.xy / pa.w + 1.0) * half_size;
-    vec2 e1 = (pb.xy / pb.w + 1.0) * half_size - q0;
-    vec2 e2 = (pc.xy / pc.w + 1.0) * half_size - q0;
+    // Relative to the centre of the drawn pixels, to keep f32 cancellation small; the planes
+    // are anchored at the point nearest to it, since a far anchor (a vertex 1e5 px away)
+    // would cost digits when the planes are carried over to the origin.
+    vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
+    vec2 qa = (pa.xy / pa.w + 1.0) * half_size;
+    vec2 qb = (pb.xy / pb.w + 1.0) * half_size;
+    vec2 qc = (pc.xy / pc.w + 1.0) * half_size;
+    float da = distance(qa, o), db = distance(qb, o), dc = distance(qc, o);
+    if (db < da && db <= dc) {
+        vec4 p = pa; pa = pb; pb = pc; pc = p;
+        vec3 b = ba; ba = bb; bb = bc; bc = b;
+        vec2 q = qa; qa = qb; qb = qc; qc = q;
+    } else if (dc < da && dc < db) {
+        vec4 p = pa; pa = pc; pc = pb; pb = p;
+        vec3 b = ba; ba = bc; bc = bb; bb = b;
+        vec2 q = qa; qa = qc; qc = qb; qb = q;
+    }
+    vec2 q0 = qa;
+    vec2 e1 = qb - q0;
+    vec2 e2 = qc - q0;
     float inv_area = 1.0 / (e1.x * e2.y - e1.y * e2.x);
     // Values at the three points: (z/w, b0/w, b1/w, b2/w).
     vec4 fa = vec4(pa.z, ba) / pa.w;
@@ -72,8 +89,6 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     vec4 fc = vec4(pc.z, bc) / pc.w;
     vec4 ddx = ((fb - fa) * e2.y - (fc - fa) * e1.y) * inv_area;
     vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
-    // Relative to the centre of the drawn pixels, to keep f32 cancellation small.
-    vec2 o = 0.5 * vec2(box.xy + box.zw + 1);
     vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
     interp[t].origin = vec4(o, 0.0, 0.0);
     interp[t].material = material;

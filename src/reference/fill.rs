@@ -84,6 +84,8 @@ pub(super) struct Hit {
 
 /// The camera in f64, for ray casting.
 pub(super) struct Rays {
+    /// The camera position, where every ray starts.
+    eye: DVec3,
     /// projection * view, f64.
     view_proj: DMat4,
     /// Its inverse: NDC -> world.
@@ -100,6 +102,7 @@ impl Rays {
         let proj = cam.projection(width as f32 / height as f32).as_dmat4();
         let view_proj = proj * cam.view().as_dmat4();
         Rays {
+            eye: cam.eye.as_dvec3(),
             view_proj,
             inverse: view_proj.inverse(),
             width: width as f64,
@@ -108,7 +111,8 @@ impl Rays {
     }
 
     /// The world-space ray through the centre of pixel (x, y): its point on the near plane
-    /// and the direction towards its point on the far plane.
+    /// and the direction from the eye through it.  (Not towards the far plane's point: with
+    /// far/near beyond ~1e8 the f32 projection puts the far plane at w = 0.)
     pub(super) fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
         let nx = (x as f64 + 0.5) / self.width * 2.0 - 1.0;
         let ny = (y as f64 + 0.5) / self.height * 2.0 - 1.0;
@@ -117,7 +121,7 @@ impl Rays {
             h.truncate() / h.w
         };
         let near = unproject(0.0);
-        (near, unproject(1.0) - near)
+        (near, near - self.eye)
     }
 
     /// Depth z/w of a world-space point.

@@ -195,6 +195,11 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     if meshes.is_empty() {
         return Err(fail("no triangles".to_string()));
     }
+    // Every warning names the file it is about, like the errors do.
+    let warnings = warnings
+        .into_iter()
+        .map(|w| format!("{}: {w}", path.display()))
+        .collect();
     Ok(ObjModel {
         meshes,
         materials,
