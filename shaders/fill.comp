@@ -43,9 +43,8 @@ void main() {
     uvec2 entry = bins[k];
     RasterTri r = raster[entry.x];
     int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
-    int ts = int(TILE_SIZE);
-    ivec2 lo = max(ivec2(tx, ty) * ts, r.bbox.xy);
-    ivec2 hi = min(ivec2(tx, ty) * ts + ts - 1, r.bbox.zw);
+    ivec2 lo = max(tile_origin(tx, ty), r.bbox.xy);
+    ivec2 hi = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
     Edges e = edges_of(r);
     TriInterp ti = interp[r.tri];
     vec3 dp = ti.depth.xyz;
@@ -61,7 +60,7 @@ void main() {
         span(e.A.y, R.y, x0, x1);
         span(e.A.z, R.z, x0, x1);
         float row = dp.y * (float(y) + 0.5 - ti.origin.y) + dp.z;
-        uint base = uint(y) * frame.width;
+        uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
             float d = dp.x * (float(x) + 0.5 - ti.origin.x) + row;
             // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.

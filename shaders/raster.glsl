@@ -2,7 +2,7 @@
 // Coordinates are sub-pixel (8 bits) and below 2^24 in magnitude (guard band), so A and B are
 // below 2^25 and every edge value A*(X - Xa) + B*(Y - Ya) below 2^51: exact in int64.
 
-// Pixel centres inside the bounding box of a, b, c, clamped to the viewport:
+// Pixel centres inside the bounding box of a, b, c, clamped to the viewport's current band:
 // (xmin, ymin, xmax, ymax), empty when min > max.  Centre of pixel x is 256x + 128.
 ivec4 pixel_bbox(ivec2 a, ivec2 b, ivec2 c) {
     ivec2 lo = min(a, min(b, c));
@@ -10,8 +10,8 @@ ivec4 pixel_bbox(ivec2 a, ivec2 b, ivec2 c) {
     // ceil((lo - 128) / 256) and floor((hi - 128) / 256); arithmetic shift floors.
     ivec2 plo = (lo - 128 + 255) >> SUBPIXEL_BITS;
     ivec2 phi = (hi - 128) >> SUBPIXEL_BITS;
-    plo = max(plo, ivec2(0));
-    phi = min(phi, ivec2(int(frame.width) - 1, int(frame.height) - 1));
+    plo = max(plo, ivec2(0, int(frame.band_y0)));
+    phi = min(phi, ivec2(int(frame.width) - 1, int(frame.band_y0 + frame.band_rows) - 1));
     return ivec4(plo, phi);
 }
 
@@ -42,17 +42,21 @@ Edges edges_of(RasterTri r) {
     return e;
 }
 
-// Tiles (tx0, ty0, tx1, ty1) overlapped by the triangle's pixel bounding box.
+// Tiles (tx0, ty0, tx1, ty1) of the band overlapped by the triangle's pixel bounding box.
 ivec4 tile_range(RasterTri r) {
-    return r.bbox / int(TILE_SIZE);
+    return (r.bbox - ivec4(0, frame.band_y0, 0, frame.band_y0)) / int(TILE_SIZE);
+}
+
+// Image pixel of the top-left corner of tile (tx, ty) of the band.
+ivec2 tile_origin(int tx, int ty) {
+    return ivec2(tx, ty) * int(TILE_SIZE) + ivec2(0, frame.band_y0);
 }
 
 // Whether any pixel centre of tile (tx, ty) inside the triangle's bounding box can be covered:
 // each edge is tested at the box corner where it is largest.  Conservative, never misses.
 bool tile_touched(RasterTri r, Edges e, int tx, int ty) {
-    int ts = int(TILE_SIZE);
-    ivec2 p0 = max(ivec2(tx, ty) * ts, r.bbox.xy);
-    ivec2 p1 = min(ivec2(tx, ty) * ts + ts - 1, r.bbox.zw);
+    ivec2 p0 = max(tile_origin(tx, ty), r.bbox.xy);
+    ivec2 p1 = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
     int64_t X0 = int64_t(p0.x) * 256l + 128l, X1 = int64_t(p1.x) * 256l + 128l;
     int64_t Y0 = int64_t(p0.y) * 256l + 128l, Y1 = int64_t(p1.y) * 256l + 128l;
     i64vec3 X = i64vec3(e.A.x > 0l ? X1 : X0, e.A.y > 0l ? X1 : X0, e.A.z > 0l ? X1 : X0);

@@ -13,9 +13,11 @@ void shade_pixel(uvec2 px);
 
 void main() {
     uint tile = tile_list[linear_group()];
+    // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
-    bool covered = px.x < frame.width && px.y < frame.height &&
-        uint(depth_id[px.y * frame.width + px.x] & 0xFFFFFFFFul) != NO_TRIANGLE;
+    px.y += frame.band_y0;
+    bool covered = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows &&
+        uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) != NO_TRIANGLE;
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
@@ -24,7 +26,7 @@ void main() {
 
 // Shades the covered pixel px.
 void shade_pixel(uvec2 px) {
-    uint idx = px.y * frame.width + px.x;
+    uint idx = (px.y - frame.band_y0) * frame.width + px.x;
     uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
     TriInterp ti = interp[t];
     vec3 d = vec3(vec2(px) + 0.5 - ti.origin.xy, 1.0);

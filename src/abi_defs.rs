@@ -150,10 +150,11 @@ macro_rules! with_abi {
                     bin_capacity: uint,
                     /// Capacity of the large-triangle list.
                     large_capacity: uint,
-                    /// Unused.
-                    pad0: uint,
-                    /// Unused.
-                    pad1: uint,
+                    /// First image row of the band this frame renders (frames taller than one
+                    /// storage buffer binding allows are rendered in horizontal bands).
+                    band_y0: uint,
+                    /// Rows in the band; the per-pixel buffers hold width * band_rows.
+                    band_rows: uint,
                     /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
                     /// where the guard band is |x_ndc| <= guard x.
                     ndc_scale: vec4,

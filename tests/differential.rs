@@ -144,3 +144,23 @@ fn gpu_output_is_deterministic() {
         );
     }
 }
+
+#[test]
+fn banded_frames_change_no_pixel() {
+    // Frames too large for one storage-buffer binding are rendered in bands of tile rows;
+    // forcing small bands here must give the reference's image exactly as one band does.
+    let s = Scene::default_scene();
+    let mut gpu = common::gpu();
+    let whole = gpu.render(&s, 320, 200).unwrap();
+    for rows in [16, 48, 100] {
+        gpu.set_band_rows(Some(rows));
+        let (_, _, banded, a) = common::render_both(&mut gpu, &s, 320, 200);
+        assert!(a.within(1), "bands of {rows} rows: {a}");
+        assert_eq!(
+            banded.color.as_raw(),
+            whole.color.as_raw(),
+            "bands of {rows} rows"
+        );
+        assert_eq!(banded.triangle, whole.triangle);
+    }
+}

@@ -218,6 +218,7 @@ pub struct GpuRenderer {
     queries: vk::QueryPool,
     ctx: Arc<Context>,
     timeout: Duration,
+    band_rows: Option<u32>,
 }
 
 impl GpuRenderer {
@@ -266,7 +267,15 @@ impl GpuRenderer {
             queries,
             ctx,
             timeout: Duration::from_secs(timeout),
+            band_rows: None,
         })
+    }
+
+    /// Renders frames in horizontal bands of at most `rows` rows (rounded down to whole tile
+    /// rows), as frames too large for one storage-buffer binding are; `None`: only when needed.
+    /// Banding changes no pixel; it exists so that this can be tested at small sizes.
+    pub fn set_band_rows(&mut self, rows: Option<u32>) {
+        self.band_rows = rows;
     }
 
     /// The device in use.
@@ -288,21 +297,72 @@ impl GpuRenderer {
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        let data = SceneData::new(scene, width, height);
-        let tiles = data.frame.tiles_x * data.frame.tiles_y;
-        let mut caps = Capacities::estimate(data.frame.triangle_count, tiles);
+        let mut data = SceneData::new(scene, width, height);
         self.upload_scene(&data)?;
+        // The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a frame whose
+        // buffer would not fit one storage-buffer binding is rendered in horizontal bands of
+        // whole tile rows, each a full pass over the scene.  Snapping and planes use the whole
+        // image's coordinates, so banding changes no pixel.
+        let max_pixels = self.ctx.info.max_storage_buffer_range / 8;
+        let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
+        if let Some(rows) = self.band_rows {
+            rows_fit = rows_fit.min(rows);
+        }
+        let band = if rows_fit >= height {
+            height
+        } else {
+            (rows_fit / TILE_SIZE * TILE_SIZE).max(TILE_SIZE)
+        };
+        let pixels = width as usize * height as usize;
+        let mut out = Frame {
+            color: image::RgbaImage::new(0, 0),
+            depth: Vec::with_capacity(pixels),
+            triangle: Vec::with_capacity(pixels),
+            stats: FrameStats {
+                triangles_in: scene.triangle_count() as u64,
+                ..Default::default()
+            },
+        };
+        let mut rgba = Vec::with_capacity(pixels * 4);
+        let mut y0 = 0;
+        while y0 < height {
+            let rows = band.min(height - y0);
+            let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
+            data.frame.band_y0 = y0;
+            data.frame.band_rows = rows;
+            data.frame.tiles_y = tiles_y;
+            let counters = self.render_band(&data, tiles_x * tiles_y)?;
+            self.read_band(
+                &mut out,
+                &mut rgba,
+                width as usize * rows as usize,
+                &counters,
+            )?;
+            y0 += rows;
+        }
+        out.color =
+            image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| Error::Vulkan {
+                context: "reading the colour buffer".into(),
+                result: "wrong size".into(),
+            })?;
+        Ok(out)
+    }
+
+    /// Renders the band set in `data.frame`, growing the counted buffers until nothing
+    /// overflows.
+    fn render_band(&mut self, data: &SceneData, tiles: u32) -> Result<Counters> {
+        let mut caps = Capacities::estimate(data.frame.triangle_count, tiles);
         // Each re-run sizes a buffer from an exact count; a raster overflow hides the true bin
         // count, so up to three runs can be needed.
         for _ in 0..4 {
-            let counters = self.run_frame(&data, caps)?;
+            let counters = self.run_frame(data, caps)?;
             let needed = Capacities {
                 raster: caps.raster.max(counters.raster_count),
                 large: caps.large.max(counters.large_count),
                 bins: caps.bins.max(counters.bin_total),
             };
             if needed == caps {
-                return self.read_frame(scene, width, height, &counters);
+                return Ok(counters);
             }
             caps = Capacities {
                 raster: needed.raster.saturating_add(needed.raster / 8),
@@ -390,7 +450,7 @@ impl GpuRenderer {
 
     fn prepare_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<FrameUniforms> {
         let f = &d.frame;
-        let pixels = f.width as u64 * f.height as u64;
+        let pixels = f.width as u64 * f.band_rows as u64;
         let tiles = (f.tiles_x * f.tiles_y) as u64;
         let v = f.vertex_count as u64;
         let t = f.triangle_count as u64;
@@ -661,50 +721,46 @@ impl GpuRenderer {
         })
     }
 
-    fn read_frame(
+    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, and adds its
+    /// counters.  Counters of banded frames are sums over bands: a triangle that reaches two
+    /// bands is set up, and counted, in both.
+    fn read_band(
         &mut self,
-        scene: &Scene,
-        width: u32,
-        height: u32,
+        out: &mut Frame,
+        rgba: &mut Vec<u8>,
+        pixels: usize,
         c: &Counters,
-    ) -> Result<Frame> {
-        let pixels = width as usize * height as usize;
+    ) -> Result<()> {
         // Decoded straight from the mapped buffers: one pass, no intermediate copies.
-        let mut depth = Vec::with_capacity(pixels);
-        let mut triangle = Vec::with_capacity(pixels);
         for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
             let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
             let id = k as u32;
-            triangle.push(id);
-            depth.push(if id == NO_TRIANGLE {
+            out.triangle.push(id);
+            out.depth.push(if id == NO_TRIANGLE {
                 f32::INFINITY
             } else {
                 f32::from_bits((k >> 32) as u32)
             });
         }
-        let bytes = self.buf(BIND_COLOR).bytes(pixels * 4)?.to_vec();
-        let color =
-            image::RgbaImage::from_raw(width, height, bytes).ok_or_else(|| Error::Vulkan {
-                context: "reading the colour buffer".into(),
-                result: "wrong size".into(),
-            })?;
-        Ok(Frame {
-            color,
-            depth,
-            triangle,
-            stats: FrameStats {
-                triangles_in: scene.triangle_count() as u64,
-                triangles_drawn: c.raster_count as u64,
-                culled_backface: c.culled_backface as u64,
-                culled_frustum: c.culled_frustum as u64,
-                culled_degenerate: c.culled_degenerate as u64,
-                clipped: c.clipped as u64,
-                bin_entries: c.bin_total as u64,
-                tiles_nonempty: c.tiles_nonempty as u64,
-                pixels_shaded: c.pixels_shaded as u64,
-                stage_ms: self.stage_times(),
-            },
-        })
+        rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
+        let s = &mut out.stats;
+        s.triangles_drawn += c.raster_count as u64;
+        s.culled_backface += c.culled_backface as u64;
+        s.culled_frustum += c.culled_frustum as u64;
+        s.culled_degenerate += c.culled_degenerate as u64;
+        s.clipped += c.clipped as u64;
+        s.bin_entries += c.bin_total as u64;
+        s.tiles_nonempty += c.tiles_nonempty as u64;
+        s.pixels_shaded += c.pixels_shaded as u64;
+        if let Some(t) = self.stage_times() {
+            let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
+            sum.vertex += t.vertex;
+            sum.setup += t.setup;
+            sum.binning += t.binning;
+            sum.fill += t.fill;
+            sum.shade += t.shade;
+        }
+        Ok(())
     }
 }
 
