@@ -237,6 +237,29 @@ fn unit_scale() -> f32 {
     1.0
 }
 
+/// Most triangles the procedural meshes of one scene file may ask for: a file is user input,
+/// and `"segments": 1e9` must be an error, not an attempt at a 50 GB mesh.
+pub const MAX_GENERATED_TRIANGLES: u64 = 20_000_000;
+
+/// Triangles a procedural mesh will have, computed before building it (saturating).
+fn generated_triangles(mesh: &MeshFile) -> u64 {
+    let m = |a: u32, b: u32| 2u64.saturating_mul(a as u64).saturating_mul(b as u64);
+    match *mesh {
+        MeshFile::Sphere {
+            segments, rings, ..
+        } => m(segments, rings),
+        MeshFile::Icosphere { subdivisions, .. } => {
+            20u64.saturating_mul(4u64.saturating_pow(subdivisions))
+        }
+        MeshFile::Cube { .. } => 12,
+        MeshFile::Plane { segments, .. } => m(segments, segments),
+        MeshFile::Torus {
+            segments, sides, ..
+        } => m(segments, sides),
+        MeshFile::Obj(_) => 0,
+    }
+}
+
 /// Removes whole-line `//` comments, keeping line numbers for serde's error positions.
 fn strip_comments(text: &str) -> String {
     text.lines()
@@ -330,6 +353,7 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
         })
         .collect();
     let mut default_material = None;
+    let mut budget = MAX_GENERATED_TRIANGLES + 1;
     for (i, o) in file.objects.iter().enumerate() {
         let named = match &o.material {
             Some(name) => Some(*names.get(name).ok_or_else(|| {
@@ -358,6 +382,13 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
                 })
             })
         };
+        budget = budget.saturating_sub(generated_triangles(&o.mesh));
+        if budget == 0 {
+            return Err(err(format!(
+                "object {i}: the generated meshes would exceed {MAX_GENERATED_TRIANGLES} triangles \
+                 (lower segments, rings, sides or subdivisions)"
+            )));
+        }
         let generated: Option<Mesh> = match o.mesh {
             MeshFile::Sphere {
                 radius,
@@ -394,7 +425,8 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
             unreachable!("every generated mesh continued above")
         };
         let obj_path = path.parent().unwrap_or(Path::new(".")).join(relative);
-        let model = obj::load_obj_with(&obj_path, &obj::LoadOptions { normals })?;
+        let model = obj::load_obj_with(&obj_path, &obj::LoadOptions { normals })
+            .map_err(|e| err(format!("object {i}: {e}")))?;
         warnings.extend(model.warnings);
         let base = scene.materials.len();
         if named.is_none() {
