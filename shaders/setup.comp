@@ -1,14 +1,16 @@
 #version 450
 // setup stage: one invocation per input triangle.
 // Consumes: indices, clip[] (from vertex), vertices[].object and objects[] (culling mode and
-// material).
+// material); for flat materials world[] (from vertex), materials and lights.
 // Produces: raster[] (snapped, oriented fan triangles, appended at counters.raster_count) and
-// interp[t] (perspective-correct interpolation and depth planes of input triangle t).
+// interp[t] (perspective-correct interpolation and depth planes of input triangle t, and the
+// colour of a flat-shaded triangle).
 // Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
 // value decides coverage.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "raster.glsl"
+#include "lighting.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 // Signed distance to clip plane p, in the contract's order: near, far, left, right, top, bottom.
@@ -97,6 +99,17 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
     interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
     interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
+    MaterialGpu m = materials[material];
+    if (m.mode.x == SHADING_FLAT) {
+        // One colour per triangle, evaluated here once instead of at every pixel: the equation
+        // at the centroid with the face normal (counter-clockwise front; negated for back faces).
+        uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
+        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        vec3 N = cross(p1 - p0, p2 - p0);
+        float len = length(N);
+        vec3 n = len > 0.0 ? (back ? -N : N) / len : vec3(0.0);
+        interp[t].flat_color = vec4(illuminate(m, (p0 + p1 + p2) / 3.0, n), 1.0);
+    }
 }
 
 // Sets up input triangle t and returns its OUTCOME_*; `clipped` tells whether it needed

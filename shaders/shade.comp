@@ -28,40 +28,37 @@ void main() {
 void shade_pixel(uvec2 px) {
     uint idx = (px.y - frame.band_y0) * frame.width + px.x;
     uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
-    TriInterp ti = interp[t];
-    vec3 d = vec3(vec2(px) + 0.5 - ti.origin.xy, 1.0);
+    // Members are read one by one, only those used: on lavapipe every load is paid per lane,
+    // and they, not the arithmetic, dominate this stage.
+    vec3 d = vec3(vec2(px) + 0.5 - interp[t].origin.xy, 1.0);
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.
-    vec3 l = vec3(dot(ti.l0.xyz, d), dot(ti.l1.xyz, d), dot(ti.l2.xyz, d));
+    vec3 l = vec3(dot(interp[t].l0.xyz, d), dot(interp[t].l1.xyz, d), dot(interp[t].l2.xyz, d));
     vec3 b = l / (l.x + l.y + l.z);
 
     uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
-    MaterialGpu m = materials[ti.material];
-    float side = (ti.flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face of a two-sided material
+    uint mi = interp[t].material;
+    uint shading = materials[mi].mode.x;
+    float side = (interp[t].flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
-    if (m.mode.x == SHADING_GOURAUD) {
+    if (shading == SHADING_GOURAUD) {
         vec3 c0 = side > 0.0 ? world[i0].color_front.rgb : world[i0].color_back.rgb;
         vec3 c1 = side > 0.0 ? world[i1].color_front.rgb : world[i1].color_back.rgb;
         vec3 c2 = side > 0.0 ? world[i2].color_front.rgb : world[i2].color_back.rgb;
         I = b.x * c0 + b.y * c1 + b.z * c2;
+    } else if (shading == SHADING_FLAT) {
+        I = interp[t].flat_color.rgb;  // one colour per triangle, from setup
     } else {
-        // Only the attributes this model reads are loaded.
+        // Phong and toon: interpolated position and normal, the equation at the pixel.
         vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
-        if (m.mode.x == SHADING_FLAT) {
-            // One colour per triangle: its centroid and face normal (counter-clockwise front).
-            vec3 N = cross(p1 - p0, p2 - p0);
-            float len = length(N);
-            I = illuminate(m, (p0 + p1 + p2) / 3.0, len > 0.0 ? side * N / len : vec3(0.0));
-        } else {
-            vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
-            vec3 N = b.x * world[i0].normal.xyz + b.y * world[i1].normal.xyz + b.z * world[i2].normal.xyz;
-            float len = length(N);
-            if (!(len > 1e-12)) {
-                // Opposite vertex normals cancelled: fall back to the geometric normal.
-                N = cross(p1 - p0, p2 - p0);
-                len = length(N);
-            }
-            I = illuminate(m, P, len > 0.0 ? side * N / len : vec3(0.0));
+        vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
+        vec3 N = b.x * world[i0].normal.xyz + b.y * world[i1].normal.xyz + b.z * world[i2].normal.xyz;
+        float len = length(N);
+        if (!(len > 1e-12)) {
+            // Opposite vertex normals cancelled: fall back to the geometric normal.
+            N = cross(p1 - p0, p2 - p0);
+            len = length(N);
         }
+        I = illuminate(materials[mi], P, len > 0.0 ? side * N / len : vec3(0.0));
     }
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }

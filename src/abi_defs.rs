@@ -286,6 +286,8 @@ macro_rules! with_abi {
                     l1: vec4,
                     /// Plane of b_2 / w.
                     l2: vec4,
+                    /// Flat shading: the triangle's one colour (rgb), computed once in setup.
+                    flat_color: vec4,
                     /// Index of the material, so shade needs no object lookup.
                     material: uint,
                     /// INTERP_* flags.
