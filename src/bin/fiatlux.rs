@@ -47,6 +47,40 @@ impl From<ShadingArg> for Shading {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Benchmark run time against error: the compute path, the CPU reference and the device's
+    /// own graphics pipeline side by side, then the icosphere sweep against the analytic sphere.
+    Bench {
+        /// OBJ (or scene) files; without any, the default set: three procedural scenes and the
+        /// shared meshes that are present.
+        meshes: Vec<PathBuf>,
+        /// Image width (default: each scene's own, 1920x1080 for the bunny, 1280x720 otherwise).
+        #[arg(long)]
+        width: Option<u32>,
+        /// Image height.
+        #[arg(long)]
+        height: Option<u32>,
+        /// Replace each scene's lights with N point lights around its bounding sphere.
+        #[arg(long)]
+        lights: Option<u32>,
+        /// Timed frames per scene and backend, after one warm-up frame.
+        #[arg(long, default_value_t = 5)]
+        frames: u32,
+        /// Backends, comma-separated: gpu, cpu, native (default: all three).
+        #[arg(long, value_delimiter = ',')]
+        backends: Vec<fiatlux::bench::BenchBackend>,
+        /// Write every record, with the device and environment, as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Draw the sweep (frame time against silhouette and shading error) as a PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Skip the icosphere sweep.
+        #[arg(long)]
+        no_sweep: bool,
+        /// Highest icosphere level of the sweep (20 * 4^level triangles).
+        #[arg(long, default_value_t = 7)]
+        sweep_levels: u32,
+    },
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG.
     Render {
         /// OBJ file; without it (and without --scene) the built-in default scene is rendered.
@@ -152,6 +186,33 @@ fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Res
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Bench {
+            meshes,
+            width,
+            height,
+            lights,
+            frames,
+            backends,
+            json,
+            plot,
+            no_sweep,
+            sweep_levels,
+        } => {
+            fiatlux::bench::run(&fiatlux::bench::BenchOptions {
+                meshes,
+                width,
+                height,
+                lights,
+                frames,
+                backends,
+                json,
+                plot,
+                sweep: !no_sweep,
+                sweep_max_level: sweep_levels,
+                ..Default::default()
+            })?;
+            Ok(())
+        }
         Command::Render {
             mesh,
             scene,

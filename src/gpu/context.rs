@@ -348,7 +348,13 @@ impl Context {
             .queue_priorities(&priorities)];
         // The features the shaders use, enabled explicitly: lavapipe runs int64 shaders even
         // without them, but only a validated, conformant setup catches that on other drivers.
-        let base = vk::PhysicalDeviceFeatures::default().shader_int64(true);
+        // gl_PrimitiveID in a fragment shader (the native backend's triangle ids) needs the
+        // Geometry capability, hence the geometryShader feature where the device has it.
+        // SAFETY: a feature query on the physical device chosen above.
+        let supported = unsafe { instance.get_physical_device_features(physical) };
+        let base = vk::PhysicalDeviceFeatures::default()
+            .shader_int64(true)
+            .geometry_shader(supported.geometry_shader == vk::TRUE);
         let mut v12 =
             vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
         let mut f2 = vk::PhysicalDeviceFeatures2::default()

@@ -582,7 +582,12 @@ impl GpuRenderer {
                     vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                     self.queries,
                     i,
-                )
+                );
+                // lavapipe takes a timestamp when its rasterizer threads reach the query, and
+                // only a flush (which every pipeline barrier is there) hands it to them: without
+                // this barrier, once a render pass has run on the device, each stamp would be
+                // taken after the next stage's dispatch.
+                barrier();
             };
             let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
                 device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);

@@ -8,12 +8,21 @@
 //! The device's own rasterizer decides coverage.  On lavapipe it snaps to 8 sub-pixel bits and
 //! applies the top-left rule like [`crate::raster`]'s contract, so the covered pixels should be
 //! the same; the frame's triangle ids (an R32_UINT attachment written from `gl_PrimitiveID`
-//! plus the object's first triangle id) make that checkable pixel by pixel.
+//! plus the object's first triangle id) make that checkable pixel by pixel.  `gl_PrimitiveID`
+//! in a fragment shader needs the device's `geometryShader` feature.
+//!
+//! They are the same but for rare pixels (1 of 248,229 covered on the Stanford bunny at
+//! 1920x1080, 2 of 165,646 on the benchmark's triangle soup): lavapipe divides by w as
+//! `x * (1/w)` and then applies the viewport transform, where the contract rounds
+//! `(x/w + 1) * W*128`; when a vertex lies within an f32 rounding error of a half sub-pixel
+//! step the two snap it one step apart, and a pixel centre that close to the edge changes side.
+//! tests/native.rs re-derives every such pixel.
 //!
 //! One render pass: colour (R8G8B8A8_UNORM, cleared to the background), triangle id (R32_UINT,
 //! cleared to [`NO_TRIANGLE`]) and depth (D32_SFLOAT, cleared to 1, test LESS), then copies of
 //! all three into one host-visible buffer.  One draw per object, with the pipeline that culls
 //! back faces for one-sided materials and the one that culls nothing for two-sided ones.
+//! Every material is shaded with Phong's model here, whatever its `shading` says.
 //!
 //! # Orientation
 //!
@@ -25,12 +34,13 @@
 //!
 //! # Timing on lavapipe
 //!
-//! llvmpipe records a timestamp when its rasterizer threads reach the query in the binned
-//! scene, not when the command is recorded: a timestamp at the start of a render pass would
-//! be taken only after every draw was binned, leaving vertex shading and triangle setup out of
-//! the frame.  The first timestamp is therefore followed by a pipeline barrier, which makes
-//! lavapipe flush the scene holding it before the draws are binned, and the last one by
-//! another, so that it is not held back until the read-back copies are done.
+//! llvmpipe takes a timestamp when its rasterizer threads reach the query in the binned scene,
+//! and a query reaches them only when lavapipe flushes, which it does at every pipeline
+//! barrier.  So the first timestamp is followed by a barrier (it also orders the previous
+//! frame's read-back before this frame's clears), lest it be taken only after the draws are
+//! binned; on Mesa 22.3 the render pass's clears flush as well and the frame time is the same
+//! without it.  The last timestamp is followed by one too, so that it is not held back until
+//! the read-back copies are done.
 
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
@@ -282,7 +292,7 @@ fn upload<T: bytemuck::Pod>(
     data: &[T],
 ) -> Result<()> {
     let size = std::mem::size_of_val(data) as u64;
-    if !slot.as_ref().is_some_and(|b| b.size >= size) {
+    if slot.as_ref().is_none_or(|b| b.size < size) {
         // Drop the old buffer first so its memory can be reused.
         *slot = None;
         *slot = Some(Buffer::new(
@@ -568,10 +578,10 @@ impl NativeRenderer {
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         let data = SceneData::new(scene, width, height);
         self.upload(&data)?;
-        if !self
+        if self
             .target
             .as_ref()
-            .is_some_and(|t| (t.width, t.height) == (width, height))
+            .is_none_or(|t| (t.width, t.height) != (width, height))
         {
             self.target = None;
             self.target = Some(Target::new(&self.ctx, self.render_pass, width, height)?);

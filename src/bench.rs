@@ -1,0 +1,1680 @@
+//! The headless benchmark: run time against error, side by side with the device's own
+//! rasterizer.
+//!
+//! [`run`] renders each scene with the chosen backends — the compute path
+//! ([`crate::gpu::GpuRenderer`]), the CPU reference ([`crate::reference`]) and the device's own
+//! graphics pipeline ([`crate::gpu::native::NativeRenderer`]) — and reports per run: the
+//! median, minimum and maximum frame time over the timed frames (after warm-up frames), the
+//! shader compile time on its own, the per-stage GPU times, the triangles in and drawn, the
+//! error against the CPU reference ([`crate::compare::compare`]) and, for native, how many
+//! pixels its coverage differs from the compute path's.
+//!
+//! Frame times (`ms_*`) are GPU timestamps where there are any: for the compute path the span
+//! of its five stages (the buffer clears before the first stage are not in it), for native the
+//! render pass including its clears; read-back is in neither.  The CPU reference's are wall
+//! times of a whole render.  `wall_ms_median` is the wall time of the whole `render` call for
+//! every backend (upload, submission, wait, read-back).
+//!
+//! The **sweep** renders icospheres of increasing subdivision level against the analytic
+//! sphere they approximate: silhouette error is the number of pixels whose coverage differs
+//! from the exact disc (a ray-sphere intersection per pixel centre, in f64), shading error the
+//! colour difference from the true sphere shaded in f64 with its exact normal, over the pixels
+//! both cover.  The compute path runs every level with each shading model (flat, Gouraud,
+//! Phong); native runs Phong, the only model its fragment shader evaluates.  [`BenchOptions`]'s
+//! `plot` draws time against error as a PNG.
+//!
+//! ```no_run
+//! let records = fiatlux::bench::run(&fiatlux::bench::BenchOptions {
+//!     frames: 3,
+//!     json: Some("bench.json".into()),
+//!     ..Default::default()
+//! })?;
+//! # Ok::<(), fiatlux::Error>(())
+//! ```
+
+use crate::abi::NO_TRIANGLE;
+use crate::compare;
+use crate::gpu::native::NativeRenderer;
+use crate::gpu::{Context, GpuRenderer};
+use crate::reference::Reference;
+use crate::scene::presets::light_rig;
+use crate::scene::{procedural, Camera, Light, Material, Scene, Shading};
+use crate::{raster, Error, Frame, Result};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A renderer the benchmark can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BenchBackend {
+    /// The Vulkan compute rasterizer.
+    Gpu,
+    /// The CPU reference.
+    Cpu,
+    /// The device's own graphics pipeline.
+    Native,
+}
+
+impl BenchBackend {
+    /// Every backend, in the order runs are made and reported.
+    pub const ALL: [BenchBackend; 3] = [BenchBackend::Gpu, BenchBackend::Native, BenchBackend::Cpu];
+
+    /// Lower-case name, as the command line and the JSON spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchBackend::Gpu => "gpu",
+            BenchBackend::Cpu => "cpu",
+            BenchBackend::Native => "native",
+        }
+    }
+}
+
+impl std::fmt::Display for BenchBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for BenchBackend {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        BenchBackend::ALL
+            .into_iter()
+            .find(|b| b.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| format!("unknown backend {s:?}: expected gpu, cpu or native"))
+    }
+}
+
+/// What to benchmark.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// OBJ files (or scene files, `.json`); empty: the default set ([`default_set`]).
+    pub meshes: Vec<PathBuf>,
+    /// Image width; `None`: each scene's own (1920 for the bunny, 1280 otherwise).
+    pub width: Option<u32>,
+    /// Image height; `None`: each scene's own (1080 for the bunny, 720 otherwise).
+    pub height: Option<u32>,
+    /// Replace every scene's lights with this many point lights around its bounding sphere
+    /// ([`ring_lights`]).
+    pub lights: Option<u32>,
+    /// Timed frames per scene and backend.
+    pub frames: u32,
+    /// Untimed frames before them, per scene and backend (lavapipe compiles shader variants
+    /// when first used; buffers are sized in the first frame).
+    pub warmup: u32,
+    /// Backends to run; empty: all.
+    pub backends: Vec<BenchBackend>,
+    /// Write the records (with the device and environment) to this JSON file.
+    pub json: Option<PathBuf>,
+    /// Draw the sweep, time against error, to this PNG file (needs `sweep`).
+    pub plot: Option<PathBuf>,
+    /// Run the icosphere sweep.
+    pub sweep: bool,
+    /// Highest icosphere subdivision level of the sweep (20 * 4^level triangles).
+    pub sweep_max_level: u32,
+    /// Image size of the sweep; `None`: `width` x `height`, or 960x540.
+    pub sweep_size: Option<(u32, u32)>,
+    /// Show a progress bar on stderr (only drawn when stderr is a terminal).
+    pub progress: bool,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            meshes: Vec::new(),
+            width: None,
+            height: None,
+            lights: None,
+            frames: 5,
+            warmup: 1,
+            backends: Vec::new(),
+            json: None,
+            plot: None,
+            sweep: true,
+            sweep_max_level: 7,
+            sweep_size: None,
+            progress: true,
+        }
+    }
+}
+
+/// Per-stage GPU times in milliseconds (medians over the timed frames).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct StageMs {
+    /// vertex stage.
+    pub vertex: f64,
+    /// setup stage.
+    pub setup: f64,
+    /// binning stage.
+    pub binning: f64,
+    /// fill stage.
+    pub fill: f64,
+    /// shade stage.
+    pub shade: f64,
+}
+
+impl StageMs {
+    /// The stage with the largest time, by name.
+    pub fn dominant(&self) -> &'static str {
+        let stages = [
+            ("vertex", self.vertex),
+            ("setup", self.setup),
+            ("binning", self.binning),
+            ("fill", self.fill),
+            ("shade", self.shade),
+        ];
+        stages
+            .into_iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|s| s.0)
+            .unwrap_or("vertex")
+    }
+}
+
+/// Error against the CPU reference (see [`compare::Agreement`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ErrorFigures {
+    /// Pixels covered by one frame and not the other.
+    pub coverage_px: u64,
+    /// Pixels whose visible triangle differs beyond a depth tie.
+    pub visibility_px: u64,
+    /// Pixels whose visible triangle differs within a depth tie.
+    pub tie_px: u64,
+    /// Largest colour difference (1/255 steps) where the triangle agrees.
+    pub max_abs: u8,
+    /// RMS colour difference (1/255 steps) where the triangle agrees.
+    pub rmse: f64,
+    /// PSNR in dB; `None` when the colours are identical (infinite).
+    pub psnr: Option<f64>,
+}
+
+impl From<&compare::Agreement> for ErrorFigures {
+    fn from(a: &compare::Agreement) -> Self {
+        ErrorFigures {
+            coverage_px: a.coverage_px,
+            visibility_px: a.visibility_px,
+            tie_px: a.tie_px,
+            max_abs: a.max_abs,
+            rmse: a.rmse,
+            psnr: a.psnr.is_finite().then_some(a.psnr),
+        }
+    }
+}
+
+/// Error of one sweep level against the analytic sphere.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SweepFigures {
+    /// Icosphere subdivision level.
+    pub level: u32,
+    /// Pixels whose coverage differs from the exact disc of the true sphere.
+    pub silhouette_px: u64,
+    /// Pixels the true sphere covers.
+    pub disc_px: u64,
+    /// Largest colour difference (1/255 steps) from the true sphere shaded in f64, over the
+    /// pixels both cover.
+    pub shading_max_abs: u8,
+    /// RMS colour difference (1/255 steps) over the same pixels and the three channels.
+    pub shading_rmse: f64,
+}
+
+/// One benchmark run: a scene with one backend.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Record {
+    /// Scene name.
+    pub scene: String,
+    /// "gpu", "cpu" or "native".
+    pub backend: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Shading model of the scene's materials ("phong", ..., "mixed").
+    pub shading: String,
+    /// Number of lights.
+    pub lights: u32,
+    /// Triangles in the scene.
+    pub triangles: u64,
+    /// Triangles that reached the rasterizer (compute path and reference; `None` for native,
+    /// which does not count them).
+    pub triangles_drawn: Option<u64>,
+    /// Timed frames.
+    pub frames: u32,
+    /// Median frame time in ms (GPU timestamps for gpu and native, wall time for cpu).
+    pub ms_median: f64,
+    /// Fastest frame.
+    pub ms_min: f64,
+    /// Slowest frame.
+    pub ms_max: f64,
+    /// Median wall time of the whole render call, in ms.
+    pub wall_ms_median: f64,
+    /// Every timed frame's time, in order (gpu and native frames alternate, so their ratio
+    /// can be taken pair by pair).
+    pub frame_ms: Vec<f64>,
+    /// Pipeline creation plus the warm-up render that compiles the shaders, in ms, once per
+    /// backend and process (`None` for cpu).
+    pub compile_ms: Option<f64>,
+    /// Median per-stage GPU times (compute path only).
+    pub stage_ms: Option<StageMs>,
+    /// Error against the CPU reference (`None` for the reference itself and in the sweep).
+    pub error: Option<ErrorFigures>,
+    /// Native only: pixels whose coverage differs from the compute path's.
+    pub native_coverage_diff_px: Option<u64>,
+    /// Native only: pixels whose visible triangle differs from the compute path's (coverage
+    /// differences, and depth near-ties resolved the other way, and what a coverage difference
+    /// uncovers behind it).
+    pub native_triangle_diff_px: Option<u64>,
+    /// Sweep runs only: error against the analytic sphere.
+    pub sweep: Option<SweepFigures>,
+}
+
+/// Median, minimum and maximum of a sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    /// Median (the mean of the two middle values for an even count).
+    pub median: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Summary {
+    /// The summary of `values`; `None` when empty.  NaNs sort last (IEEE total order).
+    pub fn of(values: &[f64]) -> Option<Summary> {
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n == 0 {
+            return None;
+        }
+        Some(Summary {
+            median: median_sorted(&v),
+            min: v[0],
+            max: v[n - 1],
+        })
+    }
+}
+
+fn median_sorted(v: &[f64]) -> f64 {
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Median of `values`; `None` when empty.
+pub fn median(values: &[f64]) -> Option<f64> {
+    Summary::of(values).map(|s| s.median)
+}
+
+/// Where a scene of the set comes from.
+#[derive(Clone, Debug)]
+pub enum SceneSource {
+    /// [`Scene::default_scene`].
+    Default,
+    /// 8 x 8 icospheres (level 3) on a grid.
+    SphereGrid,
+    /// 100,000 independent two-sided triangles.
+    TriangleSoup,
+    /// An OBJ or scene file.
+    File(PathBuf),
+}
+
+/// A scene of the benchmark set and the resolution it is rendered at.
+#[derive(Clone, Debug)]
+pub struct SceneSpec {
+    /// Name in the records.
+    pub name: String,
+    /// Where it comes from.
+    pub source: SceneSource,
+    /// Default image size.
+    pub size: (u32, u32),
+}
+
+/// The shared meshes of the default set, relative to the crate root, with their names and
+/// sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under 10
+/// minutes on a 2-core machine.
+const SHARED_MESHES: [(&str, &str, (u32, u32)); 3] = [
+    (
+        "stanford-bunny",
+        "../shared/meshes/stanford_bunny/stanford-bunny.obj",
+        (1920, 1080),
+    ),
+    (
+        "armadillo",
+        "../shared/meshes/armadillo_remeshed/armadillo.obj",
+        (1280, 720),
+    ),
+    (
+        "spot",
+        "../shared/meshes/spot/spot_triangulated.obj",
+        (1280, 720),
+    ),
+];
+
+/// The default set: three procedural scenes, and those shared meshes that are present.
+pub fn default_set() -> Vec<SceneSpec> {
+    let hd = (1280, 720);
+    let mut set = vec![
+        SceneSpec {
+            name: "default".into(),
+            source: SceneSource::Default,
+            size: hd,
+        },
+        SceneSpec {
+            name: "sphere-grid".into(),
+            source: SceneSource::SphereGrid,
+            size: hd,
+        },
+        SceneSpec {
+            name: "triangle-soup".into(),
+            source: SceneSource::TriangleSoup,
+            size: hd,
+        },
+    ];
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, relative, size) in SHARED_MESHES {
+        let path = root.join(relative);
+        if path.exists() {
+            set.push(SceneSpec {
+                name: name.into(),
+                source: SceneSource::File(path),
+                size,
+            });
+        }
+    }
+    set
+}
+
+/// A scene framed like [`Scene::from_obj`] frames a mesh: camera on its bounding sphere,
+/// [`light_rig`] lights.
+fn framed(mut scene: Scene, aspect: f32) -> Scene {
+    if let Some((center, radius)) = scene.bounding_sphere() {
+        let dir = Vec3::new(0.0, -0.35, -1.0);
+        scene.camera = Camera::framing(center, radius, dir, aspect);
+        scene.lights = light_rig(center, radius, dir);
+    }
+    scene
+}
+
+/// Builds the scene of `spec` for an image of aspect `aspect`; returns it with any warnings.
+pub fn load(spec: &SceneSpec, aspect: f32) -> Result<(Scene, Vec<String>)> {
+    match &spec.source {
+        SceneSource::Default => Ok((Scene::default_scene(), Vec::new())),
+        SceneSource::SphereGrid => {
+            let mut s = Scene::new(Camera::default());
+            let colours = [
+                Vec3::new(0.85, 0.2, 0.15),
+                Vec3::new(0.2, 0.6, 0.85),
+                Vec3::new(0.9, 0.75, 0.3),
+                Vec3::new(0.3, 0.8, 0.4),
+            ];
+            let materials: Vec<usize> = colours
+                .iter()
+                .map(|&c| s.add_material(Material::plastic(c)))
+                .collect();
+            let sphere = procedural::icosphere(0.45, 3);
+            for j in 0..8 {
+                for i in 0..8 {
+                    let at = Vec3::new(i as f32 - 3.5, 0.0, j as f32 - 3.5);
+                    s.add_object(
+                        sphere.clone(),
+                        Mat4::from_translation(at),
+                        materials[(i + j) % materials.len()],
+                    );
+                }
+            }
+            Ok((framed(s, aspect), Vec::new()))
+        }
+        SceneSource::TriangleSoup => {
+            let mut s = Scene::new(Camera::default());
+            // Random orientations: two-sided, or half of them would be culled.
+            let m = s.add_material(Material {
+                two_sided: true,
+                ..Material::plastic(Vec3::new(0.7, 0.5, 0.9))
+            });
+            s.add_object(
+                procedural::triangle_soup(100_000, 7, 6.0, 0.08),
+                Mat4::IDENTITY,
+                m,
+            );
+            Ok((framed(s, aspect), Vec::new()))
+        }
+        SceneSource::File(path) => {
+            let is_obj = path
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+            if is_obj {
+                Scene::from_obj(path, aspect)
+            } else {
+                crate::scene::file::load_scene(path)
+            }
+        }
+    }
+}
+
+/// `n` point lights on a ring around `scene`'s bounding sphere, on the camera's side of it:
+/// at 2.5 radii from the centre, tilted 40 degrees towards the eye, attenuated so that they
+/// are ~1 at the surface, with a total intensity that saturates nothing.
+pub fn ring_lights(scene: &Scene, n: u32) -> Vec<Light> {
+    let (center, radius) = scene
+        .bounding_sphere()
+        .unwrap_or((scene.camera.target, 1.0));
+    let toward_eye = (scene.camera.eye - center).normalize_or(Vec3::Z);
+    let u = toward_eye.any_orthonormal_vector();
+    let v = toward_eye.cross(u);
+    let intensity = Vec3::splat((2.4 / n.max(1) as f32).min(1.2));
+    let attenuation = Vec3::new(1.0, 0.0, 0.1 / (radius * radius));
+    let (s, c) = 40f32.to_radians().sin_cos();
+    (0..n)
+        .map(|k| {
+            let angle = std::f32::consts::TAU * (k as f32 + 0.25) / n as f32;
+            let around = u * angle.cos() + v * angle.sin();
+            let dir = (around * c + toward_eye * s).normalize();
+            Light::point(center + dir * (2.5 * radius), intensity, attenuation)
+        })
+        .collect()
+}
+
+/// The shading model of every material, or "mixed".
+fn shading_name(scene: &Scene) -> String {
+    let mut names = scene.materials.iter().map(|m| m.shading.name());
+    match names.next() {
+        None => "phong".into(),
+        Some(first) if names.all(|n| n == first) => first.into(),
+        Some(_) => "mixed".into(),
+    }
+}
+
+/// The renderers that could be created, with their compile times.
+struct Renderers {
+    gpu: Option<(GpuRenderer, f64)>,
+    native: Option<(NativeRenderer, f64)>,
+    device: String,
+}
+
+impl Renderers {
+    fn new(wanted: &[BenchBackend], bar: &ProgressBar) -> Renderers {
+        let mut r = Renderers {
+            gpu: None,
+            native: None,
+            device: "none".into(),
+        };
+        let want_gpu = wanted.contains(&BenchBackend::Gpu);
+        let want_native = wanted.contains(&BenchBackend::Native);
+        if !(want_gpu || want_native) {
+            return r;
+        }
+        let ctx = match Context::new() {
+            Ok(c) => Arc::new(c),
+            Err(e) => {
+                bar.suspend(|| eprintln!("warning: no Vulkan device, gpu and native skipped: {e}"));
+                return r;
+            }
+        };
+        r.device = format!("{} ({})", ctx.info.name, ctx.info.device_type);
+        if want_gpu {
+            let t = Instant::now();
+            match GpuRenderer::with_context(ctx.clone()).and_then(|mut g| {
+                g.warm_up()?;
+                Ok(g)
+            }) {
+                Ok(g) => r.gpu = Some((g, ms_since(t))),
+                Err(e) => bar.suspend(|| eprintln!("warning: gpu backend skipped: {e}")),
+            }
+        }
+        if want_native {
+            let t = Instant::now();
+            match NativeRenderer::with_context(ctx).and_then(|mut n| {
+                n.warm_up()?;
+                Ok(n)
+            }) {
+                Ok(n) => r.native = Some((n, ms_since(t))),
+                Err(e) => bar.suspend(|| eprintln!("warning: native backend skipped: {e}")),
+            }
+        }
+        r
+    }
+}
+
+fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Timings of one backend on one scene, and its last frame.
+struct Timed {
+    frame: Frame,
+    ms: Vec<f64>,
+    wall: Vec<f64>,
+    stages: Vec<crate::StageTimes>,
+}
+
+impl Timed {
+    fn new(frame: Frame) -> Self {
+        Timed {
+            frame,
+            ms: Vec::new(),
+            wall: Vec::new(),
+            stages: Vec::new(),
+        }
+    }
+}
+
+/// Keeps `frame` as the latest of `slot` and returns the slot's timings.
+fn keep(slot: &mut Option<Timed>, frame: Frame) -> &mut Timed {
+    match slot {
+        Some(t) => {
+            t.frame = frame;
+            t
+        }
+        None => slot.insert(Timed::new(frame)),
+    }
+}
+
+fn stage_medians(stages: &[crate::StageTimes]) -> Option<StageMs> {
+    let m = |f: fn(&crate::StageTimes) -> f64| {
+        median(&stages.iter().map(f).collect::<Vec<_>>()).unwrap_or(0.0)
+    };
+    (!stages.is_empty()).then(|| StageMs {
+        vertex: m(|s| s.vertex),
+        setup: m(|s| s.setup),
+        binning: m(|s| s.binning),
+        fill: m(|s| s.fill),
+        shade: m(|s| s.shade),
+    })
+}
+
+/// Renders `scene` `warmup + frames` times with gpu and native, interleaved frame by frame so
+/// that both see the same machine load; returns their timings.
+fn time_gpu_native(
+    r: &mut Renderers,
+    scene: &Scene,
+    (w, h): (u32, u32),
+    frames: u32,
+    warmup: u32,
+    bar: &ProgressBar,
+) -> Result<(Option<Timed>, Option<Timed>)> {
+    let (mut gpu_t, mut native_t): (Option<Timed>, Option<Timed>) = (None, None);
+    for i in 0..warmup + frames.max(1) {
+        let timed = i >= warmup;
+        if let Some((g, _)) = r.gpu.as_mut() {
+            let t = Instant::now();
+            let frame = g.render(scene, w, h)?;
+            let wall = ms_since(t);
+            let stages = frame.stats.stage_ms.clone();
+            let entry = keep(&mut gpu_t, frame);
+            if timed {
+                entry.wall.push(wall);
+                match stages {
+                    Some(s) => {
+                        entry.ms.push(s.total());
+                        entry.stages.push(s);
+                    }
+                    None => entry.ms.push(wall),
+                }
+            }
+        }
+        if let Some((n, _)) = r.native.as_mut() {
+            let t = Instant::now();
+            let frame = n.render(scene, w, h)?;
+            let wall = ms_since(t);
+            let gpu_ms = n.last_frame_ms();
+            let entry = keep(&mut native_t, frame);
+            if timed {
+                entry.wall.push(wall);
+                entry.ms.push(gpu_ms.unwrap_or(wall));
+            }
+        }
+        bar.tick();
+    }
+    Ok((gpu_t, native_t))
+}
+
+/// Pixels covered in one frame and not in the other.
+fn coverage_diff(a: &Frame, b: &Frame) -> u64 {
+    a.triangle
+        .iter()
+        .zip(&b.triangle)
+        .filter(|(x, y)| (**x == NO_TRIANGLE) != (**y == NO_TRIANGLE))
+        .count() as u64
+}
+
+/// Pixels whose visible triangle differs.
+fn triangle_diff(a: &Frame, b: &Frame) -> u64 {
+    a.triangle
+        .iter()
+        .zip(&b.triangle)
+        .filter(|(x, y)| x != y)
+        .count() as u64
+}
+
+/// Benchmarks one scene with every wanted backend.
+fn bench_scene(
+    r: &mut Renderers,
+    name: &str,
+    scene: &Scene,
+    size: (u32, u32),
+    options: &BenchOptions,
+    wanted: &[BenchBackend],
+    bar: &ProgressBar,
+) -> Result<Vec<Record>> {
+    let (w, h) = size;
+    bar.set_message(format!("{name} {w}x{h}"));
+    let (gpu_t, native_t) = time_gpu_native(r, scene, size, options.frames, options.warmup, bar)?;
+
+    // The reference: timed when cpu is wanted, computed once otherwise (errors need it).
+    let cpu_wanted = wanted.contains(&BenchBackend::Cpu);
+    let cpu_frames = if cpu_wanted { options.frames.max(1) } else { 1 };
+    let mut cpu_ms = Vec::new();
+    let mut reference = None;
+    for _ in 0..cpu_frames {
+        let t = Instant::now();
+        let prepared = Reference::new(scene, w, h)?;
+        let frame = prepared.render();
+        cpu_ms.push(ms_since(t));
+        reference = Some((prepared, frame));
+        bar.tick();
+    }
+    let (reference, want) = reference.expect("at least one reference frame");
+
+    let base = Record {
+        scene: name.into(),
+        width: w,
+        height: h,
+        shading: shading_name(scene),
+        lights: scene.lights.len() as u32,
+        triangles: scene.triangle_count() as u64,
+        frames: options.frames.max(1),
+        ..Default::default()
+    };
+    let mut records = Vec::new();
+    let summary = |v: &[f64]| {
+        Summary::of(v).unwrap_or(Summary {
+            median: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        })
+    };
+    if let Some(t) = &gpu_t {
+        let s = summary(&t.ms);
+        let a = compare::compare(&reference, &want, &t.frame)?;
+        records.push(Record {
+            backend: "gpu".into(),
+            triangles_drawn: Some(t.frame.stats.triangles_drawn),
+            frame_ms: t.ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: summary(&t.wall).median,
+            compile_ms: r.gpu.as_ref().map(|g| g.1),
+            stage_ms: stage_medians(&t.stages),
+            error: Some(ErrorFigures::from(&a)),
+            ..base.clone()
+        });
+    }
+    if let Some(t) = &native_t {
+        let s = summary(&t.ms);
+        let a = compare::compare(&reference, &want, &t.frame)?;
+        records.push(Record {
+            backend: "native".into(),
+            shading: "phong".into(),
+            frame_ms: t.ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: summary(&t.wall).median,
+            compile_ms: r.native.as_ref().map(|n| n.1),
+            error: Some(ErrorFigures::from(&a)),
+            native_coverage_diff_px: gpu_t.as_ref().map(|g| coverage_diff(&t.frame, &g.frame)),
+            native_triangle_diff_px: gpu_t.as_ref().map(|g| triangle_diff(&t.frame, &g.frame)),
+            ..base.clone()
+        });
+    }
+    if cpu_wanted {
+        let s = summary(&cpu_ms);
+        records.push(Record {
+            backend: "cpu".into(),
+            triangles_drawn: Some(want.stats.triangles_drawn),
+            frame_ms: cpu_ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: s.median,
+            ..base
+        });
+    }
+    Ok(records)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sweep: icospheres against the analytic sphere.
+
+/// Radius of the sweep's sphere, at the origin.
+const SWEEP_RADIUS: f64 = 1.0;
+
+fn sweep_scene(level: u32, shading: Shading, lights: Option<u32>) -> Scene {
+    let mut s = Scene::new(Camera {
+        eye: Vec3::new(0.0, 1.2, 3.6),
+        target: Vec3::ZERO,
+        fov_y: 40f32.to_radians(),
+        near: 0.5,
+        far: 10.0,
+        ..Camera::default()
+    });
+    let m = s.add_material(Material {
+        shading,
+        ..Material::plastic(Vec3::new(0.85, 0.3, 0.15))
+    });
+    s.add_object(
+        procedural::icosphere(SWEEP_RADIUS as f32, level),
+        Mat4::IDENTITY,
+        m,
+    );
+    s.lights = match lights {
+        Some(n) => ring_lights(&s, n),
+        None => vec![
+            Light::point(
+                Vec3::new(3.0, 4.0, 4.0),
+                Vec3::splat(0.9),
+                Vec3::new(1.0, 0.0, 0.01),
+            ),
+            Light::point(
+                Vec3::new(-4.0, 1.0, 2.0),
+                Vec3::new(0.3, 0.35, 0.5),
+                Vec3::new(1.0, 0.0, 0.01),
+            ),
+        ],
+    };
+    s
+}
+
+/// The true sphere of the sweep scene, seen through every pixel centre: per pixel the f64
+/// colour bytes of the first hit, or `None` where the ray misses it.
+pub(crate) fn analytic_sphere(
+    scene: &Scene,
+    center: DVec3,
+    radius: f64,
+    w: u32,
+    h: u32,
+) -> Vec<Option<[u8; 3]>> {
+    let cam = &scene.camera;
+    let pv = (cam.projection(w as f32 / h as f32) * cam.view()).as_dmat4();
+    let inv: DMat4 = pv.inverse();
+    let unproject = |x: f64, y: f64, z: f64| {
+        let p: DVec4 = inv * DVec4::new(x, y, z, 1.0);
+        p.truncate() / p.w
+    };
+    let material = &scene.materials[scene.objects[0].material];
+    let eye = cam.eye.as_dvec3();
+    let mut out = Vec::with_capacity(w as usize * h as usize);
+    for py in 0..h {
+        for px in 0..w {
+            // The pixel centre in NDC (y down, like the rasterizer's sub-pixel grid).
+            let x = (px as f64 + 0.5) / w as f64 * 2.0 - 1.0;
+            let y = (py as f64 + 0.5) / h as f64 * 2.0 - 1.0;
+            let (o, far) = (unproject(x, y, 0.0), unproject(x, y, 1.0));
+            let d = (far - o).normalize();
+            // |o + t d - c|^2 = r^2, first root in front of the near plane.
+            let oc = o - center;
+            let b = oc.dot(d);
+            let disc = b * b - (oc.length_squared() - radius * radius);
+            let hit = (disc >= 0.0)
+                .then(|| -b - disc.sqrt())
+                .filter(|&t| t >= 0.0);
+            out.push(hit.map(|t| {
+                let p = o + d * t;
+                let n = (p - center) / radius;
+                illuminate_f64(scene, material, p, n, eye).map(raster::to_unorm8)
+            }));
+        }
+    }
+    out
+}
+
+/// The illumination equation of the reference (see [`crate::reference`]) in f64 at point `p`
+/// with unit normal `n`, per channel, clamped to [0, 1].
+fn illuminate_f64(scene: &Scene, m: &Material, p: DVec3, n: DVec3, eye: DVec3) -> [f64; 3] {
+    let v = (eye - p).normalize();
+    let (ka, kd, ks) = (
+        m.ambient.as_dvec3(),
+        m.diffuse.as_dvec3(),
+        m.specular.as_dvec3(),
+    );
+    let shininess = m.shininess as f64;
+    let mut i = scene.ambient.as_dvec3() * ka;
+    for light in &scene.lights {
+        let (l, f, intensity) = match *light {
+            Light::Point {
+                position,
+                intensity,
+                attenuation,
+            } => {
+                let lv = position.as_dvec3() - p;
+                let d = lv.length();
+                if d <= 0.0 {
+                    continue;
+                }
+                let a = attenuation.as_dvec3();
+                (lv / d, 1.0 / (a.x + a.y * d + a.z * d * d), intensity)
+            }
+            Light::Spot {
+                position,
+                direction,
+                cutoff,
+                exponent,
+                intensity,
+                attenuation,
+            } => {
+                let lv = position.as_dvec3() - p;
+                let d = lv.length();
+                if d <= 0.0 {
+                    continue;
+                }
+                let l = lv / d;
+                let c = (-l).dot(direction.as_dvec3().normalize());
+                if c < (cutoff as f64).cos() {
+                    continue;
+                }
+                let a = attenuation.as_dvec3();
+                let falloff = if exponent == 0.0 {
+                    1.0
+                } else {
+                    c.max(0.0).powf(exponent as f64)
+                };
+                (l, falloff / (a.x + a.y * d + a.z * d * d), intensity)
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => (-direction.as_dvec3().normalize(), 1.0, intensity),
+        };
+        let ndl = n.dot(l);
+        if ndl <= 0.0 {
+            continue;
+        }
+        let base = if m.blinn {
+            n.dot((l + v).normalize()).max(0.0)
+        } else {
+            (2.0 * ndl * n - l).dot(v).max(0.0)
+        };
+        let spec = if shininess == 0.0 {
+            1.0
+        } else {
+            base.powf(shininess)
+        };
+        i += f * intensity.as_dvec3() * (kd * ndl + ks * spec);
+    }
+    i.clamp(DVec3::ZERO, DVec3::ONE).to_array()
+}
+
+/// Silhouette and shading error of `frame` against the analytic sphere.
+fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>]) -> SweepFigures {
+    let mut f = SweepFigures {
+        level,
+        ..Default::default()
+    };
+    let (mut sq, mut n) = (0f64, 0u64);
+    for (i, (t, px)) in truth.iter().zip(frame.color.pixels()).enumerate() {
+        let covered = frame.triangle[i] != NO_TRIANGLE;
+        f.disc_px += t.is_some() as u64;
+        match t {
+            Some(c) if covered => {
+                for k in 0..3 {
+                    let d = c[k].abs_diff(px[k]);
+                    f.shading_max_abs = f.shading_max_abs.max(d);
+                    sq += (d as f64) * (d as f64);
+                }
+                n += 3;
+            }
+            Some(_) => f.silhouette_px += 1,
+            None if covered => f.silhouette_px += 1,
+            None => {}
+        }
+    }
+    f.shading_rmse = if n > 0 { (sq / n as f64).sqrt() } else { 0.0 };
+    f
+}
+
+/// Runs the sweep: every level with the compute path (each shading model) and native (Phong).
+fn run_sweep(
+    r: &mut Renderers,
+    options: &BenchOptions,
+    size: (u32, u32),
+    bar: &ProgressBar,
+) -> Result<Vec<Record>> {
+    let (w, h) = size;
+    let mut records = Vec::new();
+    let models = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+    for level in 0..=options.sweep_max_level.min(procedural::MAX_SUBDIVISIONS) {
+        bar.set_message(format!("sweep: icosphere level {level} {w}x{h}"));
+        let truth = analytic_sphere(
+            &sweep_scene(level, Shading::Phong, options.lights),
+            DVec3::ZERO,
+            SWEEP_RADIUS,
+            w,
+            h,
+        );
+        for shading in models {
+            let scene = sweep_scene(level, shading, options.lights);
+            // Only the compute path evaluates flat and Gouraud shading.
+            let mut native = None;
+            if shading != Shading::Phong {
+                std::mem::swap(&mut native, &mut r.native);
+            }
+            let timed = time_gpu_native(r, &scene, size, options.frames, options.warmup, bar);
+            if shading != Shading::Phong {
+                std::mem::swap(&mut native, &mut r.native);
+            }
+            let (gpu_t, native_t) = timed?;
+            let base = Record {
+                scene: format!("icosphere-L{level}"),
+                width: w,
+                height: h,
+                shading: shading.name().into(),
+                lights: scene.lights.len() as u32,
+                triangles: scene.triangle_count() as u64,
+                frames: options.frames.max(1),
+                ..Default::default()
+            };
+            for (backend, t) in [("gpu", &gpu_t), ("native", &native_t)] {
+                let Some(t) = t else { continue };
+                let Some(s) = Summary::of(&t.ms) else {
+                    continue;
+                };
+                records.push(Record {
+                    backend: backend.into(),
+                    triangles_drawn: (backend == "gpu").then_some(t.frame.stats.triangles_drawn),
+                    frame_ms: t.ms.clone(),
+                    ms_median: s.median,
+                    ms_min: s.min,
+                    ms_max: s.max,
+                    wall_ms_median: median(&t.wall).unwrap_or(f64::NAN),
+                    stage_ms: stage_medians(&t.stages),
+                    sweep: Some(sweep_error(level, &t.frame, &truth)),
+                    ..base.clone()
+                });
+            }
+        }
+        bar.inc(1);
+    }
+    Ok(records)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output: table, JSON, plot.
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}"),
+        _ => "-".into(),
+    }
+}
+
+/// The records as readable tables: frame times, error, and the sweep.
+pub fn table(records: &[Record]) -> String {
+    let mut s = String::new();
+    let (runs, sweep): (Vec<&Record>, Vec<&Record>) =
+        records.iter().partition(|r| r.sweep.is_none());
+    // The scene column is as wide as the longest name.
+    let n = records
+        .iter()
+        .map(|r| r.scene.chars().count())
+        .chain([16])
+        .max()
+        .unwrap_or(16);
+    if !runs.is_empty() {
+        let _ = writeln!(
+            s,
+            "{:<n$} {:<7} {:>10} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7}",
+            "scene", "backend", "size", "lts", "tris", "drawn", "median", "min", "max", "wall",
+            "compile", "vertex", "setup", "binning", "fill", "shade"
+        );
+        for r in &runs {
+            let st = r.stage_ms.as_ref();
+            let _ = writeln!(
+                s,
+                "{:<n$} {:<7} {:>10} {:>3} {:>9} {:>9} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7}",
+                r.scene,
+                r.backend,
+                format!("{}x{}", r.width, r.height),
+                r.lights,
+                r.triangles,
+                r.triangles_drawn.map_or("-".into(), |d| d.to_string()),
+                r.ms_median,
+                r.ms_min,
+                r.ms_max,
+                r.wall_ms_median,
+                opt(r.compile_ms, 1),
+                opt(st.map(|t| t.vertex), 2),
+                opt(st.map(|t| t.setup), 2),
+                opt(st.map(|t| t.binning), 2),
+                opt(st.map(|t| t.fill), 2),
+                opt(st.map(|t| t.shade), 2),
+            );
+        }
+    }
+    if runs.iter().any(|r| r.error.is_some()) {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:<n$} {:<7} {:>10} | {:>9} {:>9} {:>7} {:>7} {:>7} {:>8} | {:>19}",
+            "error vs cpu",
+            "backend",
+            "size",
+            "coverage",
+            "visib.",
+            "ties",
+            "max",
+            "rmse",
+            "psnr dB",
+            "native vs gpu cov/id"
+        );
+        for r in runs.iter().filter(|r| r.error.is_some()) {
+            let e = r.error.as_ref().expect("filtered");
+            let _ = writeln!(
+                s,
+                "{:<n$} {:<7} {:>10} | {:>9} {:>9} {:>7} {:>7} {:>7.3} {:>8} | {:>19}",
+                r.scene,
+                r.backend,
+                format!("{}x{}", r.width, r.height),
+                e.coverage_px,
+                e.visibility_px,
+                e.tie_px,
+                e.max_abs,
+                e.rmse,
+                e.psnr.map_or("inf".into(), |p| format!("{p:.1}")),
+                match (r.native_coverage_diff_px, r.native_triangle_diff_px) {
+                    (Some(c), Some(t)) => format!("{c} px / {t} px"),
+                    (Some(c), None) => format!("{c} px"),
+                    _ => "-".into(),
+                },
+            );
+        }
+    }
+    if !sweep.is_empty() {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:<n$} {:<7} {:<8} {:>9} {:>8} {:>8} | {:>10} {:>8} | {:>9} {:>10}",
+            "sweep",
+            "backend",
+            "shading",
+            "tris",
+            "median",
+            "wall",
+            "silhouette",
+            "disc",
+            "shade max",
+            "shade rmse"
+        );
+        for r in &sweep {
+            let f = r.sweep.as_ref().expect("partitioned");
+            let _ = writeln!(
+                s,
+                "{:<n$} {:<7} {:<8} {:>9} {:>8.2} {:>8.2} | {:>10} {:>8} | {:>9} {:>10.3}",
+                r.scene,
+                r.backend,
+                r.shading,
+                r.triangles,
+                r.ms_median,
+                r.wall_ms_median,
+                f.silhouette_px,
+                f.disc_px,
+                f.shading_max_abs,
+                f.shading_rmse
+            );
+        }
+    }
+    s
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    device: &'a str,
+    lp_num_threads: Option<String>,
+    mesa_shader_cache_disable: Option<String>,
+    frames: u32,
+    warmup: u32,
+    records: &'a [Record],
+}
+
+fn io_error(path: &Path, message: impl ToString) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+/// Finds a TrueType sans-serif font for the plot's labels and registers it with plotters, once.
+///
+/// plotters draws text only through a font backend; with none it panics.  The font is looked
+/// up where the XDG Base Directory specification keeps shared data (`$XDG_DATA_DIRS`, by
+/// default /usr/local/share and /usr/share, each with `fonts/` below); Debian's
+/// fonts-dejavu-core installs DejaVuSans.ttf there.  Without one the plot has no text.
+fn plot_font() -> bool {
+    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FONT.get_or_init(|| {
+        let dirs = std::env::var("XDG_DATA_DIRS")
+            .ok()
+            .filter(|d| !d.is_empty())
+            .unwrap_or_else(|| "/usr/local/share:/usr/share".into());
+        const NAMES: [&str; 4] = [
+            "DejaVuSans.ttf",
+            "LiberationSans-Regular.ttf",
+            "NotoSans-Regular.ttf",
+            "FreeSans.ttf",
+        ];
+        fn find(dir: &Path, depth: u32) -> Option<PathBuf> {
+            let entries = std::fs::read_dir(dir).ok()?;
+            let mut subdirs = Vec::new();
+            for e in entries.flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    subdirs.push(p);
+                } else if p
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| NAMES.contains(&n))
+                {
+                    return Some(p);
+                }
+            }
+            subdirs.sort();
+            (depth > 0)
+                .then(|| subdirs.iter().find_map(|d| find(d, depth - 1)))
+                .flatten()
+        }
+        let found = dirs
+            .split(':')
+            .find_map(|d| find(&Path::new(d).join("fonts"), 4));
+        let Some(bytes) = found.and_then(|p| std::fs::read(p).ok()) else {
+            return false;
+        };
+        // plotters keeps fonts for the life of the process; this happens once.
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
+            .is_ok()
+    })
+}
+
+/// Draws the sweep records as a PNG: frame time against silhouette error (left) and against
+/// shading error (right), one series per backend and shading model, both error axes
+/// logarithmic (zero errors are drawn at the axis floor).
+pub fn plot(records: &[Record], path: &Path) -> Result<()> {
+    let text = plot_font();
+    draw_plot(records, path, text)
+}
+
+fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
+    use plotters::prelude::*;
+    let (w, h) = (1400u32, 560u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let err = |e: String| io_error(path, format!("drawing the plot: {e}"));
+    // (label, colour, points (ms, silhouette, rmse, level)).
+    type Series = (String, RGBColor, Vec<(f64, f64, f64, u32)>);
+    let mut series: Vec<Series> = Vec::new();
+    let palette = [
+        RGBColor(200, 60, 40),
+        RGBColor(40, 110, 200),
+        RGBColor(60, 160, 70),
+        RGBColor(150, 80, 170),
+        RGBColor(200, 140, 20),
+    ];
+    for r in records {
+        let Some(f) = &r.sweep else { continue };
+        let label = format!("{} {}", r.backend, r.shading);
+        let idx = match series.iter().position(|s| s.0 == label) {
+            Some(i) => i,
+            None => {
+                let colour = palette[series.len() % palette.len()];
+                series.push((label, colour, Vec::new()));
+                series.len() - 1
+            }
+        };
+        series[idx]
+            .2
+            .push((r.ms_median, f.silhouette_px as f64, f.shading_rmse, f.level));
+    }
+    if series.is_empty() {
+        return Err(io_error(path, "no sweep records to plot (run the sweep)"));
+    }
+    let all = || series.iter().flat_map(|s| s.2.iter());
+    let x_max = all().map(|p| p.0).fold(0.0, f64::max) * 1.1 + 1e-3;
+    // Log axes from half the smallest non-zero error to twice the largest; a zero error is
+    // drawn at the floor.
+    let range = |values: Vec<f64>, zero_floor: f64| {
+        let lo = values
+            .iter()
+            .copied()
+            .filter(|&v| v > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(0.0, f64::max);
+        let lo = if lo.is_finite() { lo * 0.5 } else { zero_floor };
+        (lo, (hi * 2.0).max(lo * 10.0))
+    };
+    let ranges = [
+        range(all().map(|p| p.1).collect(), 0.5),
+        range(all().map(|p| p.2).collect(), 0.01),
+    ];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let panels = root.split_evenly((1, 2));
+        for (k, panel) in panels.iter().enumerate() {
+            let (y_floor, y_top) = ranges[k];
+            let what = if k == 0 {
+                "silhouette error (pixels)"
+            } else {
+                "shading error (RMSE, 1/255)"
+            };
+            let mut b = ChartBuilder::on(panel);
+            b.margin(14)
+                .x_label_area_size(if text { 44 } else { 8 })
+                .y_label_area_size(if text { 70 } else { 8 });
+            if text {
+                b.caption(
+                    format!("icosphere levels vs the analytic sphere: {what}"),
+                    ("sans-serif", 17),
+                );
+            }
+            let mut chart = b
+                .build_cartesian_2d(0.0..x_max, (y_floor..y_top).log_scale())
+                .map_err(|e| err(e.to_string()))?;
+            // Without a font there is no mesh either: plotters lays out its labels even when
+            // asked for none.
+            if text {
+                let mut mesh = chart.configure_mesh();
+                mesh.x_desc("frame time (ms, GPU timestamps)")
+                    .y_desc(what)
+                    .y_label_formatter(&|v| {
+                        if *v >= 10.0 {
+                            format!("{v:.0}")
+                        } else {
+                            // Log ticks such as 0.3 carry binary noise: three decimals at most.
+                            format!("{}", (v * 1000.0).round() / 1000.0)
+                        }
+                    });
+                mesh.draw().map_err(|e| err(e.to_string()))?;
+            }
+            for (label, colour, points) in &series {
+                let pts: Vec<(f64, f64)> = points
+                    .iter()
+                    .map(|p| (p.0, if k == 0 { p.1 } else { p.2 }.max(y_floor)))
+                    .collect();
+                let line = chart
+                    .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                    .map_err(|e| err(e.to_string()))?;
+                if text {
+                    let c = *colour;
+                    line.label(label.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                }
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                    .map_err(|e| err(e.to_string()))?;
+                if text && label.ends_with("phong") && label.starts_with("gpu") {
+                    chart
+                        .draw_series(
+                            points.iter().zip(&pts).map(|(p, &xy)| {
+                                Text::new(format!("L{}", p.3), xy, ("sans-serif", 13))
+                            }),
+                        )
+                        .map_err(|e| err(e.to_string()))?;
+                }
+            }
+            if text {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14))
+                    .draw()
+                    .map_err(|e| err(e.to_string()))?;
+            }
+        }
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    let image = image::RgbImage::from_raw(w, h, buf)
+        .ok_or_else(|| io_error(path, "plot buffer of the wrong size"))?;
+    image.save(path).map_err(|e| io_error(path, e))
+}
+
+/// Runs the benchmark: prints the tables to stdout, writes the JSON and the plot if asked,
+/// and returns every record.  A backend that cannot start (no device, a missing feature) is
+/// skipped with a warning on stderr; the shared meshes of the default set are skipped when
+/// absent.
+pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
+    if let (Some(path), false) = (&options.plot, options.sweep) {
+        // Refused before any work: the plot draws the sweep.
+        return Err(io_error(
+            path,
+            "the plot draws the sweep, which is switched off",
+        ));
+    }
+    let wanted: Vec<BenchBackend> = if options.backends.is_empty() {
+        BenchBackend::ALL.to_vec()
+    } else {
+        BenchBackend::ALL
+            .into_iter()
+            .filter(|b| options.backends.contains(b))
+            .collect()
+    };
+    let specs: Vec<SceneSpec> = if options.meshes.is_empty() {
+        default_set()
+    } else {
+        options
+            .meshes
+            .iter()
+            .map(|p| SceneSpec {
+                name: p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| p.display().to_string()),
+                source: SceneSource::File(p.clone()),
+                size: (1280, 720),
+            })
+            .collect()
+    };
+    let size_of = |spec: &SceneSpec| {
+        (
+            options.width.unwrap_or(spec.size.0),
+            options.height.unwrap_or(spec.size.1),
+        )
+    };
+    let sweep_levels = if options.sweep {
+        options.sweep_max_level.min(procedural::MAX_SUBDIVISIONS) + 1
+    } else {
+        0
+    };
+    let bar = if options.progress {
+        let bar = ProgressBar::with_draw_target(
+            Some(specs.len() as u64 + sweep_levels as u64),
+            ProgressDrawTarget::stderr(),
+        );
+        if let Ok(style) =
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_message("compiling shaders");
+    let mut renderers = Renderers::new(&wanted, &bar);
+    let device = renderers.device.clone();
+    let mut records = Vec::new();
+    for spec in &specs {
+        let (w, h) = size_of(spec);
+        let (mut scene, warnings) = load(spec, w.max(1) as f32 / h.max(1) as f32)?;
+        for warning in warnings {
+            bar.suspend(|| eprintln!("warning: {}: {warning}", spec.name));
+        }
+        if let Some(n) = options.lights {
+            scene.lights = ring_lights(&scene, n);
+        }
+        records.extend(bench_scene(
+            &mut renderers,
+            &spec.name,
+            &scene,
+            (w, h),
+            options,
+            &wanted,
+            &bar,
+        )?);
+        bar.inc(1);
+    }
+    if options.sweep {
+        let size = options
+            .sweep_size
+            .unwrap_or(match (options.width, options.height) {
+                (Some(w), Some(h)) => (w, h),
+                _ => (960, 540),
+            });
+        records.extend(run_sweep(&mut renderers, options, size, &bar)?);
+    }
+    bar.finish_and_clear();
+
+    println!(
+        "device: {device}; LP_NUM_THREADS={}, MESA_SHADER_CACHE_DISABLE={}; {} timed frames after {} warm-up",
+        std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "(unset)".into()),
+        std::env::var("MESA_SHADER_CACHE_DISABLE").unwrap_or_else(|_| "(unset)".into()),
+        options.frames.max(1),
+        options.warmup
+    );
+    print!("{}", table(&records));
+    if let Some(path) = &options.json {
+        let out = JsonOut {
+            device: &device,
+            lp_num_threads: std::env::var("LP_NUM_THREADS").ok(),
+            mesa_shader_cache_disable: std::env::var("MESA_SHADER_CACHE_DISABLE").ok(),
+            frames: options.frames.max(1),
+            warmup: options.warmup,
+            records: &records,
+        };
+        let text = serde_json::to_string_pretty(&out).map_err(|e| io_error(path, e))?;
+        std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &options.plot {
+        plot(&records, path)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_odd_even_and_single_samples() {
+        let s = Summary::of(&[5.0, 1.0, 3.0]).unwrap();
+        assert_eq!((s.median, s.min, s.max), (3.0, 1.0, 5.0));
+        let s = Summary::of(&[4.0, 1.0, 3.0, 2.0]).unwrap();
+        assert_eq!((s.median, s.min, s.max), (2.5, 1.0, 4.0));
+        let s = Summary::of(&[7.5]).unwrap();
+        assert_eq!((s.median, s.min, s.max), (7.5, 7.5, 7.5));
+        assert_eq!(Summary::of(&[]), None);
+        assert_eq!(median(&[]), None);
+        assert_eq!(median(&[2.0, 2.0, 9.0, 2.0]), Some(2.0));
+    }
+
+    #[test]
+    fn summary_is_robust_to_an_outlier_and_to_order() {
+        // One slow frame (a compile, a page fault) moves the max, not the median.
+        let a = Summary::of(&[10.0, 11.0, 10.5, 400.0, 10.2]).unwrap();
+        assert_eq!(a.median, 10.5);
+        assert_eq!(a.max, 400.0);
+        let b = Summary::of(&[400.0, 10.2, 10.0, 10.5, 11.0]).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn nan_sorts_last() {
+        let s = Summary::of(&[f64::NAN, 1.0, 2.0]).unwrap();
+        assert_eq!((s.min, s.median), (1.0, 2.0));
+        assert!(s.max.is_nan());
+    }
+
+    #[test]
+    fn dominant_stage() {
+        let s = StageMs {
+            vertex: 1.0,
+            setup: 7.0,
+            binning: 2.0,
+            fill: 3.0,
+            shade: 6.5,
+        };
+        assert_eq!(s.dominant(), "setup");
+    }
+
+    #[test]
+    fn backend_names_round_trip() {
+        for b in BenchBackend::ALL {
+            assert_eq!(b.name().parse::<BenchBackend>(), Ok(b));
+        }
+        assert_eq!("NATIVE".parse::<BenchBackend>(), Ok(BenchBackend::Native));
+        assert!("vulkan".parse::<BenchBackend>().is_err());
+    }
+
+    #[test]
+    fn ring_lights_face_the_camera_and_scale() {
+        let s = Scene::default_scene();
+        let (c, r) = s.bounding_sphere().unwrap();
+        let lights = ring_lights(&s, 4);
+        assert_eq!(lights.len(), 4);
+        let toward = (s.camera.eye - c).normalize();
+        for l in &lights {
+            let Light::Point {
+                position,
+                intensity,
+                ..
+            } = l
+            else {
+                panic!("point lights expected")
+            };
+            assert!(((*position - c).length() - 2.5 * r).abs() < 1e-3 * r);
+            assert!((*position - c).normalize().dot(toward) > 0.6);
+            assert!((intensity.x - 0.6).abs() < 1e-6);
+        }
+        assert_eq!(ring_lights(&s, 0).len(), 0);
+    }
+
+    #[test]
+    fn analytic_sphere_covers_its_disc() {
+        // The sphere's image is a disc (an ellipse off-axis); its area in pixels must be the
+        // solid angle's, within the pixel grid's error.
+        let s = sweep_scene(0, Shading::Phong, None);
+        let (w, h) = (320, 240);
+        let truth = analytic_sphere(&s, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        let covered = truth.iter().filter(|t| t.is_some()).count() as f64;
+        // Angular radius asin(r / d); on the image plane at unit distance the disc's radius
+        // is tan of it (the centre of the sphere is on the optical axis: eye looks at it).
+        let d = s.camera.eye.length() as f64;
+        let rho = (SWEEP_RADIUS / d).asin().tan();
+        let px_per_unit = h as f64 / 2.0 / (s.camera.fov_y as f64 / 2.0).tan();
+        let expected = std::f64::consts::PI * (rho * px_per_unit).powi(2);
+        assert!(
+            (covered - expected).abs() < 0.02 * expected,
+            "{covered} px vs {expected}"
+        );
+        // The centre pixel is lit (the key light is on the camera's side).
+        let centre = truth[(h / 2 * w + w / 2) as usize].unwrap();
+        assert!(centre.iter().any(|&c| c > 60), "{centre:?}");
+    }
+
+    #[test]
+    fn sweep_error_counts_silhouette_and_colour() {
+        let (w, h) = (4, 1);
+        let truth = vec![None, Some([10, 20, 30]), Some([0, 0, 0]), None];
+        let mut frame = Frame {
+            color: image::RgbaImage::new(w, h),
+            depth: vec![f32::INFINITY; 4],
+            triangle: vec![NO_TRIANGLE, 0, NO_TRIANGLE, 1],
+            stats: Default::default(),
+        };
+        frame.color.put_pixel(1, 0, image::Rgba([13, 20, 26, 255]));
+        let f = sweep_error(2, &frame, &truth);
+        assert_eq!(f.level, 2);
+        assert_eq!(f.disc_px, 2);
+        // Pixel 2: the disc without the mesh; pixel 3: the mesh outside the disc.
+        assert_eq!(f.silhouette_px, 2);
+        assert_eq!(f.shading_max_abs, 4);
+        assert!((f.shading_rmse - ((9.0 + 0.0 + 16.0) / 3.0f64).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table_and_json_have_every_key() {
+        let r = Record {
+            scene: "s".into(),
+            backend: "native".into(),
+            width: 2,
+            height: 1,
+            shading: "phong".into(),
+            lights: 4,
+            triangles: 3,
+            frames: 5,
+            ms_median: 1.0,
+            ms_min: 0.5,
+            ms_max: 2.0,
+            wall_ms_median: 3.0,
+            compile_ms: Some(9.0),
+            error: Some(ErrorFigures::default()),
+            native_coverage_diff_px: Some(1),
+            ..Default::default()
+        };
+        let v = serde_json::to_value(&r).unwrap();
+        for key in [
+            "scene",
+            "backend",
+            "width",
+            "height",
+            "shading",
+            "lights",
+            "triangles",
+            "frames",
+            "ms_median",
+            "ms_min",
+            "ms_max",
+            "compile_ms",
+            "stage_ms",
+            "error",
+            "native_coverage_diff_px",
+        ] {
+            assert!(v.get(key).is_some(), "missing {key}");
+        }
+        for key in [
+            "coverage_px",
+            "visibility_px",
+            "tie_px",
+            "max_abs",
+            "rmse",
+            "psnr",
+        ] {
+            assert!(v["error"].get(key).is_some(), "missing error.{key}");
+        }
+        let t = table(&[r]);
+        assert!(t.contains("native") && t.contains("1 px"), "{t}");
+    }
+
+    #[test]
+    fn plot_draws_with_and_without_a_font() {
+        let dir = std::env::temp_dir().join(format!("fiatlux-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let records: Vec<Record> = (0..3)
+            .flat_map(|level| {
+                ["flat", "phong"].map(|shading| Record {
+                    scene: format!("icosphere-L{level}"),
+                    backend: "gpu".into(),
+                    shading: shading.into(),
+                    ms_median: 1.0 + level as f64,
+                    sweep: Some(SweepFigures {
+                        level,
+                        silhouette_px: 1000 >> (3 * level),
+                        shading_rmse: 4.0 / (1 + level) as f64,
+                        ..Default::default()
+                    }),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let bare = dir.join("bare.png");
+        draw_plot(&records, &bare, false).unwrap();
+        assert_eq!(image::open(&bare).unwrap().width(), 1400);
+        let labelled = dir.join("labelled.png");
+        plot(&records, &labelled).unwrap();
+        assert!(labelled.exists());
+        assert!(draw_plot(&[], &bare, false).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

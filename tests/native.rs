@@ -1,0 +1,244 @@
+//! The native backend (the device's own graphics pipeline) against the compute path, with the
+//! validation layer on: coverage must agree pixel by pixel, except where a vertex snaps to a
+//! different sub-pixel step because Vulkan's viewport transform rounds differently in f32 from
+//! the contract's formula (src/raster.rs, step 4); every such pixel is re-derived here.
+
+use fiatlux::abi::NO_TRIANGLE;
+use fiatlux::gpu::native::NativeRenderer;
+use fiatlux::gpu::{Context, GpuRenderer};
+use fiatlux::scene::{procedural, Camera, Light, Material, Scene};
+use fiatlux::Frame;
+use glam::{Mat4, Vec3};
+use std::sync::Arc;
+
+fn renderers() -> (NativeRenderer, GpuRenderer) {
+    let ctx = Arc::new(
+        Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)"),
+    );
+    let native = NativeRenderer::with_context(ctx.clone()).expect("native renderer");
+    let gpu = GpuRenderer::with_context(ctx).expect("GPU renderer");
+    (native, gpu)
+}
+
+/// Snapped sub-pixel vertex of object-space point `p` under clip matrix `m`, in three ways:
+/// the contract's `roundEven((x/w + 1) * W*128)`; Vulkan's viewport transform
+/// `x_f = (W/2) x/w + W/2` followed by `roundEven(256 x_f)`; and the same as Mesa's draw
+/// module evaluates it on lavapipe, with `x * (1/w)` for the divide (llvmpipe's half-pixel
+/// offset, `roundEven(256 (x_f - 1/2)) + 128`, is exact and changes nothing).  The three agree
+/// except when a value lies within an f32 rounding error of a half sub-pixel step.
+fn snaps(m: &Mat4, p: Vec3, w: u32, h: u32) -> [[i64; 2]; 3] {
+    let m = m.to_cols_array_2d();
+    let c: Vec<f32> = (0..4)
+        .map(|k| ((m[0][k] * p.x + m[1][k] * p.y) + m[2][k] * p.z) + m[3][k])
+        .collect();
+    let (x, y) = (c[0] / c[3], c[1] / c[3]);
+    let r = 1.0 / c[3];
+    let (fw, fh) = (w as f32, h as f32);
+    let viewport = |ndc: f32, size: f32| (ndc * (size * 0.5) + size * 0.5) * 256.0;
+    [
+        [
+            ((x + 1.0) * (fw * 128.0)).round_ties_even() as i64,
+            ((y + 1.0) * (fh * 128.0)).round_ties_even() as i64,
+        ],
+        [
+            viewport(x, fw).round_ties_even() as i64,
+            viewport(y, fh).round_ties_even() as i64,
+        ],
+        [
+            viewport(c[0] * r, fw).round_ties_even() as i64,
+            viewport(c[1] * r, fh).round_ties_even() as i64,
+        ],
+    ]
+}
+
+/// Whether snapped triangle `v` covers the centre of pixel (x, y), by the top-left rule.
+fn covers(v: [[i64; 2]; 3], x: u32, y: u32) -> bool {
+    let e = |a: [i64; 2], b: [i64; 2], p: [i64; 2]| {
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+    };
+    let mut v = v;
+    let area = e(v[0], v[1], v[2]);
+    if area == 0 {
+        return false;
+    }
+    if area < 0 {
+        v.swap(1, 2); // interior on the positive side of every edge
+    }
+    let p = [256 * x as i64 + 128, 256 * y as i64 + 128];
+    (0..3).all(|i| {
+        let (a, b) = (v[i], v[(i + 1) % 3]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let f = e(a, b, p);
+        // With the interior positive (y down): a top edge runs in +x, a left edge in -y.
+        f > 0 || (f == 0 && (dy < 0 || (dy == 0 && dx > 0)))
+    })
+}
+
+/// Compares coverage; every pixel covered by one renderer and not the other must be explained
+/// by snapping: the triangle involved covers it as snapped by the contract exactly when the
+/// compute path shows it there, and as snapped by one of the viewport-transform variants
+/// exactly when native does.  Returns (differing pixels, covered pixels).
+fn check_coverage(scene: &Scene, w: u32, h: u32, native: &Frame, gpu: &Frame) -> (usize, usize) {
+    // Triangle id -> (object, triangle within it).
+    let mut owner = Vec::new();
+    for (i, o) in scene.objects.iter().enumerate() {
+        owner.extend((0..o.mesh.triangles.len()).map(|t| (i, t)));
+    }
+    let mut differ = 0;
+    for (i, (&n, &g)) in native.triangle.iter().zip(&gpu.triangle).enumerate() {
+        if (n == NO_TRIANGLE) == (g == NO_TRIANGLE) {
+            continue;
+        }
+        differ += 1;
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        let t = if n != NO_TRIANGLE { n } else { g };
+        let (object, k) = owner[t as usize];
+        let o = &scene.objects[object];
+        let m = fiatlux::raster::object_clip_matrix(scene, object, w, h);
+        let all = o.mesh.triangles[k].map(|v| snaps(&m, o.mesh.positions[v as usize], w, h));
+        let by = |way: usize| covers(all.map(|s| s[way]), x, y);
+        let (by_contract, by_viewport) = (by(0), [by(1), by(2)]);
+        assert!(
+            by_contract == (g == t) && by_viewport.contains(&(n == t)),
+            "pixel ({x}, {y}): native {n:#x}, compute {g:#x}; triangle {t} covers it by the \
+             contract's snapping: {by_contract}, by the viewport transform's (x/w, x*(1/w)): \
+             {by_viewport:?}"
+        );
+    }
+    let covered = gpu.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
+    (differ, covered)
+}
+
+/// Largest and mean colour difference (1/255 steps) where both show the same triangle.
+fn colour_difference(native: &Frame, gpu: &Frame) -> (u8, f64) {
+    let (mut max, mut sum, mut n) = (0u8, 0f64, 0u64);
+    for (i, (a, b)) in native.color.pixels().zip(gpu.color.pixels()).enumerate() {
+        if native.triangle[i] != gpu.triangle[i] || gpu.triangle[i] == NO_TRIANGLE {
+            continue;
+        }
+        for c in 0..3 {
+            let d = a[c].abs_diff(b[c]);
+            max = max.max(d);
+            sum += d as f64;
+        }
+        n += 3;
+    }
+    (max, sum / n.max(1) as f64)
+}
+
+fn run(name: &str, scene: &Scene, w: u32, h: u32) {
+    let (mut native, mut gpu) = renderers();
+    let n = native.render(scene, w, h).expect("native render");
+    let g = gpu.render(scene, w, h).expect("GPU render");
+    let (differ, covered) = check_coverage(scene, w, h, &n, &g);
+    let same_id = n
+        .triangle
+        .iter()
+        .zip(&g.triangle)
+        .filter(|(a, b)| a == b && **b != NO_TRIANGLE)
+        .count();
+    let (max, mean) = colour_difference(&n, &g);
+    eprintln!(
+        "{name} {w}x{h}: {covered} px covered, coverage differs at {differ} px (each explained \
+         by snapping), same triangle at {same_id} px, colour max {max}/255 mean {mean:.3}/255, \
+         native frame {:?} ms",
+        native.last_frame_ms()
+    );
+    assert!(covered > 0, "{name}: nothing drawn");
+    // Visibility may differ only at near-ties of depth (the two interpolate depth differently);
+    // on these scenes they are a handful of pixels on silhouettes and intersections.
+    assert!(
+        same_id as f64 >= 0.995 * covered as f64,
+        "{name}: only {same_id} of {covered} pixels show the same triangle"
+    );
+    // Both evaluate lighting.glsl in f32 from interpolated attributes; the interpolation
+    // differs (planes fitted by setup.comp vs lavapipe's), a few steps at highlights.
+    assert!(
+        max <= 16 && mean < 0.5,
+        "{name}: colour differs by up to {max}/255, mean {mean}"
+    );
+}
+
+#[test]
+fn default_scene_matches_the_compute_path() {
+    run("default_scene", &Scene::default_scene(), 320, 180);
+}
+
+/// One-sided faces seen from behind are culled by both; two-sided ones are lit from the side
+/// the viewer sees (gl_FrontFacing in native.frag), in both winding orders on screen.
+#[test]
+fn faces_seen_from_behind_cull_and_light_alike() {
+    let mut s = Scene::new(Camera::default());
+    s.lights.push(Light::point(
+        Vec3::new(2.0, 3.0, 4.0),
+        Vec3::ONE,
+        Vec3::new(1.0, 0.0, 0.02),
+    ));
+    let one = s.add_material(Material::plastic(Vec3::new(0.8, 0.3, 0.2)));
+    let two = s.add_material(Material {
+        two_sided: true,
+        ..Material::plastic(Vec3::new(0.2, 0.6, 0.9))
+    });
+    // plane() faces +y; rotated by +-90 degrees about x it faces the camera (+z) or away.
+    let toward = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let away = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    let at = |x: f32, y: f32| Mat4::from_translation(Vec3::new(x, y, 0.0));
+    s.add_object(procedural::plane(1.5, 1.5, 3), at(-1.0, 0.9) * toward, one);
+    s.add_object(procedural::plane(1.5, 1.5, 3), at(1.0, 0.9) * away, one); // culled
+    s.add_object(procedural::plane(1.5, 1.5, 3), at(-1.0, -0.9) * toward, two);
+    s.add_object(procedural::plane(1.5, 1.5, 3), at(1.0, -0.9) * away, two);
+    // A closed one-sided sphere cut by nothing, and a two-sided torus seen through its hole.
+    s.add_object(
+        procedural::uv_sphere(0.5, 24, 12),
+        Mat4::from_translation(Vec3::new(0.0, 0.0, 0.5)),
+        one,
+    );
+    s.add_object(
+        procedural::torus(0.6, 0.2, 24, 12),
+        Mat4::from_translation(Vec3::new(0.0, 0.0, -1.0)) * Mat4::from_rotation_x(0.4),
+        two,
+    );
+    run("faces_seen_from_behind", &s, 256, 192);
+}
+
+#[test]
+fn dense_mesh_at_an_odd_resolution() {
+    let mut s = Scene::new(Camera::default());
+    s.lights.push(Light::point(
+        Vec3::new(-3.0, 2.0, 5.0),
+        Vec3::splat(0.9),
+        Vec3::new(1.0, 0.0, 0.01),
+    ));
+    let m = s.add_material(Material::metal(Vec3::new(1.0, 0.8, 0.4)));
+    s.add_object(procedural::icosphere(1.8, 5), Mat4::from_rotation_y(0.3), m);
+    run("dense_icosphere", &s, 333, 211);
+}
+
+/// The Stanford bunny at 1920x1080 (skipped without the shared meshes): one pixel differs,
+/// where a vertex's y lands exactly half-way between two sub-pixel steps under the viewport
+/// transform (ties to even) but not under the contract's formula.
+#[test]
+fn stanford_bunny_full_hd() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/meshes/stanford_bunny/stanford-bunny.obj");
+    if !path.exists() {
+        eprintln!("skipping: {} is absent", path.display());
+        return;
+    }
+    let (scene, _) = Scene::from_obj(&path, 16.0 / 9.0).expect("bunny");
+    run("stanford_bunny", &scene, 1920, 1080);
+}
+
+/// The benchmark's procedural scenes at their own sizes: 100,000 two-sided triangles facing
+/// every way, and 64 spheres.
+#[test]
+fn benchmark_scenes() {
+    for spec in fiatlux::bench::default_set() {
+        if matches!(spec.source, fiatlux::bench::SceneSource::File(_)) {
+            continue;
+        }
+        let (w, h) = spec.size;
+        let (scene, _) = fiatlux::bench::load(&spec, w as f32 / h as f32).expect("scene");
+        run(&spec.name, &scene, w, h);
+    }
+}
