@@ -56,8 +56,8 @@ pub struct FrameStats {
 pub struct Frame {
     /// The shaded image.
     pub color: RgbaImage,
-    /// Depth z/w of the visible surface per pixel, row-major; 1.0... where nothing is drawn
-    /// the value is `f32::INFINITY`.
+    /// Depth z/w of the visible surface per pixel, row-major; `f32::INFINITY` where nothing
+    /// is drawn.
     pub depth: Vec<f32>,
     /// Id of the visible triangle per pixel, row-major; [`crate::abi::NO_TRIANGLE`] where none.
     pub triangle: Vec<u32>,

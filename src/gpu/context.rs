@@ -400,6 +400,42 @@ impl Context {
         })
     }
 
+    /// Submits the recorded command buffer `cmd`, waits for `fence` at most `timeout`, then
+    /// resets the fence.  `what` names the work in errors.
+    ///
+    /// # Safety
+    /// `cmd` must be a fully recorded command buffer of this context's pool, not in use, and
+    /// `fence` an unsignalled fence of this device that nothing else waits on.
+    pub(crate) unsafe fn submit_and_wait(
+        &self,
+        cmd: vk::CommandBuffer,
+        fence: vk::Fence,
+        timeout: std::time::Duration,
+        what: &str,
+    ) -> Result<()> {
+        let cmds = [cmd];
+        let submit = vk::SubmitInfo::default().command_buffers(&cmds);
+        // SAFETY: the caller guarantees `cmd` and `fence` are valid and idle.
+        unsafe {
+            self.device
+                .queue_submit(self.queue, &[submit], fence)
+                .map_err(vk_err(format!("submitting {what}")))?;
+            match self
+                .device
+                .wait_for_fences(&[fence], true, timeout.as_nanos() as u64)
+            {
+                Ok(()) => {}
+                Err(vk::Result::TIMEOUT) => {
+                    return Err(Error::Timeout(timeout, format!("waiting for {what}")))
+                }
+                Err(e) => return Err(vk_err(format!("waiting for {what}"))(e)),
+            }
+            self.device
+                .reset_fences(&[fence])
+                .map_err(vk_err(format!("resetting the fence of {what}")))
+        }
+    }
+
     /// Whether the validation layer is on.
     pub fn validating(&self) -> bool {
         self.messages.is_some()

@@ -5,7 +5,11 @@
 //! timestamp after each.  Buffers whose size depends on the scene's output (fan triangles,
 //! large triangles, bin entries) are sized from an estimate; the stages count exactly what they
 //! need, and when a count exceeds its buffer the renderer grows it and renders again, so no
-//! triangle is ever dropped.
+//! triangle is ever dropped.  A frame whose per-pixel buffers would exceed one storage-buffer
+//! binding is rendered in horizontal bands of whole tile rows.
+//!
+//! [`native::NativeRenderer`] draws the same scene through an ordinary graphics pipeline on the
+//! same device: the benchmark's baseline and an external check of coverage.
 
 mod buffer;
 mod context;
@@ -680,23 +684,8 @@ impl GpuRenderer {
                 .end_command_buffer(cmd)
                 .map_err(vk_err("ending the command buffer"))?;
 
-            let cmds = [cmd];
-            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-            device
-                .queue_submit(self.ctx.queue, &[submit], self.fence)
-                .map_err(vk_err("submitting the frame"))?;
-            let waited =
-                device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64);
-            match waited {
-                Ok(()) => {}
-                Err(vk::Result::TIMEOUT) => {
-                    return Err(Error::Timeout(self.timeout, "waiting for the frame".into()))
-                }
-                Err(e) => return Err(vk_err("waiting for the frame")(e)),
-            }
-            device
-                .reset_fences(&[self.fence])
-                .map_err(vk_err("resetting the fence"))?;
+            self.ctx
+                .submit_and_wait(cmd, self.fence, self.timeout, "the frame")?;
         }
         self.ctx.check_validation()?;
         Ok(self.buf(BIND_COUNTERS).read::<Counters>(1)?[0])

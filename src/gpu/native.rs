@@ -871,24 +871,8 @@ impl NativeRenderer {
             device
                 .end_command_buffer(cmd)
                 .map_err(vk_err("ending the native command buffer"))?;
-            let cmds = [cmd];
-            let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-            device
-                .queue_submit(self.ctx.queue, &[submit], self.fence)
-                .map_err(vk_err("submitting the native frame"))?;
-            match device.wait_for_fences(&[self.fence], true, self.timeout.as_nanos() as u64) {
-                Ok(()) => {}
-                Err(vk::Result::TIMEOUT) => {
-                    return Err(Error::Timeout(
-                        self.timeout,
-                        "waiting for the native frame".into(),
-                    ))
-                }
-                Err(e) => return Err(vk_err("waiting for the native frame")(e)),
-            }
-            device
-                .reset_fences(&[self.fence])
-                .map_err(vk_err("resetting the native fence"))?;
+            self.ctx
+                .submit_and_wait(cmd, self.fence, self.timeout, "the native frame")?;
         }
         self.ctx.check_validation()
     }
