@@ -270,6 +270,44 @@ pub struct Record {
     pub native_triangle_diff_px: Option<u64>,
     /// Sweep runs only: error against the analytic sphere.
     pub sweep: Option<SweepFigures>,
+    /// The frame's counters (compute path and reference).
+    pub counters: Option<CounterFigures>,
+}
+
+/// What a frame counted, as in the JSON records.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct CounterFigures {
+    /// Triangles in the scene.
+    pub triangles_in: u64,
+    /// Culled as back-facing.
+    pub culled_backface: u64,
+    /// Outside the frustum or a clip plane.
+    pub culled_frustum: u64,
+    /// Zero area, no pixel centre, or non-finite.
+    pub culled_degenerate: u64,
+    /// Needed clipping.
+    pub clipped: u64,
+    /// (triangle, tile) bin entries (compute path only).
+    pub bin_entries: u64,
+    /// Tiles with at least one entry (compute path only).
+    pub tiles_nonempty: u64,
+    /// Pixels shaded.
+    pub pixels_shaded: u64,
+}
+
+impl From<&crate::FrameStats> for CounterFigures {
+    fn from(s: &crate::FrameStats) -> Self {
+        CounterFigures {
+            triangles_in: s.triangles_in,
+            culled_backface: s.culled_backface,
+            culled_frustum: s.culled_frustum,
+            culled_degenerate: s.culled_degenerate,
+            clipped: s.clipped,
+            bin_entries: s.bin_entries,
+            tiles_nonempty: s.tiles_nonempty,
+            pixels_shaded: s.pixels_shaded,
+        }
+    }
 }
 
 /// Median, minimum and maximum of a sample.
@@ -717,6 +755,7 @@ fn bench_scene(
             compile_ms: r.gpu.as_ref().map(|g| g.1),
             stage_ms: stage_medians(&t.stages),
             error: Some(ErrorFigures::from(&a)),
+            counters: Some(CounterFigures::from(&t.frame.stats)),
             ..base.clone()
         });
     }
@@ -748,6 +787,7 @@ fn bench_scene(
             ms_min: s.min,
             ms_max: s.max,
             wall_ms_median: s.median,
+            counters: Some(CounterFigures::from(&want.stats)),
             ..base
         });
     }
