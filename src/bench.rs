@@ -853,7 +853,7 @@ pub(crate) fn analytic_sphere(
         p.truncate() / p.w
     };
     let material = &scene.materials[scene.objects[0].material];
-    let eye = cam.eye.as_dvec3();
+    let illumination = crate::reference::Illumination::new(scene);
     let mut out = Vec::with_capacity(w as usize * h as usize);
     for py in 0..h {
         for px in 0..w {
@@ -872,87 +872,11 @@ pub(crate) fn analytic_sphere(
             out.push(hit.map(|t| {
                 let p = o + d * t;
                 let n = (p - center) / radius;
-                illuminate_f64(scene, material, p, n, eye).map(raster::to_unorm8)
+                illumination.at(material, p, n).map(raster::to_unorm8)
             }));
         }
     }
     out
-}
-
-/// The illumination equation of the reference (see [`crate::reference`]) in f64 at point `p`
-/// with unit normal `n`, per channel, clamped to [0, 1].
-fn illuminate_f64(scene: &Scene, m: &Material, p: DVec3, n: DVec3, eye: DVec3) -> [f64; 3] {
-    let v = (eye - p).normalize();
-    let (ka, kd, ks) = (
-        m.ambient.as_dvec3(),
-        m.diffuse.as_dvec3(),
-        m.specular.as_dvec3(),
-    );
-    let shininess = m.shininess as f64;
-    let mut i = scene.ambient.as_dvec3() * ka;
-    for light in &scene.lights {
-        let (l, f, intensity) = match *light {
-            Light::Point {
-                position,
-                intensity,
-                attenuation,
-            } => {
-                let lv = position.as_dvec3() - p;
-                let d = lv.length();
-                if d <= 0.0 {
-                    continue;
-                }
-                let a = attenuation.as_dvec3();
-                (lv / d, 1.0 / (a.x + a.y * d + a.z * d * d), intensity)
-            }
-            Light::Spot {
-                position,
-                direction,
-                cutoff,
-                exponent,
-                intensity,
-                attenuation,
-            } => {
-                let lv = position.as_dvec3() - p;
-                let d = lv.length();
-                if d <= 0.0 {
-                    continue;
-                }
-                let l = lv / d;
-                let c = (-l).dot(direction.as_dvec3().normalize());
-                if c < (cutoff as f64).cos() {
-                    continue;
-                }
-                let a = attenuation.as_dvec3();
-                let falloff = if exponent == 0.0 {
-                    1.0
-                } else {
-                    c.max(0.0).powf(exponent as f64)
-                };
-                (l, falloff / (a.x + a.y * d + a.z * d * d), intensity)
-            }
-            Light::Directional {
-                direction,
-                intensity,
-            } => (-direction.as_dvec3().normalize(), 1.0, intensity),
-        };
-        let ndl = n.dot(l);
-        if ndl <= 0.0 {
-            continue;
-        }
-        let base = if m.blinn {
-            n.dot((l + v).normalize()).max(0.0)
-        } else {
-            (2.0 * ndl * n - l).dot(v).max(0.0)
-        };
-        let spec = if shininess == 0.0 {
-            1.0
-        } else {
-            base.powf(shininess)
-        };
-        i += f * intensity.as_dvec3() * (kd * ndl + ks * spec);
-    }
-    i.clamp(DVec3::ZERO, DVec3::ONE).to_array()
 }
 
 /// Silhouette and shading error of `frame` against the analytic sphere.

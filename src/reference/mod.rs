@@ -220,6 +220,32 @@ impl Reference {
     }
 }
 
+/// The reference's illumination equation on its own, for points that are not pixels of a
+/// rendered triangle (the benchmark's analytic sphere).
+pub struct Illumination {
+    lighting: shade::Lighting,
+}
+
+impl Illumination {
+    /// The lights, ambient intensity and eye of `scene`.
+    pub fn new(scene: &Scene) -> Self {
+        Illumination {
+            lighting: shade::Lighting::new(scene),
+        }
+    }
+
+    /// The equation at world point `p` with unit normal `n` for `material`, per channel,
+    /// clamped to [0, 1].
+    pub fn at(
+        &self,
+        material: &crate::scene::Material,
+        p: glam::DVec3,
+        n: glam::DVec3,
+    ) -> [f64; 3] {
+        shade::illuminate(&self.lighting, &shade::Surface::from(material), p, n)
+    }
+}
+
 /// Renders `scene` at `width` x `height` with the reference.
 pub fn render(scene: &Scene, width: u32, height: u32) -> Result<Frame> {
     Ok(Reference::new(scene, width, height)?.render())
