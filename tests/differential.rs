@@ -3,30 +3,9 @@
 
 mod common;
 
-use fiatlux::scene::{procedural, Camera, Light, Material, Mesh, Scene};
+use common::{lit, two_sided};
+use fiatlux::scene::{procedural, Camera, Material, Mesh, Scene};
 use glam::{Mat4, Vec3};
-
-fn lit(camera: Camera) -> Scene {
-    let mut s = Scene::new(camera);
-    s.lights.push(Light::point(
-        Vec3::new(3.0, 4.0, 5.0),
-        Vec3::new(1.0, 0.9, 0.8),
-        Vec3::new(1.0, 0.0, 0.01),
-    ));
-    s.lights.push(Light::point(
-        Vec3::new(-4.0, 1.0, 3.0),
-        Vec3::new(0.3, 0.4, 0.6),
-        Vec3::new(1.0, 0.05, 0.0),
-    ));
-    s
-}
-
-fn two_sided(m: Material) -> Material {
-    Material {
-        two_sided: true,
-        ..m
-    }
-}
 
 #[test]
 fn closed_sphere() {

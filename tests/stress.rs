@@ -16,6 +16,7 @@
 
 mod common;
 
+use common::{lit, two_sided};
 use fiatlux::abi::{MAX_VIEWPORT, NO_TRIANGLE, TILE_SIZE};
 use fiatlux::compare::{self, Agreement};
 use fiatlux::gpu::GpuRenderer;
@@ -221,29 +222,6 @@ fn enclosed_gaps(ids: &[u32], w: u32, h: u32, small: usize) -> (usize, usize) {
         }
     }
     (hole_px, regions)
-}
-
-/// A scene with the default camera and two point lights.
-fn lit(camera: Camera) -> Scene {
-    let mut s = Scene::new(camera);
-    s.lights.push(Light::point(
-        Vec3::new(3.0, 4.0, 5.0),
-        Vec3::new(1.0, 0.9, 0.8),
-        Vec3::new(1.0, 0.0, 0.01),
-    ));
-    s.lights.push(Light::point(
-        Vec3::new(-4.0, 1.0, 3.0),
-        Vec3::new(0.3, 0.4, 0.6),
-        Vec3::new(1.0, 0.05, 0.0),
-    ));
-    s
-}
-
-fn two_sided(m: Material) -> Material {
-    Material {
-        two_sided: true,
-        ..m
-    }
 }
 
 /// Ordered integer key of an f32 (negative values below positive ones), for bisection over

@@ -44,6 +44,7 @@
 
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
+use super::pipeline::single_set;
 use super::{SceneData, TIMEOUT_ENV};
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats};
@@ -492,29 +493,7 @@ impl NativeRenderer {
                     None,
                 )
                 .map_err(vk_err("creating the native pipeline layout"))?;
-            let sizes = [
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::UNIFORM_BUFFER)
-                    .descriptor_count(1),
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(3),
-            ];
-            self.pool = device
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&sizes),
-                    None,
-                )
-                .map_err(vk_err("creating the native descriptor pool"))?;
-            self.set = device
-                .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(self.pool)
-                        .set_layouts(&set_layouts),
-                )
-                .map_err(vk_err("allocating the native descriptor set"))?[0];
+            (self.pool, self.set) = single_set(device, self.set_layout, 3, "native ")?;
             self.render_pass = create_render_pass(device)?;
             let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;
             self.cull_back = cull_back;

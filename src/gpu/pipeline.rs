@@ -86,29 +86,7 @@ impl Pipelines {
                     None,
                 )
                 .map_err(vk_err("creating the pipeline layout"))?;
-            let sizes = [
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::UNIFORM_BUFFER)
-                    .descriptor_count(1),
-                vk::DescriptorPoolSize::default()
-                    .ty(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(BINDING_COUNT - 1),
-            ];
-            p.pool = device
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&sizes),
-                    None,
-                )
-                .map_err(vk_err("creating the descriptor pool"))?;
-            p.set = device
-                .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(p.pool)
-                        .set_layouts(&set_layouts),
-                )
-                .map_err(vk_err("allocating the descriptor set"))?[0];
+            (p.pool, p.set) = single_set(device, p.set_layout, BINDING_COUNT - 1, "")?;
             p.vertex = p.create("vertex", shaders::VERTEX)?;
             p.setup = p.create("setup", shaders::SETUP)?;
             p.binning = p.create("binning", shaders::BINNING)?;
@@ -148,6 +126,51 @@ impl Pipelines {
                 .map(|v| v[0])
                 .map_err(|(_, e)| vk_err(format!("creating the pipeline {name}"))(e))
         }
+    }
+}
+
+/// A descriptor pool holding exactly one set of `layout`, which has one uniform buffer and
+/// `storage` storage buffers; `what` qualifies the object names in errors.
+///
+/// # Safety
+/// `device` must be valid and `layout` created from it.
+pub(crate) unsafe fn single_set(
+    device: &ash::Device,
+    layout: vk::DescriptorSetLayout,
+    storage: u32,
+    what: &str,
+) -> Result<(vk::DescriptorPool, vk::DescriptorSet)> {
+    let sizes = [
+        vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(1),
+        vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::STORAGE_BUFFER)
+            .descriptor_count(storage),
+    ];
+    let layouts = [layout];
+    // SAFETY: the caller guarantees a valid device and layout; the create infos point at
+    // locals alive across the calls.
+    unsafe {
+        let pool = device
+            .create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(1)
+                    .pool_sizes(&sizes),
+                None,
+            )
+            .map_err(vk_err(format!("creating the {what}descriptor pool")))?;
+        let set = device
+            .allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default()
+                    .descriptor_pool(pool)
+                    .set_layouts(&layouts),
+            )
+            .map_err(|e| {
+                device.destroy_descriptor_pool(pool, None);
+                vk_err(format!("allocating the {what}descriptor set"))(e)
+            })?[0];
+        Ok((pool, set))
     }
 }
 

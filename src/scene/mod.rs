@@ -200,24 +200,23 @@ impl Light {
 
     /// Checks the parameters; `Err` says what is wrong.
     fn check(&self) -> std::result::Result<(), String> {
-        let attenuation_ok =
-            |a: &Vec3| a.is_finite() && a.min_element() >= 0.0 && a.max_element() > 0.0;
+        // What point and spot lights share: a position, an intensity and an attenuation.
+        let placed = |position: &Vec3, intensity: &Vec3, a: &Vec3| {
+            if !(position.is_finite() && intensity.is_finite()) {
+                Err("non-finite position or intensity".to_string())
+            } else if !(a.is_finite() && a.min_element() >= 0.0 && a.max_element() > 0.0) {
+                Err("attenuation (a, b, c) must be finite, >= 0 and not all zero".to_string())
+            } else {
+                Ok(())
+            }
+        };
         let direction_ok = |d: &Vec3| d.is_finite() && d.length() > 0.0;
         match self {
             Light::Point {
                 position,
                 intensity,
                 attenuation,
-            } => {
-                if !(position.is_finite() && intensity.is_finite()) {
-                    return Err("non-finite position or intensity".into());
-                }
-                if !attenuation_ok(attenuation) {
-                    return Err(
-                        "attenuation (a, b, c) must be finite, >= 0 and not all zero".into(),
-                    );
-                }
-            }
+            } => placed(position, intensity, attenuation)?,
             Light::Spot {
                 position,
                 direction,
@@ -226,9 +225,7 @@ impl Light {
                 intensity,
                 attenuation,
             } => {
-                if !(position.is_finite() && intensity.is_finite()) {
-                    return Err("non-finite position or intensity".into());
-                }
+                placed(position, intensity, attenuation)?;
                 if !direction_ok(direction) {
                     return Err("spot direction must be finite and non-zero".into());
                 }
@@ -237,11 +234,6 @@ impl Light {
                 }
                 if !(exponent.is_finite() && *exponent >= 0.0) {
                     return Err(format!("spot exponent {exponent} must be finite and >= 0"));
-                }
-                if !attenuation_ok(attenuation) {
-                    return Err(
-                        "attenuation (a, b, c) must be finite, >= 0 and not all zero".into(),
-                    );
                 }
             }
             Light::Directional {

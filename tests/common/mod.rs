@@ -4,8 +4,9 @@
 use fiatlux::compare::{self, Agreement};
 use fiatlux::gpu::{Context, GpuRenderer};
 use fiatlux::reference::Reference;
-use fiatlux::scene::Scene;
+use fiatlux::scene::{Camera, Light, Material, Scene};
 use fiatlux::Frame;
+use glam::Vec3;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -99,5 +100,29 @@ pub fn shared_mesh(relative: &str) -> Option<PathBuf> {
             p.display()
         );
         None
+    }
+}
+
+/// A scene with `camera` and two point lights.
+pub fn lit(camera: Camera) -> Scene {
+    let mut s = Scene::new(camera);
+    s.lights.push(Light::point(
+        Vec3::new(3.0, 4.0, 5.0),
+        Vec3::new(1.0, 0.9, 0.8),
+        Vec3::new(1.0, 0.0, 0.01),
+    ));
+    s.lights.push(Light::point(
+        Vec3::new(-4.0, 1.0, 3.0),
+        Vec3::new(0.3, 0.4, 0.6),
+        Vec3::new(1.0, 0.05, 0.0),
+    ));
+    s
+}
+
+/// `m`, drawn from both sides.
+pub fn two_sided(m: Material) -> Material {
+    Material {
+        two_sided: true,
+        ..m
     }
 }
