@@ -384,6 +384,7 @@ impl Screen {
             normals: vec![Vec3::Z; positions.len()],
             positions,
             triangles: triangles.to_vec(),
+            polygon_edges: Vec::new(),
         }
     }
 
@@ -924,6 +925,7 @@ fn reaching_1e5(scr: &Screen) -> Mesh {
         normals: vec![Vec3::Z; positions.len()],
         positions,
         triangles,
+        polygon_edges: Vec::new(),
     }
 }
 
@@ -963,6 +965,7 @@ fn range_vertices_at_1e5_pixels() {
         positions: mk(&[(-far, -far), (far, 0.0), (0.0, far)], 0.0),
         normals: vec![Vec3::Z; 3],
         triangles: vec![[0, 1, 2]],
+        polygon_edges: Vec::new(),
     };
     let r = diff(
         &mut gpu,
@@ -994,6 +997,7 @@ fn range_vertices_at_1e5_pixels() {
                 positions: positions.clone(),
                 normals: vec![Vec3::Z; 4],
                 triangles: tris.to_vec(),
+                polygon_edges: Vec::new(),
             };
             scr.scene_with(m, flat_material())
         };
@@ -1044,6 +1048,7 @@ fn range_shading_of_triangles_reaching_1e5_pixels() {
             positions,
             normals: vec![Vec3::Z; 4],
             triangles: vec![[0, 1, 2], [1, 0, 3]],
+            polygon_edges: Vec::new(),
         };
         scenes.push((format!("pair {i}"), scr.scene_with(m, flat_material())));
     }
@@ -1658,6 +1663,7 @@ fn density_million_subpixel_triangles_in_one_tile() {
         normals: vec![Vec3::Z; positions.len()],
         positions,
         triangles: tris.iter().map(|(t, _)| *t).collect(),
+        polygon_edges: Vec::new(),
     };
     let s = scr.scene_with(mesh, flat_material());
     let built = t.elapsed().as_secs_f64();
@@ -1719,6 +1725,7 @@ fn density_overlapping_screen_size_triangles() {
         positions,
         normals: Vec::new(),
         triangles,
+        polygon_edges: Vec::new(),
     };
     mesh.compute_vertex_normals();
     let s = scr.scene_with(mesh, flat_material());
@@ -1804,6 +1811,7 @@ fn density_bins_beyond_one_binding() {
             positions: positions[..3].to_vec(),
             normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
+            polygon_edges: Vec::new(),
         };
         fiatlux::reference::render(&scr.scene_with(m, flat_material()), w, h).unwrap()
     };
@@ -1811,6 +1819,7 @@ fn density_bins_beyond_one_binding() {
         normals: vec![Vec3::Z; positions.len()],
         positions,
         triangles,
+        polygon_edges: Vec::new(),
     };
     let s = scr.scene_with(mesh, flat_material());
     let built = t.elapsed().as_secs_f64();
@@ -2240,6 +2249,7 @@ fn degenerate_zero_area_and_repeated_indices() {
         positions,
         normals: Vec::new(),
         triangles,
+        polygon_edges: Vec::new(),
     };
     mesh.compute_vertex_normals();
     let mut s = lit(Camera::default());
@@ -2279,6 +2289,7 @@ fn degenerate_empty_mesh_and_scene() {
             positions: vec![Vec3::ZERO; 3],
             normals: vec![Vec3::Z; 3],
             triangles: vec![],
+            polygon_edges: Vec::new(),
         },
         Mat4::IDENTITY,
         m,

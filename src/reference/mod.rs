@@ -286,6 +286,7 @@ mod tests {
                 .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
                 .collect(),
             positions,
+            polygon_edges: Vec::new(),
         }
     }
 

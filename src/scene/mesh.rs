@@ -73,6 +73,11 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Triangles as three indices into `positions`, counter-clockwise seen from the front.
     pub triangles: Vec<[u32; 3]>,
+    /// Which edges of each triangle are edges of the polygon it was cut from (what a
+    /// wireframe draws): bit k of entry i is set when edge (`triangles[i][k]`,
+    /// `triangles[i][(k + 1) % 3]`) is a polygon edge, not a diagonal added by triangulation.
+    /// Empty means every edge of every triangle is a polygon edge (a pure triangle mesh).
+    pub polygon_edges: Vec<u8>,
 }
 
 /// Largest deviation of a normal's length from 1 that [`Mesh::validate`] accepts.
@@ -98,6 +103,7 @@ impl Mesh {
             positions,
             normals: Vec::new(),
             triangles,
+            polygon_edges: Vec::new(),
         };
         mesh.check_not_empty()?;
         mesh.check_positions()?;
@@ -106,11 +112,14 @@ impl Mesh {
         Ok(mesh)
     }
 
-    /// Checks the mesh: finite positions, unit normals, indices in range.
+    /// Checks the mesh: finite positions, unit normals, indices in range, polygon edge flags
+    /// in step with the triangles.
     ///
     /// In detail: at least one triangle, every position finite, exactly one normal per
     /// position, every normal finite and of unit length within 1e-3, every index below the
-    /// number of positions.  The message names the first offending vertex or triangle.
+    /// number of positions, and [`Mesh::polygon_edges`] either empty or one entry per
+    /// triangle with no bit above 0b111.  The message names the first offending vertex or
+    /// triangle.
     ///
     /// ```
     /// use fiatlux::scene::procedural;
@@ -136,7 +145,53 @@ impl Mesh {
                 ));
             }
         }
-        self.check_indices()
+        self.check_indices()?;
+        self.check_polygon_edges()
+    }
+
+    /// The polygon-edge bits of triangle `i` (see [`Mesh::polygon_edges`]); 0b111 when the list is empty.
+    ///
+    /// Panics when the list is not empty and `i` is not a triangle index (a mesh that passes
+    /// [`Mesh::validate`] has one entry per triangle).
+    ///
+    /// ```
+    /// use fiatlux::scene::procedural;
+    /// // A plane of one cell: the quad a, b, d, c cut into the triangles (a, c, b) and
+    /// // (b, c, d) along its diagonal from b to c.
+    /// let quad = procedural::plane(1.0, 1.0, 1);
+    /// assert_eq!(quad.triangles, vec![[0, 2, 1], [1, 2, 3]]);
+    /// // Triangle 0: edges 0 (a-c) and 2 (b-a) are quad edges, edge 1 (c-b) is the diagonal.
+    /// assert_eq!(quad.polygon_edge_flags(0), 0b101);
+    /// // Triangle 1: edge 0 (b-c) is the diagonal, edges 1 (c-d) and 2 (d-b) are quad edges.
+    /// assert_eq!(quad.polygon_edge_flags(1), 0b110);
+    ///
+    /// // A pure triangle mesh keeps the list empty: every edge counts.
+    /// let ico = procedural::icosphere(1.0, 0);
+    /// assert!(ico.polygon_edges.is_empty());
+    /// assert_eq!(ico.polygon_edge_flags(7), 0b111);
+    /// ```
+    pub fn polygon_edge_flags(&self, i: usize) -> u8 {
+        if self.polygon_edges.is_empty() {
+            0b111
+        } else {
+            self.polygon_edges[i]
+        }
+    }
+
+    fn check_polygon_edges(&self) -> Result<(), String> {
+        let (flags, triangles) = (self.polygon_edges.len(), self.triangles.len());
+        if flags != 0 && flags != triangles {
+            return Err(format!(
+                "mesh has polygon edge flags for {flags} triangles, but {triangles} triangles"
+            ));
+        }
+        match self.polygon_edges.iter().position(|&f| f > 0b111) {
+            Some(t) => Err(format!(
+                "triangle {t} has polygon edge flags {:#b}, which have bits above 0b111",
+                self.polygon_edges[t]
+            )),
+            None => Ok(()),
+        }
     }
 
     fn check_not_empty(&self) -> Result<(), String> {
@@ -192,6 +247,7 @@ impl Mesh {
     ///     positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z],
     ///     normals: Vec::new(),
     ///     triangles: vec![[0, 1, 2]],
+    ///     polygon_edges: Vec::new(),
     /// };
     /// mesh.compute_vertex_normals();
     /// // The isolated vertex 3 still gets a unit normal.
@@ -246,6 +302,7 @@ impl Mesh {
     ///     positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
     ///     normals: vec![Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, Vec3::NAN],
     ///     triangles: vec![[0, 1, 2]],
+    ///     polygon_edges: Vec::new(),
     /// };
     /// mesh.repair_normals();
     /// assert_eq!(mesh.normals, vec![Vec3::Z; 3]);
@@ -554,8 +611,11 @@ mod tests {
                 let d = tris[1][2];
                 tris[0] = [a, b, d];
                 tris[1] = [b, c, d];
+                // The diagonal b-d is edge 1 of the first triangle, edge 2 of the second.
+                cube.polygon_edges[2 * f..2 * f + 2].copy_from_slice(&[0b101, 0b011]);
             }
         }
+        cube.validate().unwrap();
         cube.compute_vertex_normals();
         for (p, n) in cube.positions.iter().zip(&cube.normals) {
             assert!(
@@ -594,6 +654,7 @@ mod tests {
             positions,
             normals: Vec::new(),
             triangles: vec![[0, 1, 2], [0, 0, 0], [0, 1, 3]],
+            polygon_edges: Vec::new(),
         };
         mesh.compute_vertex_normals();
         mesh.validate().unwrap();
@@ -964,6 +1025,7 @@ mod tests {
                 positions: positions.clone(),
                 normals: Vec::new(),
                 triangles: triangles.clone(),
+                polygon_edges: Vec::new(),
             };
             mesh.compute_normals(kind);
             mesh.validate().unwrap();
@@ -1015,6 +1077,60 @@ mod tests {
             .validate()
             .unwrap_err()
             .contains("23 normals for 24 positions"));
+    }
+
+    #[test]
+    fn validate_checks_the_polygon_edge_flags() {
+        let mut mesh = procedural::cube(1.0);
+        assert_eq!(mesh.polygon_edges.len(), 12);
+        mesh.validate().unwrap();
+
+        let mut bad = mesh.clone();
+        bad.polygon_edges.pop();
+        let e = bad.validate().unwrap_err();
+        assert!(e.contains("11") && e.contains("12 triangles"), "{e}");
+        bad.polygon_edges.extend([0b011, 0b110]);
+        assert!(bad.validate().is_err());
+
+        let mut bad = mesh.clone();
+        bad.polygon_edges[4] = 8;
+        let e = bad.validate().unwrap_err();
+        assert!(e.contains("triangle 4") && e.contains("0b1000"), "{e}");
+
+        // Any combination of the three edge bits is fine, and so is no list at all.
+        mesh.polygon_edges[4] = 0b111;
+        mesh.polygon_edges[5] = 0;
+        mesh.validate().unwrap();
+        mesh.polygon_edges.clear();
+        mesh.validate().unwrap();
+        assert!((0..12).all(|i| mesh.polygon_edge_flags(i) == 0b111));
+    }
+
+    #[test]
+    fn normals_keep_the_polygon_edge_flags_with_their_triangles() {
+        // The welded cube with the procedural cube's flags: the crease split rewrites
+        // indices but keeps triangle order, so the flags still belong to their triangles.
+        let mut welded = welded_cube();
+        welded.polygon_edges = procedural::cube(2.0).polygon_edges;
+        for kind in [
+            NormalKind::Average,
+            NormalKind::AreaWeighted,
+            NormalKind::AngleWeighted,
+            NormalKind::Crease { degrees: 30.0 },
+        ] {
+            let mut mesh = welded.clone();
+            mesh.compute_normals(kind);
+            mesh.validate().unwrap();
+            assert_eq!(mesh.polygon_edges, welded.polygon_edges, "{kind:?}");
+        }
+        let mut mesh = welded.clone();
+        mesh.normals.clear();
+        mesh.repair_normals();
+        assert_eq!(mesh.polygon_edges, welded.polygon_edges);
+        assert!(Mesh::from_triangles(welded.positions, welded.triangles)
+            .unwrap()
+            .polygon_edges
+            .is_empty());
     }
 
     #[test]

@@ -1,9 +1,11 @@
 //! OBJ + MTL loading.
 //!
-//! tobj does the parsing and the fan triangulation.  Its errors carry no line number and it
-//! accepts things a renderer cannot use (NaN coordinates, `l` polylines turned into
-//! polygons, ...), so the file first goes through an own line-by-line scan that
-//! checks every `v`, `vn` and `f` line and reports the first bad one with its line number.
+//! tobj does the parsing; polygons are fan-triangulated here, exactly as tobj would, so that
+//! each triangle can record which of its edges belong to the polygon (see
+//! [`Mesh::polygon_edges`]).  tobj's errors carry no line number and it accepts things a
+//! renderer cannot use (NaN coordinates, `l` polylines turned into polygons, ...), so the
+//! file first goes through an own line-by-line scan that checks every `v`, `vn` and `f` line
+//! and reports the first bad one with its line number.
 //! The scan also hands tobj a normalized copy of the text: comments stripped, vertex colours
 //! and texture coordinates (not used by the renderer) removed, face indices made absolute.
 //! That way the known inputs on which tobj errors out without a reason (or panics, such as
@@ -61,9 +63,12 @@ pub fn load_obj(path: &Path) -> Result<ObjModel> {
 
 /// Loads an OBJ file and the MTL libraries it names (relative to the OBJ file's folder).
 ///
-/// Polygons are fan-triangulated; points and lines are ignored.  Normals are chosen by
-/// `options` (by default: kept from the file, computed where it has none; see
-/// [`LoadOptions::normals`]).  Every returned mesh passes [`Mesh::validate`].
+/// Polygons are fan-triangulated (face `v0 v1 ... v(n-1)` becomes the triangles
+/// `v0 vk v(k+1)`, in order), with [`Mesh::polygon_edges`] marking the edges that are the
+/// polygon's rather than the fan's diagonals (left empty for a mesh of triangles only);
+/// points and lines are ignored.  Normals are chosen by `options` (by default: kept from
+/// the file, computed where it has none; see [`LoadOptions::normals`]).  Every returned
+/// mesh passes [`Mesh::validate`].
 ///
 /// Errors are [`Error::Load`], with the line number where the problem is on one line: an
 /// unreadable or binary file, a malformed or non-finite vertex, a face index that is 0, not
@@ -109,8 +114,10 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         reported: RefCell::new(HashSet::new()),
         failed: Cell::new(false),
     };
+    // Polygons come back whole, so that `fan_triangulate` knows which triangle edges are
+    // the polygon's.
     let tobj_options = tobj::LoadOptions {
-        triangulate: true,
+        triangulate: false,
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
@@ -159,15 +166,12 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
-        let triangles: Vec<[u32; 3]> = m
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
+        let (triangles, polygon_edges) = fan_triangulate(&m.indices, &m.face_arities);
         let mut mesh = Mesh {
             positions,
             normals: Vec::new(),
             triangles,
+            polygon_edges,
         };
         if let Some(kind) = options.normals {
             // Asked for explicitly: the file's normals, complete or not, are not used.
@@ -205,6 +209,45 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         materials,
         warnings,
     })
+}
+
+/// Cuts the faces of a tobj mesh loaded without triangulation into triangles, the way
+/// tobj's own triangulation does: face `[v0, v1, ..., v(n-1)]` becomes the fan
+/// `(v0, vk, v(k+1))` for k = 1..n-2.  Returns the triangles and their
+/// [`Mesh::polygon_edges`]: of fan triangle k, edge 1 (vk to vk+1) is always a polygon edge,
+/// edge 0 (v0 to vk) only for the first triangle, edge 2 (vk+1 to v0) only for the last.
+/// The flags are left empty when every face is a triangle.
+///
+/// `arities` holds the corner count of each face, or is empty when all faces are
+/// triangles.  The scan drops faces of fewer than three corners, so every face yields at
+/// least one triangle; should one slip through, it yields none, as tobj's fan would.
+fn fan_triangulate(indices: &[u32], arities: &[u32]) -> (Vec<[u32; 3]>, Vec<u8>) {
+    if arities.is_empty() {
+        let triangles = indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        return (triangles, Vec::new());
+    }
+    let corners: usize = arities.iter().map(|&n| n as usize).sum();
+    let mut triangles = Vec::with_capacity(corners.saturating_sub(2 * arities.len()));
+    let mut flags = Vec::with_capacity(triangles.capacity());
+    let mut start = 0;
+    for &n in arities {
+        let n = n as usize;
+        let Some(face) = indices.get(start..start + n) else {
+            break;
+        };
+        start += n;
+        for k in 1..n.saturating_sub(1) {
+            triangles.push([face[0], face[k], face[k + 1]]);
+            flags.push(u8::from(k == 1) | 0b010 | (u8::from(k + 1 == n - 1) << 2));
+        }
+    }
+    if flags.iter().all(|&f| f == 0b111) {
+        flags.clear();
+    }
+    (triangles, flags)
 }
 
 /// The file as text, or why it is not: control bytes mean a binary file, then it must be
@@ -703,6 +746,101 @@ mod tests {
         let model =
             load_text("v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nf 1 2 3 4 5\n").unwrap();
         assert_eq!(model.triangle_count(), 3);
+    }
+
+    #[test]
+    fn polygon_edges_mark_the_faces_outlines() {
+        // A quad (vertices 1-4) and a pentagon (vertices 5-9) in one object.
+        let text =
+            format!("{QUAD}v 3 0 0\nv 4 0 0\nv 5 1 0\nv 4 2 0\nv 3 1 0\nf 1 2 3 4\nf 5 6 7 8 9\n");
+        let model = load_text(&text).unwrap();
+        assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+        let mesh = &model.meshes[0].0;
+        mesh.validate().unwrap();
+        assert_eq!(mesh.triangles.len(), 2 + 3);
+        assert_eq!(mesh.polygon_edges, vec![0b011, 0b110, 0b011, 0b010, 0b110]);
+        // The fans: each face's first corner with each pair of neighbouring later corners.
+        let corners: Vec<[Vec3; 3]> = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| mesh.positions[i as usize]))
+            .collect();
+        let v = |x: f32, y: f32| Vec3::new(x, y, 0.0);
+        assert_eq!(
+            corners,
+            vec![
+                [v(0.0, 0.0), v(1.0, 0.0), v(1.0, 1.0)],
+                [v(0.0, 0.0), v(1.0, 1.0), v(0.0, 1.0)],
+                [v(3.0, 0.0), v(4.0, 0.0), v(5.0, 1.0)],
+                [v(3.0, 0.0), v(5.0, 1.0), v(4.0, 2.0)],
+                [v(3.0, 0.0), v(4.0, 2.0), v(3.0, 1.0)],
+            ]
+        );
+        // Triangles among polygons are all outline; a recomputation that splits vertices
+        // keeps the flags with their triangles.
+        let text = format!("{QUAD}f 1 2 3\nf 1 3 4 2\n");
+        let path = TempDir::new("edges");
+        let path = path.write("mixed.obj", text);
+        let flat = LoadOptions {
+            normals: Some(NormalKind::Crease { degrees: 0.0 }),
+        };
+        for options in [LoadOptions::default(), flat] {
+            let mesh = &load_obj_with(&path, &options).unwrap().meshes[0].0;
+            mesh.validate().unwrap();
+            assert_eq!(mesh.polygon_edges, vec![0b111, 0b011, 0b110]);
+        }
+
+        // Only triangles: no flags, every edge counts.
+        let model = load_text(&format!("{QUAD}f 1 2 3\nf 1 3 4\n")).unwrap();
+        let mesh = &model.meshes[0].0;
+        assert!(mesh.polygon_edges.is_empty());
+        assert_eq!(mesh.polygon_edge_flags(1), 0b111);
+    }
+
+    #[test]
+    fn own_fan_matches_the_triangulation_of_tobj() {
+        // Triangles, quads, larger polygons, repeated corners, normals and several objects:
+        // the same vertices and triangles as tobj's own triangulation gives.
+        let text = "v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nvn 1 0 0\n\
+                    o a\nf 1 2 3 4 5 6\nf 6 5 4//1\nf 2//2 3//1 4//2 5//1\nf 1 1 2 3\n\
+                    o b\nf 3 4 5\nf 1 2 3 4 5\no c\nf 6 5 4\n";
+        let mut warnings = Vec::new();
+        let prepared = prepare_obj(text, &mut warnings).unwrap();
+        let load = |triangulate: bool| {
+            let options = tobj::LoadOptions {
+                triangulate,
+                single_index: true,
+                ignore_points: true,
+                ignore_lines: true,
+            };
+            tobj::load_obj_buf(&mut prepared.text.as_bytes(), &options, |_| {
+                Err(tobj::LoadError::OpenFileFailed)
+            })
+            .unwrap()
+            .0
+        };
+        let (theirs, ours) = (load(true), load(false));
+        assert_eq!(theirs.len(), 3);
+        assert_eq!(ours.len(), 3);
+        for (t, o) in theirs.iter().zip(&ours) {
+            assert_eq!(t.mesh.positions, o.mesh.positions, "{}", t.name);
+            assert_eq!(t.mesh.normals, o.mesh.normals, "{}", t.name);
+            let (triangles, flags) = fan_triangulate(&o.mesh.indices, &o.mesh.face_arities);
+            let expected: Vec<[u32; 3]> = t
+                .mesh
+                .indices
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect();
+            assert_eq!(triangles, expected, "{}", t.name);
+            assert!(flags.is_empty() || flags.len() == triangles.len());
+        }
+        // Object c is a single triangle; a and b have polygons.
+        assert!(
+            fan_triangulate(&ours[2].mesh.indices, &ours[2].mesh.face_arities)
+                .1
+                .is_empty()
+        );
     }
 
     #[test]

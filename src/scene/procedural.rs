@@ -5,6 +5,11 @@
 //! closed ones ([`uv_sphere`], [`icosphere`], [`torus`]) share their vertices, so they are
 //! watertight: every edge belongs to exactly two triangles, traversed in opposite directions.
 //!
+//! The meshes made of quads ([`plane`], [`cube`], [`torus`] and the bands of [`uv_sphere`])
+//! cut each quad into two triangles and mark the diagonal as no polygon edge in
+//! [`Mesh::polygon_edges`], so a wireframe shows the quads; [`icosphere`] and
+//! [`triangle_soup`] are made of triangles and leave the list empty.
+//!
 //! Counts are clamped to a sensible range (documented per function) so that no argument can
 //! produce a degenerate topology or vertex indices that overflow `u32`.  Sizes are used as
 //! given: they should be finite and positive.
@@ -55,8 +60,11 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
 
     let south = 1 + segments * (rings - 1);
     let ring = |r: u32, s: u32| 1 + r * segments + s % segments;
+    // The pole caps are true triangles; each quad between two rings is cut along its
+    // diagonal a-d, edge 2 of the first triangle and edge 0 of the second.
     for s in 0..segments {
         mesh.triangles.push([0, ring(0, s), ring(0, s + 1)]);
+        mesh.polygon_edges.push(0b111);
     }
     for r in 0..rings - 2 {
         for s in 0..segments {
@@ -64,11 +72,13 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
             let (c, d) = (ring(r + 1, s), ring(r + 1, s + 1));
             mesh.triangles.push([a, c, d]);
             mesh.triangles.push([a, d, b]);
+            mesh.polygon_edges.extend([0b011, 0b110]);
         }
     }
     for s in 0..segments {
         mesh.triangles
             .push([ring(rings - 2, s), south, ring(rings - 2, s + 1)]);
+        mesh.polygon_edges.push(0b111);
     }
     mesh
 }
@@ -140,6 +150,7 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
         positions: dirs.iter().map(|n| *n * radius).collect(),
         normals: dirs,
         triangles,
+        polygon_edges: Vec::new(),
     }
 }
 
@@ -169,8 +180,11 @@ pub fn cube(size: f32) -> Mesh {
                 mesh.positions.push((n + u * du + v * dv) * h);
                 mesh.normals.push(n);
             }
+            // Cut along the diagonal base-(base + 2): edge 2 of the first triangle, edge 0 of
+            // the second.
             mesh.triangles.push([base, base + 1, base + 2]);
             mesh.triangles.push([base, base + 2, base + 3]);
+            mesh.polygon_edges.extend([0b011, 0b110]);
         }
     }
     mesh
@@ -205,8 +219,10 @@ pub fn plane(width: f32, depth: f32, segments: u32) -> Mesh {
             let (c, d) = (index(i, j + 1), index(i + 1, j + 1));
             // Seen from +Y (x right, z toward the viewer's bottom) a -> c -> b is
             // counter-clockwise: (c - a) x (b - a) = +Y.
+            // The diagonal c-b is edge 1 of the first triangle, edge 0 of the second.
             mesh.triangles.push([a, c, b]);
             mesh.triangles.push([b, c, d]);
+            mesh.polygon_edges.extend([0b101, 0b110]);
         }
     }
     mesh
@@ -247,8 +263,10 @@ pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
             let c = index(i + 1, j + 1);
             let d = index(i, j + 1);
             // Around the tube (j) then along the ring (i) is counter-clockwise from outside.
+            // The diagonal c-a is edge 2 of the first triangle, edge 0 of the second.
             mesh.triangles.push([a, d, c]);
             mesh.triangles.push([a, c, b]);
+            mesh.polygon_edges.extend([0b011, 0b110]);
         }
     }
     mesh
@@ -285,6 +303,7 @@ pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
         positions: Vec::with_capacity(count * 3),
         normals: Vec::with_capacity(count * 3),
         triangles: Vec::with_capacity(count),
+        polygon_edges: Vec::new(),
     };
     for t in 0..count as u32 {
         let centre = Vec3::new(
@@ -340,6 +359,7 @@ impl SplitMix64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashSet;
 
     /// Every directed edge appears once and its reverse once: each undirected edge is shared
     /// by exactly two triangles that traverse it in opposite directions.
@@ -530,6 +550,114 @@ mod tests {
                 .sum();
             assert!((area - 8.0).abs() < 1e-5, "{area}");
         }
+    }
+
+    /// The set bits of all polygon edge flags.
+    fn polygon_edge_bits(mesh: &Mesh) -> u32 {
+        (0..mesh.triangles.len())
+            .map(|i| mesh.polygon_edge_flags(i).count_ones())
+            .sum()
+    }
+
+    /// The undirected edges a wireframe of `mesh` draws.
+    fn wire_edges(mesh: &Mesh) -> HashSet<(u32, u32)> {
+        let mut edges = HashSet::new();
+        for (i, t) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                if mesh.polygon_edge_flags(i) & (1 << k) != 0 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    edges.insert((a.min(b), a.max(b)));
+                }
+            }
+        }
+        edges
+    }
+
+    /// Triangles `first..` come in pairs, each a quad cut along a diagonal: the one edge the
+    /// two triangles share is the diagonal, unflagged in both, and every other edge is a
+    /// polygon edge.
+    fn assert_quad_pairs(mesh: &Mesh, first: usize, pairs: usize) {
+        for q in 0..pairs {
+            let (i, j) = (first + 2 * q, first + 2 * q + 1);
+            let edge = |t: usize, k: usize| {
+                let tri = mesh.triangles[t];
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                (a.min(b), a.max(b))
+            };
+            for (t, other) in [(i, j), (j, i)] {
+                let flags = mesh.polygon_edge_flags(t);
+                for k in 0..3 {
+                    let shared = (0..3).any(|m| edge(other, m) == edge(t, k));
+                    assert_eq!(
+                        flags & (1 << k) == 0,
+                        shared,
+                        "triangle {t} edge {k}: flags {flags:#05b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn quad_meshes_flag_their_diagonals() {
+        let c = cube(2.0);
+        assert_eq!(c.polygon_edges.len(), c.triangles.len());
+        assert_eq!(polygon_edge_bits(&c), 6 * 4);
+        assert_quad_pairs(&c, 0, 6);
+        // Every wireframe edge is a cube edge, of length 2, never a face diagonal.
+        for (a, b) in wire_edges(&c) {
+            let d = c.positions[a as usize].distance(c.positions[b as usize]);
+            assert!((d - 2.0).abs() < 1e-6, "{a}-{b}: {d}");
+        }
+        assert_eq!(wire_edges(&c).len(), 24);
+
+        for s in [1, 3] {
+            let p = plane(4.0, 2.0, s);
+            assert_eq!(p.polygon_edges.len(), p.triangles.len());
+            assert_eq!(polygon_edge_bits(&p), 4 * s * s);
+            assert_quad_pairs(&p, 0, (s * s) as usize);
+            // The grid lines: s + 1 rows and columns of s edges each.
+            assert_eq!(wire_edges(&p).len() as u32, 2 * s * (s + 1));
+            for (a, b) in wire_edges(&p) {
+                let d = p.positions[b as usize] - p.positions[a as usize];
+                assert!(d.x == 0.0 || d.z == 0.0, "{a}-{b} is not a grid line");
+            }
+        }
+
+        for (segments, sides) in [(3, 3), (24, 12)] {
+            let t = torus(1.5, 0.4, segments, sides);
+            assert_eq!(t.polygon_edges.len(), t.triangles.len());
+            assert_eq!(polygon_edge_bits(&t), 4 * segments * sides);
+            assert_quad_pairs(&t, 0, (segments * sides) as usize);
+            // Around the ring and around the tube, one edge each per vertex.
+            assert_eq!(wire_edges(&t).len() as u32, 2 * segments * sides);
+        }
+
+        for (segments, rings) in [(3, 2), (4, 3), (32, 16)] {
+            let s = uv_sphere(1.0, segments, rings);
+            assert_eq!(s.polygon_edges.len(), s.triangles.len());
+            // Caps of true triangles, quads between the rings.
+            let (caps, quads) = (2 * segments, segments * (rings - 2));
+            assert_eq!(polygon_edge_bits(&s), 3 * caps + 4 * quads);
+            assert!(s.polygon_edges[..segments as usize]
+                .iter()
+                .chain(&s.polygon_edges[(segments + 2 * quads) as usize..])
+                .all(|&f| f == 0b111));
+            assert_quad_pairs(&s, segments as usize, quads as usize);
+            // `rings` edges along each meridian, `segments` around each of the inner rings.
+            assert_eq!(
+                wire_edges(&s).len() as u32,
+                segments * rings + segments * (rings - 1)
+            );
+        }
+    }
+
+    #[test]
+    fn triangle_meshes_have_no_polygon_edge_flags() {
+        assert!(icosphere(1.0, 2).polygon_edges.is_empty());
+        let soup = triangle_soup(10, 3, 1.0, 0.1);
+        assert!(soup.polygon_edges.is_empty());
+        assert_eq!(polygon_edge_bits(&soup), 3 * 10);
     }
 
     #[test]
