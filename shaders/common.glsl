@@ -21,6 +21,11 @@ layout(std430, set = 0, binding = BIND_LARGE) buffer LargeBlock { uint large[]; 
 layout(std430, set = 0, binding = BIND_BINS) buffer BinsBlock { uvec2 bins[]; };
 layout(std430, set = 0, binding = BIND_DEPTH) buffer DepthBlock { uint64_t depth_id[]; };
 layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; };
+layout(std430, set = 0, binding = BIND_EDGES) readonly buffer EdgesBlock { uint edges[]; };
+
+// Push constants of the dispatches over a range of input vertices or triangles (vertex, setup:
+// the host dispatches each run of objects not culled whole, see Skips::mesh_frustum).
+#define RANGE_PUSH layout(push_constant) uniform Range { uint range_mode; uint range_first; uint range_count; }
 
 // Index of this workgroup when a dispatch larger than MAX_GROUPS_X was folded into a second
 // axis (see indirect.comp and the host's dispatch helper).

@@ -49,16 +49,28 @@ void main() {
     TriInterp ti = interp[r.tri];
     vec3 dp = ti.depth.xyz;
     uint64_t id = uint64_t(r.tri);
+    bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
+    // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
+    // minimum over the pixel rectangle [lo, hi] is at a corner.
+    bool covered = false;
+    if ((frame.skips & SKIP_COVERED_TILES) != 0u) {
+        i64vec3 X0 = e.A * (int64_t(lo.x) * 256l + 128l), X1 = e.A * (int64_t(hi.x) * 256l + 128l);
+        i64vec3 Y0 = e.B * (int64_t(lo.y) * 256l + 128l) + e.C, Y1 = e.B * (int64_t(hi.y) * 256l + 128l) + e.C;
+        i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
+        covered = all(greaterThanEqual(m, i64vec3(0l)));
+    }
 
     for (int y = lo.y; y <= hi.y; ++y) {
         // The span of row y, exactly: for each edge, A*(256x + 128) + (B*Y + C) >= 0 solved
         // for the integer x.
         int64_t Y = int64_t(y) * 256l + 128l;
         int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
-        i64vec3 R = e.B * Y + e.C;
-        span(e.A.x, R.x, x0, x1);
-        span(e.A.y, R.y, x0, x1);
-        span(e.A.z, R.z, x0, x1);
+        if (!covered) {
+            i64vec3 R = e.B * Y + e.C;
+            span(e.A.x, R.x, x0, x1);
+            span(e.A.y, R.y, x0, x1);
+            span(e.A.z, R.z, x0, x1);
+        }
         float row = dp.y * (float(y) + 0.5 - ti.origin.y) + dp.z;
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
@@ -66,7 +78,7 @@ void main() {
             // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
             d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
             uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
-            atomicMin(depth_id[base + uint(x)], key);
+            if (write) atomicMin(depth_id[base + uint(x)], key);
         }
     }
 }

@@ -4,6 +4,21 @@
 // their cone; directional lights have no attenuation.  No specular where N.L <= 0.
 // Consumes: frame (eye, ambient, light count), lights[].
 
+// What the scene uses (SPEC_* in src/abi_defs.rs).  The host specialises the stages that
+// include this file (vertex, setup, shade) to the scene, so that what it does not use compiles out; the defaults are the general
+// variant, which handles every scene.
+layout(constant_id = SPEC_POINT) const bool HAS_POINT = true;
+layout(constant_id = SPEC_SPOT) const bool HAS_SPOT = true;
+layout(constant_id = SPEC_DIRECTIONAL) const bool HAS_DIRECTIONAL = true;
+layout(constant_id = SPEC_SPECULAR) const bool HAS_SPECULAR = true;
+layout(constant_id = SPEC_ATTENUATION) const bool HAS_ATTENUATION = true;
+layout(constant_id = SPEC_FLAT) const bool HAS_FLAT = true;
+layout(constant_id = SPEC_GOURAUD) const bool HAS_GOURAUD = true;
+layout(constant_id = SPEC_PHONG) const bool HAS_PHONG = true;
+layout(constant_id = SPEC_TOON) const bool HAS_TOON = true;
+layout(constant_id = SPEC_WIRE) const bool HAS_WIRE = true;
+layout(constant_id = SPEC_BLINN) const bool HAS_BLINN = true;
+
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {
     return n == 0.0 ? 1.0 : pow(x, n);
@@ -13,11 +28,14 @@ float power(float x, float n) {
 vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
     vec3 V = normalize(frame.eye.xyz - P);
     vec3 I = frame.ambient.rgb * m.ka.rgb;
-    bool blinn = (m.mode.y & MATERIAL_BLINN) != 0u;
+    bool blinn = HAS_BLINN && (m.mode.y & MATERIAL_BLINN) != 0u;
+    // With one light kind in the scene the kind is a constant and its branches fold away.
+    const bool one_kind = int(HAS_POINT) + int(HAS_SPOT) + int(HAS_DIRECTIONAL) <= 1;
+    const uint only_kind = HAS_SPOT ? LIGHT_SPOT : (HAS_DIRECTIONAL ? LIGHT_DIRECTIONAL : LIGHT_POINT);
     for (uint k = 0u; k < frame.light_count; ++k) {
         // Fields are read one by one, only where the light's kind uses them: every load is
         // paid per lane on lavapipe.
-        uint kind = lights[k].kind;
+        uint kind = one_kind ? only_kind : lights[k].kind;
         vec3 L;
         float f = 1.0;
         if (kind == LIGHT_DIRECTIONAL) {
@@ -27,8 +45,10 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
             float d = length(Lv);
             if (!(d > 0.0)) continue;  // light on the surface: no direction
             L = Lv / d;
-            vec3 att = lights[k].attenuation.xyz;
-            f = 1.0 / (att.x + att.y * d + att.z * d * d);
+            if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0): f = 1 exactly
+                vec3 att = lights[k].attenuation.xyz;
+                f = 1.0 / (att.x + att.y * d + att.z * d * d);
+            }
             if (kind == LIGHT_SPOT) {
                 vec4 axis = lights[k].direction;
                 float c = dot(-L, axis.xyz);
@@ -38,15 +58,19 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
         }
         float ndl = dot(N, L);
         if (ndl <= 0.0) continue;
-        float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
-        float spec = power(base, m.ks.w);
-        if (m.mode.x == SHADING_TOON) {
+        float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
+        if (HAS_SPECULAR) {
+            float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
+            spec = power(base, m.ks.w);
+        }
+        if (HAS_TOON && m.mode.x == SHADING_TOON) {
             // Cel bands: diffuse rounded up to the next level, specular down.
             float bands = float(m.mode.z);
             ndl = ceil(ndl * bands) / bands;
             spec = floor(spec * bands) / bands;
         }
-        I += f * lights[k].intensity.rgb * (m.kd.rgb * ndl + m.ks.rgb * spec);
+        vec3 term = HAS_SPECULAR ? m.kd.rgb * ndl + m.ks.rgb * spec : m.kd.rgb * ndl;
+        I += f * lights[k].intensity.rgb * term;
     }
     return clamp(I, 0.0, 1.0);
 }

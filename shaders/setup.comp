@@ -2,6 +2,7 @@
 // setup stage: one invocation per input triangle.
 // Consumes: indices, clip[] (from vertex), vertices[].object and objects[] (culling mode and
 // material); for flat materials world[] (from vertex), materials and lights.
+// With a wireframe, edges[] (polygon-edge bits) too.
 // Produces: raster[] (snapped, oriented fan triangles, appended at counters.raster_count) and
 // interp[t] (perspective-correct interpolation and depth planes of input triangle t, and the
 // colour of a flat-shaded triangle).
@@ -36,25 +37,37 @@ ivec2 snap(vec4 c) {
 
 // Contract step 5: culls a fan triangle or appends it to raster[].  Returns its
 // pixel box, empty (min > max) when culled; sets `back` when it faces away, and `reason` to
-// OUTCOME_BACKFACE when culled for that.
+// OUTCOME_BACKFACE when culled for that.  With a skip turned off (frame.skips), a triangle that
+// skip would cull is appended anyway, flagged RASTER_DISCARD so that fill does all its work
+// but writes nothing, and counts as culled.
 ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, inout uint reason) {
     const ivec4 culled = ivec4(0, 0, -1, -1);
     int64_t area = int64_t(b.x - a.x) * int64_t(c.y - a.y) - int64_t(b.y - a.y) * int64_t(c.x - a.x);
-    if (area == 0l) return culled;                  // zero area
+    uint flags = 0u;
     if (area > 0l) {
         back = true;
         if (cull_back) {                            // back-facing, one-sided material
             reason = OUTCOME_BACKFACE;
-            return culled;
+            if ((frame.skips & SKIP_BACKFACE) != 0u) return culled;
+            flags = RASTER_DISCARD;
         }
-    } else {
+    } else if (area < 0l) {
         ivec2 tmp = b; b = c; c = tmp;              // orient: interior has positive edge functions
     }
     ivec4 bb = pixel_bbox(a, b, c);
-    if (bb.x > bb.z || bb.y > bb.w) return culled;  // covers no pixel centre of the viewport
+    if (area == 0l || bb.x > bb.z || bb.y > bb.w) { // zero area, or no pixel centre of the viewport
+        if ((frame.skips & SKIP_DEGENERATE) != 0u) return culled;
+        // Measured only: the pixels whose squares the vertices span.
+        ivec2 lo = max(min(a, min(b, c)) >> SUBPIXEL_BITS, ivec2(0, int(frame.band_y0)));
+        ivec2 hi = min(max(a, max(b, c)) >> SUBPIXEL_BITS,
+                       ivec2(int(frame.width) - 1, int(frame.band_y0 + frame.band_rows) - 1));
+        if (lo.x > hi.x || lo.y > hi.y) return culled;
+        bb = ivec4(lo, hi);
+        flags = RASTER_DISCARD;
+    }
     uint slot = atomicAdd(counters.raster_count, 1u);
-    if (slot < frame.raster_capacity) raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, 0u, bb);
-    return bb;
+    if (slot < frame.raster_capacity) raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, flags, bb);
+    return flags == 0u ? bb : culled;
 }
 
 // Interpolation planes of input triangle t: depth z/w and b_i/w are affine in screen space, so
@@ -94,13 +107,14 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
     interp[t].origin = vec4(o, 0.0, 0.0);
     interp[t].material = material;
-    interp[t].flags = back ? INTERP_BACK : 0u;
+    uint edge_bits = HAS_WIRE && frame.wire_mode != WIRE_OFF ? edges[t] << INTERP_EDGE_SHIFT : 0u;
+    interp[t].flags = (back ? INTERP_BACK : 0u) | edge_bits;
     interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
     interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
     interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
     interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
     MaterialGpu m = materials[material];
-    if (m.mode.x == SHADING_FLAT) {
+    if (HAS_FLAT && m.mode.x == SHADING_FLAT) {
         // One colour per triangle, evaluated here once instead of at every pixel: the equation
         // at the centroid with the face normal (counter-clockwise front; negated for back faces).
         uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
@@ -125,8 +139,9 @@ uint setup_triangle(uint t, out bool clipped) {
     if (any(isnan(c0)) || any(isnan(c1)) || any(isnan(c2)) ||
         any(isinf(c0)) || any(isinf(c1)) || any(isinf(c2))) return OUTCOME_DEGENERATE;
     // Off the view frustum's sides entirely: nothing to draw (skips clipping work).
-    if ((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w) ||
-        (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w)) {
+    if ((frame.skips & SKIP_TRI_FRUSTUM) != 0u &&
+        ((c0.x > c0.w && c1.x > c1.w && c2.x > c2.w) || (c0.x < -c0.w && c1.x < -c1.w && c2.x < -c2.w) ||
+        (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w))) {
         return OUTCOME_FRUSTUM;
     }
     uint object = vertices[i0].object;
@@ -226,10 +241,13 @@ void count(uint value, uint which) {
     }
 }
 
+RANGE_PUSH;
+
 void main() {
-    uint t = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    uint t = range_first + k;  // triangles of one run of objects the host did not cull
     bool clipped = false;
-    uint outcome = t < frame.triangle_count ? setup_triangle(t, clipped) : OUTCOME_NONE;
+    uint outcome = k < range_count ? setup_triangle(t, clipped) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
     count(outcome == OUTCOME_BACKFACE ? 1u : 0u, OUTCOME_BACKFACE);
     count(outcome == OUTCOME_FRUSTUM ? 1u : 0u, OUTCOME_FRUSTUM);

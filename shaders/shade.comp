@@ -3,16 +3,20 @@
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
 // (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
-// The material's model picks where the equation (lighting.glsl) is evaluated.
+// The material's model picks where the equation (lighting.glsl) is evaluated; a wireframe is
+// blended over the result (or over the background) near the triangle's polygon edges.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 void shade_pixel(uvec2 px);
+float wire_weight(uint t, vec3 l, uint flags);
+vec3 shade_surface(uint t, vec3 b, uint flags);
 
 void main() {
-    uint tile = tile_list[linear_group()];
+    // With the empty-tile skip off, every tile of the band gets a workgroup.
+    uint tile = (frame.skips & SKIP_EMPTY_TILES) != 0u ? tile_list[linear_group()] : linear_group();
     // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     px.y += frame.band_y0;
@@ -34,11 +38,36 @@ void shade_pixel(uvec2 px) {
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.
     vec3 l = vec3(dot(interp[t].l0.xyz, d), dot(interp[t].l1.xyz, d), dot(interp[t].l2.xyz, d));
     vec3 b = l / (l.x + l.y + l.z);
+    uint flags = interp[t].flags;
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags);
+    if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
+    color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
+}
 
+// Weight of the wireframe colour at a pixel where the planes of triangle t have the values l
+// (b_i / w).  The edge opposite vertex j is the line l_j = 0, and l_j is affine in
+// screen space, so |l_j| / |grad l_j| is the pixel centre's distance to it in pixels, exactly
+// the distance to the projected input edge, however the triangle was clipped.
+float wire_weight(uint t, vec3 l, uint flags) {
+    uint bits = flags >> INTERP_EDGE_SHIFT;
+    float dist = 1e30;
+    // Edge k runs from vertex k to k + 1: opposite vertex (k + 2) % 3.
+    vec2 g0 = interp[t].l0.xy, g1 = interp[t].l1.xy, g2 = interp[t].l2.xy;
+    if ((bits & 2u) != 0u && dot(g0, g0) > 0.0) dist = min(dist, abs(l.x) / length(g0));
+    if ((bits & 4u) != 0u && dot(g1, g1) > 0.0) dist = min(dist, abs(l.y) / length(g1));
+    if ((bits & 1u) != 0u && dot(g2, g2) > 0.0) dist = min(dist, abs(l.z) / length(g2));
+    return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
+}
+
+// The lit colour of triangle t at perspective-correct barycentrics b.
+vec3 shade_surface(uint t, vec3 b, uint flags) {
     uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
     uint mi = interp[t].material;
-    uint shading = materials[mi].mode.x;
-    float side = (interp[t].flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
+    // With one shading model in the scene the model is a constant and the others fold away.
+    const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;
+    const uint only_model = HAS_FLAT ? SHADING_FLAT : (HAS_GOURAUD ? SHADING_GOURAUD : SHADING_PHONG);
+    uint shading = one_model ? only_model : materials[mi].mode.x;
+    float side = (flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
     if (shading == SHADING_GOURAUD) {
         vec3 c0 = side > 0.0 ? world[i0].color_front.rgb : world[i0].color_back.rgb;
@@ -60,5 +89,5 @@ void shade_pixel(uvec2 px) {
         }
         I = illuminate(materials[mi], P, len > 0.0 ? side * N / len : vec3(0.0));
     }
-    color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
+    return I;
 }

@@ -6,10 +6,12 @@
 #include "common.glsl"
 #include "lighting.glsl"
 layout(local_size_x = WG_SIZE) in;
+RANGE_PUSH;
 
 void main() {
-    uint i = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    if (i >= frame.vertex_count) return;
+    uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    if (k >= range_count) return;
+    uint i = range_first + k;  // vertices of one run of objects the host did not cull
     VertexIn v = vertices[i];
     mat4 m = objects[v.object].mvp;
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
@@ -28,7 +30,7 @@ void main() {
     world[i].position = vec4(wp.xyz, 1.0);
     world[i].normal = vec4(wn, 0.0);
     uint material = objects[v.object].material;
-    if (materials[material].mode.x == SHADING_GOURAUD) {
+    if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.
         vec3 n = normalize(wn);

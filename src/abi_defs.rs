@@ -50,6 +50,56 @@ macro_rules! with_abi {
                 OBJECT_CULL_BACK: u32 = 1;
                 /// TriInterp.flags bit: the triangle faces away (drawn because two-sided).
                 INTERP_BACK: u32 = 1;
+                /// TriInterp.flags: bits INTERP_EDGE_SHIFT + k are the triangle's polygon-edge
+                /// bits (edge k runs from vertex k to vertex k + 1), copied from edges[] by
+                /// setup when a wireframe is drawn.
+                INTERP_EDGE_SHIFT: u32 = 1;
+                /// FrameUniforms.skips bit: cull back faces of one-sided materials (else they
+                /// are binned and filled, and fill discards them).
+                SKIP_BACKFACE: u32 = 1;
+                /// FrameUniforms.skips bit: cull triangles beyond one side of the frustum
+                /// before clipping.
+                SKIP_TRI_FRUSTUM: u32 = 2;
+                /// FrameUniforms.skips bit: cull zero-area and no-pixel-centre triangles (else
+                /// they are binned over the tiles their vertices span, and fill discards them).
+                SKIP_DEGENERATE: u32 = 4;
+                /// FrameUniforms.skips bit: shade only tiles with bin entries.
+                SKIP_EMPTY_TILES: u32 = 8;
+                /// FrameUniforms.skips bit: fill covered tiles without solving row spans.
+                SKIP_COVERED_TILES: u32 = 16;
+                /// RasterTri.flags bit: work done only to measure a skip; fill writes nothing.
+                RASTER_DISCARD: u32 = 1;
+                /// Specialization constant ids: the scene has point lights.
+                SPEC_POINT: u32 = 0;
+                /// The scene has spot lights.
+                SPEC_SPOT: u32 = 1;
+                /// The scene has directional lights.
+                SPEC_DIRECTIONAL: u32 = 2;
+                /// Some material has a non-zero k_s.
+                SPEC_SPECULAR: u32 = 3;
+                /// Some point or spot light has an attenuation other than (1, 0, 0).
+                SPEC_ATTENUATION: u32 = 4;
+                /// Some material is flat-shaded.
+                SPEC_FLAT: u32 = 5;
+                /// Some material is Gouraud-shaded.
+                SPEC_GOURAUD: u32 = 6;
+                /// Some material is Phong- or toon-shaded (interpolated normals).
+                SPEC_PHONG: u32 = 7;
+                /// Some material is toon-shaded.
+                SPEC_TOON: u32 = 8;
+                /// A wireframe is drawn.
+                SPEC_WIRE: u32 = 9;
+                /// Some material uses Blinn-Phong.
+                SPEC_BLINN: u32 = 10;
+                /// Number of specialization constants.
+                SPEC_COUNT: u32 = 11;
+                /// FrameUniforms.wire_mode: no wireframe.
+                WIRE_OFF: u32 = 0;
+                /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
+                WIRE_OVER: u32 = 1;
+                /// FrameUniforms.wire_mode: polygon edges alone: visible surfaces take the
+                /// background colour, so hidden lines are removed.
+                WIRE_ALONE: u32 = 2;
                 /// setup outcome of an input triangle: at least one fan triangle drawn.
                 OUTCOME_DRAWN: u32 = 0;
                 /// setup outcome: culled as back-facing.
@@ -111,8 +161,10 @@ macro_rules! with_abi {
                 BIND_DEPTH: u32 = 15;
                 /// shade -> host: RGBA8 per pixel.
                 BIND_COLOR: u32 = 16;
+                /// Input triangles' polygon-edge bits, one uint each (see INTERP_EDGE_SHIFT).
+                BIND_EDGES: u32 = 17;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 17;
+                BINDING_COUNT: u32 = 18;
 
                 /// Push constant of indirect.comp: fill Counters.args_raster.
                 INDIRECT_RASTER: u32 = 0;
@@ -155,6 +207,14 @@ macro_rules! with_abi {
                     band_y0: uint,
                     /// Rows in the band; the per-pixel buffers hold width * band_rows.
                     band_rows: uint,
+                    /// WIRE_* mode of the wireframe.
+                    wire_mode: uint,
+                    /// SKIP_* bits: which skips are on.
+                    skips: uint,
+                    /// Unused.
+                    pad1: uint,
+                    /// Unused.
+                    pad2: uint,
                     /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
                     /// where the guard band is |x_ndc| <= guard x.
                     ndc_scale: vec4,
@@ -164,6 +224,8 @@ macro_rules! with_abi {
                     background: vec4,
                     /// Camera position in world space (xyz).
                     eye: vec4,
+                    /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
+                    wire: vec4,
                 }
                 /// One input vertex, in object space.
                 struct VertexIn {
@@ -264,8 +326,8 @@ macro_rules! with_abi {
                     y2: int,
                     /// Id of the input triangle it came from.
                     tri: uint,
-                    /// Unused.
-                    pad: uint,
+                    /// RASTER_* flags.
+                    flags: uint,
                     /// Pixel bounding box of the covered pixel centres, inclusive,
                     /// clamped to the viewport: (xmin, ymin, xmax, ymax).
                     bbox: ivec4,

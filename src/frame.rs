@@ -41,6 +41,9 @@ pub struct FrameStats {
     pub culled_degenerate: u64,
     /// Input triangles that needed clipping (near, far or guard band).
     pub clipped: u64,
+    /// Objects culled whole by their bounding sphere (GPU only); their triangles count in
+    /// `culled_frustum`.
+    pub meshes_culled: u64,
     /// (triangle, tile) bin entries (GPU only).
     pub bin_entries: u64,
     /// Tiles with at least one bin entry (GPU only).

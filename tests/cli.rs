@@ -146,3 +146,53 @@ fn impossible_resolutions_are_one_line_errors() {
         }
     }
 }
+
+#[test]
+fn wireframe_alone_and_over_from_the_command_line() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lecture-specular.json");
+    let size = ["--width", "160", "--height", "90", "--backend", "cpu"];
+    let render = |extra: &[&str], name: &str| {
+        let out = tmp(name);
+        let mut args = vec!["render", "--scene", scene, "--out", out.to_str().unwrap()];
+        args.extend_from_slice(&size);
+        args.extend_from_slice(extra);
+        let (ok, err) = fiatlux(&args);
+        assert!(ok, "{err}");
+        image::open(&out).unwrap().to_rgba8()
+    };
+    let shaded = render(&[], "wire-none.png");
+    let alone = render(
+        &["--shading", "wireframe", "--wire-color", "1,0,0"],
+        "wire-alone.png",
+    );
+    let over = render(
+        &["--wire-width", "2", "--wire-color", "1,0,0"],
+        "wire-over.png",
+    );
+    // Alone: only background, red lines and their blends with the background.
+    let bg = alone.get_pixel(0, 0).0;
+    assert!(alone
+        .pixels()
+        .all(|p| p.0[1] <= bg[1] && p.0[2] <= bg[2] && p.0[0] >= bg[0]));
+    assert!(alone.pixels().filter(|p| p.0[0] > 128).count() > 200);
+    // Over: the shaded image where no line is, and red lines.
+    let changed = shaded
+        .pixels()
+        .zip(over.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 500 && changed < 160 * 90 / 2,
+        "{changed} pixels changed"
+    );
+    let (ok, err) = fiatlux(&[
+        "render",
+        "--wire-width",
+        "0",
+        "--out",
+        tmp("w0.png").to_str().unwrap(),
+    ]);
+    assert!(!ok && error_line(&err).contains("wireframe width"), "{err}");
+    let (ok, err) = fiatlux(&["render", "--wire-color", "2,0,0"]);
+    assert!(!ok && err.contains("0..1"), "{err}");
+}

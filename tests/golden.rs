@@ -6,7 +6,7 @@ mod common;
 
 use fiatlux::reference::Reference;
 use fiatlux::scene::file::load_scene;
-use fiatlux::scene::{Light, Scene, Shading};
+use fiatlux::scene::{Light, Scene, Shading, Wireframe};
 use glam::Vec3;
 use std::path::PathBuf;
 
@@ -49,8 +49,8 @@ fn golden(name: &str, scene: &Scene) {
 }
 
 #[test]
-fn lecture_sequence_ambient_diffuse_specular() {
-    for step in ["ambient", "diffuse", "specular"] {
+fn lecture_sequence_wireframe_ambient_diffuse_specular() {
+    for step in ["wireframe", "ambient", "diffuse", "specular"] {
         golden(&format!("lecture_{step}"), &lecture(step));
     }
 }
@@ -133,5 +133,21 @@ fn gouraud_against_phong_on_a_coarse_sphere() {
             m.shininess = 80.0;
         }
         golden(&format!("coarse_sphere_{}", shading.name()), &s);
+    }
+}
+
+#[test]
+fn wireframe_over_each_shading_model() {
+    for shading in [Shading::Flat, Shading::Phong] {
+        let mut s = lecture("specular");
+        for m in &mut s.materials {
+            m.shading = shading;
+        }
+        s.wireframe = Some(Wireframe {
+            width: 1.0,
+            color: Vec3::ZERO,
+            alone: false,
+        });
+        golden(&format!("wireframe_over_{}", shading.name()), &s);
     }
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{Context as _, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use fiatlux::scene::{Scene, Shading};
+use fiatlux::scene::{Scene, Shading, Wireframe};
 use fiatlux::{Backend, Frame};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,16 +32,32 @@ enum ShadingArg {
     Phong,
     /// Toon (cel) shading with 4 bands.
     Toon,
+    /// The polygon edges alone, hidden lines removed (see --wire-width, --wire-color).
+    Wireframe,
 }
 
-impl From<ShadingArg> for Shading {
-    fn from(s: ShadingArg) -> Self {
-        match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-            ShadingArg::Toon => Shading::Toon { bands: 4 },
+impl ShadingArg {
+    /// The surface model, `None` for the wireframe alone.
+    fn surface(self) -> Option<Shading> {
+        match self {
+            ShadingArg::Flat => Some(Shading::Flat),
+            ShadingArg::Gouraud => Some(Shading::Gouraud),
+            ShadingArg::Phong => Some(Shading::Phong),
+            ShadingArg::Toon => Some(Shading::Toon { bands: 4 }),
+            ShadingArg::Wireframe => None,
         }
+    }
+}
+
+/// Parses "R,G,B" with each channel in 0..1.
+fn parse_rgb(s: &str) -> std::result::Result<glam::Vec3, String> {
+    let c: Vec<f32> = s
+        .split(',')
+        .map(|v| v.trim().parse::<f32>().map_err(|e| format!("`{v}`: {e}")))
+        .collect::<std::result::Result<_, _>>()?;
+    match c[..] {
+        [r, g, b] if c.iter().all(|v| (0.0..=1.0).contains(v)) => Ok(glam::Vec3::new(r, g, b)),
+        _ => Err("expected R,G,B with each channel in 0..1".into()),
     }
 }
 
@@ -100,9 +116,17 @@ enum Command {
         /// Output PNG.
         #[arg(long, default_value = "fiatlux.png")]
         out: PathBuf,
-        /// Shading model for every material (otherwise each material's own, Phong by default).
+        /// Shading model for every material (otherwise each material's own, Phong by default);
+        /// `wireframe` draws the polygon edges alone.
         #[arg(long, value_enum)]
         shading: Option<ShadingArg>,
+        /// Draw the polygon edges, this many pixels wide, over the shaded image (or set the
+        /// width of `--shading wireframe`).
+        #[arg(long)]
+        wire_width: Option<f32>,
+        /// Wireframe line colour, as R,G,B in 0..1.
+        #[arg(long, value_parser = parse_rgb)]
+        wire_color: Option<glam::Vec3>,
         /// Frames to render and time (the median is reported; the GPU compiles its shaders
         /// in a warm-up first, timed on its own).
         #[arg(long, default_value_t = 1)]
@@ -222,11 +246,32 @@ fn run(cli: Cli) -> Result<()> {
             out,
             frames,
             shading,
+            wire_width,
+            wire_color,
         } => {
             let mut scene = load(&mesh, &scene, width, height)?;
-            if let Some(shading) = shading {
-                for m in &mut scene.materials {
-                    m.shading = shading.into();
+            match shading.map(ShadingArg::surface) {
+                Some(Some(model)) => {
+                    for m in &mut scene.materials {
+                        m.shading = model;
+                    }
+                }
+                Some(None) => {
+                    let w = scene.wireframe.get_or_insert_with(Default::default);
+                    w.alone = true;
+                }
+                None => {}
+            }
+            if wire_width.is_some() || wire_color.is_some() {
+                let w = scene.wireframe.get_or_insert(Wireframe {
+                    alone: false,
+                    ..Default::default()
+                });
+                if let Some(width) = wire_width {
+                    w.width = width;
+                }
+                if let Some(c) = wire_color {
+                    w.color = c;
                 }
             }
             let frame = match backend {

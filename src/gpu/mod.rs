@@ -16,12 +16,14 @@ mod context;
 pub mod native;
 mod pipeline;
 mod shaders;
+mod skips;
 
 pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
+pub use skips::Skips;
 
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats, StageTimes};
-use crate::scene::{Light, Scene, Shading};
+use crate::scene::{Light, Mesh, Scene, Shading};
 use crate::{raster, Error, Result};
 use ash::vk;
 use buffer::Buffer;
@@ -37,16 +39,54 @@ pub const TIMEOUT_ENV: &str = "FIATLUX_GPU_TIMEOUT_S";
 /// Timestamps written per frame: before vertex, then after each of the five stages.
 const TIMESTAMPS: u32 = 6;
 
-/// The scene flattened into the buffers the shaders read.
+/// The scene's geometry as uploaded, kept while its meshes do not change
+/// ([`Skips::geometry_cache`]).
+struct Geometry {
+    /// The meshes uploaded, in object order: the cache key, compared in full every frame.
+    meshes: Vec<Mesh>,
+    /// Per object: where its vertices and triangles lie and its bounding sphere.
+    objects: Vec<ObjectRange>,
+    vertex_count: u32,
+    triangle_count: u32,
+}
+
+/// One object's slice of the geometry buffers, and its object-space bounding sphere.
+#[derive(Clone, Copy)]
+struct ObjectRange {
+    first_vertex: u32,
+    vertices: u32,
+    first_triangle: u32,
+    triangles: u32,
+    center: glam::Vec3,
+    radius: f32,
+}
+
+/// A run of consecutive objects that are dispatched: [first, first + count) of the vertices
+/// and of the triangles.
+#[derive(Clone, Copy, Debug, Default)]
+struct Run {
+    first_vertex: u32,
+    vertices: u32,
+    first_triangle: u32,
+    triangles: u32,
+}
+
+/// The per-frame part of the scene: what the shaders read besides the geometry.
 struct SceneData {
     frame: FrameUniforms,
-    vertices: Vec<VertexIn>,
-    indices: Vec<u32>,
     objects: Vec<ObjectGpu>,
     materials: Vec<MaterialGpu>,
     lights: Vec<LightGpu>,
     /// The background as the shader's packUnorm4x8 would write it.
     background_rgba8: u32,
+    /// The runs of objects to dispatch (all objects with the mesh-frustum skip off).
+    runs: Vec<Run>,
+    /// Triangles of objects culled whole by their bounding sphere.
+    culled_triangles: u64,
+    /// Objects culled whole.
+    culled_objects: u64,
+    /// Specialization of the lighting stages.
+    spec: pipeline::SpecKey,
 }
 
 fn v4(v: glam::Vec3, w: f32) -> [f32; 4] {
@@ -93,10 +133,12 @@ fn light_gpu(light: &Light) -> LightGpu {
     }
 }
 
-impl SceneData {
-    fn new(scene: &Scene, width: u32, height: u32) -> Self {
+impl Geometry {
+    /// Flattens the meshes of `scene` into vertices, indices and polygon-edge bits.
+    fn build(scene: &Scene) -> (Geometry, Vec<VertexIn>, Vec<u32>, Vec<u32>) {
         let mut vertices = Vec::with_capacity(scene.vertex_count());
         let mut indices = Vec::with_capacity(scene.triangle_count() * 3);
+        let mut edges = Vec::with_capacity(scene.triangle_count());
         let mut objects = Vec::with_capacity(scene.objects.len());
         for (i, o) in scene.objects.iter().enumerate() {
             let base = vertices.len() as u32;
@@ -112,11 +154,127 @@ impl SceneData {
                     pad: 0,
                 });
             }
+            let first_triangle = (indices.len() / 3) as u32;
             indices.extend(o.mesh.triangles.iter().flatten().map(|&k| base + k));
+            edges.extend((0..o.mesh.triangles.len()).map(|t| o.mesh.polygon_edge_flags(t) as u32));
+            let (lo, hi) = o.mesh.bounds().unwrap_or_default();
+            let center = (lo + hi) * 0.5;
+            let radius = o
+                .mesh
+                .positions
+                .iter()
+                .map(|p| p.distance(center))
+                .fold(0.0f32, f32::max);
+            objects.push(ObjectRange {
+                first_vertex: base,
+                vertices: o.mesh.positions.len() as u32,
+                first_triangle,
+                triangles: o.mesh.triangles.len() as u32,
+                center,
+                radius,
+            });
+        }
+        let geometry = Geometry {
+            meshes: scene.objects.iter().map(|o| o.mesh.clone()).collect(),
+            objects,
+            vertex_count: vertices.len() as u32,
+            triangle_count: (indices.len() / 3) as u32,
+        };
+        (geometry, vertices, indices, edges)
+    }
+
+    /// Whether these are the meshes of `scene`, in order.
+    fn matches(&self, scene: &Scene) -> bool {
+        self.meshes.len() == scene.objects.len()
+            && self
+                .meshes
+                .iter()
+                .zip(&scene.objects)
+                .all(|(m, o)| *m == o.mesh)
+    }
+}
+
+/// Whether the sphere (`center`, `radius`, object space) lies entirely outside one plane of the
+/// view frustum of the clip matrix `mvp`: outside the near or far plane or beyond one side,
+/// by a margin far above the f32 rounding of the clip positions, so that every triangle of
+/// the object would have been culled by setup's own per-triangle test.
+fn sphere_outside(mvp: &glam::Mat4, center: glam::Vec3, radius: f32) -> bool {
+    let m = mvp.as_dmat4();
+    let row = |k: usize| m.row(k);
+    let planes = [
+        row(2),          // near: z >= 0
+        row(3) - row(2), // far: w - z >= 0
+        row(3) + row(0), // left: w + x >= 0
+        row(3) - row(0), // right
+        row(3) + row(1), // top
+        row(3) - row(1), // bottom
+    ];
+    let c = center.as_dvec3().extend(1.0);
+    let r = radius as f64;
+    planes.iter().any(|p| {
+        let n = p.truncate().length();
+        let d = p.dot(c);
+        // Relative margin: 1e-4 of the plane's own scale at the sphere.
+        let margin = 1e-4 * (n * (c.truncate().length() + r) + p.w.abs());
+        n > 0.0 && d.is_finite() && d < -(n * r) - margin
+    })
+}
+
+/// The specialization key of `scene`: which light kinds, terms and models it uses.
+fn spec_key(scene: &Scene) -> pipeline::SpecKey {
+    let lights = |f: fn(&Light) -> bool| scene.lights.iter().any(f);
+    let materials = |f: &dyn Fn(&crate::scene::Material) -> bool| scene.materials.iter().any(f);
+    let bits = [
+        (SPEC_POINT, lights(|l| matches!(l, Light::Point { .. }))),
+        (SPEC_SPOT, lights(|l| matches!(l, Light::Spot { .. }))),
+        (
+            SPEC_DIRECTIONAL,
+            lights(|l| matches!(l, Light::Directional { .. })),
+        ),
+        (
+            SPEC_SPECULAR,
+            materials(&|m| m.specular != glam::Vec3::ZERO),
+        ),
+        (
+            SPEC_ATTENUATION,
+            lights(|l| match l {
+                Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } => {
+                    *attenuation != glam::Vec3::X
+                }
+                Light::Directional { .. } => false,
+            }),
+        ),
+        (SPEC_FLAT, materials(&|m| m.shading == Shading::Flat)),
+        (SPEC_GOURAUD, materials(&|m| m.shading == Shading::Gouraud)),
+        (
+            SPEC_PHONG,
+            materials(&|m| matches!(m.shading, Shading::Phong | Shading::Toon { .. })),
+        ),
+        (
+            SPEC_TOON,
+            materials(&|m| matches!(m.shading, Shading::Toon { .. })),
+        ),
+        (SPEC_WIRE, scene.wireframe.is_some()),
+        (SPEC_BLINN, materials(&|m| m.blinn)),
+    ];
+    bits.iter()
+        .filter(|(_, on)| *on)
+        .fold(0, |key, (id, _)| key | 1 << id)
+}
+
+impl SceneData {
+    fn new(scene: &Scene, geometry: &Geometry, skips: Skips, width: u32, height: u32) -> Self {
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        let mut runs: Vec<Run> = Vec::new();
+        let mut culled_triangles = 0;
+        let mut culled_objects = 0;
+        let mut extend_run = true;
+        for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
             let material = &scene.materials[o.material];
+            let mvp = raster::object_clip_matrix(scene, i, width, height);
             objects.push(ObjectGpu {
-                mvp: raster::object_clip_matrix(scene, i, width, height).to_cols_array_2d(),
+                mvp: mvp.to_cols_array_2d(),
                 model: o.transform.to_cols_array_2d(),
                 normal0: v4(nm.x_axis, 0.0),
                 normal1: v4(nm.y_axis, 0.0),
@@ -130,6 +288,25 @@ impl SceneData {
                 pad0: 0,
                 pad1: 0,
             });
+            if skips.mesh_frustum && sphere_outside(&mvp, range.center, range.radius) {
+                culled_triangles += range.triangles as u64;
+                culled_objects += 1;
+                extend_run = false;
+                continue;
+            }
+            match runs.last_mut() {
+                Some(run) if extend_run => {
+                    run.vertices += range.vertices;
+                    run.triangles += range.triangles;
+                }
+                _ => runs.push(Run {
+                    first_vertex: range.first_vertex,
+                    vertices: range.vertices,
+                    first_triangle: range.first_triangle,
+                    triangles: range.triangles,
+                }),
+            }
+            extend_run = true;
         }
         let materials = scene
             .materials
@@ -162,12 +339,18 @@ impl SceneData {
             tiles_x,
             tiles_y,
             light_count: scene.lights.len() as u32,
-            vertex_count: vertices.len() as u32,
-            triangle_count: (indices.len() / 3) as u32,
+            vertex_count: geometry.vertex_count,
+            triangle_count: geometry.triangle_count,
             ndc_scale: raster::ndc_scale(width, height),
             ambient: v4(scene.ambient, 0.0),
             background: scene.background.to_array(),
             eye: v4(scene.camera.eye, 1.0),
+            wire_mode: match scene.wireframe {
+                None => WIRE_OFF,
+                Some(w) if w.alone => WIRE_ALONE,
+                Some(_) => WIRE_OVER,
+            },
+            wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
             ..Default::default()
         };
         let b = scene.background.as_dvec4();
@@ -175,11 +358,17 @@ impl SceneData {
         SceneData {
             background_rgba8,
             frame,
-            vertices,
-            indices,
             objects,
             materials,
             lights,
+            runs,
+            culled_triangles,
+            culled_objects,
+            spec: if skips.specialization {
+                spec_key(scene)
+            } else {
+                pipeline::GENERAL
+            },
         }
     }
 }
@@ -223,6 +412,13 @@ pub struct GpuRenderer {
     ctx: Arc<Context>,
     timeout: Duration,
     band_rows: Option<u32>,
+    skips: Skips,
+    /// The geometry in the vertex, index and edge buffers.
+    geometry: Option<Geometry>,
+    /// Device buffers created so far.
+    allocations: u64,
+    /// A buffer was replaced since the descriptor set was last written.
+    descriptors_dirty: bool,
 }
 
 impl GpuRenderer {
@@ -272,6 +468,10 @@ impl GpuRenderer {
             ctx,
             timeout: Duration::from_secs(timeout),
             band_rows: None,
+            skips: Skips::ALL,
+            geometry: None,
+            allocations: 0,
+            descriptors_dirty: true,
         })
     }
 
@@ -280,6 +480,24 @@ impl GpuRenderer {
     /// Banding changes no pixel; it exists so that this can be tested at small sizes.
     pub fn set_band_rows(&mut self, rows: Option<u32>) {
         self.band_rows = rows;
+    }
+
+    /// Chooses which skips are on ([`Skips::ALL`] by default).  Skips change no pixel, only
+    /// the time; turning them off exists for the benchmark's ablation.
+    pub fn set_skips(&mut self, skips: Skips) {
+        self.skips = skips;
+    }
+
+    /// The skips in use.
+    pub fn skips(&self) -> Skips {
+        self.skips
+    }
+
+    /// Device buffers this renderer has created so far.  A frame like the previous one (same
+    /// meshes, resolution and no more triangles, lights or bin entries) creates none: buffers
+    /// are kept while they are large enough.
+    pub fn device_allocations(&self) -> u64 {
+        self.allocations
     }
 
     /// The device in use.
@@ -301,7 +519,12 @@ impl GpuRenderer {
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        let mut data = SceneData::new(scene, width, height);
+        self.sync_geometry(scene)?;
+        let geometry = self
+            .geometry
+            .as_ref()
+            .expect("geometry uploaded by sync_geometry");
+        let mut data = SceneData::new(scene, geometry, self.skips, width, height);
         self.upload_scene(&data)?;
         // The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a frame whose
         // buffer would not fit one storage-buffer binding is rendered in horizontal bands of
@@ -342,6 +565,9 @@ impl GpuRenderer {
                 width as usize * rows as usize,
                 &counters,
             )?;
+            // Objects culled whole count as frustum-culled, band by band like the others.
+            out.stats.culled_frustum += data.culled_triangles;
+            out.stats.meshes_culled += data.culled_objects;
             y0 += rows;
         }
         out.color =
@@ -407,6 +633,8 @@ impl GpuRenderer {
         // Drop the old buffer first so its memory can be reused.
         *slot = None;
         *slot = Some(Buffer::new(&self.ctx, name, size, usage, location)?);
+        self.allocations += 1;
+        self.descriptors_dirty = true;
         Ok(())
     }
 
@@ -416,21 +644,33 @@ impl GpuRenderer {
             .expect("buffer created by ensure")
     }
 
+    /// Uploads the scene's geometry unless the buffers already hold it.
+    fn sync_geometry(&mut self, scene: &Scene) -> Result<()> {
+        let cache = self.skips.geometry_cache;
+        if cache && self.geometry.as_ref().is_some_and(|g| g.matches(scene)) {
+            return Ok(());
+        }
+        self.geometry = None;
+        let (mut geometry, vertices, indices, edges) = Geometry::build(scene);
+        if !cache {
+            geometry.meshes.clear(); // never compared
+        }
+        let up = MemoryLocation::CpuToGpu;
+        let bytes = |n: usize, t: usize| (n * t) as u64;
+        self.ensure(BIND_VERTICES, "vertices", bytes(vertices.len(), 32), up)?;
+        self.ensure(BIND_INDICES, "indices", bytes(indices.len(), 4), up)?;
+        self.ensure(BIND_EDGES, "polygon edges", bytes(edges.len(), 4), up)?;
+        self.buf(BIND_VERTICES).write(&vertices)?;
+        self.buf(BIND_INDICES).write(&indices)?;
+        self.buf(BIND_EDGES).write(&edges)?;
+        self.geometry = Some(geometry);
+        Ok(())
+    }
+
+    /// Uploads the per-frame part of the scene: objects, materials and lights.
     fn upload_scene(&mut self, d: &SceneData) -> Result<()> {
         use std::mem::size_of_val;
         let up = MemoryLocation::CpuToGpu;
-        self.ensure(
-            BIND_VERTICES,
-            "vertices",
-            size_of_val(&d.vertices[..]) as u64,
-            up,
-        )?;
-        self.ensure(
-            BIND_INDICES,
-            "indices",
-            size_of_val(&d.indices[..]) as u64,
-            up,
-        )?;
         self.ensure(
             BIND_OBJECTS,
             "objects",
@@ -444,8 +684,6 @@ impl GpuRenderer {
             up,
         )?;
         self.ensure(BIND_LIGHTS, "lights", size_of_val(&d.lights[..]) as u64, up)?;
-        self.buf(BIND_VERTICES).write(&d.vertices)?;
-        self.buf(BIND_INDICES).write(&d.indices)?;
         self.buf(BIND_OBJECTS).write(&d.objects)?;
         self.buf(BIND_MATERIALS).write(&d.materials)?;
         self.buf(BIND_LIGHTS).write(&d.lights)?;
@@ -497,13 +735,28 @@ impl GpuRenderer {
         self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
         self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
         self.ensure(BIND_COLOR, "colour", pixels * 4, down)?;
+        let k = &self.skips;
+        let skips = [
+            (k.backface, SKIP_BACKFACE),
+            (k.triangle_frustum, SKIP_TRI_FRUSTUM),
+            (k.degenerate, SKIP_DEGENERATE),
+            (k.empty_tiles, SKIP_EMPTY_TILES),
+            (k.covered_tiles, SKIP_COVERED_TILES),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .fold(0, |bits, (_, bit)| bits | bit);
         let uniforms = FrameUniforms {
+            skips,
             raster_capacity: caps.raster,
             large_capacity: caps.large,
             bin_capacity: caps.bins,
             ..*f
         };
         self.buf(BIND_FRAME).write(&[uniforms])?;
+        if !std::mem::take(&mut self.descriptors_dirty) {
+            return Ok(uniforms);
+        }
 
         let infos: Vec<_> = (0..BINDING_COUNT)
             .map(|b| {
@@ -535,6 +788,7 @@ impl GpuRenderer {
     }
 
     fn run_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<Counters> {
+        let lit = self.pipelines.lit(d.spec)?;
         let u = self.prepare_frame(d, caps)?;
         let device = &self.ctx.device;
         let cmd = self.cmd;
@@ -613,14 +867,14 @@ impl GpuRenderer {
                     );
                 }
             };
-            let dispatch_items = |items: u32| {
-                let groups = items.div_ceil(WG_SIZE);
+            let dispatch_groups = |groups: u32| {
                 let y = groups.div_ceil(MAX_GROUPS_X).max(1);
                 let x = if y > 1 { MAX_GROUPS_X } else { groups };
                 if x > 0 {
                     device.cmd_dispatch(cmd, x, y, 1);
                 }
             };
+            let dispatch_items = |items: u32| dispatch_groups(items.div_ceil(WG_SIZE));
             let args =
                 |field: usize| (std::mem::offset_of!(Counters, args_raster) + field * 16) as u64;
             let indirect = |mode: u32| {
@@ -629,13 +883,27 @@ impl GpuRenderer {
                 barrier();
             };
 
+            // Vertex and setup run over the runs of objects not culled whole.
+            let ranges = |pipe: vk::Pipeline, range: fn(&Run) -> (u32, u32)| {
+                bind(pipe, None);
+                for run in &d.runs {
+                    let (first, count) = range(run);
+                    let push = [0, first, count, 0];
+                    device.cmd_push_constants(
+                        cmd,
+                        p.layout,
+                        vk::ShaderStageFlags::COMPUTE,
+                        0,
+                        bytemuck::cast_slice(&push),
+                    );
+                    dispatch_items(count);
+                }
+            };
             stamp(0);
-            bind(p.vertex, None);
-            dispatch_items(u.vertex_count);
+            ranges(lit.vertex, |r| (r.first_vertex, r.vertices));
             barrier();
             stamp(1);
-            bind(p.setup, None);
-            dispatch_items(u.triangle_count);
+            ranges(lit.setup, |r| (r.first_triangle, r.triangles));
             barrier();
             stamp(2);
 
@@ -664,9 +932,14 @@ impl GpuRenderer {
             barrier();
             stamp(4);
 
-            indirect(INDIRECT_SHADE);
-            bind(p.shade, None);
-            device.cmd_dispatch_indirect(cmd, counters, args(3));
+            if self.skips.empty_tiles {
+                indirect(INDIRECT_SHADE);
+                bind(lit.shade, None);
+                device.cmd_dispatch_indirect(cmd, counters, args(3));
+            } else {
+                bind(lit.shade, None);
+                dispatch_groups(u.tiles_x * u.tiles_y);
+            }
             let to_host = vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::SHADER_WRITE)
                 .dst_access_mask(vk::AccessFlags::HOST_READ);

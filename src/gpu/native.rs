@@ -45,7 +45,7 @@
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
 use super::pipeline::single_set;
-use super::{SceneData, TIMEOUT_ENV};
+use super::{Geometry, SceneData, Skips, TIMEOUT_ENV};
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats};
 use crate::scene::{Material, Scene};
@@ -555,8 +555,11 @@ impl NativeRenderer {
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        let data = SceneData::new(scene, width, height);
-        self.upload(&data)?;
+        // Every object is drawn (the depth test and the rasterizer do the culling here), and
+        // the geometry is uploaded each frame: the baseline is the plain graphics pipeline.
+        let (geometry, vertices, indices, _) = Geometry::build(scene);
+        let data = SceneData::new(scene, &geometry, Skips::NONE, width, height);
+        self.upload(&data, &vertices, &indices)?;
         if self
             .target
             .as_ref()
@@ -571,7 +574,7 @@ impl NativeRenderer {
         self.read_frame(scene)
     }
 
-    fn upload(&mut self, d: &SceneData) -> Result<()> {
+    fn upload(&mut self, d: &SceneData, vertices: &[VertexIn], indices: &[u32]) -> Result<()> {
         let ctx = &self.ctx;
         let b = &mut self.buffers;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -580,14 +583,14 @@ impl NativeRenderer {
             &mut b.vertices,
             "native vertices",
             vk::BufferUsageFlags::VERTEX_BUFFER,
-            &d.vertices,
+            vertices,
         )?;
         upload(
             ctx,
             &mut b.indices,
             "native indices",
             vk::BufferUsageFlags::INDEX_BUFFER,
-            &d.indices,
+            indices,
         )?;
         upload(
             ctx,

@@ -2,10 +2,31 @@
 
 use super::context::{vk_err, Context};
 use super::shaders;
-use crate::abi::{BINDING_COUNT, BIND_FRAME};
+use crate::abi::{BINDING_COUNT, BIND_FRAME, SPEC_COUNT};
 use crate::Result;
 use ash::vk;
+use std::collections::HashMap;
 use std::sync::Arc;
+
+/// Specialization key: bit i is the value of specialization constant i (SPEC_*).
+pub type SpecKey = u32;
+
+/// The key of the general variant: every constant true, which handles every scene.
+pub const GENERAL: SpecKey = (1 << SPEC_COUNT) - 1;
+
+/// Bytes of push constants: (mode, first, count, unused).
+pub const PUSH_BYTES: u32 = 16;
+
+/// The stages that evaluate the illumination equation, specialised to one key.
+#[derive(Clone, Copy)]
+pub struct Lit {
+    /// vertex stage (Gouraud colours).
+    pub vertex: vk::Pipeline,
+    /// setup stage (flat colours, wireframe edges).
+    pub setup: vk::Pipeline,
+    /// shade stage.
+    pub shade: vk::Pipeline,
+}
 
 /// Every compute pipeline of the renderer, one descriptor set and the layout they share.
 pub struct Pipelines {
@@ -14,10 +35,8 @@ pub struct Pipelines {
     pub(crate) layout: vk::PipelineLayout,
     pool: vk::DescriptorPool,
     pub(crate) set: vk::DescriptorSet,
-    /// vertex stage.
-    pub vertex: vk::Pipeline,
-    /// setup stage.
-    pub setup: vk::Pipeline,
+    /// vertex, setup and shade per specialization key, created at first use.
+    variants: HashMap<SpecKey, Lit>,
     /// binning, small triangles.
     pub binning: vk::Pipeline,
     /// binning, large triangles.
@@ -28,8 +47,6 @@ pub struct Pipelines {
     pub indirect: vk::Pipeline,
     /// fill stage.
     pub fill: vk::Pipeline,
-    /// shade stage.
-    pub shade: vk::Pipeline,
 }
 
 impl Pipelines {
@@ -55,14 +72,12 @@ impl Pipelines {
             layout: vk::PipelineLayout::null(),
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
-            vertex: vk::Pipeline::null(),
-            setup: vk::Pipeline::null(),
+            variants: HashMap::new(),
             binning: vk::Pipeline::null(),
             binning_large: vk::Pipeline::null(),
             binning_scan: vk::Pipeline::null(),
             indirect: vk::Pipeline::null(),
             fill: vk::Pipeline::null(),
-            shade: vk::Pipeline::null(),
         };
         // SAFETY (this block): plain object creation on a valid device; on error the partially
         // filled struct is dropped, which destroys only the non-null handles.
@@ -76,7 +91,7 @@ impl Pipelines {
             let ranges = [vk::PushConstantRange::default()
                 .stage_flags(vk::ShaderStageFlags::COMPUTE)
                 .offset(0)
-                .size(4)];
+                .size(PUSH_BYTES)];
             let set_layouts = [p.set_layout];
             p.layout = device
                 .create_pipeline_layout(
@@ -87,19 +102,65 @@ impl Pipelines {
                 )
                 .map_err(vk_err("creating the pipeline layout"))?;
             (p.pool, p.set) = single_set(device, p.set_layout, BINDING_COUNT - 1, "")?;
-            p.vertex = p.create("vertex", shaders::VERTEX)?;
-            p.setup = p.create("setup", shaders::SETUP)?;
-            p.binning = p.create("binning", shaders::BINNING)?;
-            p.binning_large = p.create("binning_large", shaders::BINNING_LARGE)?;
-            p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN)?;
-            p.indirect = p.create("indirect", shaders::INDIRECT)?;
-            p.fill = p.create("fill", shaders::FILL)?;
-            p.shade = p.create("shade", shaders::SHADE)?;
+            p.binning = p.create("binning", shaders::BINNING, None)?;
+            p.binning_large = p.create("binning_large", shaders::BINNING_LARGE, None)?;
+            p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN, None)?;
+            p.indirect = p.create("indirect", shaders::INDIRECT, None)?;
+            p.fill = p.create("fill", shaders::FILL, None)?;
         }
+        p.lit(GENERAL)?;
         Ok(p)
     }
 
-    fn create(&self, name: &str, spirv: &[u8]) -> Result<vk::Pipeline> {
+    /// The lighting stages specialised to `key`, created the first time it is asked for.
+    /// Pipelines are compiled at creation (or, on lavapipe, at their first dispatch), so a
+    /// scene with new needs pays that once, never per frame.
+    pub fn lit(&mut self, key: SpecKey) -> Result<Lit> {
+        if let Some(v) = self.variants.get(&key) {
+            return Ok(*v);
+        }
+        let values: Vec<u32> = (0..SPEC_COUNT).map(|i| (key >> i) & 1).collect();
+        let entries: Vec<_> = (0..SPEC_COUNT)
+            .map(|i| vk::SpecializationMapEntry {
+                constant_id: i,
+                offset: 4 * i,
+                size: 4, // a bool specialization constant is a 32-bit value
+            })
+            .collect();
+        let info = vk::SpecializationInfo::default()
+            .map_entries(&entries)
+            .data(bytemuck::cast_slice(&values));
+        let vertex = self.create("vertex", shaders::VERTEX, Some(&info))?;
+        let lit = Lit {
+            vertex,
+            setup: self
+                .create("setup", shaders::SETUP, Some(&info))
+                .inspect_err(|_| self.destroy(&[vertex]))?,
+            shade: vk::Pipeline::null(),
+        };
+        let lit = Lit {
+            shade: self
+                .create("shade", shaders::SHADE, Some(&info))
+                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
+            ..lit
+        };
+        self.variants.insert(key, lit);
+        Ok(lit)
+    }
+
+    fn destroy(&self, pipelines: &[vk::Pipeline]) {
+        for &p in pipelines {
+            // SAFETY: created by this device and never used in a submitted command buffer.
+            unsafe { self.ctx.device.destroy_pipeline(p, None) };
+        }
+    }
+
+    fn create(
+        &self,
+        name: &str,
+        spirv: &[u8],
+        spec: Option<&vk::SpecializationInfo>,
+    ) -> Result<vk::Pipeline> {
         let device = &self.ctx.device;
         let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| {
             crate::Error::Vulkan {
@@ -113,10 +174,13 @@ impl Pipelines {
             let module = device
                 .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)
                 .map_err(vk_err(format!("creating the shader module {name}")))?;
-            let stage = vk::PipelineShaderStageCreateInfo::default()
+            let mut stage = vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::COMPUTE)
                 .module(module)
                 .name(c"main");
+            if let Some(spec) = spec {
+                stage = stage.specialization_info(spec);
+            }
             let info = [vk::ComputePipelineCreateInfo::default()
                 .stage(stage)
                 .layout(self.layout)];
@@ -181,16 +245,18 @@ impl Drop for Pipelines {
         // Vulkan's destroy functions.
         unsafe {
             for p in [
-                self.vertex,
-                self.setup,
                 self.binning,
                 self.binning_large,
                 self.binning_scan,
                 self.indirect,
                 self.fill,
-                self.shade,
             ] {
                 device.destroy_pipeline(p, None);
+            }
+            for v in self.variants.values() {
+                for p in [v.vertex, v.setup, v.shade] {
+                    device.destroy_pipeline(p, None);
+                }
             }
             device.destroy_descriptor_pool(self.pool, None);
             device.destroy_pipeline_layout(self.layout, None);

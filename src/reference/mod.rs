@@ -66,6 +66,7 @@ mod fill;
 mod setup;
 mod shade;
 mod vertex;
+mod wire;
 
 use crate::abi::{MAX_VIEWPORT, NO_TRIANGLE};
 use crate::raster::{check_resolution, to_unorm8};
@@ -87,6 +88,7 @@ pub struct Reference {
     surfaces: Vec<shade::Surface>,
     vertices: vertex::Vertices,
     setup: setup::Setup,
+    wire: Option<wire::Wire>,
 }
 
 impl Reference {
@@ -107,6 +109,7 @@ impl Reference {
             surfaces: scene.materials.iter().map(shade::Surface::from).collect(),
             vertices,
             setup,
+            wire: wire::Wire::new(scene, width, height),
         })
     }
 
@@ -124,19 +127,28 @@ impl Reference {
             .map(|i| self.vertices.normal[i])
     }
 
-    /// The shaded colour of input triangle `t` at pixel (x, y) seen from the `back` side.
+    /// The colour of input triangle `t` at pixel (x, y) seen from the `back` side: shaded
+    /// (or the background, for a wireframe alone), with the wireframe blended in.
     fn shade_pixel(&self, t: u32, x: u32, y: u32, back: bool) -> Option<[f64; 3]> {
         let p = self.world(t);
         let hit = self.rays.cast(&p, x, y)?;
         let surface = &self.surfaces[self.setup.tris[t as usize].material];
-        Some(shade::shade(
-            &self.lighting,
-            surface,
-            &p,
-            &self.normals(t),
-            hit.bary,
-            back,
-        ))
+        let lit = || {
+            shade::shade(
+                &self.lighting,
+                surface,
+                &p,
+                &self.normals(t),
+                hit.bary,
+                back,
+            )
+        };
+        let Some(wire) = &self.wire else {
+            return Some(lit());
+        };
+        let base = if wire.alone { wire.background } else { lit() };
+        let clip = self.setup.tris[t as usize].v.map(|i| self.vertices.clip[i]);
+        Some(wire.blend(base, wire.distance(t, clip, x, y)))
     }
 
     /// Renders the prepared scene: fill (coverage, depth, visibility), then shade.

@@ -35,8 +35,11 @@ struct SceneFile {
     camera: CameraFile,
     ambient: Option<[f32; 3]>,
     background: Option<[f32; 4]>,
-    /// Default shading model of materials that name none.
-    shading: Option<ShadingFile>,
+    /// Default shading model of materials that name none; "wireframe" draws the polygon
+    /// edges alone (materials keep Phong).
+    shading: Option<SceneShadingFile>,
+    /// Polygon edges drawn as lines.
+    wireframe: Option<WireframeFile>,
     #[serde(default)]
     materials: BTreeMap<String, MaterialFile>,
     #[serde(default)]
@@ -76,6 +79,32 @@ enum ShadingFile {
     Gouraud,
     Phong,
     Toon,
+}
+
+/// The scene-wide "shading": a surface model or the wireframe alone.
+#[derive(Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum SceneShadingFile {
+    Surface(ShadingFile),
+    Wire(WireOnly),
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum WireOnly {
+    Wireframe,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WireframeFile {
+    /// Line width in pixels (default 1).
+    width: Option<f32>,
+    /// Line colour (default 0.9 grey).
+    color: Option<[f32; 3]>,
+    /// Lines alone instead of over the shaded image (default false; true with
+    /// "shading": "wireframe").
+    alone: Option<bool>,
 }
 
 impl From<ShadingFile> for Shading {
@@ -300,7 +329,20 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
     if let Some(b) = file.background {
         scene.background = Vec4::from(b);
     }
-    let default_shading = file.shading.map(Shading::from).unwrap_or_default();
+    let wire_only = matches!(file.shading, Some(SceneShadingFile::Wire(_)));
+    if wire_only || file.wireframe.is_some() {
+        let d = super::Wireframe::default();
+        let w = file.wireframe.as_ref();
+        scene.wireframe = Some(super::Wireframe {
+            width: w.and_then(|w| w.width).unwrap_or(d.width),
+            color: w.and_then(|w| w.color).map_or(d.color, Vec3::from),
+            alone: w.and_then(|w| w.alone).unwrap_or(wire_only),
+        });
+    }
+    let default_shading = match file.shading {
+        Some(SceneShadingFile::Surface(s)) => s.into(),
+        _ => Shading::default(),
+    };
     let mut names = BTreeMap::new();
     for (name, m) in &file.materials {
         let d = Material::default();

@@ -282,6 +282,42 @@ pub struct Scene {
     pub camera: Camera,
     /// Colour of pixels no triangle covers (RGBA, 0..1).
     pub background: Vec4,
+    /// The polygon edges drawn as lines, over the shaded image or alone; `None`: no lines.
+    pub wireframe: Option<Wireframe>,
+}
+
+/// Largest wireframe line width accepted, in pixels.
+pub const MAX_WIRE_WIDTH: f32 = 64.0;
+
+/// A wireframe: the meshes' polygon edges ([`Mesh::polygon_edges`], the original n-gon
+/// edges, not the diagonals added by triangulation) drawn as lines of a width in pixels.
+///
+/// Lines are drawn on the visible surfaces, so hidden lines are removed.  Each triangle draws
+/// the part of a line on its own side of the edge: a pixel whose centre lies at screen
+/// distance `d` (pixels) from the nearest polygon edge of the triangle visible there takes
+/// the line colour with weight `clamp(width / 2 + 0.5 - d, 0, 1)`, a one-pixel ramp that
+/// antialiases the line.  An edge between two visible triangles is thus `width` wide; a
+/// silhouette edge, with nothing visible beyond it, half as wide.  The distance is to the
+/// projected edge of the input triangle, before snapping, so clipping does not move it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wireframe {
+    /// Line width in pixels, in (0, [`MAX_WIRE_WIDTH`]].
+    pub width: f32,
+    /// Line colour (RGB, 0..1).
+    pub color: Vec3,
+    /// Lines alone: visible surfaces take the background colour instead of being shaded.
+    pub alone: bool,
+}
+
+impl Default for Wireframe {
+    /// One-pixel lines, near white, alone.
+    fn default() -> Self {
+        Wireframe {
+            width: 1.0,
+            color: Vec3::splat(0.9),
+            alone: true,
+        }
+    }
 }
 
 impl Scene {
@@ -294,6 +330,7 @@ impl Scene {
             ambient: Vec3::splat(0.2),
             camera,
             background: Vec4::new(0.05, 0.05, 0.08, 1.0),
+            wireframe: None,
         }
     }
 
@@ -389,6 +426,17 @@ impl Scene {
         }
         if !self.ambient.is_finite() || !self.background.is_finite() {
             return bad("ambient or background is not finite".into());
+        }
+        if let Some(w) = &self.wireframe {
+            if !(w.width > 0.0 && w.width <= MAX_WIRE_WIDTH) {
+                return bad(format!(
+                    "wireframe width {} px is outside (0, {MAX_WIRE_WIDTH}]",
+                    w.width
+                ));
+            }
+            if !w.color.is_finite() {
+                return bad("wireframe colour is not finite".into());
+            }
         }
         self.camera.validate()
     }

@@ -1,0 +1,135 @@
+//! The work the compute path skips because it cannot change the image, each behind a switch so
+//! that the benchmark can turn it off and show what it saves (the ablation), and check that the
+//! image does not change.
+
+/// Which skips are on.  [`Skips::ALL`] is the default; turning one off makes the renderer do
+/// that work anyway and throw its result away as late as possible, so that the image stays
+/// byte-identical and only the time changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Skips {
+    /// Whole objects whose bounding sphere lies outside the view frustum are not dispatched.
+    /// Off: their vertices and triangles run through vertex and setup like any other.
+    pub mesh_frustum: bool,
+    /// Back faces of one-sided materials are culled in setup.  Off: they are binned and
+    /// filled, and fill discards them instead of writing depth.
+    pub backface: bool,
+    /// Triangles entirely beyond one side of the view frustum are culled before clipping.
+    /// Off: they are clipped against the guard band and dropped afterwards.
+    pub triangle_frustum: bool,
+    /// Zero-area triangles and triangles covering no pixel centre are culled in setup.  Off:
+    /// they are binned and filled, and fill discards them.
+    pub degenerate: bool,
+    /// Shade runs only on tiles that some triangle touches.  Off: on every tile.
+    pub empty_tiles: bool,
+    /// Fill takes a tile that a triangle covers entirely without solving each row's span.
+    /// Off: every row's span is solved from the edge functions.
+    pub covered_tiles: bool,
+    /// Shaders are specialised to the scene (light kinds present, specular, attenuation,
+    /// shading models, wireframe), compiling out the rest.  Off: one general variant.
+    pub specialization: bool,
+    /// Geometry (vertices, triangles, edges) is uploaded once and reused while the scene's
+    /// meshes do not change.  Off: it is uploaded every frame.
+    pub geometry_cache: bool,
+}
+
+impl Skips {
+    /// Every skip on: the renderer's default.
+    pub const ALL: Skips = Skips {
+        mesh_frustum: true,
+        backface: true,
+        triangle_frustum: true,
+        degenerate: true,
+        empty_tiles: true,
+        covered_tiles: true,
+        specialization: true,
+        geometry_cache: true,
+    };
+
+    /// Every skip off.
+    pub const NONE: Skips = Skips {
+        mesh_frustum: false,
+        backface: false,
+        triangle_frustum: false,
+        degenerate: false,
+        empty_tiles: false,
+        covered_tiles: false,
+        specialization: false,
+        geometry_cache: false,
+    };
+
+    /// [`Skips::ALL`] with one skip off, for each skip in turn, with the skip's name.
+    ///
+    /// ```
+    /// use fiatlux::gpu::Skips;
+    /// let each = Skips::each_off();
+    /// assert_eq!(each.len(), 8);
+    /// assert!(each.iter().all(|(_, s)| *s != Skips::ALL));
+    /// ```
+    pub fn each_off() -> Vec<(&'static str, Skips)> {
+        let all = Skips::ALL;
+        vec![
+            (
+                "mesh frustum",
+                Skips {
+                    mesh_frustum: false,
+                    ..all
+                },
+            ),
+            (
+                "back faces",
+                Skips {
+                    backface: false,
+                    ..all
+                },
+            ),
+            (
+                "triangle frustum",
+                Skips {
+                    triangle_frustum: false,
+                    ..all
+                },
+            ),
+            (
+                "degenerate",
+                Skips {
+                    degenerate: false,
+                    ..all
+                },
+            ),
+            (
+                "empty tiles",
+                Skips {
+                    empty_tiles: false,
+                    ..all
+                },
+            ),
+            (
+                "covered tiles",
+                Skips {
+                    covered_tiles: false,
+                    ..all
+                },
+            ),
+            (
+                "specialization",
+                Skips {
+                    specialization: false,
+                    ..all
+                },
+            ),
+            (
+                "geometry cache",
+                Skips {
+                    geometry_cache: false,
+                    ..all
+                },
+            ),
+        ]
+    }
+}
+
+impl Default for Skips {
+    fn default() -> Self {
+        Skips::ALL
+    }
+}

@@ -1,0 +1,178 @@
+//! Every skip of the compute path turned off in turn changes no pixel: the image and the
+//! triangle ids stay byte-identical to those with every skip on (the ablation's premise).
+
+mod common;
+
+use fiatlux::gpu::{GpuRenderer, Skips};
+use fiatlux::scene::{procedural, Camera, Material, Scene, Wireframe};
+use glam::{Mat4, Vec3};
+
+/// Renders `scene` with every skip on, then with each one off, and compares.
+fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u32) {
+    gpu.set_skips(Skips::ALL);
+    let want = gpu.render(scene, w, h).unwrap();
+    for (skip, skips) in Skips::each_off().into_iter().chain([("all", Skips::NONE)]) {
+        gpu.set_skips(skips);
+        let got = gpu.render(scene, w, h).unwrap();
+        assert!(
+            got.color.as_raw() == want.color.as_raw() && got.triangle == want.triangle,
+            "{name}: the image changes with the {skip} skip off"
+        );
+        assert_eq!(
+            got.stats.pixels_shaded, want.stats.pixels_shaded,
+            "{name}: {skip}"
+        );
+        // Skips that cull nothing count nothing differently.
+        let counts = |s: &fiatlux::FrameStats| {
+            [
+                s.triangles_drawn,
+                s.culled_backface,
+                s.culled_frustum,
+                s.culled_degenerate,
+                s.clipped,
+            ]
+        };
+        if [
+            "mesh frustum",
+            "empty tiles",
+            "covered tiles",
+            "specialization",
+            "geometry cache",
+        ]
+        .contains(&skip)
+        {
+            assert_eq!(counts(&got.stats), counts(&want.stats), "{name}: {skip}");
+        }
+    }
+    gpu.set_skips(Skips::ALL);
+    // And the image is the reference's, within the usual bounds (unbanded: the counters of a
+    // banded frame are sums over its bands).
+    gpu.set_band_rows(None);
+    common::check_with(gpu, name, scene, w, h);
+}
+
+/// Objects in front of, beside and behind the camera; one-sided and two-sided materials; a
+/// floor through the near plane; flat, Gouraud and toon materials.
+fn mixed() -> Scene {
+    let mut s = common::lit(Camera {
+        eye: Vec3::new(0.0, 0.8, 4.0),
+        target: Vec3::new(0.0, 0.3, 0.0),
+        near: 0.3,
+        ..Camera::default()
+    });
+    let mut flat = Material::plastic(Vec3::new(0.8, 0.2, 0.2));
+    flat.shading = fiatlux::scene::Shading::Flat;
+    let mut toon = Material::metal(Vec3::new(0.2, 0.3, 0.9));
+    toon.shading = fiatlux::scene::Shading::Toon { bands: 3 };
+    let mut gouraud = Material::matte(Vec3::new(0.6, 0.6, 0.5));
+    gouraud.shading = fiatlux::scene::Shading::Gouraud;
+    let m = [
+        s.add_material(flat),
+        s.add_material(common::two_sided(toon)),
+        s.add_material(gouraud),
+    ];
+    for (i, x) in [-6.0f32, -1.0, 1.0, 6.0].iter().enumerate() {
+        s.add_object(
+            procedural::uv_sphere(0.6, 16, 8),
+            Mat4::from_translation(Vec3::new(*x, 0.3, 0.0)),
+            m[i % 2],
+        );
+    }
+    s.add_object(
+        procedural::torus(0.5, 0.2, 24, 12),
+        Mat4::from_translation(Vec3::new(0.0, 0.3, 8.0)), // behind the camera
+        m[1],
+    );
+    s.add_object(
+        procedural::plane(20.0, 20.0, 8),
+        Mat4::from_translation(Vec3::new(0.0, -0.4, 0.0)),
+        m[2],
+    );
+    // Sub-pixel and zero-area triangles.
+    s.add_object(
+        procedural::triangle_soup(400, 7, 1.5, 0.004),
+        Mat4::from_translation(Vec3::new(0.0, 0.6, 1.0)),
+        m[0],
+    );
+    s
+}
+
+#[test]
+fn mixed_scene() {
+    let mut gpu = common::gpu();
+    let frame = gpu.render(&mixed(), 256, 160).unwrap();
+    // The spheres far left and right and the torus behind the camera are culled whole.
+    assert_eq!(frame.stats.meshes_culled, 3);
+    identical_without_each_skip(&mut gpu, "skips_mixed", &mixed(), 256, 160);
+}
+
+#[test]
+fn frames_allocate_nothing_once_warm() {
+    let mut gpu = common::gpu();
+    let s = mixed();
+    gpu.render(&s, 256, 160).unwrap();
+    let before = gpu.device_allocations();
+    for _ in 0..3 {
+        gpu.render(&s, 256, 160).unwrap();
+    }
+    assert_eq!(
+        gpu.device_allocations(),
+        before,
+        "device buffers created per frame"
+    );
+    // A smaller frame, a moved camera and new light colours reuse the buffers too.
+    let mut moved = s.clone();
+    moved.camera.eye.x += 0.5;
+    moved.lights[0] =
+        fiatlux::scene::Light::point(Vec3::new(1.0, 3.0, 2.0), Vec3::splat(0.7), Vec3::X);
+    gpu.render(&moved, 200, 100).unwrap();
+    assert_eq!(gpu.device_allocations(), before);
+}
+
+#[test]
+fn mixed_scene_with_a_wireframe_in_bands() {
+    let mut gpu = common::gpu();
+    gpu.set_band_rows(Some(48));
+    let mut s = mixed();
+    s.wireframe = Some(Wireframe {
+        width: 1.5,
+        color: Vec3::new(1.0, 1.0, 0.0),
+        alone: false,
+    });
+    identical_without_each_skip(&mut gpu, "skips_wire_banded", &s, 200, 120);
+}
+
+#[test]
+fn large_triangles_cover_whole_tiles() {
+    // A few big quads: most (triangle, tile) pairs are fully covered.
+    let mut s = common::lit(Camera::default());
+    let m = s.add_material(Material::plastic(Vec3::new(0.3, 0.7, 0.3)));
+    s.add_object(procedural::cube(1.5), Mat4::from_rotation_y(0.5), m);
+    let mut gpu = common::gpu();
+    identical_without_each_skip(&mut gpu, "skips_cube", &s, 320, 240);
+}
+
+#[test]
+fn default_scene_and_lights_of_each_kind() {
+    let mut gpu = common::gpu();
+    let s = Scene::default_scene();
+    identical_without_each_skip(&mut gpu, "skips_default", &s, 240, 135);
+    let mut s = fiatlux::scene::file::load_scene(
+        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/lecture-specular.json"),
+    )
+    .unwrap()
+    .0;
+    s.lights.push(fiatlux::scene::Light::directional(
+        Vec3::new(1.0, -1.0, -1.0),
+        Vec3::splat(0.3),
+    ));
+    s.lights.push(fiatlux::scene::Light::spot(
+        Vec3::new(0.0, 4.0, 2.0),
+        Vec3::new(0.0, -1.0, -0.4),
+        0.45,
+        6.0,
+        Vec3::splat(1.0),
+        Vec3::new(1.0, 0.1, 0.0),
+    ));
+    identical_without_each_skip(&mut gpu, "skips_lights", &s, 240, 135);
+}
