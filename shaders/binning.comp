@@ -1,5 +1,6 @@
 #version 450
-// binning stage, triangles touching at most SMALL_TRI_MAX_TILES tiles: one invocation each.
+// binning stage, triangles touching at most SMALL_TRI_MAX_TILES tiles: one invocation each
+// (triangles within one tile only mark it, see SKIP_SMALL_TRIANGLES).
 // Consumes: raster[] (from setup).  Produces: tile_count[] (count pass), bins[] (scatter pass),
 // and, in the count pass, large[]: the triangles left to binning_large.comp.
 #include "common.glsl"
@@ -21,6 +22,16 @@ void main() {
         return;
     }
     Edges e = edges_of(t);
+    if (count == 1u && (frame.skips & SKIP_SMALL_TRIANGLES) != 0u) {
+        // Small-triangle path: no bin entry; the tile is only marked, and fill reads the
+        // triangle from raster[] directly.  Most tiles are marked many times: read first.
+        uint tile = uint(tr.y) * frame.tiles_x + uint(tr.x);
+        if (mode == BINNING_COUNT && (tile_count[tile] & TILE_HAS_SMALL) == 0u &&
+            tile_touched(t, e, tr.x, tr.y)) {
+            atomicOr(tile_count[tile], TILE_HAS_SMALL);
+        }
+        return;
+    }
     for (int ty = tr.y; ty <= tr.w; ++ty) {
         for (int tx = tr.x; tx <= tr.z; ++tx) {
             if (tile_touched(t, e, tx, ty)) bin_emit(r, uint(ty) * frame.tiles_x + uint(tx));

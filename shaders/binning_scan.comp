@@ -2,7 +2,7 @@
 // binning stage, between the count and scatter passes: exclusive prefix sum of tile_count in
 // one workgroup.  Each invocation scans a contiguous run of ceil(tiles / SCAN_WG_SIZE) tiles
 // (<= 4096 at 16384x16384), then the run totals are scanned.
-// Consumes: tile_count[] (entries per tile).  Produces: tile_count[] overwritten with the first
+// Consumes: tile_count[] (entries per tile, and the TILE_HAS_SMALL mark).  Produces: tile_count[] overwritten with the first
 // entry of each tile (the scatter cursors), tile_list[] (the non-empty tiles, in order, for
 // shade), counters.bin_total and counters.tiles_nonempty.
 #include "common.glsl"
@@ -20,8 +20,8 @@ void main() {
     uint sum = 0u, nonempty = 0u;
     for (uint i = begin; i < end; ++i) {
         uint c = tile_count[i];
-        sum += c;
-        nonempty += c > 0u ? 1u : 0u;
+        sum += c & ~TILE_HAS_SMALL;
+        nonempty += c != 0u ? 1u : 0u;  // bin entries or small triangles
     }
     run_sum[lane] = sum;
     run_nonempty[lane] = nonempty;
@@ -45,7 +45,7 @@ void main() {
     for (uint i = begin; i < end; ++i) {
         uint c = tile_count[i];
         tile_count[i] = acc;
-        acc += c;
-        if (c > 0u) tile_list[listed++] = i;
+        acc += c & ~TILE_HAS_SMALL;
+        if (c != 0u) tile_list[listed++] = i;
     }
 }

@@ -1,5 +1,6 @@
 #version 450
-// fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair.
+// fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair, then (mode
+// FILL_SMALL) one per raster triangle that lies within one tile.
 // Consumes: bins[] (from binning), raster[] (from setup), interp[] (depth planes, from setup).
 // Produces: depth_id[]: per pixel the atomicMin of (depth bits << 32 | triangle id).  Depth is
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
@@ -37,14 +38,31 @@ void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
     }
 }
 
+layout(push_constant) uniform Push { uint mode; };
+
+void fill(RasterTri r, ivec2 lo, ivec2 hi);
+
 void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
+    if (mode == FILL_SMALL) {
+        // The small-triangle path: raster triangles within one tile, which binning left out.
+        if (k >= min(counters.raster_count, frame.raster_capacity)) return;
+        RasterTri r = raster[k];
+        ivec4 tr = tile_range(r);
+        if (tr.x == tr.z && tr.y == tr.w) fill(r, r.bbox.xy, r.bbox.zw);
+        return;
+    }
     if (k >= counters.bin_total || counters.bin_total > frame.bin_capacity) return;
     uvec2 entry = bins[k];
     RasterTri r = raster[entry.x];
     int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
     ivec2 lo = max(tile_origin(tx, ty), r.bbox.xy);
     ivec2 hi = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
+    fill(r, lo, hi);
+}
+
+// Writes the pixels of [lo, hi] (one tile at most) that r covers.
+void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
     TriInterp ti = interp[r.tri];
     vec3 dp = ti.depth.xyz;

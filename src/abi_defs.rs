@@ -67,6 +67,16 @@ macro_rules! with_abi {
                 SKIP_EMPTY_TILES: u32 = 8;
                 /// FrameUniforms.skips bit: fill covered tiles without solving row spans.
                 SKIP_COVERED_TILES: u32 = 16;
+                /// FrameUniforms.skips bit: triangles within one tile take the small-triangle
+                /// path: no bin entry, fill reads them straight from raster[].
+                SKIP_SMALL_TRIANGLES: u32 = 32;
+                /// tile_count[] bit set by binning's count pass: small triangles touch this
+                /// tile (so it is shaded); the low bits count its bin entries.
+                TILE_HAS_SMALL: u32 = 0x80000000;
+                /// Push constant of fill: the bin entries.
+                FILL_BINS: u32 = 0;
+                /// Push constant of fill: the small triangles, straight from raster[].
+                FILL_SMALL: u32 = 1;
                 /// RasterTri.flags bit: work done only to measure a skip; fill writes nothing.
                 RASTER_DISCARD: u32 = 1;
                 /// Specialization constant ids: the scene has point lights.

@@ -36,6 +36,7 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             "mesh frustum",
             "empty tiles",
             "covered tiles",
+            "small triangles",
             "specialization",
             "geometry cache",
         ]

@@ -742,6 +742,7 @@ impl GpuRenderer {
             (k.degenerate, SKIP_DEGENERATE),
             (k.empty_tiles, SKIP_EMPTY_TILES),
             (k.covered_tiles, SKIP_COVERED_TILES),
+            (k.small_triangles, SKIP_SMALL_TRIANGLES),
         ]
         .iter()
         .filter(|(on, _)| *on)
@@ -927,9 +928,14 @@ impl GpuRenderer {
             barrier();
             stamp(3);
 
-            bind(p.fill, None);
+            bind(p.fill, Some(FILL_BINS));
             device.cmd_dispatch_indirect(cmd, counters, args(2));
             barrier();
+            if self.skips.small_triangles {
+                bind(p.fill, Some(FILL_SMALL));
+                device.cmd_dispatch_indirect(cmd, counters, args(0));
+                barrier();
+            }
             stamp(4);
 
             if self.skips.empty_tiles {

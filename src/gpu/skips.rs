@@ -21,6 +21,9 @@ pub struct Skips {
     pub degenerate: bool,
     /// Shade runs only on tiles that some triangle touches.  Off: on every tile.
     pub empty_tiles: bool,
+    /// Triangles within one tile take the small-triangle path: no bin entry, fill reads them
+    /// straight from the triangle list.  Off: they are binned like the others.
+    pub small_triangles: bool,
     /// Fill takes a tile that a triangle covers entirely without solving each row's span.
     /// Off: every row's span is solved from the edge functions.
     pub covered_tiles: bool,
@@ -40,6 +43,7 @@ impl Skips {
         triangle_frustum: true,
         degenerate: true,
         empty_tiles: true,
+        small_triangles: true,
         covered_tiles: true,
         specialization: true,
         geometry_cache: true,
@@ -52,6 +56,7 @@ impl Skips {
         triangle_frustum: false,
         degenerate: false,
         empty_tiles: false,
+        small_triangles: false,
         covered_tiles: false,
         specialization: false,
         geometry_cache: false,
@@ -62,7 +67,7 @@ impl Skips {
     /// ```
     /// use fiatlux::gpu::Skips;
     /// let each = Skips::each_off();
-    /// assert_eq!(each.len(), 8);
+    /// assert_eq!(each.len(), 9);
     /// assert!(each.iter().all(|(_, s)| *s != Skips::ALL));
     /// ```
     pub fn each_off() -> Vec<(&'static str, Skips)> {
