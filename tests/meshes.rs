@@ -56,3 +56,33 @@ fn cornell_box_with_materials() {
 fn tobj_cornell_box() {
     check_mesh("tobj_cornell_box/cornell_box.obj", 640, 480);
 }
+
+#[test]
+fn spot_quads_wireframe() {
+    // The quadrangulated cow: its wireframe shows quads, over the shaded image and alone.
+    let Some(path) = common::shared_mesh("spot/spot_quadrangulated.obj") else {
+        return;
+    };
+    let (mut scene, _) = Scene::from_obj(&path, 640.0 / 480.0).unwrap();
+    let mesh = &scene.objects[0].mesh;
+    let bits: u32 = (0..mesh.triangles.len())
+        .map(|t| mesh.polygon_edge_flags(t).count_ones())
+        .sum();
+    // Each quad is two triangles with two polygon edges each: its diagonal is not drawn.
+    assert_eq!(bits as usize, 2 * mesh.triangles.len());
+    let mut gpu = common::gpu();
+    for alone in [false, true] {
+        scene.wireframe = Some(fiatlux::scene::Wireframe {
+            width: 1.0,
+            color: glam::Vec3::new(0.1, 0.1, 0.1),
+            alone,
+        });
+        common::check_with(
+            &mut gpu,
+            &format!("spot_wire_alone_{alone}"),
+            &scene,
+            640,
+            480,
+        );
+    }
+}

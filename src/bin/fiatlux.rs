@@ -283,7 +283,13 @@ fn run(cli: Cli) -> Result<()> {
                     let d = gpu.device();
                     eprintln!("device: {} ({})", d.name, d.device_type);
                     if frames > 1 {
-                        eprintln!("shader compile (warm-up frame): {:.1} ms", gpu.warm_up()?);
+                        // The default scene's pipelines, then this scene's specialised ones
+                        // (and its geometry upload), in a tiny frame.
+                        let t = std::time::Instant::now();
+                        gpu.warm_up()?;
+                        gpu.render(&scene, 64, 48)?;
+                        let ms = t.elapsed().as_secs_f64() * 1e3;
+                        eprintln!("shader compile and upload (warm-up frames): {ms:.1} ms");
                     }
                     timed(frames, || gpu.render(&scene, width, height))?
                 }

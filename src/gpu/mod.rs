@@ -134,8 +134,9 @@ fn light_gpu(light: &Light) -> LightGpu {
 }
 
 impl Geometry {
-    /// Flattens the meshes of `scene` into vertices, indices and polygon-edge bits.
-    fn build(scene: &Scene) -> (Geometry, Vec<VertexIn>, Vec<u32>, Vec<u32>) {
+    /// Flattens the meshes of `scene` into vertices, indices and polygon-edge bits; with
+    /// `keep`, a copy of the meshes is kept to recognise them in later frames.
+    fn build(scene: &Scene, keep: bool) -> (Geometry, Vec<VertexIn>, Vec<u32>, Vec<u32>) {
         let mut vertices = Vec::with_capacity(scene.vertex_count());
         let mut indices = Vec::with_capacity(scene.triangle_count() * 3);
         let mut edges = Vec::with_capacity(scene.triangle_count());
@@ -175,7 +176,11 @@ impl Geometry {
             });
         }
         let geometry = Geometry {
-            meshes: scene.objects.iter().map(|o| o.mesh.clone()).collect(),
+            meshes: if keep {
+                scene.objects.iter().map(|o| o.mesh.clone()).collect()
+            } else {
+                Vec::new()
+            },
             objects,
             vertex_count: vertices.len() as u32,
             triangle_count: (indices.len() / 3) as u32,
@@ -651,10 +656,7 @@ impl GpuRenderer {
             return Ok(());
         }
         self.geometry = None;
-        let (mut geometry, vertices, indices, edges) = Geometry::build(scene);
-        if !cache {
-            geometry.meshes.clear(); // never compared
-        }
+        let (geometry, vertices, indices, edges) = Geometry::build(scene, cache);
         let up = MemoryLocation::CpuToGpu;
         let bytes = |n: usize, t: usize| (n * t) as u64;
         self.ensure(BIND_VERTICES, "vertices", bytes(vertices.len(), 32), up)?;

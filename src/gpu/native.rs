@@ -557,7 +557,7 @@ impl NativeRenderer {
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         // Every object is drawn (the depth test and the rasterizer do the culling here), and
         // the geometry is uploaded each frame: the baseline is the plain graphics pipeline.
-        let (geometry, vertices, indices, _) = Geometry::build(scene);
+        let (geometry, vertices, indices, _) = Geometry::build(scene, false);
         let data = SceneData::new(scene, &geometry, Skips::NONE, width, height);
         self.upload(&data, &vertices, &indices)?;
         if self

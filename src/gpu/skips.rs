@@ -109,6 +109,13 @@ impl Skips {
                 },
             ),
             (
+                "small triangles",
+                Skips {
+                    small_triangles: false,
+                    ..all
+                },
+            ),
+            (
                 "covered tiles",
                 Skips {
                     covered_tiles: false,
