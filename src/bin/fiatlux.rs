@@ -96,6 +96,12 @@ enum Command {
         /// Highest icosphere level of the sweep (20 * 4^level triangles).
         #[arg(long, default_value_t = 7)]
         sweep_levels: u32,
+        /// Run only the ablation of the compute path's skips: the Stanford bunny and a scene
+        /// of objects mostly beside and behind the camera, each with every skip on, each skip
+        /// off in turn and every skip off (default 1920x1080); exits with an error if any
+        /// configuration changes the image.
+        #[arg(long, conflicts_with_all = ["meshes", "backends", "plot"])]
+        ablation: bool,
     },
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG.
     Render {
@@ -221,8 +227,9 @@ fn run(cli: Cli) -> Result<()> {
             plot,
             no_sweep,
             sweep_levels,
+            ablation,
         } => {
-            fiatlux::bench::run(&fiatlux::bench::BenchOptions {
+            let options = fiatlux::bench::BenchOptions {
                 meshes,
                 width,
                 height,
@@ -234,7 +241,25 @@ fn run(cli: Cli) -> Result<()> {
                 sweep: !no_sweep,
                 sweep_max_level: sweep_levels,
                 ..Default::default()
-            })?;
+            };
+            if ablation {
+                let records = fiatlux::bench::run_ablation(&options)?;
+                let changed: Vec<String> = records
+                    .iter()
+                    .filter(|r| !r.identical)
+                    .map(|r| format!("{}: {} off", r.scene, r.skip))
+                    .collect();
+                if !changed.is_empty() {
+                    anyhow::bail!(
+                        "the image changed in {} of {} ablation configurations ({}): a renderer bug",
+                        changed.len(),
+                        records.len(),
+                        changed.join(", ")
+                    );
+                }
+            } else {
+                fiatlux::bench::run(&options)?;
+            }
             Ok(())
         }
         Command::Render {
