@@ -22,6 +22,7 @@ layout(std430, set = 0, binding = BIND_BINS) buffer BinsBlock { uvec2 bins[]; };
 layout(std430, set = 0, binding = BIND_DEPTH) buffer DepthBlock { uint64_t depth_id[]; };
 layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; };
 layout(std430, set = 0, binding = BIND_EDGES) readonly buffer EdgesBlock { uint edges[]; };
+layout(std430, set = 0, binding = BIND_SMALL) buffer SmallBlock { uint small[]; };
 
 // Push constants of the dispatches over a range of input vertices or triangles (vertex, setup:
 // the host dispatches each run of objects not culled whole, see Skips::mesh_frustum).

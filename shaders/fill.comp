@@ -1,6 +1,6 @@
 #version 450
 // fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair, then (mode
-// FILL_SMALL) one per raster triangle that lies within one tile.
+// FILL_SMALL) one per raster triangle within one tile (small[], from binning).
 // Consumes: bins[] (from binning), raster[] (from setup), interp[] (depth planes, from setup).
 // Produces: depth_id[]: per pixel the atomicMin of (depth bits << 32 | triangle id).  Depth is
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
@@ -45,11 +45,10 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi);
 void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (mode == FILL_SMALL) {
-        // The small-triangle path: raster triangles within one tile, which binning left out.
-        if (k >= min(counters.raster_count, frame.raster_capacity)) return;
-        RasterTri r = raster[k];
-        ivec4 tr = tile_range(r);
-        if (tr.x == tr.z && tr.y == tr.w) fill(r, r.bbox.xy, r.bbox.zw);
+        // The small-triangle path: raster triangles within one tile, listed by binning.
+        if (k >= min(counters.small_count, frame.raster_capacity)) return;
+        RasterTri r = raster[small[k]];
+        fill(r, r.bbox.xy, r.bbox.zw);
         return;
     }
     if (k >= counters.bin_total || counters.bin_total > frame.bin_capacity) return;

@@ -19,6 +19,9 @@ void main() {
     } else if (mode == INDIRECT_LARGE) {
         // One workgroup per large triangle.
         counters.args_large = fold(min(counters.large_count, frame.large_capacity));
+    } else if (mode == INDIRECT_SMALL) {
+        uint n = min(counters.small_count, frame.raster_capacity);
+        counters.args_small = fold((n + WG_SIZE - 1u) / WG_SIZE);
     } else if (mode == INDIRECT_SHADE) {
         counters.args_shade = fold(counters.tiles_nonempty);
     } else {

@@ -173,8 +173,10 @@ macro_rules! with_abi {
                 BIND_COLOR: u32 = 16;
                 /// Input triangles' polygon-edge bits, one uint each (see INTERP_EDGE_SHIFT).
                 BIND_EDGES: u32 = 17;
+                /// binning -> fill: raster triangles within one tile (the small-triangle path).
+                BIND_SMALL: u32 = 18;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 18;
+                BINDING_COUNT: u32 = 19;
 
                 /// Push constant of indirect.comp: fill Counters.args_raster.
                 INDIRECT_RASTER: u32 = 0;
@@ -184,6 +186,8 @@ macro_rules! with_abi {
                 INDIRECT_FILL: u32 = 2;
                 /// Push constant of indirect.comp: fill Counters.args_shade.
                 INDIRECT_SHADE: u32 = 3;
+                /// Push constant of indirect.comp: fill Counters.args_small.
+                INDIRECT_SMALL: u32 = 4;
                 /// Push constant of the binning passes: count entries per tile.
                 BINNING_COUNT: u32 = 0;
                 /// Push constant of the binning passes: scatter entries into bins.
@@ -389,8 +393,8 @@ macro_rules! with_abi {
                     clipped: uint,
                     /// Pixels shaded.
                     pixels_shaded: uint,
-                    /// Unused.
-                    pad0: uint,
+                    /// Raster triangles in the small-triangle list.
+                    small_count: uint,
                     /// Unused.
                     pad1: uint,
                     /// Unused.
@@ -403,6 +407,8 @@ macro_rules! with_abi {
                     args_fill: uvec4,
                     /// Indirect dispatch of shade: one workgroup per non-empty tile.
                     args_shade: uvec4,
+                    /// Indirect dispatch of fill over the small-triangle list.
+                    args_small: uvec4,
                 }
             }
         }

@@ -1645,46 +1645,64 @@ fn ablate_with(
     bar: &ProgressBar,
 ) -> Result<Vec<AblationRecord>> {
     let before = gpu.skips();
-    let mut baseline: Option<Frame> = None;
+    let configs = ablation_configs();
     let mut records = Vec::new();
     let mut run = || -> Result<()> {
         let (frames, warmup) = (frames.max(1), warmup.max(1));
-        for (skip, skips) in ablation_configs() {
-            bar.set_message(if skips == Skips::ALL {
-                format!("{name} {w}x{h}: every skip on")
+        // Warm-up frames of every configuration first (each specialization variant compiles
+        // at its first use), then the timed frames round by round, one frame of each
+        // configuration per round, so that the machine's drifting load falls on all of them
+        // alike instead of on the rows measured last.
+        let mut warmup_ms = vec![0.0; configs.len()];
+        let mut baseline: Option<Frame> = None;
+        let mut worst = vec![0u64; configs.len()];
+        for (c, (skip, skips)) in configs.iter().enumerate() {
+            bar.set_message(if *skips == Skips::ALL {
+                format!("{name} {w}x{h}: warm-up, every skip on")
             } else {
-                format!("{name} {w}x{h}: {skip} off")
+                format!("{name} {w}x{h}: warm-up, {skip} off")
             });
-            gpu.set_skips(skips);
-            let (mut wall, mut gpu_ms, mut stages) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut warmup_ms, mut worst) = (0.0, 0u64);
-            let mut last = None;
-            for i in 0..warmup + frames {
+            gpu.set_skips(*skips);
+            for i in 0..warmup {
                 let t = Instant::now();
                 let frame = gpu.render(scene, w, h)?;
-                let ms = ms_since(t);
-                bar.tick();
                 if i == 0 {
-                    warmup_ms = ms;
+                    warmup_ms[c] = ms_since(t);
                 }
-                if i >= warmup {
-                    wall.push(ms);
-                    if let Some(s) = &frame.stats.stage_ms {
-                        gpu_ms.push(s.total());
-                        stages.push(s.clone());
-                    }
-                }
+                bar.tick();
                 match &baseline {
-                    Some(b) => worst = worst.max(differing_px(b, &frame)),
-                    None => baseline = Some(frame.clone()),
+                    Some(b) => worst[c] = worst[c].max(differing_px(b, &frame)),
+                    None => baseline = Some(frame),
                 }
-                last = Some(frame);
             }
-            let stats = last.expect("at least one frame").stats;
-            let s = Summary::of(&wall).expect("at least one timed frame");
+        }
+        let baseline = baseline.expect("at least one warm-up frame");
+        let mut wall = vec![Vec::new(); configs.len()];
+        let mut gpu_ms = vec![Vec::new(); configs.len()];
+        let mut stages = vec![Vec::new(); configs.len()];
+        let mut last: Vec<Option<Frame>> = vec![None; configs.len()];
+        for round in 0..frames {
+            bar.set_message(format!("{name} {w}x{h}: round {} of {frames}", round + 1));
+            for (c, (_, skips)) in configs.iter().enumerate() {
+                gpu.set_skips(*skips);
+                let t = Instant::now();
+                let frame = gpu.render(scene, w, h)?;
+                wall[c].push(ms_since(t));
+                bar.tick();
+                if let Some(s) = &frame.stats.stage_ms {
+                    gpu_ms[c].push(s.total());
+                    stages[c].push(s.clone());
+                }
+                worst[c] = worst[c].max(differing_px(&baseline, &frame));
+                last[c] = Some(frame);
+            }
+        }
+        for (c, (skip, _)) in configs.iter().enumerate() {
+            let stats = last[c].take().expect("at least one frame").stats;
+            let s = Summary::of(&wall[c]).expect("at least one timed frame");
             records.push(AblationRecord {
                 scene: name.into(),
-                skip: skip.into(),
+                skip: (*skip).into(),
                 width: w,
                 height: h,
                 lights: scene.lights.len() as u32,
@@ -1692,17 +1710,17 @@ fn ablate_with(
                 triangles: scene.triangle_count() as u64,
                 triangles_drawn: stats.triangles_drawn,
                 frames,
-                warmup_ms,
+                warmup_ms: warmup_ms[c],
                 wall_ms_median: s.median,
                 wall_ms_min: s.min,
                 wall_ms_max: s.max,
-                gpu_ms_median: median(&gpu_ms),
-                wall_ms: wall,
-                gpu_ms,
-                stage_ms: stage_medians(&stages),
+                gpu_ms_median: median(&gpu_ms[c]),
+                wall_ms: std::mem::take(&mut wall[c]),
+                gpu_ms: std::mem::take(&mut gpu_ms[c]),
+                stage_ms: stage_medians(&stages[c]),
                 counters: CounterFigures::from(&stats),
-                identical: worst == 0,
-                differing_px: worst,
+                identical: worst[c] == 0,
+                differing_px: worst[c],
                 ..Default::default()
             });
             bar.inc(1);
@@ -1939,6 +1957,152 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
         let text = serde_json::to_string_pretty(&out).map_err(|e| io_error(path, e))?;
         std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))?;
         eprintln!("wrote {}", path.display());
+    }
+    Ok(records)
+}
+
+// Each shading model's cost and error on one real mesh.
+
+/// One shading model's figures in [`run_models`].
+#[derive(Clone, Debug)]
+pub struct ModelRecord {
+    /// Model name: flat, gouraud, phong, toon, "wireframe over phong" or "wireframe alone".
+    pub model: String,
+    /// Median GPU time per frame, the sum of the stage timestamps (ms).
+    pub gpu_ms: Option<f64>,
+    /// Median shade stage time (ms).
+    pub shade_ms: Option<f64>,
+    /// Median wall time per frame (ms).
+    pub wall_ms: f64,
+    /// Error of the GPU frame against the CPU reference rendered with Phong shading.
+    pub vs_phong: ErrorFigures,
+    /// Error against the CPU reference of the same model: the GPU path's own accuracy.
+    pub vs_same: ErrorFigures,
+}
+
+/// Renders the Stanford bunny (or the first of `options.meshes`) with each shading model and
+/// the wireframe, and reports each one's GPU time and its error against the CPU Phong
+/// reference (what the model costs and what it gives up), and against the CPU reference of the
+/// same model.  Frames are timed round by round, one of each model per round.
+pub fn run_models(options: &BenchOptions) -> Result<Vec<ModelRecord>> {
+    let (w, h) = (
+        options.width.unwrap_or(ABLATION_SIZE.0),
+        options.height.unwrap_or(ABLATION_SIZE.1),
+    );
+    let aspect = w.max(1) as f32 / h.max(1) as f32;
+    let spec = match options.meshes.first() {
+        Some(path) => SceneSpec {
+            name: path.file_stem().map_or_else(
+                || path.display().to_string(),
+                |s| s.to_string_lossy().into(),
+            ),
+            source: SceneSource::File(path.clone()),
+            size: ABLATION_SIZE,
+        },
+        None => default_set()
+            .into_iter()
+            .find(|s| s.name == ABLATION_MESH)
+            .ok_or_else(|| {
+                Error::InvalidScene(format!(
+                    "{ABLATION_MESH} is absent from the shared meshes folder; name a mesh"
+                ))
+            })?,
+    };
+    let (base, _) = load(&spec, aspect)?;
+    let with = |shading: Option<Shading>, wire: Option<bool>| {
+        let mut s = base.clone();
+        if let Some(shading) = shading {
+            for m in &mut s.materials {
+                m.shading = shading;
+            }
+        }
+        s.wireframe = wire.map(|alone| crate::scene::Wireframe {
+            width: 1.0,
+            color: glam::Vec3::ZERO,
+            alone,
+        });
+        s
+    };
+    let phong = Some(Shading::Phong);
+    let models: Vec<(&str, Scene)> = vec![
+        ("flat", with(Some(Shading::Flat), None)),
+        ("gouraud", with(Some(Shading::Gouraud), None)),
+        ("phong", with(phong, None)),
+        ("toon", with(Some(Shading::Toon { bands: 4 }), None)),
+        ("wireframe over phong", with(phong, Some(false))),
+        ("wireframe alone", with(phong, Some(true))),
+    ];
+    let bar = progress_bar(options.progress, models.len() as u64 * 2);
+    bar.set_message("CPU references");
+    let reference = Reference::new(&models[2].1, w, h)?;
+    let phong_frame = reference.render();
+    let mut gpu = GpuRenderer::new()?;
+    let device = format!("{} ({})", gpu.device().name, gpu.device().device_type);
+    let mut frames: Vec<Option<Frame>> = vec![None; models.len()];
+    for (k, (name, scene)) in models.iter().enumerate() {
+        bar.set_message(format!("warm-up: {name}"));
+        for _ in 0..options.warmup.max(1) {
+            frames[k] = Some(gpu.render(scene, w, h)?);
+        }
+        bar.inc(1);
+    }
+    let mut wall = vec![Vec::new(); models.len()];
+    let mut stages = vec![Vec::new(); models.len()];
+    let rounds = options.frames.max(1);
+    for round in 0..rounds {
+        bar.set_message(format!("round {} of {rounds}", round + 1));
+        for (k, (_, scene)) in models.iter().enumerate() {
+            let t = Instant::now();
+            let frame = gpu.render(scene, w, h)?;
+            wall[k].push(ms_since(t));
+            if let Some(st) = &frame.stats.stage_ms {
+                stages[k].push(st.clone());
+            }
+            bar.tick();
+        }
+    }
+    let mut records = Vec::new();
+    for (k, (name, scene)) in models.iter().enumerate() {
+        let frame = frames[k].take().expect("warm-up frame");
+        let own = Reference::new(scene, w, h)?;
+        let own_frame = own.render();
+        let totals: Vec<f64> = stages[k].iter().map(|s| s.total()).collect();
+        let shades: Vec<f64> = stages[k].iter().map(|s| s.shade).collect();
+        records.push(ModelRecord {
+            model: (*name).into(),
+            gpu_ms: median(&totals),
+            shade_ms: median(&shades),
+            wall_ms: median(&wall[k]).unwrap_or(f64::NAN),
+            vs_phong: ErrorFigures::from(&compare::compare(&reference, &phong_frame, &frame)?),
+            vs_same: ErrorFigures::from(&compare::compare(&own, &own_frame, &frame)?),
+        });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let threads = std::env::var("LP_NUM_THREADS")
+        .map(|t| format!("LP_NUM_THREADS={t}; "))
+        .unwrap_or_default();
+    println!(
+        "shading models on {}: device {device}; {w}x{h}; {threads}{rounds} timed frames each, \
+         round by round, after a warm-up (medians); error in 1/255 steps over the pixels both \
+         frames cover with the same triangle\n",
+        spec.name
+    );
+    println!("| model | GPU ms | shade ms | frame ms | vs CPU Phong: max | rmse | PSNR dB | vs CPU same model: max | coverage px |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &records {
+        println!(
+            "| {} | {} | {} | {:.1} | {} | {:.2} | {:.1} | {} | {} |",
+            r.model,
+            opt(r.gpu_ms, 1),
+            opt(r.shade_ms, 1),
+            r.wall_ms,
+            r.vs_phong.max_abs,
+            r.vs_phong.rmse,
+            r.vs_phong.psnr.unwrap_or(f64::INFINITY),
+            r.vs_same.max_abs,
+            r.vs_same.coverage_px,
+        );
     }
     Ok(records)
 }

@@ -102,6 +102,11 @@ enum Command {
         /// configuration changes the image.
         #[arg(long, conflicts_with_all = ["meshes", "backends", "plot"])]
         ablation: bool,
+        /// Run only the shading-model comparison: the Stanford bunny (or the first mesh given)
+        /// with flat, Gouraud, Phong, toon and the wireframe, each one's GPU time and its error
+        /// against the CPU Phong reference (default 1920x1080).
+        #[arg(long, conflicts_with_all = ["ablation", "backends", "plot"])]
+        models: bool,
     },
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG.
     Render {
@@ -228,6 +233,7 @@ fn run(cli: Cli) -> Result<()> {
             no_sweep,
             sweep_levels,
             ablation,
+            models,
         } => {
             let options = fiatlux::bench::BenchOptions {
                 meshes,
@@ -242,7 +248,9 @@ fn run(cli: Cli) -> Result<()> {
                 sweep_max_level: sweep_levels,
                 ..Default::default()
             };
-            if ablation {
+            if models {
+                fiatlux::bench::run_models(&options)?;
+            } else if ablation {
                 let records = fiatlux::bench::run_ablation(&options)?;
                 let changed: Vec<String> = records
                     .iter()

@@ -237,7 +237,9 @@ impl Context {
                 .supported_stages
                 .contains(vk::ShaderStageFlags::COMPUTE)
                 && subgroup.supported_operations.contains(
-                    vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC,
+                    vk::SubgroupFeatureFlags::BASIC
+                        | vk::SubgroupFeatureFlags::ARITHMETIC
+                        | vk::SubgroupFeatureFlags::BALLOT,
                 );
             let int64 = f2.features.shader_int64 == vk::TRUE;
             let atomics = v12.shader_buffer_int64_atomics == vk::TRUE;
@@ -251,7 +253,7 @@ impl Context {
             } else if !atomics {
                 Some("lacks the shaderBufferInt64Atomics feature".to_string())
             } else if !subgroups {
-                Some("lacks subgroup arithmetic in compute shaders".to_string())
+                Some("lacks subgroup arithmetic and ballot in compute shaders".to_string())
             } else if family.is_none() {
                 Some("has no compute queue".to_string())
             } else {

@@ -734,6 +734,7 @@ impl GpuRenderer {
         self.ensure(BIND_TILE_COUNT, "tile counts", tiles * 4, gpu)?;
         self.ensure(BIND_TILE_LIST, "non-empty tiles", tiles * 4, gpu)?;
         self.ensure(BIND_LARGE, "large triangles", caps.large as u64 * 4, gpu)?;
+        self.ensure(BIND_SMALL, "small triangles", caps.raster as u64 * 4, gpu)?;
         self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
         self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
         self.ensure(BIND_COLOR, "colour", pixels * 4, down)?;
@@ -934,8 +935,9 @@ impl GpuRenderer {
             device.cmd_dispatch_indirect(cmd, counters, args(2));
             barrier();
             if self.skips.small_triangles {
+                indirect(INDIRECT_SMALL);
                 bind(p.fill, Some(FILL_SMALL));
-                device.cmd_dispatch_indirect(cmd, counters, args(0));
+                device.cmd_dispatch_indirect(cmd, counters, args(4));
                 barrier();
             }
             stamp(4);
