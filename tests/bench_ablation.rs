@@ -14,7 +14,7 @@ fn away_scene_ablation_is_identical_and_culls() {
     let names: Vec<&str> = records.iter().map(|r| r.skip.as_str()).collect();
     let want: Vec<&str> = ablation_configs().iter().map(|c| c.0).collect();
     assert_eq!(names, want);
-    assert_eq!(gpu.skips(), fiatlux::gpu::Skips::ALL, "skips restored");
+    assert_eq!(gpu.skips(), fiatlux::gpu::Skips::DEFAULT, "skips restored");
     for r in &records {
         assert!(
             r.identical,

@@ -45,7 +45,7 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             assert_eq!(counts(&got.stats), counts(&want.stats), "{name}: {skip}");
         }
     }
-    gpu.set_skips(Skips::ALL);
+    gpu.set_skips(Skips::DEFAULT);
     // And the image is the reference's, within the usual bounds (unbanded: the counters of a
     // banded frame are sums over its bands).
     gpu.set_band_rows(None);

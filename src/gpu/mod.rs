@@ -473,7 +473,7 @@ impl GpuRenderer {
             ctx,
             timeout: Duration::from_secs(timeout),
             band_rows: None,
-            skips: Skips::ALL,
+            skips: Skips::DEFAULT,
             geometry: None,
             allocations: 0,
             descriptors_dirty: true,
@@ -487,7 +487,7 @@ impl GpuRenderer {
         self.band_rows = rows;
     }
 
-    /// Chooses which skips are on ([`Skips::ALL`] by default).  Skips change no pixel, only
+    /// Chooses which skips are on ([`Skips::DEFAULT`] unless set).  Skips change no pixel, only
     /// the time; turning them off exists for the benchmark's ablation.
     pub fn set_skips(&mut self, skips: Skips) {
         self.skips = skips;

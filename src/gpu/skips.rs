@@ -2,9 +2,10 @@
 //! that the benchmark can turn it off and show what it saves (the ablation), and check that the
 //! image does not change.
 
-/// Which skips are on.  [`Skips::ALL`] is the default; turning one off makes the renderer do
-/// that work anyway and throw its result away as late as possible, so that the image stays
-/// byte-identical and only the time changes.
+/// Which skips are on.  [`Skips::DEFAULT`] (every skip but the small-triangle path) is the
+/// renderer's default; turning one off makes the renderer do that work anyway and throw its
+/// result away as late as possible, so that the image stays byte-identical and only the time
+/// changes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Skips {
     /// Whole objects whose bounding sphere lies outside the view frustum are not dispatched.
@@ -21,8 +22,10 @@ pub struct Skips {
     pub degenerate: bool,
     /// Shade runs only on tiles that some triangle touches.  Off: on every tile.
     pub empty_tiles: bool,
-    /// Triangles within one tile take the small-triangle path: no bin entry, fill reads them
-    /// straight from the triangle list.  Off: they are binned like the others.
+    /// Triangles within one tile take the small-triangle path: no bin entry, binning lists them
+    /// and fill reads them from that list.  Off: they are binned like the others.  Off by
+    /// default: on lavapipe it does not pay, since fill loses more time than binning saves
+    /// (bin entries sorted by tile keep fill's depth atomics local; the list is in mesh order).
     pub small_triangles: bool,
     /// Fill takes a tile that a triangle covers entirely without solving each row's span.
     /// Off: every row's span is solved from the edge functions.
@@ -36,7 +39,14 @@ pub struct Skips {
 }
 
 impl Skips {
-    /// Every skip on: the renderer's default.
+    /// The renderer's default: every skip that pays on the devices measured, i.e. all but
+    /// `small_triangles`.
+    pub const DEFAULT: Skips = Skips {
+        small_triangles: false,
+        ..Skips::ALL
+    };
+
+    /// Every skip on.
     pub const ALL: Skips = Skips {
         mesh_frustum: true,
         backface: true,
@@ -142,6 +152,6 @@ impl Skips {
 
 impl Default for Skips {
     fn default() -> Self {
-        Skips::ALL
+        Skips::DEFAULT
     }
 }
