@@ -1077,6 +1077,42 @@ pub fn table(records: &[Record]) -> String {
             );
         }
     }
+    if runs.iter().any(|r| r.counters.is_some()) {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:<n$} {:<7} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9}",
+            "counters",
+            "backend",
+            "tris in",
+            "meshes",
+            "backface",
+            "frustum",
+            "degen.",
+            "clipped",
+            "bins",
+            "tiles",
+            "shaded px"
+        );
+        for r in runs.iter().filter(|r| r.counters.is_some()) {
+            let c = r.counters.as_ref().expect("filtered");
+            let _ = writeln!(
+                s,
+                "{:<n$} {:<7} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9}",
+                r.scene,
+                r.backend,
+                c.triangles_in,
+                c.meshes_culled,
+                c.culled_backface,
+                c.culled_frustum,
+                c.culled_degenerate,
+                c.clipped,
+                c.bin_entries,
+                c.tiles_nonempty,
+                c.pixels_shaded
+            );
+        }
+    }
     if !sweep.is_empty() {
         let _ = writeln!(s);
         let _ = writeln!(
