@@ -10,6 +10,9 @@ layout(std430, set = 0, binding = BIND_INDICES) readonly buffer IndicesBlock { u
 layout(std430, set = 0, binding = BIND_OBJECTS) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
 layout(std430, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
 layout(std430, set = 0, binding = BIND_LIGHTS) readonly buffer LightsBlock { LightGpu lights[]; };
+layout(std140, set = 0, binding = BIND_LIGHTS_UBO) uniform LightsUbo { LightGpu ubo_lights[MAX_UBO_LIGHTS]; };
+// Member m of light k, from the buffer the stage is specialised to (LIGHTS_SSBO, lighting.glsl).
+#define LIGHT(k, m) (LIGHTS_SSBO ? lights[k].m : ubo_lights[k].m)
 layout(std430, set = 0, binding = BIND_CLIP) buffer ClipBlock { vec4 clip[]; };
 layout(std430, set = 0, binding = BIND_WORLD) buffer WorldBlock { VertexOut world[]; };
 layout(std430, set = 0, binding = BIND_RASTER) buffer RasterBlock { RasterTri raster[]; };

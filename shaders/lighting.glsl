@@ -2,7 +2,8 @@
 // I = I_a k_a + sum_i f_att,i I_p,i [k_d (N.L_i) + k_s (R_i.V)^n], per channel, clamped to [0, 1];
 // Blinn-Phong replaces R.V by N.H.  Spot lights multiply f_att by the falloff (s.v_s)^e inside
 // their cone; directional lights have no attenuation.  No specular where N.L <= 0.
-// Consumes: frame (eye, ambient, light count), lights[].
+// Consumes: frame (eye, ambient, light count), lights through LIGHT(k, member), which the
+// including shader defines.
 
 // What the scene uses (SPEC_* in src/abi_defs.rs).  The host specialises the stages that
 // include this file (vertex, setup, shade) to the scene, so that what it does not use compiles out; the defaults are the general
@@ -18,6 +19,7 @@ layout(constant_id = SPEC_PHONG) const bool HAS_PHONG = true;
 layout(constant_id = SPEC_TOON) const bool HAS_TOON = true;
 layout(constant_id = SPEC_WIRE) const bool HAS_WIRE = true;
 layout(constant_id = SPEC_BLINN) const bool HAS_BLINN = true;
+layout(constant_id = SPEC_LIGHTS_SSBO) const bool LIGHTS_SSBO = true;
 
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {
@@ -35,25 +37,25 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
     for (uint k = 0u; k < frame.light_count; ++k) {
         // Fields are read one by one, only where the light's kind uses them: every load is
         // paid per lane on lavapipe.
-        uint kind = one_kind ? only_kind : lights[k].kind;
+        uint kind = one_kind ? only_kind : LIGHT(k, kind);
         vec3 L;
         float f = 1.0;
         if (kind == LIGHT_DIRECTIONAL) {
-            L = -lights[k].direction.xyz;
+            L = -LIGHT(k, direction.xyz);
         } else {
-            vec3 Lv = lights[k].position.xyz - P;
+            vec3 Lv = LIGHT(k, position.xyz) - P;
             float d = length(Lv);
             if (!(d > 0.0)) continue;  // light on the surface: no direction
             L = Lv / d;
             if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0): f = 1 exactly
-                vec3 att = lights[k].attenuation.xyz;
+                vec3 att = LIGHT(k, attenuation.xyz);
                 f = 1.0 / (att.x + att.y * d + att.z * d * d);
             }
             if (kind == LIGHT_SPOT) {
-                vec4 axis = lights[k].direction;
+                vec4 axis = LIGHT(k, direction);
                 float c = dot(-L, axis.xyz);
                 if (c < axis.w) continue;  // outside the cone
-                f *= power(c, lights[k].intensity.w);
+                f *= power(c, LIGHT(k, intensity.w));
             }
         }
         float ndl = dot(N, L);
@@ -70,7 +72,7 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
             spec = floor(spec * bands) / bands;
         }
         vec3 term = HAS_SPECULAR ? m.kd.rgb * ndl + m.ks.rgb * spec : m.kd.rgb * ndl;
-        I += f * lights[k].intensity.rgb * term;
+        I += f * LIGHT(k, intensity.rgb) * term;
     }
     return clamp(I, 0.0, 1.0);
 }

@@ -12,6 +12,7 @@ layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; }
 layout(std430, set = 0, binding = 1) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
 layout(std430, set = 0, binding = 2) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
 layout(std430, set = 0, binding = 3) readonly buffer LightsBlock { LightGpu lights[]; };
+#define LIGHT(k, m) lights[k].m
 layout(push_constant) uniform Push {
     uint object;
     uint first_triangle;

@@ -46,6 +46,10 @@ macro_rules! with_abi {
                 MAX_CLIP_VERTS: u32 = 9;
                 /// Most lights a scene may hold: bounds the shade loop.
                 MAX_LIGHTS: u32 = 4096;
+                /// Lights also held in a uniform buffer, which lavapipe reads faster than a
+                /// storage buffer: 200 LightGpu are 16000 bytes, within the 16 KiB every Vulkan
+                /// device allows a uniform buffer.  Scenes with more read the storage buffer.
+                MAX_UBO_LIGHTS: u32 = 200;
                 /// ObjectGpu.flags bit: the material is one-sided, cull back faces.
                 OBJECT_CULL_BACK: u32 = 1;
                 /// TriInterp.flags bit: the triangle faces away (drawn because two-sided).
@@ -101,8 +105,11 @@ macro_rules! with_abi {
                 SPEC_WIRE: u32 = 9;
                 /// Some material uses Blinn-Phong.
                 SPEC_BLINN: u32 = 10;
+                /// Lights are read from the storage buffer (more than MAX_UBO_LIGHTS, or the
+                /// general variant); else from the uniform buffer.
+                SPEC_LIGHTS_SSBO: u32 = 11;
                 /// Number of specialization constants.
-                SPEC_COUNT: u32 = 11;
+                SPEC_COUNT: u32 = 12;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -175,8 +182,10 @@ macro_rules! with_abi {
                 BIND_EDGES: u32 = 17;
                 /// binning -> fill: raster triangles within one tile (the small-triangle path).
                 BIND_SMALL: u32 = 18;
+                /// The first MAX_UBO_LIGHTS lights again, as a uniform buffer.
+                BIND_LIGHTS_UBO: u32 = 19;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 19;
+                BINDING_COUNT: u32 = 20;
 
                 /// Push constant of indirect.comp: fill Counters.args_raster.
                 INDIRECT_RASTER: u32 = 0;

@@ -261,6 +261,10 @@ fn spec_key(scene: &Scene) -> pipeline::SpecKey {
         ),
         (SPEC_WIRE, scene.wireframe.is_some()),
         (SPEC_BLINN, materials(&|m| m.blinn)),
+        (
+            SPEC_LIGHTS_SSBO,
+            scene.lights.len() > MAX_UBO_LIGHTS as usize,
+        ),
     ];
     bits.iter()
         .filter(|(_, on)| *on)
@@ -628,7 +632,7 @@ impl GpuRenderer {
         if slot.as_ref().is_some_and(|b| b.size >= size) {
             return Ok(());
         }
-        let usage = if binding == BIND_FRAME {
+        let usage = if pipeline::is_uniform(binding) {
             vk::BufferUsageFlags::UNIFORM_BUFFER
         } else if binding == BIND_COUNTERS {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER
@@ -686,6 +690,14 @@ impl GpuRenderer {
             up,
         )?;
         self.ensure(BIND_LIGHTS, "lights", size_of_val(&d.lights[..]) as u64, up)?;
+        let ubo_lights = &d.lights[..d.lights.len().min(MAX_UBO_LIGHTS as usize)];
+        self.ensure(
+            BIND_LIGHTS_UBO,
+            "uniform lights",
+            (MAX_UBO_LIGHTS as usize * size_of::<LightGpu>()) as u64,
+            up,
+        )?;
+        self.buf(BIND_LIGHTS_UBO).write(ubo_lights)?;
         self.buf(BIND_OBJECTS).write(&d.objects)?;
         self.buf(BIND_MATERIALS).write(&d.materials)?;
         self.buf(BIND_LIGHTS).write(&d.lights)?;
@@ -777,7 +789,7 @@ impl GpuRenderer {
                 vk::WriteDescriptorSet::default()
                     .dst_set(self.pipelines.set)
                     .dst_binding(b as u32)
-                    .descriptor_type(if b as u32 == BIND_FRAME {
+                    .descriptor_type(if pipeline::is_uniform(b as u32) {
                         vk::DescriptorType::UNIFORM_BUFFER
                     } else {
                         vk::DescriptorType::STORAGE_BUFFER

@@ -493,7 +493,7 @@ impl NativeRenderer {
                     None,
                 )
                 .map_err(vk_err("creating the native pipeline layout"))?;
-            (self.pool, self.set) = single_set(device, self.set_layout, 3, "native ")?;
+            (self.pool, self.set) = single_set(device, self.set_layout, 1, 3, "native ")?;
             self.render_pass = create_render_pass(device)?;
             let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;
             self.cull_back = cull_back;

@@ -2,7 +2,7 @@
 
 use super::context::{vk_err, Context};
 use super::shaders;
-use crate::abi::{BINDING_COUNT, BIND_FRAME, SPEC_COUNT};
+use crate::abi::{BINDING_COUNT, BIND_FRAME, BIND_LIGHTS_UBO, SPEC_COUNT};
 use crate::Result;
 use ash::vk;
 use std::collections::HashMap;
@@ -26,6 +26,11 @@ pub struct Lit {
     pub setup: vk::Pipeline,
     /// shade stage.
     pub shade: vk::Pipeline,
+}
+
+/// Whether binding `b` of the compute stages is a uniform buffer (else a storage buffer).
+pub fn is_uniform(b: u32) -> bool {
+    b == BIND_FRAME || b == BIND_LIGHTS_UBO
 }
 
 /// Every compute pipeline of the renderer, one descriptor set and the layout they share.
@@ -57,7 +62,7 @@ impl Pipelines {
             .map(|b| {
                 vk::DescriptorSetLayoutBinding::default()
                     .binding(b)
-                    .descriptor_type(if b == BIND_FRAME {
+                    .descriptor_type(if is_uniform(b) {
                         vk::DescriptorType::UNIFORM_BUFFER
                     } else {
                         vk::DescriptorType::STORAGE_BUFFER
@@ -101,7 +106,7 @@ impl Pipelines {
                     None,
                 )
                 .map_err(vk_err("creating the pipeline layout"))?;
-            (p.pool, p.set) = single_set(device, p.set_layout, BINDING_COUNT - 1, "")?;
+            (p.pool, p.set) = single_set(device, p.set_layout, 2, BINDING_COUNT - 2, "")?;
             p.binning = p.create("binning", shaders::BINNING, None)?;
             p.binning_large = p.create("binning_large", shaders::BINNING_LARGE, None)?;
             p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN, None)?;
@@ -193,21 +198,22 @@ impl Pipelines {
     }
 }
 
-/// A descriptor pool holding exactly one set of `layout`, which has one uniform buffer and
-/// `storage` storage buffers; `what` qualifies the object names in errors.
+/// A descriptor pool holding exactly one set of `layout`, which has `uniform` uniform buffers
+/// and `storage` storage buffers; `what` qualifies the object names in errors.
 ///
 /// # Safety
 /// `device` must be valid and `layout` created from it.
 pub(crate) unsafe fn single_set(
     device: &ash::Device,
     layout: vk::DescriptorSetLayout,
+    uniform: u32,
     storage: u32,
     what: &str,
 ) -> Result<(vk::DescriptorPool, vk::DescriptorSet)> {
     let sizes = [
         vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)
-            .descriptor_count(1),
+            .descriptor_count(uniform),
         vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::STORAGE_BUFFER)
             .descriptor_count(storage),
