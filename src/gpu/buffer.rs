@@ -86,9 +86,14 @@ impl Buffer {
 
     /// Copies `data` to the start of a host-visible buffer.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
+        self.write_at(0, data)
+    }
+
+    /// Copies `data` to byte `offset` of a host-visible buffer.
+    pub fn write_at<T: bytemuck::Pod>(&mut self, offset: usize, data: &[T]) -> Result<()> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let dst = self.mapped()?;
-        dst[..bytes.len()].copy_from_slice(bytes);
+        dst[offset..offset + bytes.len()].copy_from_slice(bytes);
         Ok(())
     }
 

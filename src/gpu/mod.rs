@@ -661,14 +661,85 @@ impl GpuRenderer {
         }
         self.geometry = None;
         let (geometry, vertices, indices, edges) = Geometry::build(scene, cache);
-        let up = MemoryLocation::CpuToGpu;
-        let bytes = |n: usize, t: usize| (n * t) as u64;
-        self.ensure(BIND_VERTICES, "vertices", bytes(vertices.len(), 32), up)?;
-        self.ensure(BIND_INDICES, "indices", bytes(indices.len(), 4), up)?;
-        self.ensure(BIND_EDGES, "polygon edges", bytes(edges.len(), 4), up)?;
-        self.buf(BIND_VERTICES).write(&vertices)?;
-        self.buf(BIND_INDICES).write(&indices)?;
-        self.buf(BIND_EDGES).write(&edges)?;
+        // Device-local buffers, filled by one copy from a staging buffer: a discrete GPU then
+        // reads its geometry from its own memory, and the staging memory is freed at once.
+        let parts: [&[u8]; 3] = [
+            bytemuck::cast_slice(&vertices),
+            bytemuck::cast_slice(&indices),
+            bytemuck::cast_slice(&edges),
+        ];
+        let targets = [
+            (BIND_VERTICES, "vertices"),
+            (BIND_INDICES, "indices"),
+            (BIND_EDGES, "polygon edges"),
+        ];
+        let mut offsets = [0usize; 3];
+        let mut total = 0;
+        for (k, part) in parts.iter().enumerate() {
+            offsets[k] = total;
+            // Copy regions start at multiples of 16 bytes (any alignment would do).
+            total += part.len().next_multiple_of(16);
+        }
+        for ((binding, name), part) in targets.iter().zip(&parts) {
+            self.ensure(*binding, name, part.len() as u64, MemoryLocation::GpuOnly)?;
+        }
+        let mut staging = Buffer::new(
+            &self.ctx,
+            "geometry staging",
+            total as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        self.allocations += 1;
+        for (part, &offset) in parts.iter().zip(&offsets) {
+            staging.write_at(offset, part)?;
+        }
+        let device = &self.ctx.device;
+        let cmd = self.cmd;
+        // SAFETY: the command buffer and fence are idle (every frame waits for its fence); both
+        // buffers stay alive until the wait below returns.
+        unsafe {
+            device
+                .begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default()
+                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .map_err(vk_err("beginning the geometry upload"))?;
+            for ((binding, _), (part, &offset)) in targets.iter().zip(parts.iter().zip(&offsets)) {
+                if part.is_empty() {
+                    continue;
+                }
+                let region = vk::BufferCopy::default()
+                    .src_offset(offset as u64)
+                    .dst_offset(0)
+                    .size(part.len() as u64);
+                let dst = self.buffers[*binding as usize]
+                    .as_ref()
+                    .expect("ensured")
+                    .raw;
+                device.cmd_copy_buffer(cmd, staging.raw, dst, &[region]);
+            }
+            let done = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::SHADER_READ);
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::DependencyFlags::empty(),
+                &[done],
+                &[],
+                &[],
+            );
+            device
+                .end_command_buffer(cmd)
+                .map_err(vk_err("ending the geometry upload"))?;
+            self.ctx
+                .submit_and_wait(cmd, self.fence, self.timeout, "the geometry upload")?;
+        }
+        self.ctx.check_validation()?;
+        drop(staging);
         self.geometry = Some(geometry);
         Ok(())
     }
