@@ -25,11 +25,10 @@ bool bin_triangle(uint r) {
     }
     Edges e = edges_of(t);
     if (count == 1u && (frame.skips & SKIP_SMALL_TRIANGLES) != 0u) {
-        // Small-triangle path: no bin entry; the tile is only marked (most tiles are marked
-        // many times: read first), and the triangle is listed for fill.
+        // Small-triangle path: no bin entry; the tile is only marked, and the triangle is
+        // listed for fill.
         uint tile = uint(tr.y) * frame.tiles_x + uint(tr.x);
-        if (mode == BINNING_COUNT && (tile_count[tile] & TILE_HAS_SMALL) == 0u &&
-            tile_touched(t, e, tr.x, tr.y)) {
+        if (mode == BINNING_COUNT && tile_touched(t, e, tr.x, tr.y)) {
             atomicOr(tile_count[tile], TILE_HAS_SMALL);
         }
         return true;

@@ -674,7 +674,8 @@ fn time_gpu_native(
                 }
             }
         }
-        if let Some((n, _)) = r.native.as_mut() {
+        // The baseline draws no wireframe: such scenes are timed on the compute path only.
+        if let Some((n, _)) = r.native.as_mut().filter(|_| scene.wireframe.is_none()) {
             let t = Instant::now();
             let frame = n.render(scene, w, h)?;
             let wall = ms_since(t);

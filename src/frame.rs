@@ -41,8 +41,9 @@ pub struct FrameStats {
     pub culled_degenerate: u64,
     /// Input triangles that needed clipping (near, far or guard band).
     pub clipped: u64,
-    /// Objects culled whole by their bounding sphere (GPU only); their triangles count in
-    /// `culled_frustum`.
+    /// Objects culled whole by their bounding sphere (GPU only), once per frame even when it
+    /// is rendered in bands; their triangles count in `culled_frustum` (per band, like the
+    /// other counters).
     pub meshes_culled: u64,
     /// (triangle, tile) bin entries (GPU only).
     pub bin_entries: u64,

@@ -45,6 +45,38 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             assert_eq!(counts(&got.stats), counts(&want.stats), "{name}: {skip}");
         }
     }
+    // Culling whole objects never changes what setup would count, whatever else is on: with
+    // the triangle-frustum test off, setup clips against the guard band, and so does the
+    // bounding-sphere test.
+    for base in [
+        Skips::ALL,
+        Skips {
+            triangle_frustum: false,
+            ..Skips::ALL
+        },
+    ] {
+        gpu.set_skips(base);
+        let with = gpu.render(scene, w, h).unwrap().stats;
+        gpu.set_skips(Skips {
+            mesh_frustum: false,
+            ..base
+        });
+        let without = gpu.render(scene, w, h).unwrap().stats;
+        let counts = |s: &fiatlux::FrameStats| {
+            [
+                s.triangles_drawn,
+                s.culled_backface,
+                s.culled_frustum,
+                s.culled_degenerate,
+                s.clipped,
+            ]
+        };
+        assert_eq!(
+            counts(&with),
+            counts(&without),
+            "{name}: mesh culling over {base:?}"
+        );
+    }
     gpu.set_skips(Skips::DEFAULT);
     // And the image is the reference's, within the usual bounds (unbanded: the counters of a
     // banded frame are sums over its bands).

@@ -200,19 +200,22 @@ impl Geometry {
 }
 
 /// Whether the sphere (`center`, `radius`, object space) lies entirely outside one plane of the
-/// view frustum of the clip matrix `mvp`: outside the near or far plane or beyond one side,
-/// by a margin far above the f32 rounding of the clip positions, so that every triangle of
-/// the object would have been culled by setup's own per-triangle test.
-fn sphere_outside(mvp: &glam::Mat4, center: glam::Vec3, radius: f32) -> bool {
+/// view frustum of the clip matrix `mvp`: outside the near or far plane or beyond one side
+/// (|x| <= sides.x w, |y| <= sides.y w), by a margin far above the f32 rounding of the clip
+/// positions, so that every triangle of the object would have been culled by setup's own
+/// per-triangle test.  The sides are the frustum's (1, 1) when setup tests them, else the
+/// guard band's, against which setup then clips.
+fn sphere_outside(mvp: &glam::Mat4, center: glam::Vec3, radius: f32, sides: [f32; 2]) -> bool {
     let m = mvp.as_dmat4();
     let row = |k: usize| m.row(k);
+    let (sx, sy) = (sides[0] as f64, sides[1] as f64);
     let planes = [
-        row(2),          // near: z >= 0
-        row(3) - row(2), // far: w - z >= 0
-        row(3) + row(0), // left: w + x >= 0
-        row(3) - row(0), // right
-        row(3) + row(1), // top
-        row(3) - row(1), // bottom
+        row(2),               // near: z >= 0
+        row(3) - row(2),      // far: w - z >= 0
+        row(3) * sx + row(0), // left: sx w + x >= 0
+        row(3) * sx - row(0), // right
+        row(3) * sy + row(1), // top
+        row(3) * sy - row(1), // bottom
     ];
     let c = center.as_dvec3().extend(1.0);
     let r = radius as f64;
@@ -277,6 +280,12 @@ impl SceneData {
         let mut runs: Vec<Run> = Vec::new();
         let mut culled_triangles = 0;
         let mut culled_objects = 0;
+        let ndc = raster::ndc_scale(width, height);
+        let sides = if skips.triangle_frustum {
+            [1.0, 1.0]
+        } else {
+            [ndc[2], ndc[3]]
+        };
         let mut extend_run = true;
         for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
@@ -297,7 +306,7 @@ impl SceneData {
                 pad0: 0,
                 pad1: 0,
             });
-            if skips.mesh_frustum && sphere_outside(&mvp, range.center, range.radius) {
+            if skips.mesh_frustum && sphere_outside(&mvp, range.center, range.radius, sides) {
                 culled_triangles += range.triangles as u64;
                 culled_objects += 1;
                 extend_run = false;
@@ -576,9 +585,9 @@ impl GpuRenderer {
             )?;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += data.culled_triangles;
-            out.stats.meshes_culled += data.culled_objects;
             y0 += rows;
         }
+        out.stats.meshes_culled = data.culled_objects;
         out.color =
             image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| Error::Vulkan {
                 context: "reading the colour buffer".into(),

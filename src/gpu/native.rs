@@ -555,6 +555,12 @@ impl NativeRenderer {
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        if scene.wireframe.is_some() {
+            return Err(Error::InvalidScene(
+                "the native baseline draws no wireframe; render this scene with the compute path"
+                    .into(),
+            ));
+        }
         // Every object is drawn (the depth test and the rasterizer do the culling here), and
         // the geometry is uploaded each frame: the baseline is the plain graphics pipeline.
         let (geometry, vertices, indices, _) = Geometry::build(scene, false);
