@@ -502,6 +502,17 @@ impl GpuRenderer {
 
     /// Chooses which skips are on ([`Skips::DEFAULT`] unless set).  Skips change no pixel, only
     /// the time; turning them off exists for the benchmark's ablation.
+    ///
+    /// ```no_run
+    /// use fiatlux::gpu::{GpuRenderer, Skips};
+    /// let scene = fiatlux::scene::Scene::default_scene();
+    /// let mut gpu = GpuRenderer::new()?;
+    /// let fast = gpu.render(&scene, 320, 180)?;
+    /// gpu.set_skips(Skips::NONE); // every skip off: slower, the same image
+    /// let slow = gpu.render(&scene, 320, 180)?;
+    /// assert_eq!(fast.color.as_raw(), slow.color.as_raw());
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
     pub fn set_skips(&mut self, skips: Skips) {
         self.skips = skips;
     }

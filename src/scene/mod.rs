@@ -299,6 +299,23 @@ pub const MAX_WIRE_WIDTH: f32 = 64.0;
 /// antialiases the line.  An edge between two visible triangles is thus `width` wide; a
 /// silhouette edge, with nothing visible beyond it, half as wide.  The distance is to the
 /// projected edge of the input triangle, before snapping, so clipping does not move it.
+///
+/// ```
+/// use fiatlux::scene::{procedural, Material, Scene, Wireframe};
+/// use glam::{Mat4, Vec3};
+/// let mut scene = Scene::new(Default::default());
+/// let m = scene.add_material(Material::matte(Vec3::ONE));
+/// scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, m);
+/// let shaded = fiatlux::reference::render(&scene, 64, 48)?;
+/// // Red 2 px lines over the shaded cube: its 12 edges, not the faces' diagonals.
+/// scene.wireframe = Some(Wireframe { width: 2.0, color: Vec3::X, alone: false });
+/// let lined = fiatlux::reference::render(&scene, 64, 48)?;
+/// let redder = shaded.color.pixels().zip(lined.color.pixels()).filter(|(a, b)| b.0[0] > a.0[0]);
+/// assert!(redder.count() > 20);
+/// scene.wireframe = Some(Wireframe { width: 0.0, ..Wireframe::default() });
+/// assert!(fiatlux::reference::render(&scene, 64, 48).is_err());
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wireframe {
     /// Line width in pixels, in (0, [`MAX_WIRE_WIDTH`]].
