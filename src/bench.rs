@@ -390,6 +390,27 @@ pub struct SceneSpec {
     pub size: (u32, u32),
 }
 
+impl SceneSpec {
+    /// A mesh or scene file, named after its file stem, rendered at `size` by default.
+    pub fn file(path: &Path, size: (u32, u32)) -> SceneSpec {
+        SceneSpec {
+            name: path.file_stem().map_or_else(
+                || path.display().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            ),
+            source: SceneSource::File(path.to_path_buf()),
+            size,
+        }
+    }
+}
+
+/// "LP_NUM_THREADS=N; " when it is set, for the header lines of the tables.
+fn threads_label() -> String {
+    std::env::var("LP_NUM_THREADS")
+        .map(|t| format!("LP_NUM_THREADS={t}; "))
+        .unwrap_or_default()
+}
+
 /// The shared meshes of the default set, relative to the crate root, with their names and
 /// sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under 10
 /// minutes on a 2-core machine.
@@ -1407,14 +1428,7 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
         options
             .meshes
             .iter()
-            .map(|p| SceneSpec {
-                name: p
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| p.display().to_string()),
-                source: SceneSource::File(p.clone()),
-                size: (1280, 720),
-            })
+            .map(|p| SceneSpec::file(p, (1280, 720)))
             .collect()
     };
     let size_of = |spec: &SceneSpec| {
@@ -1965,9 +1979,7 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
     }
     bar.finish_and_clear();
 
-    let threads = std::env::var("LP_NUM_THREADS")
-        .map(|t| format!("LP_NUM_THREADS={t}; "))
-        .unwrap_or_default();
+    let threads = threads_label();
     println!(
         "ablation of the compute path's skips: device {device}; {w}x{h}; {threads}{frames} timed \
          frames after {warmup} warm-up per configuration; frame ms is the wall time of a whole \
@@ -2028,14 +2040,7 @@ pub fn run_models(options: &BenchOptions) -> Result<Vec<ModelRecord>> {
     );
     let aspect = w.max(1) as f32 / h.max(1) as f32;
     let spec = match options.meshes.first() {
-        Some(path) => SceneSpec {
-            name: path.file_stem().map_or_else(
-                || path.display().to_string(),
-                |s| s.to_string_lossy().into(),
-            ),
-            source: SceneSource::File(path.clone()),
-            size: ABLATION_SIZE,
-        },
+        Some(path) => SceneSpec::file(path, ABLATION_SIZE),
         None => default_set()
             .into_iter()
             .find(|s| s.name == ABLATION_MESH)
@@ -2045,7 +2050,10 @@ pub fn run_models(options: &BenchOptions) -> Result<Vec<ModelRecord>> {
                 ))
             })?,
     };
-    let (base, _) = load(&spec, aspect)?;
+    let (base, warnings) = load(&spec, aspect)?;
+    for warning in warnings {
+        eprintln!("warning: {}: {warning}", spec.name);
+    }
     let with = |shading: Option<Shading>, wire: Option<bool>| {
         let mut s = base.clone();
         if let Some(shading) = shading {
@@ -2116,9 +2124,7 @@ pub fn run_models(options: &BenchOptions) -> Result<Vec<ModelRecord>> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let threads = std::env::var("LP_NUM_THREADS")
-        .map(|t| format!("LP_NUM_THREADS={t}; "))
-        .unwrap_or_default();
+    let threads = threads_label();
     println!(
         "shading models on {}: device {device}; {w}x{h}; {threads}{rounds} timed frames each, \
          round by round, after a warm-up (medians); error in 1/255 steps over the pixels both \

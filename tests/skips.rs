@@ -7,6 +7,18 @@ use fiatlux::gpu::{GpuRenderer, Skips};
 use fiatlux::scene::{procedural, Camera, Material, Scene, Wireframe};
 use glam::{Mat4, Vec3};
 
+/// What setup decided, counted: triangles drawn, culled back-facing, frustum, degenerate,
+/// clipped.
+fn setup_counts(s: &fiatlux::FrameStats) -> [u64; 5] {
+    [
+        s.triangles_drawn,
+        s.culled_backface,
+        s.culled_frustum,
+        s.culled_degenerate,
+        s.clipped,
+    ]
+}
+
 /// Renders `scene` with every skip on, then with each one off, and compares.
 fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u32) {
     gpu.set_skips(Skips::ALL);
@@ -23,15 +35,6 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             "{name}: {skip}"
         );
         // Skips that cull nothing count nothing differently.
-        let counts = |s: &fiatlux::FrameStats| {
-            [
-                s.triangles_drawn,
-                s.culled_backface,
-                s.culled_frustum,
-                s.culled_degenerate,
-                s.clipped,
-            ]
-        };
         if [
             "mesh frustum",
             "empty tiles",
@@ -42,7 +45,11 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
         ]
         .contains(&skip)
         {
-            assert_eq!(counts(&got.stats), counts(&want.stats), "{name}: {skip}");
+            assert_eq!(
+                setup_counts(&got.stats),
+                setup_counts(&want.stats),
+                "{name}: {skip}"
+            );
         }
     }
     // Culling whole objects never changes what setup would count, whatever else is on: with
@@ -62,18 +69,9 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             ..base
         });
         let without = gpu.render(scene, w, h).unwrap().stats;
-        let counts = |s: &fiatlux::FrameStats| {
-            [
-                s.triangles_drawn,
-                s.culled_backface,
-                s.culled_frustum,
-                s.culled_degenerate,
-                s.clipped,
-            ]
-        };
         assert_eq!(
-            counts(&with),
-            counts(&without),
+            setup_counts(&with),
+            setup_counts(&without),
             "{name}: mesh culling over {base:?}"
         );
     }

@@ -438,6 +438,51 @@ impl Context {
         }
     }
 
+    /// Begins recording `cmd` for one submission; `what` names the work in errors.
+    ///
+    /// # Safety
+    /// `cmd` must be a command buffer of this context's pool that is not in use.
+    pub(crate) unsafe fn begin_one_time(&self, cmd: vk::CommandBuffer, what: &str) -> Result<()> {
+        // SAFETY: the caller guarantees `cmd` is valid and idle.
+        unsafe {
+            self.device
+                .begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default()
+                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .map_err(vk_err(format!("beginning {what}")))
+        }
+    }
+
+    /// Records a global memory barrier: the `src` accesses of the `src` stages before the `dst`
+    /// accesses of the `dst` stages.
+    ///
+    /// # Safety
+    /// `cmd` must be a command buffer of this device in the recording state.
+    pub(crate) unsafe fn memory_barrier(
+        &self,
+        cmd: vk::CommandBuffer,
+        src: (vk::PipelineStageFlags, vk::AccessFlags),
+        dst: (vk::PipelineStageFlags, vk::AccessFlags),
+    ) {
+        let barrier = vk::MemoryBarrier::default()
+            .src_access_mask(src.1)
+            .dst_access_mask(dst.1);
+        // SAFETY: the caller guarantees `cmd` is recording.
+        unsafe {
+            self.device.cmd_pipeline_barrier(
+                cmd,
+                src.0,
+                dst.0,
+                vk::DependencyFlags::empty(),
+                &[barrier],
+                &[],
+                &[],
+            )
+        }
+    }
+
     /// Whether the validation layer is on.
     pub fn validating(&self) -> bool {
         self.messages.is_some()

@@ -269,9 +269,15 @@ fn spec_key(scene: &Scene) -> pipeline::SpecKey {
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
     ];
-    bits.iter()
-        .filter(|(_, on)| *on)
-        .fold(0, |key, (id, _)| key | 1 << id)
+    mask(bits.map(|(id, on)| (on, 1 << id)))
+}
+
+/// The union of the masks whose flag is set.
+fn mask<const N: usize>(flags: [(bool, u32); N]) -> u32 {
+    flags
+        .iter()
+        .filter(|(on, _)| *on)
+        .fold(0, |bits, (_, bit)| bits | bit)
 }
 
 impl SceneData {
@@ -369,6 +375,14 @@ impl SceneData {
                 Some(_) => WIRE_OVER,
             },
             wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
+            skips: mask([
+                (skips.backface, SKIP_BACKFACE),
+                (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
+                (skips.degenerate, SKIP_DEGENERATE),
+                (skips.empty_tiles, SKIP_EMPTY_TILES),
+                (skips.covered_tiles, SKIP_COVERED_TILES),
+                (skips.small_triangles, SKIP_SMALL_TRIANGLES),
+            ]),
             ..Default::default()
         };
         let b = scene.background.as_dvec4();
@@ -719,13 +733,7 @@ impl GpuRenderer {
         // SAFETY: the command buffer and fence are idle (every frame waits for its fence); both
         // buffers stay alive until the wait below returns.
         unsafe {
-            device
-                .begin_command_buffer(
-                    cmd,
-                    &vk::CommandBufferBeginInfo::default()
-                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-                )
-                .map_err(vk_err("beginning the geometry upload"))?;
+            self.ctx.begin_one_time(cmd, "the geometry upload")?;
             for ((binding, _), (part, &offset)) in targets.iter().zip(parts.iter().zip(&offsets)) {
                 if part.is_empty() {
                     continue;
@@ -740,17 +748,16 @@ impl GpuRenderer {
                     .raw;
                 device.cmd_copy_buffer(cmd, staging.raw, dst, &[region]);
             }
-            let done = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::SHADER_READ);
-            device.cmd_pipeline_barrier(
+            self.ctx.memory_barrier(
                 cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(),
-                &[done],
-                &[],
-                &[],
+                (
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::AccessFlags::TRANSFER_WRITE,
+                ),
+                (
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::AccessFlags::SHADER_READ,
+                ),
             );
             device
                 .end_command_buffer(cmd)
@@ -841,20 +848,7 @@ impl GpuRenderer {
         self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
         self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
         self.ensure(BIND_COLOR, "colour", pixels * 4, down)?;
-        let k = &self.skips;
-        let skips = [
-            (k.backface, SKIP_BACKFACE),
-            (k.triangle_frustum, SKIP_TRI_FRUSTUM),
-            (k.degenerate, SKIP_DEGENERATE),
-            (k.empty_tiles, SKIP_EMPTY_TILES),
-            (k.covered_tiles, SKIP_COVERED_TILES),
-            (k.small_triangles, SKIP_SMALL_TRIANGLES),
-        ]
-        .iter()
-        .filter(|(on, _)| *on)
-        .fold(0, |bits, (_, bit)| bits | bit);
         let uniforms = FrameUniforms {
-            skips,
             raster_capacity: caps.raster,
             large_capacity: caps.large,
             bin_capacity: caps.bins,
@@ -903,36 +897,28 @@ impl GpuRenderer {
         let raw = |b: u32| self.buffers[b as usize].as_ref().unwrap().raw;
         let counters = raw(BIND_COUNTERS);
         let barrier = || {
-            let mb = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(
-                    vk::AccessFlags::SHADER_READ
-                        | vk::AccessFlags::SHADER_WRITE
-                        | vk::AccessFlags::INDIRECT_COMMAND_READ,
-                );
             // SAFETY: recording into a command buffer in the recording state.
             unsafe {
-                device.cmd_pipeline_barrier(
+                self.ctx.memory_barrier(
                     cmd,
-                    vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
-                    vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::DRAW_INDIRECT,
-                    vk::DependencyFlags::empty(),
-                    &[mb],
-                    &[],
-                    &[],
+                    (
+                        vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+                        vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
+                    ),
+                    (
+                        vk::PipelineStageFlags::COMPUTE_SHADER
+                            | vk::PipelineStageFlags::DRAW_INDIRECT,
+                        vk::AccessFlags::SHADER_READ
+                            | vk::AccessFlags::SHADER_WRITE
+                            | vk::AccessFlags::INDIRECT_COMMAND_READ,
+                    ),
                 )
             }
         };
         // SAFETY (this block): standard command recording; every handle is alive until the
         // fence below is signalled, and the command buffer is not in use (fence waited).
         unsafe {
-            device
-                .begin_command_buffer(
-                    cmd,
-                    &vk::CommandBufferBeginInfo::default()
-                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-                )
-                .map_err(vk_err("beginning the command buffer"))?;
+            self.ctx.begin_one_time(cmd, "the frame")?;
             device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
             device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
@@ -1053,17 +1039,13 @@ impl GpuRenderer {
                 bind(lit.shade, None);
                 dispatch_groups(u.tiles_x * u.tiles_y);
             }
-            let to_host = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ);
-            device.cmd_pipeline_barrier(
+            self.ctx.memory_barrier(
                 cmd,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &[to_host],
-                &[],
-                &[],
+                (
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::AccessFlags::SHADER_WRITE,
+                ),
+                (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
             );
             stamp(5);
             device

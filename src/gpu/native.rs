@@ -729,34 +729,25 @@ impl NativeRenderer {
         // SAFETY (this block): standard command recording; every handle is alive until the
         // fence below is signalled, and the command buffer is not in use (fence waited on).
         unsafe {
-            device
-                .begin_command_buffer(
-                    cmd,
-                    &vk::CommandBufferBeginInfo::default()
-                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-                )
-                .map_err(vk_err("beginning the native command buffer"))?;
+            self.ctx.begin_one_time(cmd, "the native frame")?;
             device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
             device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, 0);
             // Orders the previous frame's read-back copies (another submission, already
             // finished: the fence was waited on) before this frame's clears; on lavapipe it
             // also flushes the timestamp above out before the draws are binned (module docs).
-            let before = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_READ)
-                .dst_access_mask(
+            self.ctx.memory_barrier(
+                cmd,
+                (
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::AccessFlags::TRANSFER_READ,
+                ),
+                (
+                    vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+                        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
                     vk::AccessFlags::COLOR_ATTACHMENT_WRITE
                         | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                );
-            device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                    | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
-                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
-                vk::DependencyFlags::empty(),
-                &[before],
-                &[],
-                &[],
+                ),
             );
             device.cmd_begin_render_pass(
                 cmd,
@@ -819,21 +810,18 @@ impl NativeRenderer {
             // The render pass's own dependency already orders the attachment writes before
             // the copies; this barrier repeats it so that lavapipe flushes the timestamp above
             // now rather than after the copies (module docs).
-            let after = vk::MemoryBarrier::default()
-                .src_access_mask(
+            self.ctx.memory_barrier(
+                cmd,
+                (
+                    vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
                     vk::AccessFlags::COLOR_ATTACHMENT_WRITE
                         | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                )
-                .dst_access_mask(vk::AccessFlags::TRANSFER_READ);
-            device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[after],
-                &[],
-                &[],
+                ),
+                (
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::AccessFlags::TRANSFER_READ,
+                ),
             );
             for (image, region) in &copies {
                 device.cmd_copy_image_to_buffer(
@@ -844,17 +832,13 @@ impl NativeRenderer {
                     std::slice::from_ref(region),
                 );
             }
-            let to_host = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ);
-            device.cmd_pipeline_barrier(
+            self.ctx.memory_barrier(
                 cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &[to_host],
-                &[],
-                &[],
+                (
+                    vk::PipelineStageFlags::TRANSFER,
+                    vk::AccessFlags::TRANSFER_WRITE,
+                ),
+                (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
             );
             device
                 .end_command_buffer(cmd)
