@@ -49,7 +49,7 @@ use crate::gpu::{Context, GpuRenderer, Skips};
 use crate::reference::Reference;
 use crate::scene::presets::light_rig;
 use crate::scene::{procedural, Camera, Light, Material, Scene, Shading};
-use crate::{raster, Error, Frame, Result};
+use crate::{raster, Error, Frame, FrameStats, Result, StageTimes};
 use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
@@ -153,39 +153,6 @@ impl Default for BenchOptions {
     }
 }
 
-/// Per-stage GPU times in milliseconds (medians over the timed frames).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct StageMs {
-    /// vertex stage.
-    pub vertex: f64,
-    /// setup stage.
-    pub setup: f64,
-    /// binning stage.
-    pub binning: f64,
-    /// fill stage.
-    pub fill: f64,
-    /// shade stage.
-    pub shade: f64,
-}
-
-impl StageMs {
-    /// The stage with the largest time, by name.
-    pub fn dominant(&self) -> &'static str {
-        let stages = [
-            ("vertex", self.vertex),
-            ("setup", self.setup),
-            ("binning", self.binning),
-            ("fill", self.fill),
-            ("shade", self.shade),
-        ];
-        stages
-            .into_iter()
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|s| s.0)
-            .unwrap_or("vertex")
-    }
-}
-
 /// Error against the CPU reference (see [`compare::Agreement`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ErrorFigures {
@@ -269,7 +236,7 @@ pub struct Record {
     /// backend and process (`None` for cpu).
     pub compile_ms: Option<f64>,
     /// Median per-stage GPU times (compute path only).
-    pub stage_ms: Option<StageMs>,
+    pub stage_ms: Option<StageTimes>,
     /// Error against the CPU reference (`None` for the reference itself and in the sweep).
     pub error: Option<ErrorFigures>,
     /// Native only: pixels whose coverage differs from the compute path's.
@@ -281,90 +248,10 @@ pub struct Record {
     /// Sweep runs only: error against the analytic sphere.
     pub sweep: Option<SweepFigures>,
     /// The frame's counters (compute path and reference).
-    pub counters: Option<CounterFigures>,
+    pub counters: Option<FrameStats>,
 }
 
-/// What a frame counted, as in the JSON records.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct CounterFigures {
-    /// Triangles in the scene.
-    pub triangles_in: u64,
-    /// Culled as back-facing.
-    pub culled_backface: u64,
-    /// Outside the frustum or a clip plane.
-    pub culled_frustum: u64,
-    /// Zero area, no pixel centre, or non-finite.
-    pub culled_degenerate: u64,
-    /// Needed clipping.
-    pub clipped: u64,
-    /// Objects culled whole by their bounding sphere (compute path only; their triangles count
-    /// in `culled_frustum`).
-    pub meshes_culled: u64,
-    /// (triangle, tile) bin entries (compute path only).
-    pub bin_entries: u64,
-    /// Tiles with at least one entry (compute path only).
-    pub tiles_nonempty: u64,
-    /// Pixels shaded.
-    pub pixels_shaded: u64,
-}
-
-impl From<&crate::FrameStats> for CounterFigures {
-    fn from(s: &crate::FrameStats) -> Self {
-        CounterFigures {
-            triangles_in: s.triangles_in,
-            culled_backface: s.culled_backface,
-            culled_frustum: s.culled_frustum,
-            culled_degenerate: s.culled_degenerate,
-            clipped: s.clipped,
-            meshes_culled: s.meshes_culled,
-            bin_entries: s.bin_entries,
-            tiles_nonempty: s.tiles_nonempty,
-            pixels_shaded: s.pixels_shaded,
-        }
-    }
-}
-
-/// Median, minimum and maximum of a sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Summary {
-    /// Median (the mean of the two middle values for an even count).
-    pub median: f64,
-    /// Smallest value.
-    pub min: f64,
-    /// Largest value.
-    pub max: f64,
-}
-
-impl Summary {
-    /// The summary of `values`; `None` when empty.  NaNs sort last (IEEE total order).
-    pub fn of(values: &[f64]) -> Option<Summary> {
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
-        if n == 0 {
-            return None;
-        }
-        Some(Summary {
-            median: median_sorted(&v),
-            min: v[0],
-            max: v[n - 1],
-        })
-    }
-}
-
-fn median_sorted(v: &[f64]) -> f64 {
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-/// Median of `values`; `None` when empty.
-pub fn median(values: &[f64]) -> Option<f64> {
-    Summary::of(values).map(|s| s.median)
-}
+pub use crate::stats::{median, Summary};
 
 /// Where a scene of the set comes from.
 #[derive(Clone, Debug)]
@@ -652,17 +539,11 @@ fn keep(slot: &mut Option<Timed>, frame: Frame) -> &mut Timed {
     }
 }
 
-fn stage_medians(stages: &[crate::StageTimes]) -> Option<StageMs> {
-    let m = |f: fn(&crate::StageTimes) -> f64| {
+fn stage_medians(stages: &[crate::StageTimes]) -> Option<StageTimes> {
+    let m = |f: &dyn Fn(&crate::StageTimes) -> f64| {
         median(&stages.iter().map(f).collect::<Vec<_>>()).unwrap_or(0.0)
     };
-    (!stages.is_empty()).then(|| StageMs {
-        vertex: m(|s| s.vertex),
-        setup: m(|s| s.setup),
-        binning: m(|s| s.binning),
-        fill: m(|s| s.fill),
-        shade: m(|s| s.shade),
-    })
+    (!stages.is_empty()).then(|| StageTimes::from_fn(|stage| m(&|s| s[stage])))
 }
 
 /// Renders `scene` `warmup + frames` times with gpu and native, interleaved frame by frame so
@@ -700,7 +581,7 @@ fn time_gpu_native(
             let t = Instant::now();
             let frame = n.render(scene, w, h)?;
             let wall = ms_since(t);
-            let gpu_ms = n.last_frame_ms();
+            let gpu_ms = frame.stats.gpu_ms;
             let entry = keep(&mut native_t, frame);
             if timed {
                 entry.wall.push(wall);
@@ -791,7 +672,7 @@ fn bench_scene(
             compile_ms: r.gpu.as_ref().map(|g| g.1),
             stage_ms: stage_medians(&t.stages),
             error: Some(ErrorFigures::from(&a)),
-            counters: Some(CounterFigures::from(&t.frame.stats)),
+            counters: Some(t.frame.stats.clone()),
             ..base.clone()
         });
     }
@@ -823,7 +704,7 @@ fn bench_scene(
             ms_min: s.min,
             ms_max: s.max,
             wall_ms_median: s.median,
-            counters: Some(CounterFigures::from(&want.stats)),
+            counters: Some(want.stats.clone()),
             ..base
         });
     }
@@ -1560,9 +1441,9 @@ pub struct AblationRecord {
     /// Every timed frame's GPU time, in order, ms.
     pub gpu_ms: Vec<f64>,
     /// Median per-stage GPU times.
-    pub stage_ms: Option<StageMs>,
+    pub stage_ms: Option<StageTimes>,
     /// The last frame's counters.
-    pub counters: CounterFigures,
+    pub counters: FrameStats,
     /// Whether the colour image and the triangle ids of every frame of this configuration
     /// (its warm-up included) are byte-identical to the first frame with every skip on.  A
     /// skip changes no pixel, so `false` is a renderer bug.
@@ -1769,7 +1650,7 @@ fn ablate_with(
                 wall_ms: std::mem::take(&mut wall[c]),
                 gpu_ms: std::mem::take(&mut gpu_ms[c]),
                 stage_ms: stage_medians(&stages[c]),
-                counters: CounterFigures::from(&stats),
+                counters: stats.clone(),
                 identical: worst[c] == 0,
                 differing_px: worst[c],
                 ..Default::default()
@@ -2186,14 +2067,14 @@ mod tests {
 
     #[test]
     fn dominant_stage() {
-        let s = StageMs {
+        let s = StageTimes {
             vertex: 1.0,
             setup: 7.0,
             binning: 2.0,
             fill: 3.0,
             shade: 6.5,
         };
-        assert_eq!(s.dominant(), "setup");
+        assert_eq!(s.dominant(), crate::Stage::Setup);
     }
 
     #[test]
@@ -2334,7 +2215,7 @@ mod tests {
             wall_ms_median: 2.0,
             vs_all_on: 1.0,
             identical: true,
-            counters: CounterFigures {
+            counters: FrameStats {
                 triangles_in: 20,
                 meshes_culled: 1,
                 ..Default::default()

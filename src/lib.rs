@@ -22,9 +22,10 @@ pub mod gpu;
 pub mod raster;
 pub mod reference;
 pub mod scene;
+pub mod stats;
 
 pub use error::{Error, Result};
-pub use frame::{Frame, FrameStats, StageTimes};
+pub use frame::{Frame, FrameStats, Stage, StageTimes};
 
 /// Which renderer to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -142,7 +142,7 @@ fn run(name: &str, scene: &Scene, w: u32, h: u32) {
         "{name} {w}x{h}: {covered} px covered, coverage differs at {differ} px (each explained \
          by snapping), same triangle at {same_id} px, colour max {max}/255 mean {mean:.3}/255, \
          native frame {:?} ms",
-        native.last_frame_ms()
+        n.stats.gpu_ms
     );
     assert!(covered > 0, "{name}: nothing drawn");
     // Visibility may differ only at near-ties of depth (the two interpolate depth differently);

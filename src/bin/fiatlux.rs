@@ -166,9 +166,8 @@ fn load(mesh: &Option<PathBuf>, scene: &Option<PathBuf>, width: u32, height: u32
     }
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+fn median(v: &[f64]) -> f64 {
+    fiatlux::stats::median(v).unwrap_or(f64::NAN)
 }
 
 /// Renders `frames` times and prints the median wall time per frame (and of each GPU stage).
@@ -189,18 +188,14 @@ fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Res
     let s = &frame.stats;
     let mut gpu = String::new();
     if !stages.is_empty() {
-        let m = |f: fn(&fiatlux::StageTimes) -> f64| {
-            median(&mut stages.iter().map(f).collect::<Vec<_>>())
+        let m = |f: &dyn Fn(&fiatlux::StageTimes) -> f64| {
+            median(&stages.iter().map(f).collect::<Vec<_>>())
         };
-        gpu = format!(
-            "; GPU timestamps: vertex {:.2}, setup {:.2}, binning {:.2}, fill {:.2}, shade {:.2}, total {:.2} ms",
-            m(|t| t.vertex),
-            m(|t| t.setup),
-            m(|t| t.binning),
-            m(|t| t.fill),
-            m(|t| t.shade),
-            m(|t| t.total())
-        );
+        gpu = String::from("; GPU timestamps:");
+        for stage in fiatlux::Stage::ALL {
+            gpu += &format!(" {stage} {:.2},", m(&|t| t[stage]));
+        }
+        gpu += &format!(" total {:.2} ms", m(&|t| t.total()));
     }
     eprintln!(
         "counters: culled back-facing {}, frustum {}, degenerate {}; clipped {}; tiles non-empty {}; pixels shaded {}",
@@ -211,7 +206,7 @@ fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Res
         s.triangles_in,
         s.triangles_drawn,
         s.bin_entries,
-        median(&mut wall.clone()),
+        median(&wall),
         wall.len(),
         wall.iter().cloned().fold(f64::INFINITY, f64::min),
         wall.iter().cloned().fold(0.0, f64::max),

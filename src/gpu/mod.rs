@@ -22,7 +22,7 @@ pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 pub use skips::Skips;
 
 use crate::abi::*;
-use crate::frame::{Frame, FrameStats, StageTimes};
+use crate::frame::{Frame, FrameStats, Stage, StageTimes};
 use crate::scene::{Light, Mesh, Scene, Shading};
 use crate::{raster, Error, Result};
 use ash::vk;
@@ -1074,13 +1074,7 @@ impl GpuRenderer {
         let ms = |i: usize| {
             (ts[i + 1].saturating_sub(ts[i])) as f64 * self.ctx.info.timestamp_period_ns * 1e-6
         };
-        Some(StageTimes {
-            vertex: ms(0),
-            setup: ms(1),
-            binning: ms(2),
-            fill: ms(3),
-            shade: ms(4),
-        })
+        Some(StageTimes::from_fn(|s| ms(s.index())))
     }
 
     /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, and adds its
@@ -1116,11 +1110,10 @@ impl GpuRenderer {
         s.pixels_shaded += c.pixels_shaded as u64;
         if let Some(t) = self.stage_times() {
             let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
-            sum.vertex += t.vertex;
-            sum.setup += t.setup;
-            sum.binning += t.binning;
-            sum.fill += t.fill;
-            sum.shade += t.shade;
+            for stage in Stage::ALL {
+                sum[stage] += t[stage];
+            }
+            s.gpu_ms = Some(sum.total());
         }
         Ok(())
     }

@@ -315,7 +315,7 @@ fn upload<T: bytemuck::Pod>(
 /// let ctx = Arc::new(fiatlux::gpu::Context::new()?);
 /// let mut native = fiatlux::gpu::native::NativeRenderer::with_context(ctx)?;
 /// let frame = native.render(&fiatlux::scene::Scene::default_scene(), 640, 360)?;
-/// println!("{:?} ms", native.last_frame_ms());
+/// println!("{:?} ms", frame.stats.gpu_ms);
 /// # Ok::<(), fiatlux::Error>(())
 /// ```
 pub struct NativeRenderer {
@@ -333,7 +333,6 @@ pub struct NativeRenderer {
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
     queries: vk::QueryPool,
-    last_ms: Option<f64>,
     timeout: Duration,
     ctx: Arc<Context>,
 }
@@ -435,7 +434,6 @@ impl NativeRenderer {
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             queries: vk::QueryPool::null(),
-            last_ms: None,
             timeout: Duration::from_secs(timeout),
             ctx,
         };
@@ -526,12 +524,6 @@ impl NativeRenderer {
         &self.ctx.info
     }
 
-    /// GPU time of the last frame in milliseconds, from the timestamps around its render pass
-    /// (clears included, read-back excluded); `None` without timestamp support.
-    pub fn last_frame_ms(&self) -> Option<f64> {
-        self.last_ms
-    }
-
     /// Renders a small scene with one-sided and two-sided materials, so that both pipelines
     /// have run once, and returns the wall time in milliseconds.  lavapipe compiles shader
     /// variants when they are first used; call this before timing frames.
@@ -551,7 +543,7 @@ impl NativeRenderer {
 
     /// Renders one frame: colour, depth (z/w, `f32::INFINITY` where nothing is drawn) and the
     /// visible triangle's id per pixel.  `stats.triangles_drawn` is not counted by this path
-    /// (0) and `stats.stage_ms` is `None`; the frame's GPU time is [`Self::last_frame_ms`].
+    /// (0) and `stats.stage_ms` is `None`; the frame's GPU time is `stats.gpu_ms`.
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
@@ -576,8 +568,8 @@ impl NativeRenderer {
         }
         self.update_descriptors();
         self.record_and_submit(scene, &data)?;
-        self.last_ms = self.frame_ms();
-        self.read_frame(scene)
+        let gpu_ms = self.frame_ms();
+        self.read_frame(scene, gpu_ms)
     }
 
     fn upload(&mut self, d: &SceneData, vertices: &[VertexIn], indices: &[u32]) -> Result<()> {
@@ -864,7 +856,7 @@ impl NativeRenderer {
         Some(ts[1].saturating_sub(ts[0]) as f64 * self.ctx.info.timestamp_period_ns * 1e-6)
     }
 
-    fn read_frame(&mut self, scene: &Scene) -> Result<Frame> {
+    fn read_frame(&mut self, scene: &Scene, gpu_ms: Option<f64>) -> Result<Frame> {
         let t = self.target.as_mut().expect("target created");
         let (w, h) = (t.width, t.height);
         let pixels = w as usize * h as usize;
@@ -896,6 +888,7 @@ impl NativeRenderer {
                 triangles_drawn: 0,
                 bin_entries: 0,
                 stage_ms: None,
+                gpu_ms,
                 ..Default::default()
             },
         })
