@@ -45,7 +45,8 @@
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
 use super::pipeline::single_set;
-use super::{Geometry, SceneData, Skips, TIMEOUT_ENV};
+use super::scene_data::{Geometry, SceneData};
+use super::{Skips, TIMEOUT_ENV};
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats};
 use crate::scene::{Material, Scene};
