@@ -1067,10 +1067,7 @@ struct JsonOut<'a> {
 }
 
 fn io_error(path: &Path, message: impl ToString) -> Error {
-    Error::Io {
-        path: path.to_path_buf(),
-        message: message.to_string(),
-    }
+    Error::io(path, message.to_string())
 }
 
 /// Finds a TrueType sans-serif font for the plot's labels and registers it with plotters, once.

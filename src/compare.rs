@@ -120,11 +120,7 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
 /// coverage difference, red a visibility difference, yellow a depth tie, and grey levels the
 /// colour difference (scaled x32) over a dimmed copy of `want`.
 pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame) -> Result<()> {
-    let io = |e: String| Error::Io {
-        path: dir.to_path_buf(),
-        message: e,
-    };
-    std::fs::create_dir_all(dir).map_err(|e| io(e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let (w, h) = want.color.dimensions();
     let mut diff = RgbaImage::new(w, h);
     for y in 0..h {
@@ -150,7 +146,8 @@ pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame
         ("got.png", &got.color),
         ("diff.png", &diff),
     ] {
-        img.save(dir.join(name)).map_err(|e| io(e.to_string()))?;
+        let path = dir.join(name);
+        img.save(&path).map_err(|e| Error::io(path, e))?;
     }
     Ok(())
 }

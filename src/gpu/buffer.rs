@@ -1,9 +1,9 @@
 //! Storage buffers backed by gpu-allocator.
 
 use super::context::{vk_err, Context};
+use super::memory::Memory;
 use crate::{Error, Result};
 use ash::vk;
-use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
@@ -11,7 +11,7 @@ use std::sync::Arc;
 pub struct Buffer {
     ctx: Arc<Context>,
     pub(crate) raw: vk::Buffer,
-    allocation: Option<Allocation>,
+    memory: Memory,
     /// Size in bytes.
     pub size: u64,
     name: &'static str,
@@ -37,51 +37,34 @@ impl Buffer {
             .map_err(vk_err(format!("creating buffer {name} ({size} bytes)")))?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
-        let allocation = ctx
-            .allocator
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .allocate(&AllocationCreateDesc {
+        let what = format!("buffer {name} ({size} bytes)");
+        let memory = Memory::bind(ctx, name, &what, requirements, location, true, |m, o| {
+            // SAFETY: memory and offset come from an allocation made for these requirements,
+            // and the buffer has no memory bound yet.
+            unsafe { device.bind_buffer_memory(raw, m, o) }
+        });
+        match memory {
+            Ok(memory) => Ok(Buffer {
+                ctx: ctx.clone(),
+                raw,
+                memory,
+                size,
                 name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            });
-        let allocation = match allocation {
-            Ok(a) => a,
+            }),
             Err(e) => {
                 // SAFETY: the buffer has no memory bound and is not in use.
                 unsafe { device.destroy_buffer(raw, None) };
-                return Err(Error::Memory {
-                    context: format!("buffer {name} ({size} bytes)"),
-                    message: e.to_string(),
-                });
+                Err(e)
             }
-        };
-        // SAFETY: memory and offset come from an allocation made for these requirements.
-        let bound =
-            unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) };
-        let buffer = Buffer {
-            ctx: ctx.clone(),
-            raw,
-            allocation: Some(allocation),
-            size,
-            name,
-        };
-        bound.map_err(vk_err(format!("binding memory of buffer {name}")))?;
-        Ok(buffer)
+        }
     }
 
     fn mapped(&mut self) -> Result<&mut [u8]> {
         let name = self.name;
-        self.allocation
-            .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
-            .ok_or_else(|| Error::Memory {
-                context: format!("buffer {name}"),
-                message: "not host visible".into(),
-            })
+        self.memory.mapped_slice_mut().ok_or_else(|| Error::Memory {
+            context: format!("buffer {name}"),
+            message: "not host visible".into(),
+        })
     }
 
     /// Copies `data` to the start of a host-visible buffer.
@@ -115,15 +98,7 @@ impl Buffer {
 impl Drop for Buffer {
     fn drop(&mut self) {
         // SAFETY: the renderer waits for its fence before dropping buffers, so the GPU no longer
-        // uses this one; the allocation was made for it by the same allocator.
+        // uses this one; its memory is freed after it (field drop).
         unsafe { self.ctx.device.destroy_buffer(self.raw, None) };
-        if let Some(a) = self.allocation.take() {
-            let _ = self
-                .ctx
-                .allocator
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-                .free(a);
-        }
     }
 }

@@ -18,10 +18,7 @@ const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// Wraps a `vk::Result` with what was being done.
 pub(crate) fn vk_err(context: impl Into<String>) -> impl FnOnce(vk::Result) -> Error {
     let context = context.into();
-    move |result| Error::Vulkan {
-        context,
-        result: format!("{result:?}"),
-    }
+    move |result| Error::Vulkan { context, result }
 }
 
 /// What the chosen device is and what it allows.

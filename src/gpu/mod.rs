@@ -13,13 +13,17 @@
 
 mod buffer;
 mod context;
+mod images;
+mod memory;
 pub mod native;
 mod pipeline;
+mod recorder;
 mod scene_data;
 mod shaders;
 mod skips;
 
 pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
+pub use recorder::TIMEOUT_ENV;
 pub use skips::Skips;
 
 use crate::abi::*;
@@ -28,18 +32,15 @@ use crate::scene::Scene;
 use crate::{raster, Error, Result};
 use ash::vk;
 use buffer::Buffer;
-use context::vk_err;
 use gpu_allocator::MemoryLocation;
 use pipeline::Pipelines;
+use recorder::Recorder;
 use scene_data::{Capacities, Geometry, Run, SceneData};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
-
-/// Environment variable: fence timeout in seconds (default 120).
-pub const TIMEOUT_ENV: &str = "FIATLUX_GPU_TIMEOUT_S";
+use std::time::Instant;
 
 /// Timestamps written per frame: before vertex, then after each of the five stages.
-const TIMESTAMPS: u32 = 6;
+const TIMESTAMPS: u32 = Stage::ALL.len() as u32 + 1;
 
 /// Renders scenes with the compute pipeline.  Create it once and render many frames: the
 /// pipelines are built once, and buffers are kept while they are large enough.
@@ -54,11 +55,8 @@ const TIMESTAMPS: u32 = 6;
 pub struct GpuRenderer {
     buffers: Vec<Option<Buffer>>,
     pipelines: Pipelines,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
-    queries: vk::QueryPool,
+    recorder: Recorder,
     ctx: Arc<Context>,
-    timeout: Duration,
     band_rows: Option<u32>,
     skips: Skips,
     /// The geometry in the vertex, index and edge buffers.
@@ -78,43 +76,13 @@ impl GpuRenderer {
     /// Creates a renderer on an existing context.
     pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
         let pipelines = Pipelines::new(&ctx)?;
-        let device = &ctx.device;
-        // SAFETY: plain object creation on a valid device; the handles are destroyed in Drop.
-        let (cmd, fence, queries) = unsafe {
-            let cmd = device
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(ctx.command_pool)
-                        .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(1),
-                )
-                .map_err(vk_err("allocating the command buffer"))?[0];
-            let fence = device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-                .map_err(vk_err("creating the fence"))?;
-            let queries = device
-                .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default()
-                        .query_type(vk::QueryType::TIMESTAMP)
-                        .query_count(TIMESTAMPS),
-                    None,
-                )
-                .map_err(vk_err("creating the timestamp query pool"))?;
-            (cmd, fence, queries)
-        };
-        let timeout = std::env::var(TIMEOUT_ENV)
-            .ok()
-            .and_then(|s| s.parse::<u64>().ok())
-            .unwrap_or(120);
+        let recorder = Recorder::new(&ctx, TIMESTAMPS)?;
         ctx.check_validation()?;
         Ok(GpuRenderer {
             buffers: (0..BINDING_COUNT).map(|_| None).collect(),
             pipelines,
-            cmd,
-            fence,
-            queries,
+            recorder,
             ctx,
-            timeout: Duration::from_secs(timeout),
             band_rows: None,
             skips: Skips::DEFAULT,
             geometry: None,
@@ -229,11 +197,9 @@ impl GpuRenderer {
             y0 += rows;
         }
         out.stats.meshes_culled = data.culled_objects;
-        out.color =
-            image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| Error::Vulkan {
-                context: "reading the colour buffer".into(),
-                result: "wrong size".into(),
-            })?;
+        out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
+            Error::Internal("the colour buffer read back has the wrong size".into())
+        })?;
         Ok(out)
     }
 
@@ -345,11 +311,11 @@ impl GpuRenderer {
             staging.write_at(offset, part)?;
         }
         let device = &self.ctx.device;
-        let cmd = self.cmd;
+        let cmd = self.recorder.cmd;
         // SAFETY: the command buffer and fence are idle (every frame waits for its fence); both
         // buffers stay alive until the wait below returns.
         unsafe {
-            self.ctx.begin_one_time(cmd, "the geometry upload")?;
+            self.recorder.begin("the geometry upload")?;
             for ((binding, _), (part, &offset)) in targets.iter().zip(parts.iter().zip(&offsets)) {
                 if part.is_empty() {
                     continue;
@@ -375,13 +341,8 @@ impl GpuRenderer {
                     vk::AccessFlags::SHADER_READ,
                 ),
             );
-            device
-                .end_command_buffer(cmd)
-                .map_err(vk_err("ending the geometry upload"))?;
-            self.ctx
-                .submit_and_wait(cmd, self.fence, self.timeout, "the geometry upload")?;
+            self.recorder.submit("the geometry upload")?;
         }
-        self.ctx.check_validation()?;
         drop(staging);
         self.geometry = Some(geometry);
         Ok(())
@@ -508,7 +469,8 @@ impl GpuRenderer {
         let lit = self.pipelines.lit(d.spec)?;
         let u = self.prepare_frame(d, caps)?;
         let device = &self.ctx.device;
-        let cmd = self.cmd;
+        let rec = &self.recorder;
+        let cmd = rec.cmd;
         let p = &self.pipelines;
         let raw = |b: u32| self.buffers[b as usize].as_ref().unwrap().raw;
         let counters = raw(BIND_COUNTERS);
@@ -534,8 +496,8 @@ impl GpuRenderer {
         // SAFETY (this block): standard command recording; every handle is alive until the
         // fence below is signalled, and the command buffer is not in use (fence waited).
         unsafe {
-            self.ctx.begin_one_time(cmd, "the frame")?;
-            device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
+            rec.begin("the frame")?;
+            rec.reset_stamps();
             device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
             // All ones: the largest (depth, id) key, i.e. "no triangle".
@@ -543,19 +505,17 @@ impl GpuRenderer {
             // Shade only visits non-empty tiles: everything else is background.
             device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
             barrier();
-            let stamp = |i: u32| {
-                device.cmd_write_timestamp(
-                    cmd,
-                    vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                    self.queries,
-                    i,
-                );
+            // Timestamp 0 opens the frame; timestamp k + 1 closes stage k.
+            let stamp_at = |i: u32| {
+                rec.stamp(vk::PipelineStageFlags::BOTTOM_OF_PIPE, i);
                 // lavapipe takes a timestamp when its rasterizer threads reach the query, and
                 // only a flush (which every pipeline barrier is there) hands it to them: without
                 // this barrier, once a render pass has run on the device, each stamp would be
                 // taken after the next stage's dispatch.
                 barrier();
             };
+            let stamp_start = || stamp_at(0);
+            let stamp = |done: Stage| stamp_at(done.index() as u32 + 1);
             let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
                 device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
                 device.cmd_bind_descriptor_sets(
@@ -608,13 +568,13 @@ impl GpuRenderer {
                     dispatch_items(count);
                 }
             };
-            stamp(0);
+            stamp_start();
             ranges(lit.vertex, |r| (r.first_vertex, r.vertices));
             barrier();
-            stamp(1);
+            stamp(Stage::Vertex);
             ranges(lit.setup, |r| (r.first_triangle, r.triangles));
             barrier();
-            stamp(2);
+            stamp(Stage::Setup);
 
             indirect(INDIRECT_RASTER);
             bind(p.binning, Some(BINNING_COUNT));
@@ -634,7 +594,7 @@ impl GpuRenderer {
             bind(p.binning_large, Some(BINNING_SCATTER));
             device.cmd_dispatch_indirect(cmd, counters, args(1));
             barrier();
-            stamp(3);
+            stamp(Stage::Binning);
 
             bind(p.fill, Some(FILL_BINS));
             device.cmd_dispatch_indirect(cmd, counters, args(2));
@@ -645,7 +605,7 @@ impl GpuRenderer {
                 device.cmd_dispatch_indirect(cmd, counters, args(4));
                 barrier();
             }
-            stamp(4);
+            stamp(Stage::Fill);
 
             if self.skips.empty_tiles {
                 indirect(INDIRECT_SHADE);
@@ -663,34 +623,15 @@ impl GpuRenderer {
                 ),
                 (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
             );
-            stamp(5);
-            device
-                .end_command_buffer(cmd)
-                .map_err(vk_err("ending the command buffer"))?;
-
-            self.ctx
-                .submit_and_wait(cmd, self.fence, self.timeout, "the frame")?;
+            stamp(Stage::Shade);
+            rec.submit("the frame")?;
         }
-        self.ctx.check_validation()?;
         Ok(self.buf(BIND_COUNTERS).read::<Counters>(1)?[0])
     }
 
     fn stage_times(&self) -> Option<StageTimes> {
-        if !self.ctx.info.timestamps {
-            return None;
-        }
-        let mut ts = [0u64; TIMESTAMPS as usize];
-        // SAFETY: the queries were written by the frame whose fence was waited on.
-        unsafe {
-            self.ctx
-                .device
-                .get_query_pool_results(self.queries, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
-                .ok()?;
-        }
-        let ms = |i: usize| {
-            (ts[i + 1].saturating_sub(ts[i])) as f64 * self.ctx.info.timestamp_period_ns * 1e-6
-        };
-        Some(StageTimes::from_fn(|s| ms(s.index())))
+        let ms = self.recorder.intervals_ms()?;
+        Some(StageTimes::from_fn(|s| ms[s.index()]))
     }
 
     /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, and adds its
@@ -737,14 +678,10 @@ impl GpuRenderer {
 
 impl Drop for GpuRenderer {
     fn drop(&mut self) {
-        let device = &self.ctx.device;
-        // SAFETY: waiting for the device first guarantees nothing below is in use; buffers and
-        // pipelines drop after this (field order), the context last (Arc).
+        // SAFETY: waiting for the device first guarantees nothing is in use when the recorder,
+        // buffers and pipelines drop after this (field order), the context last (Arc).
         unsafe {
-            let _ = device.device_wait_idle();
-            device.destroy_query_pool(self.queries, None);
-            device.destroy_fence(self.fence, None);
-            device.free_command_buffers(self.ctx.command_pool, &[self.cmd]);
+            let _ = self.ctx.device.device_wait_idle();
         }
     }
 }

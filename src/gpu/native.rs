@@ -44,18 +44,19 @@
 
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
+use super::images::Image;
 use super::pipeline::single_set;
+use super::recorder::Recorder;
 use super::scene_data::{Geometry, SceneData};
-use super::{Skips, TIMEOUT_ENV};
+use super::Skips;
 use crate::abi::*;
 use crate::frame::{Frame, FrameStats};
 use crate::scene::{Material, Scene};
 use crate::{raster, Error, Result};
 use ash::vk;
-use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 const VERT_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.vert.spv"));
 const FRAG_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.frag.spv"));
@@ -82,108 +83,6 @@ const TIMESTAMPS: u32 = 2;
 struct Push {
     object: u32,
     first_triangle: u32,
-}
-
-/// A 2D image with its memory and view; freed on drop.
-struct Image {
-    ctx: Arc<Context>,
-    raw: vk::Image,
-    view: vk::ImageView,
-    allocation: Option<Allocation>,
-}
-
-impl Image {
-    fn new(
-        ctx: &Arc<Context>,
-        name: &'static str,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
-        width: u32,
-        height: u32,
-    ) -> Result<Self> {
-        let device = &ctx.device;
-        let info = vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
-            .extent(vk::Extent3D {
-                width,
-                height,
-                depth: 1,
-            })
-            .mip_levels(1)
-            .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage | vk::ImageUsageFlags::TRANSFER_SRC)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: valid device and create info; the image is destroyed in Drop (or below).
-        let raw = unsafe { device.create_image(&info, None) }
-            .map_err(vk_err(format!("creating image {name} ({width}x{height})")))?;
-        let mut image = Image {
-            ctx: ctx.clone(),
-            raw,
-            view: vk::ImageView::null(),
-            allocation: None,
-        };
-        // SAFETY: `raw` was just created from this device.
-        let requirements = unsafe { device.get_image_memory_requirements(raw) };
-        let allocation = ctx
-            .allocator
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|e| Error::Memory {
-                context: format!("image {name} ({width}x{height})"),
-                message: e.to_string(),
-            })?;
-        // SAFETY: memory and offset come from an allocation made for these requirements, and
-        // the image has no memory bound yet.
-        let bound =
-            unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) };
-        image.allocation = Some(allocation);
-        bound.map_err(vk_err(format!("binding memory of image {name}")))?;
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(format)
-            .subresource_range(
-                vk::ImageSubresourceRange::default()
-                    .aspect_mask(aspect)
-                    .level_count(1)
-                    .layer_count(1),
-            );
-        // SAFETY: the image is valid and bound to memory; the view is destroyed in Drop.
-        image.view = unsafe { device.create_image_view(&view_info, None) }
-            .map_err(vk_err(format!("creating the view of image {name}")))?;
-        Ok(image)
-    }
-}
-
-impl Drop for Image {
-    fn drop(&mut self) {
-        // SAFETY: the owner waits for its fence (or the device) before dropping images, so the
-        // GPU no longer uses this one; null handles are ignored by the destroy functions.
-        unsafe {
-            self.ctx.device.destroy_image_view(self.view, None);
-            self.ctx.device.destroy_image(self.raw, None);
-        }
-        if let Some(a) = self.allocation.take() {
-            let _ = self
-                .ctx
-                .allocator
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-                .free(a);
-        }
-    }
 }
 
 /// The attachments of one resolution, their framebuffer and the read-back buffer.
@@ -331,10 +230,7 @@ pub struct NativeRenderer {
     cull_back: vk::Pipeline,
     /// Culls nothing: two-sided materials.
     two_sided: vk::Pipeline,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
-    queries: vk::QueryPool,
-    timeout: Duration,
+    recorder: Recorder,
     ctx: Arc<Context>,
 }
 
@@ -418,10 +314,7 @@ impl NativeRenderer {
     /// Creates the render pass and the two pipelines on an existing context.
     pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
         check_device(&ctx)?;
-        let timeout = std::env::var(TIMEOUT_ENV)
-            .ok()
-            .and_then(|s| s.parse::<u64>().ok())
-            .unwrap_or(120);
+        let recorder = Recorder::new(&ctx, TIMESTAMPS)?;
         let mut r = NativeRenderer {
             target: None,
             buffers: SceneBuffers::default(),
@@ -432,10 +325,7 @@ impl NativeRenderer {
             render_pass: vk::RenderPass::null(),
             cull_back: vk::Pipeline::null(),
             two_sided: vk::Pipeline::null(),
-            cmd: vk::CommandBuffer::null(),
-            fence: vk::Fence::null(),
-            queries: vk::QueryPool::null(),
-            timeout: Duration::from_secs(timeout),
+            recorder,
             ctx,
         };
         r.create_objects()?;
@@ -497,25 +387,6 @@ impl NativeRenderer {
             let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;
             self.cull_back = cull_back;
             self.two_sided = two_sided;
-            self.cmd = device
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(self.ctx.command_pool)
-                        .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(1),
-                )
-                .map_err(vk_err("allocating the native command buffer"))?[0];
-            self.fence = device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-                .map_err(vk_err("creating the native fence"))?;
-            self.queries = device
-                .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default()
-                        .query_type(vk::QueryType::TIMESTAMP)
-                        .query_count(TIMESTAMPS),
-                    None,
-                )
-                .map_err(vk_err("creating the native timestamp query pool"))?;
         }
         Ok(())
     }
@@ -661,7 +532,8 @@ impl NativeRenderer {
 
     fn record_and_submit(&mut self, scene: &Scene, d: &SceneData) -> Result<()> {
         let device = &self.ctx.device;
-        let cmd = self.cmd;
+        let rec = &self.recorder;
+        let cmd = rec.cmd;
         let t = self.target.as_ref().expect("target created");
         let (w, h) = (t.width, t.height);
         let bg = scene.background.to_array();
@@ -722,9 +594,9 @@ impl NativeRenderer {
         // SAFETY (this block): standard command recording; every handle is alive until the
         // fence below is signalled, and the command buffer is not in use (fence waited on).
         unsafe {
-            self.ctx.begin_one_time(cmd, "the native frame")?;
-            device.cmd_reset_query_pool(cmd, self.queries, 0, TIMESTAMPS);
-            device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, 0);
+            rec.begin("the native frame")?;
+            rec.reset_stamps();
+            rec.stamp(vk::PipelineStageFlags::TOP_OF_PIPE, 0);
             // Orders the previous frame's read-back copies (another submission, already
             // finished: the fence was waited on) before this frame's clears; on lavapipe it
             // also flushes the timestamp above out before the draws are binned (module docs).
@@ -794,12 +666,7 @@ impl NativeRenderer {
                 first_triangle += count;
             }
             device.cmd_end_render_pass(cmd);
-            device.cmd_write_timestamp(
-                cmd,
-                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                self.queries,
-                1,
-            );
+            rec.stamp(vk::PipelineStageFlags::BOTTOM_OF_PIPE, 1);
             // The render pass's own dependency already orders the attachment writes before
             // the copies; this barrier repeats it so that lavapipe flushes the timestamp above
             // now rather than after the copies (module docs).
@@ -833,28 +700,12 @@ impl NativeRenderer {
                 ),
                 (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
             );
-            device
-                .end_command_buffer(cmd)
-                .map_err(vk_err("ending the native command buffer"))?;
-            self.ctx
-                .submit_and_wait(cmd, self.fence, self.timeout, "the native frame")?;
+            rec.submit("the native frame")
         }
-        self.ctx.check_validation()
     }
 
     fn frame_ms(&self) -> Option<f64> {
-        if !self.ctx.info.timestamps {
-            return None;
-        }
-        let mut ts = [0u64; TIMESTAMPS as usize];
-        // SAFETY: the queries were written by the frame whose fence was waited on.
-        unsafe {
-            self.ctx
-                .device
-                .get_query_pool_results(self.queries, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
-                .ok()?;
-        }
-        Some(ts[1].saturating_sub(ts[0]) as f64 * self.ctx.info.timestamp_period_ns * 1e-6)
+        self.recorder.intervals_ms().map(|ms| ms[0])
     }
 
     fn read_frame(&mut self, scene: &Scene, gpu_ms: Option<f64>) -> Result<Frame> {
@@ -876,9 +727,8 @@ impl NativeRenderer {
             })
             .collect();
         let color = image::RgbaImage::from_raw(w, h, bytemuck::cast_slice(rgba).to_vec())
-            .ok_or_else(|| Error::Vulkan {
-                context: "reading the native colour image".into(),
-                result: "wrong size".into(),
+            .ok_or_else(|| {
+                Error::Internal("the native colour image read back has the wrong size".into())
             })?;
         Ok(Frame {
             color,
@@ -973,10 +823,8 @@ fn create_pipelines(
     render_pass: vk::RenderPass,
 ) -> Result<(vk::Pipeline, vk::Pipeline)> {
     let read = |name: &str, spirv: &[u8]| {
-        ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Vulkan {
-            context: format!("reading the SPIR-V of {name}"),
-            result: e.to_string(),
-        })
+        ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| Error::Internal(format!("the SPIR-V of {name} does not parse: {e}")))
     };
     let vert_code = read("native.vert", VERT_SPV)?;
     let frag_code = read("native.frag", FRAG_SPV)?;
@@ -1111,11 +959,6 @@ impl Drop for NativeRenderer {
             let _ = device.device_wait_idle();
             self.target = None;
             self.buffers = SceneBuffers::default();
-            device.destroy_query_pool(self.queries, None);
-            device.destroy_fence(self.fence, None);
-            if self.cmd != vk::CommandBuffer::null() {
-                device.free_command_buffers(self.ctx.command_pool, &[self.cmd]);
-            }
             device.destroy_pipeline(self.cull_back, None);
             device.destroy_pipeline(self.two_sided, None);
             device.destroy_render_pass(self.render_pass, None);

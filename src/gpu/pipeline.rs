@@ -168,10 +168,7 @@ impl Pipelines {
     ) -> Result<vk::Pipeline> {
         let device = &self.ctx.device;
         let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| {
-            crate::Error::Vulkan {
-                context: format!("reading the SPIR-V of {name}"),
-                result: e.to_string(),
-            }
+            crate::Error::Internal(format!("the SPIR-V of {name} does not parse: {e}"))
         })?;
         // SAFETY: the SPIR-V was produced by shaderc at build time for Vulkan 1.2; the module
         // is destroyed right after pipeline creation, which Vulkan allows.
