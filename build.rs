@@ -1,14 +1,26 @@
-//! Compiles every `shaders/*.comp` to SPIR-V (Vulkan 1.2) with shaderc and writes the shared
-//! GLSL header `abi.glsl`, both into OUT_DIR.  A shader error fails the build with file:line.
+//! Embeds the SPIR-V of every shader and generates the list of modules (`shaders.rs` in
+//! OUT_DIR, included by `src/gpu/shaders.rs`).
 //!
-//! `shaders/*.vert` and `*.frag` (the graphics pipeline of `src/gpu/native.rs`) are compiled
-//! the same way as vertex and fragment shaders.  A compute shader `x.comp` becomes `x.spv`;
-//! the graphics stages keep their extension (`x.vert.spv`, `x.frag.spv`), since a vertex and a
-//! fragment shader of one pipeline share a stem.
+//! Every `shaders/*.comp`, `*.vert` and `*.frag` is one module.  A compute shader `x.comp`
+//! becomes `x.spv` and the constant `X`; the graphics stages keep their extension
+//! (`native.vert` -> `native.vert.spv`, `NATIVE_VERT`), since a vertex and a fragment shader of
+//! one pipeline share a stem.
+//!
+//! Where the SPIR-V comes from:
+//! - By default, from `shaders/spirv/`, committed with the GLSL: a crate that depends on
+//!   fiatlux needs no shader compiler (no glslang, no shaderc).  If the GLSL (or
+//!   `src/abi_defs.rs`) no longer hashes to what `shaders/spirv/inputs.hash` records, the build
+//!   warns that the shipped SPIR-V is stale.
+//! - With the feature `compile-shaders` (the repository's own scripts turn it on), from the
+//!   GLSL, compiled here with shaderc for Vulkan 1.2 / SPIR-V 1.5 together with the generated
+//!   header `abi.glsl`; a shader error fails the build with file:line.  The test
+//!   `gpu::shaders::tests::shipped_spirv_is_up_to_date` then fails when `shaders/spirv/` differs
+//!   from what was just compiled, and rewrites it with `FIATLUX_UPDATE_SPIRV=1`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "compile-shaders")]
 fn glsl_scalar(rust: &str) -> &'static str {
     match rust {
         "u32" => "uint",
@@ -18,6 +30,7 @@ fn glsl_scalar(rust: &str) -> &'static str {
     }
 }
 
+#[cfg(feature = "compile-shaders")]
 macro_rules! emit_glsl {
     (
         consts { $( $(#[doc = $cdoc:literal])* $cname:ident : $cty:ident = $cval:expr; )* }
@@ -42,40 +55,89 @@ macro_rules! emit_glsl {
     }};
 }
 
+#[cfg(feature = "compile-shaders")]
 include!("src/abi_defs.rs");
 
-/// `x.vert` -> `x.vert.spv`.
-fn graphics_spv_name(path: &Path) -> String {
-    format!("{}.spv", path.file_name().unwrap().to_str().unwrap())
+/// Where the committed SPIR-V lives, relative to the crate root.
+const SHIPPED: &str = "shaders/spirv";
+
+/// One shader module.
+struct Module {
+    source: PathBuf,
+    /// File name of its SPIR-V.
+    spv: String,
+    /// Name of its constant in `shaders.rs`.
+    constant: String,
+    #[cfg_attr(not(feature = "compile-shaders"), allow(dead_code))]
+    stage: &'static str,
 }
 
-fn main() {
-    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
-    let header = with_abi!(emit_glsl);
-    std::fs::write(out.join("abi.glsl"), &header).unwrap();
-    println!("cargo:rerun-if-changed=src/abi_defs.rs");
-    println!("cargo:rerun-if-changed=shaders");
-
-    let shader_dir = Path::new("shaders");
-    let compiler = shaderc::Compiler::new().expect("shaderc compiler");
+fn modules(shader_dir: &Path) -> Vec<Module> {
     let mut entries: Vec<_> = std::fs::read_dir(shader_dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
+        .expect("the shaders/ folder")
+        .map(|e| e.expect("a readable shaders/ entry").path())
+        .filter(|p| p.is_file())
         .collect();
     entries.sort();
+    entries
+        .into_iter()
+        .filter_map(|path| {
+            let file = path.file_name()?.to_str()?.to_string();
+            let stem = path.file_stem()?.to_str()?.to_string();
+            let (stage, spv, constant) = match path.extension()?.to_str()? {
+                "comp" => ("compute", format!("{stem}.spv"), stem.to_uppercase()),
+                ext @ ("vert" | "frag") => (
+                    if ext == "vert" { "vertex" } else { "fragment" },
+                    format!("{file}.spv"),
+                    format!("{}_{}", stem, ext).to_uppercase(),
+                ),
+                _ => return None,
+            };
+            Some(Module {
+                source: path,
+                spv,
+                constant,
+                stage,
+            })
+        })
+        .collect()
+}
+
+/// FNV-1a over the names and bytes of every GLSL file and of `src/abi_defs.rs`: what the
+/// shipped SPIR-V was compiled from.  (Not a cryptographic hash; it only detects edits.)
+fn inputs_hash(shader_dir: &Path) -> String {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(shader_dir)
+        .expect("the shaders/ folder")
+        .map(|e| e.expect("a readable shaders/ entry").path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.push(PathBuf::from("src/abi_defs.rs"));
+    files.sort();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for f in &files {
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let text = std::fs::read(f).expect("a readable shader source");
+        for b in name.bytes().chain([0]).chain(text).chain([0]) {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(feature = "compile-shaders")]
+fn compile(modules: &[Module], shader_dir: &'static Path, out: &Path) {
+    let header = with_abi!(emit_glsl);
+    std::fs::write(out.join("abi.glsl"), &header).unwrap();
+    let compiler = shaderc::Compiler::new().expect("shaderc compiler");
     let mut failed = Vec::new();
-    for path in &entries {
-        println!("cargo:rerun-if-changed={}", path.display());
-        let (kind, spv_name) = match path.extension().and_then(|e| e.to_str()) {
-            Some("comp") => (
-                shaderc::ShaderKind::Compute,
-                format!("{}.spv", path.file_stem().unwrap().to_str().unwrap()),
-            ),
-            Some("vert") => (shaderc::ShaderKind::Vertex, graphics_spv_name(path)),
-            Some("frag") => (shaderc::ShaderKind::Fragment, graphics_spv_name(path)),
-            _ => continue,
+    for m in modules {
+        let kind = match m.stage {
+            "compute" => shaderc::ShaderKind::Compute,
+            "vertex" => shaderc::ShaderKind::Vertex,
+            _ => shaderc::ShaderKind::Fragment,
         };
-        let source = std::fs::read_to_string(path).unwrap();
+        let source = std::fs::read_to_string(&m.source).unwrap();
         let mut options = shaderc::CompileOptions::new().unwrap();
         options.set_target_env(
             shaderc::TargetEnv::Vulkan,
@@ -100,11 +162,9 @@ fn main() {
                 })
                 .map_err(|e| format!("{}: {e}", p.display()))
         });
-        let name = path.display().to_string();
+        let name = m.source.display().to_string();
         match compiler.compile_into_spirv(&source, kind, &name, "main", Some(&options)) {
-            Ok(spv) => {
-                std::fs::write(out.join(spv_name), spv.as_binary_u8()).unwrap();
-            }
+            Ok(spv) => std::fs::write(out.join(&m.spv), spv.as_binary_u8()).unwrap(),
             Err(e) => failed.push(e.to_string()),
         }
     }
@@ -114,4 +174,74 @@ fn main() {
         }
         panic!("shader compilation failed:\n{}", failed.join("\n"));
     }
+}
+
+fn main() {
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
+    let shader_dir = Path::new("shaders");
+    println!("cargo:rerun-if-changed=src/abi_defs.rs");
+    println!("cargo:rerun-if-changed=shaders");
+    let modules = modules(shader_dir);
+    for m in &modules {
+        println!("cargo:rerun-if-changed={}", m.source.display());
+    }
+    let hash = inputs_hash(shader_dir);
+
+    let compiled = cfg!(feature = "compile-shaders");
+    #[cfg(feature = "compile-shaders")]
+    compile(&modules, shader_dir, &out);
+    let spv_dir = if compiled {
+        out.clone()
+    } else {
+        let dir = root.join(SHIPPED);
+        println!("cargo:rerun-if-changed={SHIPPED}");
+        let recorded = std::fs::read_to_string(dir.join("inputs.hash")).unwrap_or_default();
+        if recorded.trim() != hash {
+            println!(
+                "cargo:warning=shaders/ changed since the SPIR-V in {SHIPPED}/ was compiled; \
+                 build with `--features compile-shaders` to compile the GLSL"
+            );
+        }
+        for m in &modules {
+            if !dir.join(&m.spv).is_file() {
+                panic!(
+                    "{SHIPPED}/{} is missing; build with `--features compile-shaders`",
+                    m.spv
+                );
+            }
+        }
+        dir
+    };
+
+    let mut list = String::from("// Generated by build.rs: one constant per shader module.\n");
+    for m in &modules {
+        let path = spv_dir.join(&m.spv);
+        writeln!(
+            list,
+            "/// SPIR-V of `{}`.\npub const {}: &[u8] = include_bytes!({:?});",
+            m.source.display(),
+            m.constant,
+            path.display().to_string()
+        )
+        .unwrap();
+    }
+    list.push_str(
+        "/// Every module: (SPIR-V file name, SPIR-V), in file-name order of the sources.\n\
+         pub const ALL: &[(&str, &[u8])] = &[\n",
+    );
+    for m in &modules {
+        writeln!(list, "    ({:?}, {}),", m.spv, m.constant).unwrap();
+    }
+    list.push_str("];\n");
+    writeln!(
+        list,
+        "/// Hash of the GLSL sources and `src/abi_defs.rs` (see build.rs).\n\
+         pub const INPUTS_HASH: &str = {hash:?};\n\
+         /// Whether the modules were compiled from the GLSL in this build (feature\n\
+         /// `compile-shaders`) rather than taken from the shipped SPIR-V.\n\
+         pub const COMPILED: bool = {compiled};"
+    )
+    .unwrap();
+    std::fs::write(out.join("shaders.rs"), list).unwrap();
 }

@@ -8,5 +8,7 @@ export PATH="$HOME/.cargo/bin:$PATH"
 export FIATLUX_VALIDATE=1
 # Mesa's shader cache would make compile times depend on earlier runs.
 export MESA_SHADER_CACHE_DISABLE=true
-cargo test --all-targets "$@"
-cargo test --doc
+# The shaders are compiled from the GLSL (feature compile-shaders), and a test checks that the
+# SPIR-V shipped in shaders/spirv/ for crates that depend on fiatlux is the same.
+cargo test --features compile-shaders --all-targets "$@"
+cargo test --features compile-shaders --doc

@@ -17,7 +17,7 @@ bool bin_triangle(uint r) {
     ivec4 tr = tile_range(t);
     uint count = uint(tr.z - tr.x + 1) * uint(tr.w - tr.y + 1);
     if (count > SMALL_TRI_MAX_TILES) {
-        if (mode == BINNING_COUNT) {
+        if (push.mode == BINNING_COUNT) {
             uint slot = atomicAdd(counters.large_count, 1u);
             if (slot < frame.large_capacity) large[slot] = r;
         }
@@ -28,7 +28,7 @@ bool bin_triangle(uint r) {
         // Small-triangle path: no bin entry; the tile is only marked, and the triangle is
         // listed for fill.
         uint tile = uint(tr.y) * frame.tiles_x + uint(tr.x);
-        if (mode == BINNING_COUNT && tile_touched(t, e, tr.x, tr.y)) {
+        if (push.mode == BINNING_COUNT && tile_touched(t, e, tr.x, tr.y)) {
             atomicOr(tile_count[tile], TILE_HAS_SMALL);
         }
         return true;
@@ -45,7 +45,7 @@ void main() {
     uint r = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     bool valid = r < min(counters.raster_count, frame.raster_capacity) && !scatter_overflows();
     bool small_tri = valid && bin_triangle(r);
-    if (mode == BINNING_COUNT) {
+    if (push.mode == BINNING_COUNT) {
         // Appended with one atomic per subgroup (every lane reaches here): a hot global
         // counter costs ~24 ns per atomic on lavapipe.
         uint n = subgroupAdd(small_tri ? 1u : 0u);

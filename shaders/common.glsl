@@ -27,9 +27,10 @@ layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; 
 layout(std430, set = 0, binding = BIND_EDGES) readonly buffer EdgesBlock { uint edges[]; };
 layout(std430, set = 0, binding = BIND_SMALL) buffer SmallBlock { uint small[]; };
 
-// Push constants of the dispatches over a range of input vertices or triangles (vertex, setup:
-// the host dispatches each run of objects not culled whole, see Skips::mesh_frustum).
-#define RANGE_PUSH layout(push_constant) uniform Range { uint range_mode; uint range_first; uint range_count; }
+// The push constant of every stage (StagePush): the pass of a multi-pass shader, and for vertex
+// and setup the range of input vertices or triangles dispatched (the host dispatches each run of
+// objects not culled whole, see Skips::mesh_frustum).
+layout(push_constant) uniform PushBlock { StagePush push; };
 
 // Index of this workgroup when a dispatch larger than MAX_GROUPS_X was folded into a second
 // axis (see indirect.comp and the host's dispatch helper).

@@ -16,8 +16,8 @@ layout(local_size_x = WG_SIZE) in;
 // at most TILE_SIZE + 1 times (the range is one tile row), in practice once or twice.
 void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
     if (x0 > x1) return;
-    int64_t K = A * 128l + R;
-    int64_t step = A * 256l;
+    int64_t K = A * SUB_HALF + R;
+    int64_t step = A * SUB_ONE;
     if (A == 0l) {
         if (K < 0l) x1 = x0 - 1l;  // horizontal edge: the row is outside
         return;
@@ -38,13 +38,12 @@ void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
     }
 }
 
-layout(push_constant) uniform Push { uint mode; };
 
 void fill(RasterTri r, ivec2 lo, ivec2 hi);
 
 void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    if (mode == FILL_SMALL) {
+    if (push.mode == FILL_SMALL) {
         // The small-triangle path: raster triangles within one tile, listed by binning.
         if (k >= min(counters.small_count, frame.raster_capacity)) return;
         RasterTri r = raster[small[k]];
@@ -71,8 +70,8 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     // minimum over the pixel rectangle [lo, hi] is at a corner.
     bool covered = false;
     if ((frame.skips & SKIP_COVERED_TILES) != 0u) {
-        i64vec3 X0 = e.A * (int64_t(lo.x) * 256l + 128l), X1 = e.A * (int64_t(hi.x) * 256l + 128l);
-        i64vec3 Y0 = e.B * (int64_t(lo.y) * 256l + 128l) + e.C, Y1 = e.B * (int64_t(hi.y) * 256l + 128l) + e.C;
+        i64vec3 X0 = e.A * (int64_t(lo.x) * SUB_ONE + SUB_HALF), X1 = e.A * (int64_t(hi.x) * SUB_ONE + SUB_HALF);
+        i64vec3 Y0 = e.B * (int64_t(lo.y) * SUB_ONE + SUB_HALF) + e.C, Y1 = e.B * (int64_t(hi.y) * SUB_ONE + SUB_HALF) + e.C;
         i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
         covered = all(greaterThanEqual(m, i64vec3(0l)));
     }
@@ -80,7 +79,7 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     for (int y = lo.y; y <= hi.y; ++y) {
         // The span of row y, exactly: for each edge, A*(256x + 128) + (B*Y + C) >= 0 solved
         // for the integer x.
-        int64_t Y = int64_t(y) * 256l + 128l;
+        int64_t Y = int64_t(y) * SUB_ONE + SUB_HALF;
         int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
         if (!covered) {
             i64vec3 R = e.B * Y + e.C;

@@ -4,7 +4,6 @@
 // Consumes: counters.{raster_count, large_count, bin_total, tiles_nonempty}. Produces: counters.args_*.
 #include "common.glsl"
 layout(local_size_x = 1) in;
-layout(push_constant) uniform Push { uint mode; };
 
 uvec4 fold(uint groups) {
     uint y = (groups + MAX_GROUPS_X - 1u) / MAX_GROUPS_X;
@@ -13,16 +12,16 @@ uvec4 fold(uint groups) {
 }
 
 void main() {
-    if (mode == INDIRECT_RASTER) {
+    if (push.mode == INDIRECT_RASTER) {
         uint n = min(counters.raster_count, frame.raster_capacity);
         counters.args_raster = fold((n + WG_SIZE - 1u) / WG_SIZE);
-    } else if (mode == INDIRECT_LARGE) {
+    } else if (push.mode == INDIRECT_LARGE) {
         // One workgroup per large triangle.
         counters.args_large = fold(min(counters.large_count, frame.large_capacity));
-    } else if (mode == INDIRECT_SMALL) {
+    } else if (push.mode == INDIRECT_SMALL) {
         uint n = min(counters.small_count, frame.raster_capacity);
         counters.args_small = fold((n + WG_SIZE - 1u) / WG_SIZE);
-    } else if (mode == INDIRECT_SHADE) {
+    } else if (push.mode == INDIRECT_SHADE) {
         counters.args_shade = fold(counters.tiles_nonempty);
     } else {
         // An overflowing bin buffer is not scattered (the host grows it and re-runs).

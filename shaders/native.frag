@@ -7,16 +7,13 @@
 // coverage and visibility can be compared pixel by pixel with the compute path.
 #include "abi.glsl"
 
-// Bindings: the NATIVE_BIND_* constants of src/gpu/native.rs.
-layout(std140, set = 0, binding = 0) uniform FrameBlock { FrameUniforms frame; };
-layout(std430, set = 0, binding = 1) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
-layout(std430, set = 0, binding = 2) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
-layout(std430, set = 0, binding = 3) readonly buffer LightsBlock { LightGpu lights[]; };
+// Bindings: the NATIVE_BIND_* constants of src/abi_defs.rs.
+layout(std140, set = 0, binding = NATIVE_BIND_FRAME) uniform FrameBlock { FrameUniforms frame; };
+layout(std430, set = 0, binding = NATIVE_BIND_OBJECTS) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
+layout(std430, set = 0, binding = NATIVE_BIND_MATERIALS) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
+layout(std430, set = 0, binding = NATIVE_BIND_LIGHTS) readonly buffer LightsBlock { LightGpu lights[]; };
 #define LIGHT(k, m) lights[k].m
-layout(push_constant) uniform Push {
-    uint object;
-    uint first_triangle;
-} pc;
+layout(push_constant) uniform PushBlock { NativePush pc; };
 
 #include "lighting.glsl"
 

@@ -6,12 +6,9 @@
 // Produces: gl_Position, and the world-space position and normal for the fragment shader.
 #include "abi.glsl"
 
-// Bindings: the NATIVE_BIND_* constants of src/gpu/native.rs.
-layout(std430, set = 0, binding = 1) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
-layout(push_constant) uniform Push {
-    uint object;          // index into objects[]
-    uint first_triangle;  // id of the object's first triangle
-} pc;
+// Bindings: the NATIVE_BIND_* constants of src/abi_defs.rs.
+layout(std430, set = 0, binding = NATIVE_BIND_OBJECTS) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
+layout(push_constant) uniform PushBlock { NativePush pc; };
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;

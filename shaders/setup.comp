@@ -241,13 +241,12 @@ void count(uint value, uint which) {
     }
 }
 
-RANGE_PUSH;
 
 void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    uint t = range_first + k;  // triangles of one run of objects the host did not cull
+    uint t = push.first + k;  // triangles of one run of objects the host did not cull
     bool clipped = false;
-    uint outcome = k < range_count ? setup_triangle(t, clipped) : OUTCOME_NONE;
+    uint outcome = k < push.count ? setup_triangle(t, clipped) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
     count(outcome == OUTCOME_BACKFACE ? 1u : 0u, OUTCOME_BACKFACE);
     count(outcome == OUTCOME_FRUSTUM ? 1u : 0u, OUTCOME_FRUSTUM);

@@ -6,12 +6,11 @@
 #include "common.glsl"
 #include "lighting.glsl"
 layout(local_size_x = WG_SIZE) in;
-RANGE_PUSH;
 
 void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    if (k >= range_count) return;
-    uint i = range_first + k;  // vertices of one run of objects the host did not cull
+    if (k >= push.count) return;
+    uint i = push.first + k;  // vertices of one run of objects the host did not cull
     VertexIn v = vertices[i];
     mat4 m = objects[v.object].mvp;
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and

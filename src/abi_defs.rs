@@ -16,7 +16,10 @@ macro_rules! with_abi {
                 /// snaps vertices to the same grid.
                 SUBPIXEL_BITS: u32 = 8;
                 /// Sub-pixel steps per pixel (1 << SUBPIXEL_BITS).
-                SUBPIXEL_ONE: i32 = 256;
+                SUBPIXEL_ONE: i32 = 1 << SUBPIXEL_BITS;
+                /// Half a pixel in sub-pixel steps: pixel x has its centre at
+                /// x * SUBPIXEL_ONE + SUBPIXEL_HALF.
+                SUBPIXEL_HALF: i32 = SUBPIXEL_ONE / 2;
                 /// Half the width of the guard band, in pixels, measured from the
                 /// viewport centre.  Triangles are clipped to it in homogeneous space, so
                 /// every snapped coordinate satisfies |X| < (GUARD_BAND_PX + MAX_VIEWPORT)
@@ -187,6 +190,18 @@ macro_rules! with_abi {
                 /// Number of bindings.
                 BINDING_COUNT: u32 = 20;
 
+                /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
+                /// native.frag, set 0): the frame's uniforms (FrameUniforms).
+                NATIVE_BIND_FRAME: u32 = 0;
+                /// Native pipeline: objects (ObjectGpu), matrices and material.
+                NATIVE_BIND_OBJECTS: u32 = 1;
+                /// Native pipeline: materials (MaterialGpu).
+                NATIVE_BIND_MATERIALS: u32 = 2;
+                /// Native pipeline: lights (LightGpu).
+                NATIVE_BIND_LIGHTS: u32 = 3;
+                /// Number of bindings of the native pipeline.
+                NATIVE_BINDING_COUNT: u32 = 4;
+
                 /// Push constant of indirect.comp: fill Counters.args_raster.
                 INDIRECT_RASTER: u32 = 0;
                 /// Push constant of indirect.comp: fill Counters.args_large.
@@ -249,6 +264,29 @@ macro_rules! with_abi {
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,
+                }
+                /// The push constant of every compute stage (StagePush in GLSL).
+                struct StagePush {
+                    /// The pass of a multi-pass shader: INDIRECT_*, BINNING_*, FILL_*.
+                    mode: uint,
+                    /// vertex and setup: the first input vertex or triangle of the run of
+                    /// objects dispatched (runs skip objects culled whole).
+                    first: uint,
+                    /// vertex and setup: the number of vertices or triangles in the run.
+                    count: uint,
+                    /// Unused.
+                    pad: uint,
+                }
+                /// The push constant of the native pipeline's shaders (one draw per object).
+                struct NativePush {
+                    /// Index into objects[].
+                    object: uint,
+                    /// Id of the object's first triangle: gl_PrimitiveID is added to it.
+                    first_triangle: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
                 }
                 /// One input vertex, in object space.
                 struct VertexIn {

@@ -37,7 +37,7 @@
 //!    the world position and of the world normal, then the Phong equation of
 //!    [`crate::reference`]'s docs.  Back faces of two-sided materials use the negated normal.
 
-use crate::abi::{GUARD_BAND_PX, MAX_VIEWPORT, TILE_SIZE};
+use crate::abi::{GUARD_BAND_PX, MAX_VIEWPORT, SUBPIXEL_HALF, TILE_SIZE};
 use crate::scene::Scene;
 use crate::{Error, Result};
 use glam::Mat4;
@@ -60,8 +60,8 @@ pub fn object_clip_matrix(scene: &Scene, object: usize, width: u32, height: u32)
 pub fn ndc_scale(width: u32, height: u32) -> [f32; 4] {
     let (w, h) = (width as f32, height as f32);
     [
-        w * 128.0,
-        h * 128.0,
+        w * SUBPIXEL_HALF as f32,
+        h * SUBPIXEL_HALF as f32,
         GUARD_BAND_PX / (w * 0.5),
         GUARD_BAND_PX / (h * 0.5),
     ]

@@ -526,13 +526,17 @@ impl GpuRenderer {
                     &[p.set],
                     &[],
                 );
-                if let Some(m) = mode {
+                if let Some(mode) = mode {
+                    let push = StagePush {
+                        mode,
+                        ..Default::default()
+                    };
                     device.cmd_push_constants(
                         cmd,
                         p.layout,
                         vk::ShaderStageFlags::COMPUTE,
                         0,
-                        &m.to_ne_bytes(),
+                        bytemuck::bytes_of(&push),
                     );
                 }
             };
@@ -557,13 +561,17 @@ impl GpuRenderer {
                 bind(pipe, None);
                 for run in &d.runs {
                     let (first, count) = range(run);
-                    let push = [0, first, count, 0];
+                    let push = StagePush {
+                        first,
+                        count,
+                        ..Default::default()
+                    };
                     device.cmd_push_constants(
                         cmd,
                         p.layout,
                         vk::ShaderStageFlags::COMPUTE,
                         0,
-                        bytemuck::cast_slice(&push),
+                        bytemuck::bytes_of(&push),
                     );
                     dispatch_items(count);
                 }

@@ -58,32 +58,12 @@ use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 use std::time::Instant;
 
-const VERT_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.vert.spv"));
-const FRAG_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/native.frag.spv"));
-
-/// Descriptor bindings of shaders/native.vert and native.frag (set 0).
-const NATIVE_BIND_FRAME: u32 = 0;
-/// Objects (ObjectGpu): matrices, material.
-const NATIVE_BIND_OBJECTS: u32 = 1;
-/// Materials (MaterialGpu).
-const NATIVE_BIND_MATERIALS: u32 = 2;
-/// Lights (LightGpu).
-const NATIVE_BIND_LIGHTS: u32 = 3;
-
 const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const ID_FORMAT: vk::Format = vk::Format::R32_UINT;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// Timestamps per frame: before the render pass and after it.
 const TIMESTAMPS: u32 = 2;
-
-/// The push constant of both shaders (one draw per object).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Push {
-    object: u32,
-    first_triangle: u32,
-}
 
 /// The attachments of one resolution, their framebuffer and the read-back buffer.
 struct Target {
@@ -373,7 +353,7 @@ impl NativeRenderer {
             let ranges = [vk::PushConstantRange::default()
                 .stage_flags(vf)
                 .offset(0)
-                .size(std::mem::size_of::<Push>() as u32)];
+                .size(std::mem::size_of::<NativePush>() as u32)];
             self.layout = device
                 .create_pipeline_layout(
                     &vk::PipelineLayoutCreateInfo::default()
@@ -649,9 +629,10 @@ impl NativeRenderer {
                         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
                         bound = pipeline;
                     }
-                    let push = Push {
+                    let push = NativePush {
                         object: i as u32,
                         first_triangle,
+                        ..Default::default()
                     };
                     device.cmd_push_constants(
                         cmd,
@@ -826,8 +807,8 @@ fn create_pipelines(
         ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|e| Error::Internal(format!("the SPIR-V of {name} does not parse: {e}")))
     };
-    let vert_code = read("native.vert", VERT_SPV)?;
-    let frag_code = read("native.frag", FRAG_SPV)?;
+    let vert_code = read("native.vert", super::shaders::NATIVE_VERT)?;
+    let frag_code = read("native.frag", super::shaders::NATIVE_FRAG)?;
     // SAFETY: the SPIR-V was produced by shaderc at build time for Vulkan 1.2.
     let vert = unsafe {
         device.create_shader_module(

@@ -14,8 +14,8 @@ pub type SpecKey = u32;
 /// The key of the general variant: every constant true, which handles every scene.
 pub const GENERAL: SpecKey = (1 << SPEC_COUNT) - 1;
 
-/// Bytes of push constants: (mode, first, count, unused).
-pub const PUSH_BYTES: u32 = 16;
+/// Bytes of push constants: one [`StagePush`].
+pub const PUSH_BYTES: u32 = std::mem::size_of::<crate::abi::StagePush>() as u32;
 
 /// The stages that evaluate the illumination equation, specialised to one key.
 #[derive(Clone, Copy)]

@@ -8,12 +8,16 @@
 //! agree give far more confidence than one method run twice.
 
 use super::setup::FanTri;
+use crate::abi::{SUBPIXEL_HALF, SUBPIXEL_ONE};
 use crate::scene::Scene;
 use glam::{DMat4, DVec3, DVec4};
 
-/// Centre of pixel `i` in sub-pixel units: `256 i + 128`.
+const ONE: i64 = SUBPIXEL_ONE as i64;
+const HALF: i64 = SUBPIXEL_HALF as i64;
+
+/// Centre of pixel `i` in sub-pixel units: `ONE i + HALF` (256 i + 128 with 8 bits).
 fn centre(i: u32) -> i64 {
-    256 * i as i64 + 128
+    ONE * i as i64 + HALF
 }
 
 /// The pixels whose centres lie inside the integer bounding box of `t`, clamped to the
@@ -22,9 +26,9 @@ pub(super) fn pixel_box(t: &FanTri, width: u32, height: u32) -> Option<(u32, u32
     let xs = t.v.map(|p| p[0] as i64);
     let ys = t.v.map(|p| p[1] as i64);
     let range = |lo: i64, hi: i64, size: u32| {
-        // Smallest i with 256 i + 128 >= lo, largest with 256 i + 128 <= hi.
-        let first = (lo - 128 + 255).div_euclid(256).max(0);
-        let last = (hi - 128).div_euclid(256).min(size as i64 - 1);
+        // Smallest i with ONE i + HALF >= lo, largest with ONE i + HALF <= hi.
+        let first = (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
+        let last = (hi - HALF).div_euclid(ONE).min(size as i64 - 1);
         (first <= last).then_some((first as u32, last as u32))
     };
     let (x0, x1) = range(*xs.iter().min()?, *xs.iter().max()?, width)?;
