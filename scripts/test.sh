@@ -12,3 +12,8 @@ export MESA_SHADER_CACHE_DISABLE=true
 # SPIR-V shipped in shaders/spirv/ for crates that depend on fiatlux is the same.
 cargo test --features compile-shaders --all-targets "$@"
 cargo test --features compile-shaders --doc
+# The examples, as a user runs them (shipped SPIR-V, default features); images go to target/.
+mkdir -p target/examples-out
+for example in render_obj custom_scene compare_backends; do
+    (cd target/examples-out && cargo run --quiet --manifest-path ../../Cargo.toml --example "$example")
+done

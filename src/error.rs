@@ -30,7 +30,7 @@ pub enum Error {
     #[error("Vulkan unavailable: {0}")]
     VulkanUnavailable(String),
     /// A Vulkan call failed.
-    #[error("Vulkan error in {context}: {result}")]
+    #[error("Vulkan error in {context}: {result:?}")]
     Vulkan {
         /// What was being done.
         context: String,

@@ -170,7 +170,7 @@ pub struct Frame {
     /// Depth z/w of the visible surface per pixel, row-major; `f32::INFINITY` where nothing
     /// is drawn.
     pub depth: Vec<f32>,
-    /// Id of the visible triangle per pixel, row-major; [`crate::abi::NO_TRIANGLE`] where none.
+    /// Id of the visible triangle per pixel, row-major; [`crate::NO_TRIANGLE`] where none.
     pub triangle: Vec<u32>,
     /// Counts and timings.
     pub stats: FrameStats,

@@ -13,6 +13,14 @@
 //! ```
 #![warn(missing_docs)]
 
+// README.md's Rust example is compiled as a doctest, so that it cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
+/// The structs and constants shared with the GLSL shaders: an internal ABI, public only for the
+/// project's own tests; [`NO_TRIANGLE`], [`TILE_SIZE`] and [`MAX_VIEWPORT`] are re-exported.
+#[doc(hidden)]
 pub mod abi;
 pub mod bench;
 pub mod compare;
@@ -24,8 +32,13 @@ pub mod reference;
 pub mod scene;
 pub mod stats;
 
+pub use abi::{MAX_VIEWPORT, NO_TRIANGLE, TILE_SIZE};
 pub use error::{Error, Result};
 pub use frame::{Frame, FrameStats, Stage, StageTimes};
+/// The vector maths crate of the scene API, re-exported so that callers use the same version.
+pub use glam;
+/// The image crate of [`Frame::color`], re-exported so that callers use the same version.
+pub use image;
 
 /// Which renderer to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -94,6 +94,7 @@ impl GpuRenderer {
     /// Renders frames in horizontal bands of at most `rows` rows (rounded down to whole tile
     /// rows), as frames too large for one storage-buffer binding are; `None`: only when needed.
     /// Banding changes no pixel; it exists so that this can be tested at small sizes.
+    #[doc(hidden)]
     pub fn set_band_rows(&mut self, rows: Option<u32>) {
         self.band_rows = rows;
     }
@@ -123,6 +124,7 @@ impl GpuRenderer {
     /// Device buffers this renderer has created so far.  A frame like the previous one (same
     /// meshes, resolution and no more triangles, lights or bin entries) creates none: buffers
     /// are kept while they are large enough.
+    #[doc(hidden)]
     pub fn device_allocations(&self) -> u64 {
         self.allocations
     }
