@@ -47,10 +47,12 @@ use crate::compare;
 use crate::gpu::native::NativeRenderer;
 use crate::gpu::{Context, GpuRenderer, Skips};
 use crate::reference::Reference;
-use crate::scene::presets::light_rig;
-use crate::scene::{procedural, Camera, Light, Material, Scene, Shading};
+use crate::scene::presets::{
+    away_scene, default_set, load, ring_lights, sweep_scene, SceneSpec, SHARED_MESHES, SWEEP_RADIUS,
+};
+use crate::scene::{procedural, Scene, Shading};
 use crate::{raster, Error, Frame, FrameStats, Result, StageTimes};
-use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
+use glam::{DMat4, DVec3, DVec4};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -253,195 +255,11 @@ pub struct Record {
 
 pub use crate::stats::{median, Summary};
 
-/// Where a scene of the set comes from.
-#[derive(Clone, Debug)]
-pub enum SceneSource {
-    /// [`Scene::default_scene`].
-    Default,
-    /// 8 x 8 icospheres (level 3) on a grid.
-    SphereGrid,
-    /// 100,000 independent two-sided triangles.
-    TriangleSoup,
-    /// An OBJ or scene file.
-    File(PathBuf),
-}
-
-/// A scene of the benchmark set and the resolution it is rendered at.
-#[derive(Clone, Debug)]
-pub struct SceneSpec {
-    /// Name in the records.
-    pub name: String,
-    /// Where it comes from.
-    pub source: SceneSource,
-    /// Default image size.
-    pub size: (u32, u32),
-}
-
-impl SceneSpec {
-    /// A mesh or scene file, named after its file stem, rendered at `size` by default.
-    pub fn file(path: &Path, size: (u32, u32)) -> SceneSpec {
-        SceneSpec {
-            name: path.file_stem().map_or_else(
-                || path.display().to_string(),
-                |s| s.to_string_lossy().into_owned(),
-            ),
-            source: SceneSource::File(path.to_path_buf()),
-            size,
-        }
-    }
-}
-
 /// "LP_NUM_THREADS=N; " when it is set, for the header lines of the tables.
 fn threads_label() -> String {
     std::env::var("LP_NUM_THREADS")
         .map(|t| format!("LP_NUM_THREADS={t}; "))
         .unwrap_or_default()
-}
-
-/// The shared meshes of the default set, relative to the crate root, with their names and
-/// sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under 10
-/// minutes on a 2-core machine.
-const SHARED_MESHES: [(&str, &str, (u32, u32)); 3] = [
-    (
-        "stanford-bunny",
-        "../shared/meshes/stanford_bunny/stanford-bunny.obj",
-        (1920, 1080),
-    ),
-    (
-        "armadillo",
-        "../shared/meshes/armadillo_remeshed/armadillo.obj",
-        (1280, 720),
-    ),
-    (
-        "spot",
-        "../shared/meshes/spot/spot_triangulated.obj",
-        (1280, 720),
-    ),
-];
-
-/// The default set: three procedural scenes, and those shared meshes that are present.
-pub fn default_set() -> Vec<SceneSpec> {
-    let hd = (1280, 720);
-    let mut set = vec![
-        SceneSpec {
-            name: "default".into(),
-            source: SceneSource::Default,
-            size: hd,
-        },
-        SceneSpec {
-            name: "sphere-grid".into(),
-            source: SceneSource::SphereGrid,
-            size: hd,
-        },
-        SceneSpec {
-            name: "triangle-soup".into(),
-            source: SceneSource::TriangleSoup,
-            size: hd,
-        },
-    ];
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for (name, relative, size) in SHARED_MESHES {
-        let path = root.join(relative);
-        if path.exists() {
-            set.push(SceneSpec {
-                name: name.into(),
-                source: SceneSource::File(path),
-                size,
-            });
-        }
-    }
-    set
-}
-
-/// A scene framed like [`Scene::from_obj`] frames a mesh: camera on its bounding sphere,
-/// [`light_rig`] lights.
-fn framed(mut scene: Scene, aspect: f32) -> Scene {
-    if let Some((center, radius)) = scene.bounding_sphere() {
-        let dir = Vec3::new(0.0, -0.35, -1.0);
-        scene.camera = Camera::framing(center, radius, dir, aspect);
-        scene.lights = light_rig(center, radius, dir);
-    }
-    scene
-}
-
-/// Builds the scene of `spec` for an image of aspect `aspect`; returns it with any warnings.
-pub fn load(spec: &SceneSpec, aspect: f32) -> Result<(Scene, Vec<String>)> {
-    match &spec.source {
-        SceneSource::Default => Ok((Scene::default_scene(), Vec::new())),
-        SceneSource::SphereGrid => {
-            let mut s = Scene::new(Camera::default());
-            let colours = [
-                Vec3::new(0.85, 0.2, 0.15),
-                Vec3::new(0.2, 0.6, 0.85),
-                Vec3::new(0.9, 0.75, 0.3),
-                Vec3::new(0.3, 0.8, 0.4),
-            ];
-            let materials: Vec<usize> = colours
-                .iter()
-                .map(|&c| s.add_material(Material::plastic(c)))
-                .collect();
-            let sphere = procedural::icosphere(0.45, 3);
-            for j in 0..8 {
-                for i in 0..8 {
-                    let at = Vec3::new(i as f32 - 3.5, 0.0, j as f32 - 3.5);
-                    s.add_object(
-                        sphere.clone(),
-                        Mat4::from_translation(at),
-                        materials[(i + j) % materials.len()],
-                    );
-                }
-            }
-            Ok((framed(s, aspect), Vec::new()))
-        }
-        SceneSource::TriangleSoup => {
-            let mut s = Scene::new(Camera::default());
-            // Random orientations: two-sided, or half of them would be culled.
-            let m = s.add_material(Material {
-                two_sided: true,
-                ..Material::plastic(Vec3::new(0.7, 0.5, 0.9))
-            });
-            s.add_object(
-                procedural::triangle_soup(100_000, 7, 6.0, 0.08),
-                Mat4::IDENTITY,
-                m,
-            );
-            Ok((framed(s, aspect), Vec::new()))
-        }
-        SceneSource::File(path) => {
-            let is_obj = path
-                .extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-            if is_obj {
-                Scene::from_obj(path, aspect)
-            } else {
-                crate::scene::file::load_scene(path)
-            }
-        }
-    }
-}
-
-/// `n` point lights on a ring around `scene`'s bounding sphere, on the camera's side of it:
-/// at 2.5 radii from the centre, tilted 40 degrees towards the eye, attenuated so that they
-/// are ~1 at the surface, with a total intensity that saturates nothing.
-pub fn ring_lights(scene: &Scene, n: u32) -> Vec<Light> {
-    let (center, radius) = scene
-        .bounding_sphere()
-        .unwrap_or((scene.camera.target, 1.0));
-    let toward_eye = (scene.camera.eye - center).normalize_or(Vec3::Z);
-    let u = toward_eye.any_orthonormal_vector();
-    let v = toward_eye.cross(u);
-    let intensity = Vec3::splat((2.4 / n.max(1) as f32).min(1.2));
-    let attenuation = Vec3::new(1.0, 0.0, 0.1 / (radius * radius));
-    let (s, c) = 40f32.to_radians().sin_cos();
-    (0..n)
-        .map(|k| {
-            let angle = std::f32::consts::TAU * (k as f32 + 0.25) / n as f32;
-            let around = u * angle.cos() + v * angle.sin();
-            let dir = (around * c + toward_eye * s).normalize();
-            Light::point(center + dir * (2.5 * radius), intensity, attenuation)
-        })
-        .collect()
 }
 
 /// The shading model of every material, or "mixed".
@@ -713,45 +531,6 @@ fn bench_scene(
 
 // ---------------------------------------------------------------------------------------------
 // The sweep: icospheres against the analytic sphere.
-
-/// Radius of the sweep's sphere, at the origin.
-const SWEEP_RADIUS: f64 = 1.0;
-
-fn sweep_scene(level: u32, shading: Shading, lights: Option<u32>) -> Scene {
-    let mut s = Scene::new(Camera {
-        eye: Vec3::new(0.0, 1.2, 3.6),
-        target: Vec3::ZERO,
-        fov_y: 40f32.to_radians(),
-        near: 0.5,
-        far: 10.0,
-        ..Camera::default()
-    });
-    let m = s.add_material(Material {
-        shading,
-        ..Material::plastic(Vec3::new(0.85, 0.3, 0.15))
-    });
-    s.add_object(
-        procedural::icosphere(SWEEP_RADIUS as f32, level),
-        Mat4::IDENTITY,
-        m,
-    );
-    s.lights = match lights {
-        Some(n) => ring_lights(&s, n),
-        None => vec![
-            Light::point(
-                Vec3::new(3.0, 4.0, 4.0),
-                Vec3::splat(0.9),
-                Vec3::new(1.0, 0.0, 0.01),
-            ),
-            Light::point(
-                Vec3::new(-4.0, 1.0, 2.0),
-                Vec3::new(0.3, 0.35, 0.5),
-                Vec3::new(1.0, 0.0, 0.01),
-            ),
-        ],
-    };
-    s
-}
 
 /// The true sphere of the sweep scene, seen through every pixel centre: per pixel the f64
 /// colour bytes of the first hit, or `None` where the ray misses it.
@@ -1461,64 +1240,6 @@ pub fn ablation_configs() -> Vec<(&'static str, Skips)> {
     configs
 }
 
-/// A scene with most of its work for the culling skips: the camera stands in the middle of a
-/// ring of 32 detailed one-sided objects (UV spheres and tori, 72,192 triangles), of which
-/// only those ahead, about a fifth, are in view; the rest are beside or behind it and culled
-/// whole by their bounding spheres, those at the edge of the view partly by triangle.  Of the
-/// objects in view, the back halves face away.  Lit by a point light above the camera and a
-/// directional light.
-///
-/// ```
-/// let scene = fiatlux::bench::away_scene();
-/// assert_eq!(scene.objects.len(), 32);
-/// assert!(scene.materials.iter().all(|m| !m.two_sided));
-/// ```
-pub fn away_scene() -> Scene {
-    let mut s = Scene::new(Camera {
-        eye: Vec3::new(0.0, 0.8, 0.0),
-        target: Vec3::new(0.0, 0.0, -8.0),
-        up: Vec3::Y,
-        fov_y: 40f32.to_radians(),
-        near: 0.1,
-        far: 40.0,
-    });
-    s.ambient = Vec3::splat(0.2);
-    let materials = [
-        s.add_material(Material::plastic(Vec3::new(0.85, 0.2, 0.15))),
-        s.add_material(Material::plastic(Vec3::new(0.2, 0.55, 0.85))),
-        s.add_material(Material::metal(Vec3::new(1.0, 0.78, 0.34))),
-        s.add_material(Material::plastic(Vec3::new(0.3, 0.8, 0.4))),
-    ];
-    let sphere = procedural::uv_sphere(1.0, 48, 24);
-    let torus = procedural::torus(0.75, 0.3, 48, 24);
-    const OBJECTS: usize = 32;
-    for k in 0..OBJECTS {
-        // Angle 0 is straight ahead (-z); no object sits exactly on the view axis.
-        let angle = std::f32::consts::TAU * (k as f32 + 0.5) / OBJECTS as f32;
-        let distance = if k % 2 == 0 { 7.0 } else { 10.0 };
-        let at = Vec3::new(angle.sin() * distance, 0.0, -angle.cos() * distance);
-        let (mesh, transform) = if (k / 2) % 2 == 0 {
-            (sphere.clone(), Mat4::from_translation(at))
-        } else {
-            // Tilted so that the camera sees into the ring at a slant.
-            let t = Mat4::from_translation(at)
-                * Mat4::from_rotation_y(-angle)
-                * Mat4::from_rotation_x(1.0 + 0.1 * k as f32);
-            (torus.clone(), t)
-        };
-        s.add_object(mesh, transform, materials[k % materials.len()]);
-    }
-    s.lights = vec![
-        Light::point(
-            Vec3::new(0.0, 4.0, 1.0),
-            Vec3::new(1.0, 0.95, 0.9),
-            Vec3::new(1.0, 0.0, 0.005),
-        ),
-        Light::directional(Vec3::new(-0.4, -1.0, -0.3), Vec3::splat(0.45)),
-    ];
-    s
-}
-
 /// Pixels whose colour or triangle id differs between two frames of the same size.
 fn differing_px(a: &Frame, b: &Frame) -> u64 {
     if a.color.as_raw() == b.color.as_raw() && a.triangle == b.triangle {
@@ -1543,7 +1264,7 @@ fn differing_px(a: &Frame, b: &Frame) -> u64 {
 ///
 /// ```no_run
 /// let mut gpu = fiatlux::gpu::GpuRenderer::new()?;
-/// let scene = fiatlux::bench::away_scene();
+/// let scene = fiatlux::scene::presets::away_scene();
 /// let records = fiatlux::bench::ablate(&mut gpu, "away", &scene, (640, 360), 3, 1)?;
 /// assert!(records.iter().all(|r| r.identical));
 /// # Ok::<(), fiatlux::Error>(())
@@ -2084,29 +1805,6 @@ mod tests {
         }
         assert_eq!("NATIVE".parse::<BenchBackend>(), Ok(BenchBackend::Native));
         assert!("vulkan".parse::<BenchBackend>().is_err());
-    }
-
-    #[test]
-    fn ring_lights_face_the_camera_and_scale() {
-        let s = Scene::default_scene();
-        let (c, r) = s.bounding_sphere().unwrap();
-        let lights = ring_lights(&s, 4);
-        assert_eq!(lights.len(), 4);
-        let toward = (s.camera.eye - c).normalize();
-        for l in &lights {
-            let Light::Point {
-                position,
-                intensity,
-                ..
-            } = l
-            else {
-                panic!("point lights expected")
-            };
-            assert!(((*position - c).length() - 2.5 * r).abs() < 1e-3 * r);
-            assert!((*position - c).normalize().dot(toward) > 0.6);
-            assert!((intensity.x - 0.6).abs() < 1e-6);
-        }
-        assert_eq!(ring_lights(&s, 0).len(), 0);
     }
 
     #[test]

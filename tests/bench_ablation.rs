@@ -3,7 +3,8 @@
 
 mod common;
 
-use fiatlux::bench::{ablate, ablation_configs, ablation_table, away_scene};
+use fiatlux::bench::{ablate, ablation_configs, ablation_table};
+use fiatlux::scene::presets::away_scene;
 
 #[test]
 fn away_scene_ablation_is_identical_and_culls() {

@@ -6,7 +6,7 @@
 use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::gpu::native::NativeRenderer;
 use fiatlux::gpu::{Context, GpuRenderer};
-use fiatlux::scene::{procedural, Camera, Light, Material, Scene};
+use fiatlux::scene::{presets, procedural, Camera, Light, Material, Scene};
 use fiatlux::Frame;
 use glam::{Mat4, Vec3};
 use std::sync::Arc;
@@ -233,12 +233,12 @@ fn stanford_bunny_full_hd() {
 /// every way, and 64 spheres.
 #[test]
 fn benchmark_scenes() {
-    for spec in fiatlux::bench::default_set() {
-        if matches!(spec.source, fiatlux::bench::SceneSource::File(_)) {
+    for spec in presets::default_set() {
+        if matches!(spec.source, presets::SceneSource::File(_)) {
             continue;
         }
         let (w, h) = spec.size;
-        let (scene, _) = fiatlux::bench::load(&spec, w as f32 / h as f32).expect("scene");
+        let (scene, _) = presets::load(&spec, w as f32 / h as f32).expect("scene");
         run(&spec.name, &scene, w, h);
     }
 }
