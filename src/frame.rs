@@ -175,3 +175,20 @@ pub struct Frame {
     /// Counts and timings.
     pub stats: FrameStats,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dominant_stage() {
+        let s = StageTimes {
+            vertex: 1.0,
+            setup: 7.0,
+            binning: 2.0,
+            fill: 3.0,
+            shade: 6.5,
+        };
+        assert_eq!(s.dominant(), Stage::Setup);
+    }
+}

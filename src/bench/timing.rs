@@ -1,0 +1,276 @@
+//! The renderers of a benchmark run and the timed frames of one scene: gpu and native
+//! interleaved frame by frame, the CPU reference after them, and one [`Record`] per backend.
+
+use super::records::{stage_medians, ErrorFigures, Record};
+use super::{BenchBackend, BenchOptions, Summary};
+use crate::abi::NO_TRIANGLE;
+use crate::compare;
+use crate::gpu::native::NativeRenderer;
+use crate::gpu::{Context, GpuRenderer};
+use crate::reference::Reference;
+use crate::scene::Scene;
+use crate::{Frame, Result, StageTimes};
+use indicatif::ProgressBar;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The shading model of every material, or "mixed".
+fn shading_name(scene: &Scene) -> String {
+    let mut names = scene.materials.iter().map(|m| m.shading.name());
+    match names.next() {
+        None => "phong".into(),
+        Some(first) if names.all(|n| n == first) => first.into(),
+        Some(_) => "mixed".into(),
+    }
+}
+
+/// The renderers that could be created, with their compile times.
+pub(super) struct Renderers {
+    pub(super) gpu: Option<(GpuRenderer, f64)>,
+    pub(super) native: Option<(NativeRenderer, f64)>,
+    pub(super) device: String,
+}
+
+impl Renderers {
+    pub(super) fn new(wanted: &[BenchBackend], bar: &ProgressBar) -> Renderers {
+        let mut r = Renderers {
+            gpu: None,
+            native: None,
+            device: "none".into(),
+        };
+        let want_gpu = wanted.contains(&BenchBackend::Gpu);
+        let want_native = wanted.contains(&BenchBackend::Native);
+        if !(want_gpu || want_native) {
+            return r;
+        }
+        let ctx = match Context::new() {
+            Ok(c) => Arc::new(c),
+            Err(e) => {
+                bar.suspend(|| eprintln!("warning: no Vulkan device, gpu and native skipped: {e}"));
+                return r;
+            }
+        };
+        r.device = format!("{} ({})", ctx.info.name, ctx.info.device_type);
+        if want_gpu {
+            let t = Instant::now();
+            match GpuRenderer::with_context(ctx.clone()).and_then(|mut g| {
+                g.warm_up()?;
+                Ok(g)
+            }) {
+                Ok(g) => r.gpu = Some((g, ms_since(t))),
+                Err(e) => bar.suspend(|| eprintln!("warning: gpu backend skipped: {e}")),
+            }
+        }
+        if want_native {
+            let t = Instant::now();
+            match NativeRenderer::with_context(ctx).and_then(|mut n| {
+                n.warm_up()?;
+                Ok(n)
+            }) {
+                Ok(n) => r.native = Some((n, ms_since(t))),
+                Err(e) => bar.suspend(|| eprintln!("warning: native backend skipped: {e}")),
+            }
+        }
+        r
+    }
+}
+
+/// Milliseconds since `t`.
+pub(super) fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Timings of one backend on one scene, and its last frame.
+pub(super) struct Timed {
+    pub(super) frame: Frame,
+    pub(super) ms: Vec<f64>,
+    pub(super) wall: Vec<f64>,
+    pub(super) stages: Vec<StageTimes>,
+}
+
+impl Timed {
+    fn new(frame: Frame) -> Self {
+        Timed {
+            frame,
+            ms: Vec::new(),
+            wall: Vec::new(),
+            stages: Vec::new(),
+        }
+    }
+}
+
+/// Keeps `frame` as the latest of `slot` and returns the slot's timings.
+fn keep(slot: &mut Option<Timed>, frame: Frame) -> &mut Timed {
+    match slot {
+        Some(t) => {
+            t.frame = frame;
+            t
+        }
+        None => slot.insert(Timed::new(frame)),
+    }
+}
+
+/// Renders `scene` `warmup + frames` times with gpu and native, interleaved frame by frame so
+/// that both see the same machine load; returns their timings.
+pub(super) fn time_gpu_native(
+    r: &mut Renderers,
+    scene: &Scene,
+    (w, h): (u32, u32),
+    frames: u32,
+    warmup: u32,
+    bar: &ProgressBar,
+) -> Result<(Option<Timed>, Option<Timed>)> {
+    let (mut gpu_t, mut native_t): (Option<Timed>, Option<Timed>) = (None, None);
+    for i in 0..warmup + frames.max(1) {
+        let timed = i >= warmup;
+        if let Some((g, _)) = r.gpu.as_mut() {
+            let t = Instant::now();
+            let frame = g.render(scene, w, h)?;
+            let wall = ms_since(t);
+            let stages = frame.stats.stage_ms.clone();
+            let entry = keep(&mut gpu_t, frame);
+            if timed {
+                entry.wall.push(wall);
+                match stages {
+                    Some(s) => {
+                        entry.ms.push(s.total());
+                        entry.stages.push(s);
+                    }
+                    None => entry.ms.push(wall),
+                }
+            }
+        }
+        // The baseline draws no wireframe: such scenes are timed on the compute path only.
+        if let Some((n, _)) = r.native.as_mut().filter(|_| scene.wireframe.is_none()) {
+            let t = Instant::now();
+            let frame = n.render(scene, w, h)?;
+            let wall = ms_since(t);
+            let gpu_ms = frame.stats.gpu_ms;
+            let entry = keep(&mut native_t, frame);
+            if timed {
+                entry.wall.push(wall);
+                entry.ms.push(gpu_ms.unwrap_or(wall));
+            }
+        }
+        bar.tick();
+    }
+    Ok((gpu_t, native_t))
+}
+
+/// Pixels covered in one frame and not in the other.
+fn coverage_diff(a: &Frame, b: &Frame) -> u64 {
+    a.triangle
+        .iter()
+        .zip(&b.triangle)
+        .filter(|(x, y)| (**x == NO_TRIANGLE) != (**y == NO_TRIANGLE))
+        .count() as u64
+}
+
+/// Pixels whose visible triangle differs.
+fn triangle_diff(a: &Frame, b: &Frame) -> u64 {
+    a.triangle
+        .iter()
+        .zip(&b.triangle)
+        .filter(|(x, y)| x != y)
+        .count() as u64
+}
+
+/// Benchmarks one scene with every wanted backend.
+pub(super) fn bench_scene(
+    r: &mut Renderers,
+    name: &str,
+    scene: &Scene,
+    size: (u32, u32),
+    options: &BenchOptions,
+    wanted: &[BenchBackend],
+    bar: &ProgressBar,
+) -> Result<Vec<Record>> {
+    let (w, h) = size;
+    bar.set_message(format!("{name} {w}x{h}"));
+    let (gpu_t, native_t) = time_gpu_native(r, scene, size, options.frames, options.warmup, bar)?;
+
+    // The reference: timed when cpu is wanted, computed once otherwise (errors need it).
+    let cpu_wanted = wanted.contains(&BenchBackend::Cpu);
+    let cpu_frames = if cpu_wanted { options.frames.max(1) } else { 1 };
+    let mut cpu_ms = Vec::new();
+    let mut reference = None;
+    for _ in 0..cpu_frames {
+        let t = Instant::now();
+        let prepared = Reference::new(scene, w, h)?;
+        let frame = prepared.render();
+        cpu_ms.push(ms_since(t));
+        reference = Some((prepared, frame));
+        bar.tick();
+    }
+    let (reference, want) = reference.expect("at least one reference frame");
+
+    let base = Record {
+        scene: name.into(),
+        width: w,
+        height: h,
+        shading: shading_name(scene),
+        lights: scene.lights.len() as u32,
+        triangles: scene.triangle_count() as u64,
+        frames: options.frames.max(1),
+        ..Default::default()
+    };
+    let mut records = Vec::new();
+    let summary = |v: &[f64]| {
+        Summary::of(v).unwrap_or(Summary {
+            median: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        })
+    };
+    if let Some(t) = &gpu_t {
+        let s = summary(&t.ms);
+        let a = compare::compare(&reference, &want, &t.frame)?;
+        records.push(Record {
+            backend: "gpu".into(),
+            triangles_drawn: Some(t.frame.stats.triangles_drawn),
+            frame_ms: t.ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: summary(&t.wall).median,
+            compile_ms: r.gpu.as_ref().map(|g| g.1),
+            stage_ms: stage_medians(&t.stages),
+            error: Some(ErrorFigures::from(&a)),
+            counters: Some(t.frame.stats.clone()),
+            ..base.clone()
+        });
+    }
+    if let Some(t) = &native_t {
+        let s = summary(&t.ms);
+        let a = compare::compare(&reference, &want, &t.frame)?;
+        records.push(Record {
+            backend: "native".into(),
+            shading: "phong".into(),
+            frame_ms: t.ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: summary(&t.wall).median,
+            compile_ms: r.native.as_ref().map(|n| n.1),
+            error: Some(ErrorFigures::from(&a)),
+            native_coverage_diff_px: gpu_t.as_ref().map(|g| coverage_diff(&t.frame, &g.frame)),
+            native_triangle_diff_px: gpu_t.as_ref().map(|g| triangle_diff(&t.frame, &g.frame)),
+            ..base.clone()
+        });
+    }
+    if cpu_wanted {
+        let s = summary(&cpu_ms);
+        records.push(Record {
+            backend: "cpu".into(),
+            triangles_drawn: Some(want.stats.triangles_drawn),
+            frame_ms: cpu_ms.clone(),
+            ms_median: s.median,
+            ms_min: s.min,
+            ms_max: s.max,
+            wall_ms_median: s.median,
+            counters: Some(want.stats.clone()),
+            ..base
+        });
+    }
+    Ok(records)
+}
