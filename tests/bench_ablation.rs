@@ -1,6 +1,8 @@
 //! The benchmark's ablation on a tiny frame: every configuration renders the image of every
 //! skip on, and the away scene gives the culling skips work to do.
 
+#![cfg(feature = "bench")]
+
 mod common;
 
 use fiatlux::bench::{ablate, ablation_configs, ablation_table};

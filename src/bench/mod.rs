@@ -34,10 +34,11 @@
 //! every skip on (a skip must not change a pixel).
 //!
 //! The scenes are plain descriptions in [`crate::scene::presets`] ([`default_set`], [`load`],
-//! [`sweep_scene`], [`away_scene`], [`ring_lights`]).  This module holds the rest, one part
-//! per file: the records and the statistics over their frames, the renderers and the timed
-//! frames of one scene, the sweep, the tables and the JSON file, the plot, the ablation, and
-//! the shading-model comparison ([`run_models`]).
+//! [`sweep_scene`], [`away_scene`], [`ring_lights`]), there without the benchmark.  This
+//! module holds the rest, one part per file: the records and the statistics over their frames,
+//! the renderers and the timed frames of one scene, the sweep, the tables and the JSON file,
+//! the plot, the ablation, and the shading-model comparison ([`run_models`]).  It and its
+//! dependencies (plotters, indicatif) come with the `bench` feature, on by default.
 //!
 //! [`away_scene`]: crate::scene::presets::away_scene
 //! [`sweep_scene`]: crate::scene::presets::sweep_scene

@@ -63,6 +63,7 @@ fn parse_rgb(s: &str) -> std::result::Result<glam::Vec3, String> {
 
 #[derive(Subcommand)]
 enum Command {
+    #[cfg(feature = "bench")]
     /// Benchmark run time against error: the compute path, the CPU reference and the device's
     /// own graphics pipeline side by side, then the icosphere sweep against the analytic sphere.
     Bench {
@@ -216,6 +217,7 @@ fn timed(frames: u32, mut render: impl FnMut() -> fiatlux::Result<Frame>) -> Res
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        #[cfg(feature = "bench")]
         Command::Bench {
             meshes,
             width,
