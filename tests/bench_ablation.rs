@@ -1,9 +1,12 @@
 //! The benchmark's ablation on a tiny frame: every configuration renders the image of every
 //! skip on, and the away scene gives the culling skips work to do.
 
+#![cfg(feature = "bench")]
+
 mod common;
 
-use fiatlux::bench::{ablate, ablation_configs, ablation_table, away_scene};
+use fiatlux::bench::{ablate, ablation_configs, ablation_table};
+use fiatlux::scene::presets::away_scene;
 
 #[test]
 fn away_scene_ablation_is_identical_and_culls() {
