@@ -31,8 +31,9 @@ use std::path::Path;
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
-    #[serde(default)]
-    camera: CameraFile,
+    camera: Option<CameraFile>,
+    /// Several views, each like "camera" (instead of "camera").
+    cameras: Option<Vec<CameraFile>>,
     ambient: Option<[f32; 3]>,
     background: Option<[f32; 4]>,
     /// Default shading model of materials that name none; "wireframe" draws the polygon
@@ -47,27 +48,28 @@ struct SceneFile {
     objects: Vec<ObjectFile>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Any subset of the fields; the others take [`Camera::default`]'s values.
+#[derive(Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 struct CameraFile {
-    eye: [f32; 3],
-    target: [f32; 3],
-    up: [f32; 3],
-    fov_y_degrees: f32,
-    near: f32,
-    far: f32,
+    eye: Option<[f32; 3]>,
+    target: Option<[f32; 3]>,
+    up: Option<[f32; 3]>,
+    fov_y_degrees: Option<f32>,
+    near: Option<f32>,
+    far: Option<f32>,
 }
 
-impl Default for CameraFile {
-    fn default() -> Self {
-        let c = Camera::default();
-        CameraFile {
-            eye: c.eye.into(),
-            target: c.target.into(),
-            up: c.up.into(),
-            fov_y_degrees: c.fov_y.to_degrees(),
-            near: c.near,
-            far: c.far,
+impl CameraFile {
+    fn camera(&self) -> Camera {
+        let d = Camera::default();
+        Camera {
+            eye: self.eye.map_or(d.eye, Vec3::from),
+            target: self.target.map_or(d.target, Vec3::from),
+            up: self.up.map_or(d.up, Vec3::from),
+            fov_y: self.fov_y_degrees.map_or(d.fov_y, f32::to_radians),
+            near: self.near.unwrap_or(d.near),
+            far: self.far.unwrap_or(d.far),
         }
     }
 }
@@ -139,6 +141,7 @@ struct MaterialFile {
 enum LightFile {
     Point {
         position: [f32; 3],
+        #[serde(default = "white")]
         intensity: [f32; 3],
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
@@ -149,14 +152,20 @@ enum LightFile {
         cutoff_degrees: f32,
         #[serde(default)]
         exponent: f32,
+        #[serde(default = "white")]
         intensity: [f32; 3],
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
     },
     Directional {
         direction: [f32; 3],
+        #[serde(default = "white")]
         intensity: [f32; 3],
     },
+}
+
+fn white() -> [f32; 3] {
+    [1.0; 3]
 }
 
 fn no_attenuation() -> [f32; 3] {
@@ -304,8 +313,37 @@ fn strip_comments(text: &str) -> String {
 }
 
 /// Loads a scene description file (see the module docs and the README).  Returns the scene and
-/// the warnings of any OBJ files it loads.
+/// the warnings of any OBJ files it loads.  A file that lists several `"cameras"` gives the
+/// scene the first; [`load_scene_views`] returns them all.
 pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
+    let loaded = load_scene_views(path)?;
+    Ok((loaded.scene, loaded.warnings))
+}
+
+/// A scene file with all its cameras.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// The scene, with the first camera.
+    pub scene: Scene,
+    /// Every camera of the file, in order: its `"cameras"`, or the one `"camera"` (or the
+    /// default camera when it has neither).
+    pub cameras: Vec<Camera>,
+    /// The warnings of any OBJ files it loads.
+    pub warnings: Vec<String>,
+}
+
+/// Loads a scene description file like [`load_scene`], keeping every camera it lists.
+///
+/// ```no_run
+/// let loaded = fiatlux::scene::file::load_scene_views("views.json".as_ref())?;
+/// for camera in &loaded.cameras {
+///     let mut scene = loaded.scene.clone();
+///     scene.camera = camera.clone();
+///     fiatlux::render(&scene, 320, 180, fiatlux::Backend::Cpu)?;
+/// }
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
+pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
     let err = |message: String| Error::Load {
         path: path.to_path_buf(),
         message,
@@ -314,15 +352,24 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
     let file: SceneFile = serde_json::from_str(&strip_comments(&text))
         .map_err(|e| err(format!("line {}: {e}", e.line())))?;
     let mut warnings = Vec::new();
-    let c = &file.camera;
-    let mut scene = Scene::new(Camera {
-        eye: c.eye.into(),
-        target: c.target.into(),
-        up: c.up.into(),
-        fov_y: c.fov_y_degrees.to_radians(),
-        near: c.near,
-        far: c.far,
-    });
+    let cameras: Vec<Camera> = match (&file.camera, &file.cameras) {
+        (Some(_), Some(_)) => {
+            return Err(err("give either \"camera\" or \"cameras\", not both".into()))
+        }
+        (None, Some(list)) if list.is_empty() => {
+            return Err(err("\"cameras\" lists no camera".into()))
+        }
+        (None, Some(list)) => list.iter().map(CameraFile::camera).collect(),
+        (Some(c), None) => vec![c.camera()],
+        (None, None) => vec![Camera::default()],
+    };
+    for (i, c) in cameras.iter().enumerate() {
+        c.validate().map_err(|e| match cameras.len() {
+            1 => err(e.to_string()),
+            _ => err(format!("camera {i}: {e}")),
+        })?;
+    }
+    let mut scene = Scene::new(cameras[0].clone());
     if let Some(a) = file.ambient {
         scene.ambient = a.into();
     }
@@ -487,7 +534,11 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
         }
     }
     scene.validate().map_err(|e| err(e.to_string()))?;
-    Ok((scene, warnings))
+    Ok(LoadedScene {
+        scene,
+        cameras,
+        warnings,
+    })
 }
 
 #[cfg(test)]
@@ -497,6 +548,11 @@ mod tests {
 
     /// Writes `files` into a fresh temporary folder and loads `scene.json` from it.
     fn load(files: &[(&str, &str)]) -> Result<(Scene, Vec<String>)> {
+        load_views(files).map(|l| (l.scene, l.warnings))
+    }
+
+    /// Like [`load`], with every camera.
+    fn load_views(files: &[(&str, &str)]) -> Result<LoadedScene> {
         static NEXT: AtomicUsize = AtomicUsize::new(0);
         let dir = std::env::temp_dir().join(format!(
             "fiatlux-scene-{}-{}",
@@ -507,7 +563,7 @@ mod tests {
         for (name, text) in files {
             std::fs::write(dir.join(name), text).unwrap();
         }
-        let result = load_scene(&dir.join("scene.json"));
+        let result = load_scene_views(&dir.join("scene.json"));
         let _ = std::fs::remove_dir_all(&dir);
         result
     }
@@ -575,6 +631,61 @@ mod tests {
             );
             let e = load(&[("scene.json", &scene)]).unwrap_err().to_string();
             assert!(e.contains(expected), "{normals}: {e}");
+        }
+    }
+
+    #[test]
+    fn cameras_and_lights_take_defaults_for_missing_fields() {
+        let (scene, _) = load(&[(
+            "scene.json",
+            r#"{ "camera": { "eye": [0, 1, 4] },
+                 "lights": [ { "type": "point", "position": [1, 2, 3] },
+                             { "type": "directional", "direction": [0, -1, 0] } ],
+                 "objects": [ { "mesh": { "cube": { "size": 1 } } } ] }"#,
+        )])
+        .unwrap();
+        let expect = Camera {
+            eye: Vec3::new(0.0, 1.0, 4.0),
+            ..Camera::default()
+        };
+        assert_eq!(scene.camera.eye, expect.eye);
+        assert_eq!(scene.camera.target, expect.target);
+        assert_eq!(
+            (scene.camera.near, scene.camera.far),
+            (expect.near, expect.far)
+        );
+        assert!((scene.camera.fov_y - expect.fov_y).abs() < 1e-6);
+        assert_eq!(
+            scene.lights,
+            [
+                Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::ONE, Vec3::X),
+                Light::directional(-Vec3::Y, Vec3::ONE)
+            ]
+        );
+    }
+
+    #[test]
+    fn several_cameras() {
+        let cube = r#""objects": [ { "mesh": { "cube": { "size": 1 } } } ]"#;
+        let text = format!(
+            r#"{{ "cameras": [ {{ "eye": [0, 0, 5] }}, {{ "eye": [5, 0, 0], "fov_y_degrees": 30 }} ], {cube} }}"#
+        );
+        let loaded = load_views(&[("scene.json", &text)]).unwrap();
+        assert_eq!(loaded.cameras.len(), 2);
+        assert_eq!(loaded.scene.camera, loaded.cameras[0]);
+        assert_eq!(loaded.cameras[1].eye, Vec3::new(5.0, 0.0, 0.0));
+        let one = load_views(&[("scene.json", &format!("{{ {cube} }}"))]).unwrap();
+        assert_eq!(one.cameras, [Camera::default()]);
+        for (cameras, expected) in [
+            (r#""camera": {}, "cameras": [{}]"#, "not both"),
+            (r#""cameras": []"#, "no camera"),
+            (r#""cameras": [{}, { "eye": [0, 0, 0] }]"#, "camera 1"),
+        ] {
+            let text = format!("{{ {cameras}, {cube} }}");
+            let e = load_views(&[("scene.json", &text)])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(expected), "{cameras}: {e}");
         }
     }
 }
