@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod abi;
+pub mod aov;
 pub mod bench;
 pub mod compare;
 pub mod error;

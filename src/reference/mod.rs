@@ -218,17 +218,46 @@ impl Reference {
     /// pixel; if none covers it, from its first surviving piece; if none survived setup, the
     /// front side.
     pub fn shade_at(&self, triangle: u32, x: u32, y: u32) -> Option<[f64; 3]> {
+        let back = self.back_at(triangle, x, y)?;
+        self.shade_pixel(triangle, x, y, back)
+    }
+
+    /// Whether pixel (x, y) shows the back of `triangle` (see [`Reference::shade_at`]);
+    /// `None` if the id is out of range.
+    fn back_at(&self, triangle: u32, x: u32, y: u32) -> Option<bool> {
         let t = triangle as usize;
         if t >= self.setup.tris.len() {
             return None;
         }
         let pieces = &self.setup.fans[self.setup.first[t]..self.setup.first[t + 1]];
-        let back = pieces
-            .iter()
-            .find(|f| fill::covers(f, x, y))
-            .or(pieces.first())
-            .is_some_and(|f| f.back);
-        self.shade_pixel(triangle, x, y, back)
+        Some(
+            pieces
+                .iter()
+                .find(|f| fill::covers(f, x, y))
+                .or(pieces.first())
+                .is_some_and(|f| f.back),
+        )
+    }
+
+    /// The unit world-space normal that [`Reference::render`] lights `triangle` with at pixel
+    /// (x, y): the face normal for flat shading, otherwise the perspective-correct
+    /// interpolated vertex normal at the pixel centre's ray hit (Gouraud evaluates the equation
+    /// at the vertices, but this is the normal it interpolates there), negated where the pixel
+    /// shows a back face of a two-sided material.  `None` if the id is out of range or the ray
+    /// misses the triangle's plane; zero for a degenerate triangle.  The side is chosen as in
+    /// [`Reference::shade_at`].
+    pub fn normal_at(&self, triangle: u32, x: u32, y: u32) -> Option<DVec3> {
+        let back = self.back_at(triangle, x, y)?;
+        let p = self.world(triangle);
+        let surface = &self.surfaces[self.setup.tris[triangle as usize].material];
+        let n = match surface.shading {
+            crate::scene::Shading::Flat => shade::face_normal(&p),
+            _ => {
+                let hit = self.rays.cast(&p, x, y)?;
+                shade::interpolated_normal(&p, &self.normals(triangle), hit.bary)
+            }
+        };
+        Some(if back { -n } else { n })
     }
 }
 

@@ -228,13 +228,19 @@ pub(super) fn illuminate(
 
 /// The unit normal at barycentrics `bary`: the interpolated vertex normal, or the face normal
 /// when opposite vertex normals cancel (zero for a degenerate triangle, leaving only ambient).
-fn interpolated_normal(p: &[DVec3; 3], n: &[DVec3; 3], bary: [f64; 3]) -> DVec3 {
+pub(super) fn interpolated_normal(p: &[DVec3; 3], n: &[DVec3; 3], bary: [f64; 3]) -> DVec3 {
     let interpolated = n[0] * bary[0] + n[1] * bary[1] + n[2] * bary[2];
     if interpolated.length() >= MIN_NORMAL {
         interpolated.normalize()
     } else {
-        (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
+        face_normal(p)
     }
+}
+
+/// The unit face normal of the triangle with world vertices `p` (counter-clockwise front),
+/// zero for a degenerate triangle.
+pub(super) fn face_normal(p: &[DVec3; 3]) -> DVec3 {
+    (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero()
 }
 
 /// The shaded colour, each channel clamped to [0, 1], of the triangle with world vertices
@@ -253,8 +259,7 @@ pub(super) fn shade(
         Shading::Flat => {
             // One colour per triangle: its centroid, its face normal (counter-clockwise front).
             let centroid = (p[0] + p[1] + p[2]) / 3.0;
-            let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-            illuminate(lighting, surface, centroid, face * side)
+            illuminate(lighting, surface, centroid, face_normal(p) * side)
         }
         Shading::Gouraud => {
             // The equation at each vertex with its own normal, then the colours interpolated.
