@@ -9,6 +9,7 @@ pub mod mesh;
 pub mod obj;
 pub mod presets;
 pub mod procedural;
+pub mod views;
 
 pub use camera::Camera;
 pub use mesh::{Mesh, NormalKind};

@@ -97,7 +97,7 @@ impl Scene {
             path: path.to_path_buf(),
             message: "no vertices".into(),
         })?;
-        let dir = Vec3::new(0.0, -0.15, -1.0);
+        let dir = views::MESH_VIEW_DIRECTION;
         scene.camera = Camera::framing(center, radius, dir, aspect);
         scene.lights = light_rig(center, radius, dir);
         Ok((scene, model.warnings))
