@@ -196,3 +196,310 @@ fn wireframe_alone_and_over_from_the_command_line() {
     let (ok, err) = fiatlux(&["render", "--wire-color", "2,0,0"]);
     assert!(!ok && err.contains("0..1"), "{err}");
 }
+
+/// Runs fiatlux and returns its whole output (status, stdout, stderr).
+fn output(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fiatlux"))
+        .args(args)
+        .env("FIATLUX_VALIDATE", "1")
+        .output()
+        .expect("run fiatlux")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn version_and_help_with_defaults() {
+    let out = output(&["--version"]);
+    assert!(out.status.success());
+    assert_eq!(
+        text(&out.stdout).trim(),
+        format!("fiatlux {}", env!("CARGO_PKG_VERSION"))
+    );
+    let out = output(&["render", "--help"]);
+    assert!(out.status.success());
+    let help = text(&out.stdout);
+    for default in [
+        "[default: gpu]",
+        "[default: 1280]",
+        "[default: 720]",
+        "[default: fiatlux.png]",
+        "[default: 1]",
+    ] {
+        assert!(help.contains(default), "{default} missing in:\n{help}");
+    }
+    // Every option that takes a value states its default.  An option's help runs from its
+    // line to the next option's.
+    let mut options: Vec<(String, String)> = Vec::new();
+    for line in help.lines() {
+        let t = line.trim_start();
+        if t.starts_with("--")
+            || (t.starts_with('-') && t.chars().nth(1).is_some_and(char::is_alphabetic))
+        {
+            let name = t
+                .split_whitespace()
+                .find(|w| w.starts_with("--"))
+                .unwrap_or(t);
+            options.push((name.trim_end_matches(',').to_string(), line.to_string()));
+        } else if let Some(last) = options.last_mut() {
+            last.1 += line;
+        }
+    }
+    let names: Vec<&str> = options.iter().map(|(n, _)| n.as_str()).collect();
+    for flag in [
+        "--scene",
+        "--backend",
+        "--width",
+        "--height",
+        "--out",
+        "--shading",
+        "--wire-width",
+        "--wire-color",
+        "--frames",
+        "--orbit",
+        "--depth",
+        "--normals",
+        "--ids",
+        "--object-ids",
+        "--material-ids",
+        "--json",
+        "--quiet",
+    ] {
+        assert!(names.contains(&flag), "{flag} missing in:\n{help}");
+    }
+    for (name, block) in &options {
+        let takes_value = block.contains(&format!("{name} <"));
+        if takes_value {
+            assert!(
+                block.contains("[default: "),
+                "{name} has no default:\n{block}"
+            );
+        }
+    }
+}
+
+#[test]
+fn exit_status_is_2_for_usage_and_1_for_bad_input() {
+    for args in [
+        &["render", "--no-such-flag"][..],
+        &["render", "--width", "wide"],
+        &["render", "--orbit", "0"],
+        &["render", "--backend", "tpu"],
+        &["render", "a.obj", "--scene", "b.json"],
+        &["no-such-command"],
+        &[],
+    ] {
+        let out = output(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(!text(&out.stderr).contains("panicked"));
+    }
+    let x = tmp("exit-1.png");
+    for args in [
+        &["render", "no-such-mesh.obj", "--out", x.to_str().unwrap()][..],
+        &[
+            "render",
+            "--scene",
+            "no-such-scene.json",
+            "--out",
+            x.to_str().unwrap(),
+        ],
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--width",
+            "0",
+            "--out",
+            x.to_str().unwrap(),
+        ],
+        &["render", "--backend", "cpu", "--out", "image.jpg"],
+    ] {
+        let out = output(args);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        error_line(&text(&out.stderr));
+    }
+}
+
+#[test]
+fn output_formats_are_checked_before_rendering() {
+    let out = tmp("never-written.png");
+    for flag in [
+        "--depth",
+        "--normals",
+        "--ids",
+        "--object-ids",
+        "--material-ids",
+    ] {
+        let _ = std::fs::remove_file(&out);
+        let run = output(&[
+            "render",
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+            flag,
+            tmp("aov.exr").to_str().unwrap(),
+        ]);
+        assert_eq!(run.status.code(), Some(1), "{flag}");
+        let stderr = text(&run.stderr);
+        let line = error_line(&stderr);
+        assert!(
+            line.contains("aov.exr") && line.contains(".png") && line.contains(".npy"),
+            "{line}"
+        );
+        assert!(!out.exists(), "{flag}: rendered before the check");
+        assert!(
+            !stderr.contains("counters"),
+            "{flag}: rendered before the check"
+        );
+    }
+}
+
+#[test]
+fn stdout_is_empty_unless_json_is_asked_for() {
+    let out = tmp("json.png");
+    let args = [
+        "render",
+        "--backend",
+        "cpu",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let run = output(&args);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(run.stdout.is_empty(), "{}", text(&run.stdout));
+    let stderr = text(&run.stderr);
+    assert!(
+        stderr.contains("counters:") && stderr.contains("triangles in"),
+        "{stderr}"
+    );
+
+    let run = output(&[&args[..], &["--json", "--frames", "2"]].concat());
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON on stdout");
+    assert_eq!(json["backend"], "cpu");
+    assert_eq!(
+        (json["width"].as_u64(), json["height"].as_u64()),
+        (Some(96), Some(64))
+    );
+    let views = json["views"].as_array().unwrap();
+    assert_eq!(views.len(), 1);
+    let v = &views[0];
+    assert_eq!(v["out"], out.to_str().unwrap());
+    assert!(v["counters"]["triangles_in"].as_u64().unwrap() > 1000);
+    assert!(v["counters"]["pixels_shaded"].as_u64().unwrap() > 100);
+    assert!(v["wall_ms"].as_f64().unwrap() > 0.0);
+    // The CPU reference has no GPU timestamps.
+    assert!(v["stage_ms"].is_null() && v["gpu_ms"].is_null());
+}
+
+#[test]
+fn gpu_json_has_stage_times_and_quiet_leaves_stderr_empty() {
+    let out = tmp("json-gpu.png");
+    let run = output(&[
+        "render",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(run.stderr.is_empty(), "{}", text(&run.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON on stdout");
+    let v = &json["views"][0];
+    for stage in fiatlux::Stage::ALL {
+        assert!(
+            v["stage_ms"][stage.name()].as_f64().is_some(),
+            "{stage}: {v}"
+        );
+    }
+    assert!(v["gpu_ms"].as_f64().is_some());
+    assert!(json["device"].is_string());
+}
+
+#[test]
+fn quiet_leaves_only_errors_and_warnings_go_to_stderr() {
+    // An `l` element is ignored with a warning.
+    let mesh = tmp("with-line.obj");
+    std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n").unwrap();
+    let out = tmp("quiet.png");
+    let args = [
+        "render",
+        mesh.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let run = output(&args);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(run.stdout.is_empty());
+    assert!(text(&run.stderr).contains("warning:") && text(&run.stderr).contains("line element"));
+    let run = output(&[&args[..], &["--quiet"]].concat());
+    assert!(run.status.success());
+    assert!(
+        run.stdout.is_empty() && run.stderr.is_empty(),
+        "{}",
+        text(&run.stderr)
+    );
+    // Errors still show.
+    let run = output(&["render", "-q", "no-such-mesh.obj"]);
+    assert_eq!(run.status.code(), Some(1));
+    error_line(&text(&run.stderr));
+}
+
+#[test]
+fn a_partial_camera_takes_the_defaults() {
+    let scene = tmp("partial-camera.json");
+    std::fs::write(
+        &scene,
+        r#"{ "camera": { "eye": [0, 0, 5] },
+             "lights": [ { "type": "point", "position": [2, 3, 4] } ],
+             "objects": [ { "mesh": { "sphere": { "radius": 1 } } } ] }"#,
+    )
+    .unwrap();
+    let out = tmp("partial-camera.png");
+    let run = output(&[
+        "render",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let (mut s, _) = fiatlux::scene::file::load_scene(&scene).unwrap();
+    assert_eq!(s.camera, fiatlux::scene::Camera::default());
+    s.camera = fiatlux::scene::Camera::default();
+    let frame = fiatlux::reference::render(&s, 96, 64).unwrap();
+    assert!(image::open(&out).unwrap().to_rgba8() == frame.color);
+}
