@@ -22,6 +22,7 @@ pub struct ReadmeDoctests;
 /// project's own tests; [`NO_TRIANGLE`], [`TILE_SIZE`] and [`MAX_VIEWPORT`] are re-exported.
 #[doc(hidden)]
 pub mod abi;
+pub mod aov;
 #[cfg(feature = "bench")]
 pub mod bench;
 pub mod compare;

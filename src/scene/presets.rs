@@ -99,7 +99,7 @@ impl Scene {
             scene.add_object(mesh, Mat4::IDENTITY, material.unwrap_or(default_material));
         }
         scene
-            .frame_bounding_sphere(Vec3::new(0.0, -0.15, -1.0), aspect)
+            .frame_bounding_sphere(views::MESH_VIEW_DIRECTION, aspect)
             .ok_or_else(|| Error::Load {
                 path: path.to_path_buf(),
                 message: "no vertices".into(),
