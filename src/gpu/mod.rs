@@ -518,6 +518,15 @@ impl GpuRenderer {
             };
             let stamp_start = || stamp_at(0);
             let stamp = |done: Stage| stamp_at(done.index() as u32 + 1);
+            let push = |push: StagePush| {
+                device.cmd_push_constants(
+                    cmd,
+                    p.layout,
+                    vk::ShaderStageFlags::COMPUTE,
+                    0,
+                    bytemuck::bytes_of(&push),
+                );
+            };
             let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
                 device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
                 device.cmd_bind_descriptor_sets(
@@ -529,17 +538,10 @@ impl GpuRenderer {
                     &[],
                 );
                 if let Some(mode) = mode {
-                    let push = StagePush {
+                    push(StagePush {
                         mode,
                         ..Default::default()
-                    };
-                    device.cmd_push_constants(
-                        cmd,
-                        p.layout,
-                        vk::ShaderStageFlags::COMPUTE,
-                        0,
-                        bytemuck::bytes_of(&push),
-                    );
+                    });
                 }
             };
             let dispatch_groups = |groups: u32| {
@@ -563,18 +565,11 @@ impl GpuRenderer {
                 bind(pipe, None);
                 for run in &d.runs {
                     let (first, count) = range(run);
-                    let push = StagePush {
+                    push(StagePush {
                         first,
                         count,
                         ..Default::default()
-                    };
-                    device.cmd_push_constants(
-                        cmd,
-                        p.layout,
-                        vk::ShaderStageFlags::COMPUTE,
-                        0,
-                        bytemuck::bytes_of(&push),
-                    );
+                    });
                     dispatch_items(count);
                 }
             };

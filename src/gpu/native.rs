@@ -45,7 +45,7 @@
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
 use super::images::Image;
-use super::pipeline::single_set;
+use super::pipeline::{pipeline_layout, single_set};
 use super::recorder::Recorder;
 use super::scene_data::{Geometry, SceneData};
 use super::Skips;
@@ -349,19 +349,13 @@ impl NativeRenderer {
                     None,
                 )
                 .map_err(vk_err("creating the native descriptor set layout"))?;
-            let set_layouts = [self.set_layout];
-            let ranges = [vk::PushConstantRange::default()
-                .stage_flags(vf)
-                .offset(0)
-                .size(std::mem::size_of::<NativePush>() as u32)];
-            self.layout = device
-                .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default()
-                        .set_layouts(&set_layouts)
-                        .push_constant_ranges(&ranges),
-                    None,
-                )
-                .map_err(vk_err("creating the native pipeline layout"))?;
+            self.layout = pipeline_layout(
+                device,
+                self.set_layout,
+                vf,
+                std::mem::size_of::<NativePush>() as u32,
+                "native ",
+            )?;
             (self.pool, self.set) = single_set(device, self.set_layout, 1, 3, "native ")?;
             self.render_pass = create_render_pass(device)?;
             let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;

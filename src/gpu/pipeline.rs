@@ -93,19 +93,13 @@ impl Pipelines {
                     None,
                 )
                 .map_err(vk_err("creating the descriptor set layout"))?;
-            let ranges = [vk::PushConstantRange::default()
-                .stage_flags(vk::ShaderStageFlags::COMPUTE)
-                .offset(0)
-                .size(PUSH_BYTES)];
-            let set_layouts = [p.set_layout];
-            p.layout = device
-                .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default()
-                        .set_layouts(&set_layouts)
-                        .push_constant_ranges(&ranges),
-                    None,
-                )
-                .map_err(vk_err("creating the pipeline layout"))?;
+            p.layout = pipeline_layout(
+                device,
+                p.set_layout,
+                vk::ShaderStageFlags::COMPUTE,
+                PUSH_BYTES,
+                "",
+            )?;
             (p.pool, p.set) = single_set(device, p.set_layout, 2, BINDING_COUNT - 2, "")?;
             p.binning = p.create("binning", shaders::BINNING, None)?;
             p.binning_large = p.create("binning_large", shaders::BINNING_LARGE, None)?;
@@ -238,6 +232,37 @@ pub(crate) unsafe fn single_set(
                 vk_err(format!("allocating the {what}descriptor set"))(e)
             })?[0];
         Ok((pool, set))
+    }
+}
+
+/// A pipeline layout of one descriptor set and one push-constant range of `push_bytes` for
+/// `stages`; `what` prefixes the object's name in errors.
+///
+/// # Safety
+/// `device` must be valid and `set_layout` created from it.
+pub(crate) unsafe fn pipeline_layout(
+    device: &ash::Device,
+    set_layout: vk::DescriptorSetLayout,
+    stages: vk::ShaderStageFlags,
+    push_bytes: u32,
+    what: &str,
+) -> Result<vk::PipelineLayout> {
+    let ranges = [vk::PushConstantRange::default()
+        .stage_flags(stages)
+        .offset(0)
+        .size(push_bytes)];
+    let set_layouts = [set_layout];
+    // SAFETY: the caller guarantees a valid device and set layout; the create info points at
+    // locals alive across the call.
+    unsafe {
+        device
+            .create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default()
+                    .set_layouts(&set_layouts)
+                    .push_constant_ranges(&ranges),
+                None,
+            )
+            .map_err(vk_err(format!("creating the {what}pipeline layout")))
     }
 }
 
