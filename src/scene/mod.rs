@@ -6,7 +6,10 @@
 pub mod camera;
 pub mod file;
 pub mod mesh;
+mod mtl;
+mod normals;
 pub mod obj;
+mod obj_scan;
 pub mod presets;
 pub mod procedural;
 pub mod views;

@@ -1,0 +1,262 @@
+//! MTL material libraries of an OBJ file: reading and checking them for tobj, the warnings
+//! about missing files, bad values and unsupported properties, and the conversion of their
+//! materials to Phong [`Material`]s.
+
+use super::obj_scan::{decode_text, parse_num};
+use super::Material;
+use glam::Vec3;
+use std::cell::{Cell, RefCell};
+use std::collections::HashSet;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The MTL loader handed to tobj: reads each library relative to the OBJ file, reports
+/// problems as warnings and gives tobj a checked copy of the text.
+pub(super) struct MtlLibraries {
+    pub(super) dir: PathBuf,
+    pub(super) warnings: RefCell<Vec<String>>,
+    /// Property names already warned about, so each is reported once per OBJ file.
+    pub(super) reported: RefCell<HashSet<String>>,
+    pub(super) failed: Cell<bool>,
+}
+
+impl MtlLibraries {
+    pub(super) fn load(&self, name: &Path) -> tobj::MTLLoadResult {
+        let full = self.dir.join(name);
+        let mut files = vec![full.clone()];
+        // `mtllib a.mtl b.mtl` names several files; tobj passes them on as one name.
+        if !full.exists() {
+            let text = name.to_string_lossy();
+            let parts: Vec<PathBuf> = text.split_whitespace().map(|p| self.dir.join(p)).collect();
+            if parts.len() > 1 && parts.iter().any(|p| p.exists()) {
+                files = parts;
+            }
+        }
+        // Checked texts of several files concatenate into one library.
+        let mut text = String::new();
+        let mut any = false;
+        for file in &files {
+            if let Some(checked) = self.read_checked(file) {
+                text.push_str(&checked);
+                any = true;
+            }
+        }
+        if !any {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        let mut reader = text.as_bytes();
+        tobj::load_mtl_buf(&mut reader).inspect_err(|e| {
+            self.warn(&full, &format!("parse error: {e}"));
+        })
+    }
+
+    fn warn(&self, path: &Path, message: &str) {
+        self.failed.set(true);
+        self.warnings.borrow_mut().push(format!(
+            "material library {}: {message}; its materials are replaced by the default",
+            path.display()
+        ));
+    }
+
+    /// The checked text of one MTL file, or `None` (with a warning) if it cannot be used.
+    fn read_checked(&self, path: &Path) -> Option<String> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| self.warn(path, &format!("cannot read it ({e})")))
+            .ok()?;
+        let text = decode_text(&bytes, "MTL")
+            .map_err(|e| self.warn(path, &e))
+            .ok()?;
+        Some(self.check_mtl(text, path))
+    }
+
+    /// Keeps the lines tobj needs (newmtl, Ka, Kd, Ks, Ns) in a form it parses; warns about
+    /// bad values and, once per name, about properties the renderer does not support.
+    fn check_mtl(&self, text: &str, path: &Path) -> String {
+        let mut out = String::with_capacity(text.len());
+        let file = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        for (i, line) in text.lines().enumerate() {
+            let number = i + 1;
+            let data = line.split('#').next().unwrap_or("").trim();
+            let mut words = data.split_whitespace();
+            let Some(key) = words.next() else {
+                out.push('\n');
+                continue;
+            };
+            let values: Vec<&str> = words.collect();
+            let bad = |what: &str| {
+                self.warnings
+                    .borrow_mut()
+                    .push(format!("{file} line {number}: {what}; the default is used"));
+            };
+            match key {
+                "newmtl" => {
+                    let name = data["newmtl".len()..].trim();
+                    if name.is_empty() {
+                        bad("`newmtl` without a name");
+                        out.push_str("newmtl (unnamed)");
+                    } else {
+                        let _ = write!(out, "newmtl {name}");
+                    }
+                }
+                "Ka" | "Kd" | "Ks" => {
+                    let v: Vec<f32> = values.iter().map_while(|s| parse_num(s)).collect();
+                    let rgb = match v.len() {
+                        // "Kd r" means grey, as in the MTL specification.
+                        1 => Some([v[0]; 3]),
+                        n if n >= 3 => Some([v[0], v[1], v[2]]),
+                        _ => None,
+                    };
+                    match rgb.filter(|c| c.iter().all(|x| x.is_finite())) {
+                        Some([r, g, b]) => {
+                            let _ = write!(out, "{key} {r} {g} {b}");
+                        }
+                        None => bad(&format!("`{data}` is not a finite RGB colour")),
+                    }
+                }
+                "Ns" => match values.first().and_then(|s| parse_num(s)) {
+                    Some(n) if n.is_finite() && n >= 0.0 => {
+                        let _ = write!(out, "Ns {n}");
+                    }
+                    _ => bad(&format!("`{data}` is not a finite exponent >= 0")),
+                },
+                _ => {
+                    // Not passed on: tobj would only store it (or fail on its value).
+                    if self.reported.borrow_mut().insert(key.to_string()) {
+                        self.warnings.borrow_mut().push(format!(
+                            "{file} line {number}: MTL property `{key}` is not supported and is ignored"
+                        ));
+                    }
+                }
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+pub(super) fn convert_material(m: &tobj::Material) -> Material {
+    let d = Material::default();
+    Material {
+        name: m.name.clone(),
+        ambient: m.ambient.map_or(d.ambient, Vec3::from),
+        diffuse: m.diffuse.map_or(d.diffuse, Vec3::from),
+        specular: m.specular.map_or(d.specular, Vec3::from),
+        shininess: m.shininess.unwrap_or(d.shininess),
+        ..d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::obj::load_obj;
+    use crate::scene::obj::test_files::{load_text, TempDir, QUAD};
+
+    #[test]
+    fn materials_map_to_phong_coefficients() {
+        let dir = TempDir::new("mtl");
+        dir.write(
+            "m.mtl",
+            "newmtl red\nKa 0.1 0 0\nKd 0.9 0 0 # comment\nKs 0.5 0.5 0.5\nNs 20\n\
+             newmtl grey\nKd 0.5\nnewmtl broken\nKa 1 2\nNs -1\n",
+        );
+        let obj = format!("mtllib m.mtl\n{QUAD}usemtl red\nf 1 2 3\nusemtl grey\nf 1 3 4\nusemtl broken\nf 2 3 4\n");
+        let model = load_obj(&dir.write("m.obj", obj)).unwrap();
+        assert_eq!(model.materials.len(), 3);
+        let red = &model.materials[0];
+        assert_eq!(red.name, "red");
+        assert_eq!(red.ambient, Vec3::new(0.1, 0.0, 0.0));
+        assert_eq!(red.diffuse, Vec3::new(0.9, 0.0, 0.0));
+        assert_eq!(red.specular, Vec3::splat(0.5));
+        assert_eq!(red.shininess, 20.0);
+        let d = Material::default();
+        let grey = &model.materials[1];
+        assert_eq!(grey.diffuse, Vec3::splat(0.5));
+        assert_eq!(
+            (grey.ambient, grey.specular, grey.shininess),
+            (d.ambient, d.specular, d.shininess)
+        );
+        let broken = &model.materials[2];
+        assert_eq!((broken.ambient, broken.shininess), (d.ambient, d.shininess));
+        assert_eq!(model.warnings.len(), 2, "{:?}", model.warnings);
+        assert!(
+            model.warnings[0].contains("m.mtl line 9"),
+            "{:?}",
+            model.warnings
+        );
+        let used: Vec<Option<usize>> = model.meshes.iter().map(|(_, m)| *m).collect();
+        assert_eq!(used, vec![Some(0), Some(1), Some(2)]);
+    }
+
+    #[test]
+    fn missing_mtl_is_a_warning() {
+        let model = load_text(&format!("mtllib nowhere.mtl\n{QUAD}usemtl red\nf 1 2 3\n")).unwrap();
+        assert_eq!(model.triangle_count(), 1);
+        assert!(model.materials.is_empty());
+        assert_eq!(model.meshes[0].1, None);
+        assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
+        assert!(
+            model.warnings[0].contains("nowhere.mtl"),
+            "{:?}",
+            model.warnings
+        );
+
+        // A binary MTL file is a warning too.
+        let dir = TempDir::new("binmtl");
+        dir.write("b.mtl", b"newmtl x\n\x00\x01\x02");
+        let model =
+            load_obj(&dir.write("b.obj", format!("mtllib b.mtl\n{QUAD}f 1 2 3\n"))).unwrap();
+        assert!(model.warnings[0].contains("b.mtl") && model.warnings[0].contains("not a text"));
+
+        // An existing library with an unknown material name.
+        let dir = TempDir::new("unknown");
+        dir.write("u.mtl", "newmtl blue\nKd 0 0 1\n");
+        let model = load_obj(&dir.write(
+            "u.obj",
+            format!("mtllib u.mtl\n{QUAD}usemtl red\nf 1 2 3\n"),
+        ))
+        .unwrap();
+        assert_eq!(model.meshes[0].1, None);
+        assert!(
+            model
+                .warnings
+                .iter()
+                .any(|w| w.contains("line 6") && w.contains("red")),
+            "{:?}",
+            model.warnings
+        );
+    }
+
+    #[test]
+    fn unsupported_mtl_properties_warn_once_each() {
+        let dir = TempDir::new("unsupported");
+        dir.write(
+            "p.mtl",
+            "newmtl a\nKd 1 1 1\nd 0.5\nillum 2\nmap_Kd a b.png\n\nnewmtl b\nd 0.25\nNi 1.5\nillum 1\ncrazy_unknown stuff\n",
+        );
+        let model =
+            load_obj(&dir.write("p.obj", format!("mtllib p.mtl\n{QUAD}usemtl b\nf 1 2 3\n")))
+                .unwrap();
+        assert_eq!(model.materials.len(), 2);
+        assert_eq!(model.meshes[0].1, Some(1));
+        let mut names: Vec<&str> = model
+            .warnings
+            .iter()
+            .map(|w| w.split('`').nth(1).unwrap_or(w))
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            vec!["Ni", "crazy_unknown", "d", "illum", "map_Kd"],
+            "{:?}",
+            model.warnings
+        );
+        assert!(model
+            .warnings
+            .iter()
+            .any(|w| w.contains("p.mtl line 3") && w.contains("`d`")));
+    }
+}
