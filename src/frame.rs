@@ -175,3 +175,102 @@ pub struct Frame {
     /// Counts and timings.
     pub stats: FrameStats,
 }
+
+/// Pixel counts of one frame and comparisons of two frames of the same size.
+impl Frame {
+    /// Pixels that show a triangle (not [`crate::abi::NO_TRIANGLE`]).
+    ///
+    /// ```
+    /// let frame = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
+    /// let n = frame.covered_pixels();
+    /// assert!(n > 0 && n < 32 * 24, "the default scene shows its background too");
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn covered_pixels(&self) -> usize {
+        self.triangle
+            .iter()
+            .filter(|&&t| t != crate::abi::NO_TRIANGLE)
+            .count()
+    }
+
+    /// Pixels whose visible triangle differs from `other`'s, a pixel covered in one frame and
+    /// not in the other included.
+    ///
+    /// ```
+    /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
+    /// let mut b = a.clone();
+    /// b.triangle[0] = 7;
+    /// assert_eq!(a.differing_ids(&b), 1);
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn differing_ids(&self, other: &Frame) -> usize {
+        self.triangle
+            .iter()
+            .zip(&other.triangle)
+            .filter(|(a, b)| a != b)
+            .count()
+    }
+
+    /// Pixels where some channel (alpha included) differs from `other`'s by more than
+    /// `steps` / 255; 0 counts every change.
+    ///
+    /// ```
+    /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
+    /// let mut b = a.clone();
+    /// b.color.get_pixel_mut(1, 0).0[2] ^= 0x10;
+    /// assert_eq!(a.colour_differences(&b, 0), 1);
+    /// assert_eq!(a.colour_differences(&b, 0x10), 0);
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn colour_differences(&self, other: &Frame, steps: u8) -> usize {
+        self.color
+            .pixels()
+            .zip(other.color.pixels())
+            .filter(|(p, q)| p.0.iter().zip(q.0).any(|(a, b)| a.abs_diff(b) > steps))
+            .count()
+    }
+
+    /// Pixels whose colour or visible triangle differs from `other`'s.
+    ///
+    /// ```
+    /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
+    /// let mut b = a.clone();
+    /// assert_eq!(a.differing_pixels(&b), 0);
+    /// b.triangle[0] = 7;
+    /// b.color.get_pixel_mut(1, 0).0[2] ^= 1;
+    /// assert_eq!(a.differing_pixels(&b), 2);
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn differing_pixels(&self, other: &Frame) -> usize {
+        self.color
+            .pixels()
+            .zip(other.color.pixels())
+            .zip(self.triangle.iter().zip(&other.triangle))
+            .filter(|((p, q), (s, t))| p != q || s != t)
+            .count()
+    }
+
+    /// Whether the two frames are the same output bit for bit: size, colour, triangle ids and
+    /// depth bits (a NaN depth equals itself, +0 and -0 differ).
+    ///
+    /// ```
+    /// let scene = fiatlux::scene::Scene::default_scene();
+    /// let a = fiatlux::reference::render(&scene, 32, 24)?;
+    /// assert!(a.identical(&fiatlux::reference::render(&scene, 32, 24)?));
+    /// let mut b = a.clone();
+    /// b.depth[0] = -b.depth[0];
+    /// assert!(!a.identical(&b));
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn identical(&self, other: &Frame) -> bool {
+        self.color.dimensions() == other.color.dimensions()
+            && self.color.as_raw() == other.color.as_raw()
+            && self.triangle == other.triangle
+            && self.depth.len() == other.depth.len()
+            && self
+                .depth
+                .iter()
+                .zip(&other.depth)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}

@@ -293,7 +293,7 @@ pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
 /// ```
 pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
     let count = count.min(u32::MAX as usize / 3);
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     // An equilateral triangle of side `size` has circumradius size / sqrt(3).
     let circumradius = size / 3f32.sqrt();
     let half = (extent * 0.5 - circumradius).max(0.0);
@@ -307,13 +307,13 @@ pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
     };
     for t in 0..count as u32 {
         let centre = Vec3::new(
-            rng.range(-half, half),
-            rng.range(-half, half),
-            rng.range(-half, half),
+            rng.range_f32(-half, half),
+            rng.range_f32(-half, half),
+            rng.range_f32(-half, half),
         );
         // Uniform direction: z uniform in [-1, 1], azimuth uniform.
-        let z = rng.range(-1.0, 1.0);
-        let (sp, cp) = rng.range(0.0, TAU).sin_cos();
+        let z = rng.range_f32(-1.0, 1.0);
+        let (sp, cp) = rng.range_f32(0.0, TAU).sin_cos();
         let r = (1.0 - z * z).max(0.0).sqrt();
         let n = Vec3::new(r * cp, r * sp, z).normalize();
         let u = n.any_orthonormal_vector();
@@ -321,9 +321,9 @@ pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
         // Corners at increasing angles around n (u x v = n), so the winding is
         // counter-clockwise seen from the n side; the jitter of at most 30 degrees keeps
         // every corner angle well away from 0 and 180 degrees.
-        let start = rng.range(0.0, TAU);
+        let start = rng.range_f32(0.0, TAU);
         for k in 0..3 {
-            let angle = start + k as f32 * TAU / 3.0 + rng.range(-PI / 6.0, PI / 6.0);
+            let angle = start + k as f32 * TAU / 3.0 + rng.range_f32(-PI / 6.0, PI / 6.0);
             let (s, c) = angle.sin_cos();
             let offset = (u * c + v * s) * circumradius;
             let p = centre + offset;
@@ -337,11 +337,32 @@ pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
     mesh
 }
 
-/// The splitmix64 generator: tiny, fast, and good enough for test geometry.
-struct SplitMix64(u64);
+/// The splitmix64 generator (Steele, Lea and Flood, 2014): a deterministic pseudo-random
+/// sequence from a 64-bit seed, tiny and fast, good enough for procedural meshes such as
+/// [`triangle_soup`] and for seeded test input (no `rand` dependency; reproducibility
+/// matters more here than statistical quality).  The same seed always gives the same
+/// sequence, on every platform.
+///
+/// ```
+/// use fiatlux::scene::procedural::SplitMix64;
+/// let mut rng = SplitMix64::new(0);
+/// assert_eq!(rng.next_u64(), 0xE220_A839_7B1D_CDAF);
+/// let x = rng.range(-1.0, 1.0);
+/// assert!((-1.0..1.0).contains(&x));
+/// assert!(rng.below(6) < 6);
+/// assert_eq!(SplitMix64::new(7).pick(&["a", "b"]), SplitMix64::new(7).pick(&["a", "b"]));
+/// ```
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
 
 impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
+    /// A generator whose sequence is fixed by `seed`.
+    pub const fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -349,10 +370,35 @@ impl SplitMix64 {
         z ^ (z >> 31)
     }
 
-    /// Uniform in [lo, hi): the top 24 bits give every f32 step in [0, 1) equal weight.
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+    /// Uniform in [lo, hi) as f32: the top 24 bits give every f32 step in [0, 1) equal weight.
+    pub fn range_f32(&mut self, lo: f32, hi: f32) -> f32 {
         let unit = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
         lo + (hi - lo) * unit
+    }
+
+    /// Uniform in [0, 1) as f64, from the top 53 bits.
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi) as f64.
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in 0..n (n > 0), by a modulo: its bias is negligible for small `n`.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+
+    /// True with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+
+    /// One of `items` (not empty), uniformly.
+    pub fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len())]
     }
 }
 
@@ -691,5 +737,20 @@ mod tests {
         let big = triangle_soup(10, 1, 0.1, 1.0);
         big.validate().unwrap();
         assert_winding_agrees(&big);
+    }
+
+    /// The soup is pinned bit for bit: scenes, benchmarks and tests built from it (and their
+    /// images) depend on its exact vertices, so its generator must never change its sequence.
+    #[test]
+    fn triangle_soup_is_pinned() {
+        let soup = triangle_soup(1000, 42, 10.0, 0.1);
+        // FNV-1a over the bits of every position and normal.
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        for v in soup.positions.iter().chain(&soup.normals) {
+            for c in v.to_array() {
+                hash = (hash ^ c.to_bits() as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        assert_eq!(hash, 0xf569_39c2_d145_b157, "{hash:#x}");
     }
 }
