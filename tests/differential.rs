@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{lit, two_sided};
+use common::{lit, two_sided, Bounds};
 use fiatlux::scene::{procedural, Camera, Material, Mesh, Scene};
 use glam::{Mat4, Vec3};
 
@@ -12,7 +12,7 @@ fn closed_sphere() {
     let mut s = lit(Camera::default());
     let m = s.add_material(Material::plastic(Vec3::new(0.9, 0.2, 0.1)));
     s.add_object(procedural::uv_sphere(1.5, 48, 24), Mat4::IDENTITY, m);
-    let a = common::check("closed_sphere", &s, 320, 240);
+    let a = common::check("closed_sphere", &s, 320, 240).agreement;
     assert!(a.colour_px > 0);
 }
 
@@ -61,8 +61,7 @@ fn triangle_crossing_the_near_plane() {
         ],
         m,
     );
-    common::check("near_plane", &s, 320, 240);
-    let frame = common::gpu().render(&s, 320, 240).unwrap();
+    let frame = common::check("near_plane", &s, 320, 240).got;
     let covered = frame.triangle.iter().filter(|&&t| t == 0).count();
     // The floor fills most of the lower half of the image.
     assert!(covered > 320 * 240 / 4, "{covered} px covered");
@@ -82,13 +81,12 @@ fn triangle_far_larger_than_the_screen() {
         m,
     );
     let mut gpu = common::gpu();
-    let a = common::check_with(&mut gpu, "huge_triangle", &s, 320, 240);
-    let frame = gpu.render(&s, 320, 240).unwrap();
+    let r = common::check_with(&mut gpu, "huge_triangle", &s, 320, 240, Bounds::USUAL);
     assert!(
-        frame.triangle.iter().all(|&t| t == 0),
+        r.got.triangle.iter().all(|&t| t == 0),
         "every pixel is covered by triangle 0"
     );
-    assert_eq!(a.coverage_px, 0);
+    assert_eq!(r.agreement.coverage_px, 0);
 }
 
 #[test]
@@ -115,12 +113,8 @@ fn gpu_output_is_deterministic() {
     let a = gpu.render(&s, 400, 300).unwrap();
     for _ in 0..3 {
         let b = gpu.render(&s, 400, 300).unwrap();
-        assert_eq!(a.color.as_raw(), b.color.as_raw());
-        assert_eq!(a.triangle, b.triangle);
-        assert_eq!(
-            a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-            b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
-        );
+        // Colour, triangle ids and depth bits.
+        assert!(a.identical(&b), "{} px differ", a.differing_pixels(&b));
     }
 }
 
@@ -133,13 +127,13 @@ fn banded_frames_change_no_pixel() {
     let whole = gpu.render(&s, 320, 200).unwrap();
     for rows in [16, 48, 100] {
         gpu.set_band_rows(Some(rows));
-        let (_, _, banded, a) = common::render_both(&mut gpu, &s, 320, 200);
-        assert!(a.within(1), "bands of {rows} rows: {a}");
-        assert_eq!(
-            banded.color.as_raw(),
-            whole.color.as_raw(),
-            "bands of {rows} rows"
+        // Not common::check_with: the counters of a banded frame are sums over its bands.
+        let r = common::render_both(&mut gpu, &format!("bands_{rows}"), &s, 320, 200);
+        assert!(
+            r.agreement.within(1),
+            "bands of {rows} rows: {}",
+            r.agreement
         );
-        assert_eq!(banded.triangle, whole.triangle);
+        assert_eq!(r.got.differing_pixels(&whole), 0, "bands of {rows} rows");
     }
 }

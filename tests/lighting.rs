@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Bounds;
+
 use fiatlux::scene::{procedural, Camera, Light, Material, Scene, Shading};
 use glam::{Mat4, Vec3};
 
@@ -76,7 +78,7 @@ fn spot_light() {
     );
     let s = scene(vec![spot], Shading::Phong, false);
     let mut gpu = common::gpu();
-    common::check_with(&mut gpu, "spot_light", &s, 320, 240);
+    common::check_with(&mut gpu, "spot_light", &s, 320, 240, Bounds::USUAL);
     // The cone lights the floor under it and leaves the far corners to ambient light.
     let f = gpu.render(&s, 320, 240).unwrap();
     let lum = |x: u32, y: u32| {
@@ -123,6 +125,7 @@ fn every_shading_model_with_every_light() {
                 &scene(lights.clone(), shading, blinn),
                 320,
                 240,
+                Bounds::USUAL,
             );
         }
     }
@@ -186,6 +189,7 @@ fn hundreds_of_lights_without_rebuilding_shaders() {
         &scene(lights[..3].to_vec(), Shading::Phong, false),
         160,
         120,
+        Bounds::USUAL,
     );
     common::check_with(
         &mut gpu,
@@ -193,5 +197,6 @@ fn hundreds_of_lights_without_rebuilding_shaders() {
         &scene(lights, Shading::Phong, false),
         160,
         120,
+        Bounds::USUAL,
     );
 }

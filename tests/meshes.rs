@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Bounds;
+
 use fiatlux::scene::Scene;
 
 fn check_mesh(relative: &str, w: u32, h: u32) {
@@ -83,6 +85,7 @@ fn spot_quads_wireframe() {
             &scene,
             640,
             480,
+            Bounds::USUAL,
         );
     }
 }

@@ -3,18 +3,17 @@
 //! different sub-pixel step because Vulkan's viewport transform rounds differently in f32 from
 //! the contract's formula (src/raster.rs, step 4); every such pixel is re-derived here.
 
+mod common;
+
 use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::gpu::native::NativeRenderer;
-use fiatlux::gpu::{Context, GpuRenderer};
+use fiatlux::gpu::GpuRenderer;
 use fiatlux::scene::{procedural, Camera, Light, Material, Scene};
 use fiatlux::Frame;
 use glam::{Mat4, Vec3};
-use std::sync::Arc;
 
 fn renderers() -> (NativeRenderer, GpuRenderer) {
-    let ctx = Arc::new(
-        Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)"),
-    );
+    let ctx = common::context();
     let native = NativeRenderer::with_context(ctx.clone()).expect("native renderer");
     let gpu = GpuRenderer::with_context(ctx).expect("GPU renderer");
     (native, gpu)
@@ -105,8 +104,7 @@ fn check_coverage(scene: &Scene, w: u32, h: u32, native: &Frame, gpu: &Frame) ->
              {by_viewport:?}"
         );
     }
-    let covered = gpu.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
-    (differ, covered)
+    (differ, gpu.covered_pixels())
 }
 
 /// Largest and mean colour difference (1/255 steps) where both show the same triangle.
@@ -219,12 +217,9 @@ fn dense_mesh_at_an_odd_resolution() {
 /// transform (ties to even) but not under the contract's formula.
 #[test]
 fn stanford_bunny_full_hd() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/meshes/stanford_bunny/stanford-bunny.obj");
-    if !path.exists() {
-        eprintln!("skipping: {} is absent", path.display());
+    let Some(path) = common::shared_mesh("stanford_bunny/stanford-bunny.obj") else {
         return;
-    }
+    };
     let (scene, _) = Scene::from_obj(&path, 16.0 / 9.0).expect("bunny");
     run("stanford_bunny", &scene, 1920, 1080);
 }

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Bounds;
+
 use fiatlux::gpu::{GpuRenderer, Skips};
 use fiatlux::scene::{procedural, Camera, Material, Scene, Wireframe};
 use glam::{Mat4, Vec3};
@@ -26,9 +28,10 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
     for (skip, skips) in Skips::each_off().into_iter().chain([("all", Skips::NONE)]) {
         gpu.set_skips(skips);
         let got = gpu.render(scene, w, h).unwrap();
+        let changed = got.differing_pixels(&want);
         assert!(
-            got.color.as_raw() == want.color.as_raw() && got.triangle == want.triangle,
-            "{name}: the image changes with the {skip} skip off"
+            changed == 0,
+            "{name}: the image changes with the {skip} skip off: {changed} px"
         );
         assert_eq!(
             got.stats.pixels_shaded, want.stats.pixels_shaded,
@@ -79,7 +82,7 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
     // And the image is the reference's, within the usual bounds (unbanded: the counters of a
     // banded frame are sums over its bands).
     gpu.set_band_rows(None);
-    common::check_with(gpu, name, scene, w, h);
+    common::check_with(gpu, name, scene, w, h, Bounds::USUAL);
 }
 
 /// Objects in front of, beside and behind the camera; one-sided and two-sided materials; a

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Bounds;
+
 use fiatlux::reference::Reference;
 use fiatlux::scene::{procedural, Camera, Material, Scene, Wireframe};
 use glam::{Mat4, Vec3};
@@ -54,7 +56,15 @@ fn alone_and_over_agree_with_the_reference() {
     for width in [1.0, 2.5, 6.0] {
         for alone in [true, false] {
             let name = format!("wire_{}_{width}", if alone { "alone" } else { "over" });
-            let a = common::check_with(&mut gpu, &name, &scene(wire(width, alone)), 320, 200);
+            let a = common::check_with(
+                &mut gpu,
+                &name,
+                &scene(wire(width, alone)),
+                320,
+                200,
+                Bounds::USUAL,
+            )
+            .agreement;
             assert!(a.colour_px > 10_000, "{name}: too little compared");
         }
     }
@@ -67,7 +77,7 @@ fn banded_frames_draw_the_same_lines() {
     let whole = gpu.render(&s, 200, 120).unwrap();
     gpu.set_band_rows(Some(32));
     let banded = gpu.render(&s, 200, 120).unwrap();
-    assert_eq!(whole.color.as_raw(), banded.color.as_raw());
+    assert_eq!(whole.colour_differences(&banded, 0), 0);
 }
 
 /// Colour of pixel (x, y) of a reference frame.

@@ -1,21 +1,33 @@
-//! Shared by the integration tests: GPU-vs-reference comparison with failure images.
+//! Shared by the integration tests: renderers with the validation layer on, the GPU-against-
+//! reference check with failure images, scenes used by several files, and [`Screen`] for
+//! pixel-exact geometry.  Seeded random input comes from the library's own generator,
+//! `fiatlux::scene::procedural::SplitMix64`.
 #![allow(dead_code)]
+
+mod screen;
+
+#[allow(unused_imports)] // not every test file places pixels exactly
+pub use screen::Screen;
 
 use fiatlux::compare::{self, Agreement};
 use fiatlux::gpu::{Context, GpuRenderer};
 use fiatlux::reference::Reference;
 use fiatlux::scene::{Camera, Light, Material, Scene};
-use fiatlux::Frame;
+use fiatlux::{Frame, FrameStats};
 use glam::Vec3;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::Instant;
 
-/// A renderer with the validation layer on, whatever the environment says: any validation
-/// message makes render() return an error, which fails the test.
+/// A Vulkan context with the validation layer on, whatever the environment says: any
+/// validation message makes a render return an error, which fails the test.
+pub fn context() -> Arc<Context> {
+    Arc::new(Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)"))
+}
+
+/// A compute-path renderer on a [`context`] of its own.
 pub fn gpu() -> GpuRenderer {
-    let ctx =
-        Context::with_validation(true).expect("Vulkan with validation (run scripts/setup.sh)");
-    GpuRenderer::with_context(Arc::new(ctx)).expect("GPU renderer")
+    GpuRenderer::with_context(context()).expect("GPU renderer")
 }
 
 /// Where a failing test leaves its images.
@@ -25,66 +37,136 @@ pub fn output_dir(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Renders `scene` with both backends and returns (reference frame, gpu frame, agreement).
-pub fn render_both(
+/// Prints one line on stderr with one write, after a line break, so that the test harness's
+/// `test name ... ok` (stdout, from other threads) cannot land inside it.
+pub fn say(line: &str) {
+    use std::io::Write as _;
+    let _ = std::io::stderr().write_all(format!("\n{line}\n").as_bytes());
+}
+
+/// What [`check_with`] demands of the GPU frame.  Always: identical coverage, visibility equal
+/// up to reported depth ties, the same frame counters as the reference.
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds {
+    /// Largest colour difference, in steps of 1/255, where the triangle agrees (255: none, for
+    /// cases whose colour another test checks).
+    pub max_colour: u8,
+    /// The triangle-id buffers identical bit for bit, ties included (for cases built so that
+    /// no depth tie can occur).
+    pub exact_ids: bool,
+}
+
+impl Bounds {
+    /// The project's bounds: colour within 1/255, visibility up to depth ties.
+    pub const USUAL: Bounds = Bounds {
+        max_colour: 1,
+        exact_ids: false,
+    };
+    /// [`Bounds::USUAL`] with identical triangle ids.
+    pub const EXACT_IDS: Bounds = Bounds {
+        exact_ids: true,
+        ..Bounds::USUAL
+    };
+    /// Identical triangle ids, colour not checked.
+    pub const IDS_ONLY: Bounds = Bounds {
+        max_colour: 255,
+        exact_ids: true,
+    };
+}
+
+/// One scene rendered by both backends, and how the frames compare.
+pub struct Both {
+    /// The reference set up for the scene (it judges depth ties and draws the diff image).
+    pub reference: Reference,
+    /// The reference's frame.
+    pub want: Frame,
+    /// The GPU's frame.
+    pub got: Frame,
+    /// `got` against `want`.
+    pub agreement: Agreement,
+    /// Seconds the reference took (setup and render).
+    pub cpu_s: f64,
+    /// Seconds the GPU render took.
+    pub gpu_s: f64,
+}
+
+/// Renders `scene` with both backends and compares the frames, asserting nothing but that both
+/// render it (`name` names the case in the panic).
+pub fn render_both(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u32) -> Both {
+    let t = Instant::now();
+    let reference = Reference::new(scene, w, h)
+        .unwrap_or_else(|e| panic!("{name}: the reference refused the scene: {e}"));
+    let want = reference.render();
+    let cpu_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let got = gpu
+        .render(scene, w, h)
+        .unwrap_or_else(|e| panic!("{name} {w}x{h}: GPU render failed: {e}"));
+    let gpu_s = t.elapsed().as_secs_f64();
+    let agreement = compare::compare(&reference, &want, &got).expect("compare");
+    Both {
+        reference,
+        want,
+        got,
+        agreement,
+        cpu_s,
+        gpu_s,
+    }
+}
+
+/// The frame counters that count the contract's decisions, which both backends must agree on:
+/// triangles in, drawn, culled back-facing, frustum and degenerate, clipped, pixels shaded.
+fn counters(s: &FrameStats) -> [u64; 7] {
+    [
+        s.triangles_in,
+        s.triangles_drawn,
+        s.culled_backface,
+        s.culled_frustum,
+        s.culled_degenerate,
+        s.clipped,
+        s.pixels_shaded,
+    ]
+}
+
+/// [`check_with`] on a renderer of its own, with [`Bounds::USUAL`].
+pub fn check(name: &str, scene: &Scene, w: u32, h: u32) -> Both {
+    check_with(&mut gpu(), name, scene, w, h, Bounds::USUAL)
+}
+
+/// Renders `scene` with both backends and checks the GPU frame against the reference's within
+/// `bounds`, and their counters (both follow one contract, so they also count the same
+/// decisions, fan triangles of clipped polygons included).  Prints one line of figures.  On
+/// failure writes want/got/diff PNGs to [`output_dir`]`(name)` and panics with the figures.
+pub fn check_with(
     gpu: &mut GpuRenderer,
+    name: &str,
     scene: &Scene,
     w: u32,
     h: u32,
-) -> (Reference, Frame, Frame, Agreement) {
-    let reference = Reference::new(scene, w, h).expect("reference setup");
-    let want = reference.render();
-    let got = gpu.render(scene, w, h).expect("GPU render");
-    let agreement = compare::compare(&reference, &want, &got).expect("compare");
-    (reference, want, got, agreement)
-}
-
-/// Checks the project's bounds: identical coverage, visibility equal up to reported depth
-/// ties, colour within 1/255 where the triangle agrees.  On failure writes want/got/diff PNGs.
-pub fn check(name: &str, scene: &Scene, w: u32, h: u32) -> Agreement {
-    let mut gpu = gpu();
-    check_with(&mut gpu, name, scene, w, h)
-}
-
-/// [`check`] with a renderer the caller keeps.
-pub fn check_with(gpu: &mut GpuRenderer, name: &str, scene: &Scene, w: u32, h: u32) -> Agreement {
-    let (reference, want, got, a) = render_both(gpu, scene, w, h);
-    let covered = want
-        .triangle
-        .iter()
-        .filter(|&&t| t != fiatlux::abi::NO_TRIANGLE)
-        .count();
+    bounds: Bounds,
+) -> Both {
+    let both = render_both(gpu, name, scene, w, h);
+    let (want, got, a) = (&both.want, &both.got, &both.agreement);
     eprintln!(
-        "{name} {w}x{h}: {} triangles, {} drawn, {covered} px covered: {a}",
-        want.stats.triangles_in, got.stats.triangles_drawn
+        "{name} {w}x{h}: {} triangles, {} drawn, {} px covered: {a}",
+        want.stats.triangles_in,
+        got.stats.triangles_drawn,
+        want.covered_pixels()
     );
-    // The frame counters must agree too: they count the same contract's decisions.
-    let (ws, gs) = (&want.stats, &got.stats);
-    let counts = |s: &fiatlux::FrameStats| {
-        [
-            s.triangles_in,
-            s.triangles_drawn,
-            s.culled_backface,
-            s.culled_frustum,
-            s.culled_degenerate,
-            s.clipped,
-            s.pixels_shaded,
-        ]
-    };
-    assert_eq!(
-        counts(ws),
-        counts(gs),
-        "{name}: counters (in, drawn, back, frustum, degenerate, clipped, shaded) differ"
-    );
-    if !a.within(1) {
+    let other_ids = want.differing_ids(got);
+    let (cpu, gpu) = (counters(&want.stats), counters(&got.stats));
+    if !a.within(bounds.max_colour) || (bounds.exact_ids && other_ids > 0) || cpu != gpu {
         let dir = output_dir(name);
-        compare::write_images(&dir, &reference, &want, &got).expect("write failure images");
+        compare::write_images(&dir, &both.reference, want, got).expect("write failure images");
         panic!(
-            "{name}: GPU and reference disagree: {a}; images in {}",
+            "{name} {w}x{h}: GPU and reference disagree ({bounds:?}): {a}; {} px differ by more \
+             than 1/255; {other_ids} px with another triangle id; counters (in, drawn, back, \
+             frustum, degenerate, clipped, shaded) CPU {cpu:?} GPU {gpu:?}; images in {}",
+            want.colour_differences(got, 1),
             dir.display()
         );
     }
-    a
+    both
 }
 
 /// The shared meshes folder beside the project, if present.
