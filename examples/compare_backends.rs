@@ -31,11 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let want = reference.render();
     let got = fiatlux::gpu::GpuRenderer::new()?.render(&scene, width, height)?;
     let a = compare::compare(&reference, &want, &got)?;
-    let covered = want
-        .triangle
-        .iter()
-        .filter(|&&t| t != fiatlux::NO_TRIANGLE)
-        .count();
+    let covered = want.covered_pixels();
     println!("{width}x{height}, {covered} pixels covered by the reference");
     println!("coverage differs at   {} px (bound: 0)", a.coverage_px);
     println!(
