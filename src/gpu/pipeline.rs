@@ -3,7 +3,7 @@
 use super::context::{vk_err, Context};
 use super::shaders;
 use crate::abi::{BINDING_COUNT, BIND_FRAME, BIND_LIGHTS_UBO, SPEC_COUNT};
-use crate::Result;
+use crate::{Result, Stage};
 use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -101,11 +101,11 @@ impl Pipelines {
                 "",
             )?;
             (p.pool, p.set) = single_set(device, p.set_layout, 2, BINDING_COUNT - 2, "")?;
-            p.binning = p.create("binning", shaders::BINNING, None)?;
+            p.binning = p.create(Stage::Binning.name(), shaders::BINNING, None)?;
             p.binning_large = p.create("binning_large", shaders::BINNING_LARGE, None)?;
             p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN, None)?;
             p.indirect = p.create("indirect", shaders::INDIRECT, None)?;
-            p.fill = p.create("fill", shaders::FILL, None)?;
+            p.fill = p.create(Stage::Fill.name(), shaders::FILL, None)?;
         }
         p.lit(GENERAL)?;
         Ok(p)
@@ -129,17 +129,17 @@ impl Pipelines {
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)
             .data(bytemuck::cast_slice(&values));
-        let vertex = self.create("vertex", shaders::VERTEX, Some(&info))?;
+        let vertex = self.create(Stage::Vertex.name(), shaders::VERTEX, Some(&info))?;
         let lit = Lit {
             vertex,
             setup: self
-                .create("setup", shaders::SETUP, Some(&info))
+                .create(Stage::Setup.name(), shaders::SETUP, Some(&info))
                 .inspect_err(|_| self.destroy(&[vertex]))?,
             shade: vk::Pipeline::null(),
         };
         let lit = Lit {
             shade: self
-                .create("shade", shaders::SHADE, Some(&info))
+                .create(Stage::Shade.name(), shaders::SHADE, Some(&info))
                 .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
             ..lit
         };
