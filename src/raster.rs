@@ -57,7 +57,7 @@ pub fn object_clip_matrix(scene: &Scene, object: usize, width: u32, height: u32)
 ///
 /// `gx = GUARD_BAND_PX / (width / 2)`: a clipped vertex lies at most GUARD_BAND_PX pixels from
 /// the viewport centre, which keeps every sub-pixel coordinate under 2^24 (see abi.rs).
-pub(crate) fn ndc_scale(width: u32, height: u32) -> [f32; 4] {
+pub fn ndc_scale(width: u32, height: u32) -> [f32; 4] {
     let (w, h) = (width as f32, height as f32);
     [
         w * SUBPIXEL_HALF as f32,
@@ -93,6 +93,6 @@ pub fn check_resolution(width: u32, height: u32, device_max: u32) -> Result<()> 
 }
 
 /// Converts a colour channel in [0, 1] (clamped) to a byte, rounding to nearest.
-pub(crate) fn to_unorm8(c: f64) -> u8 {
+pub fn to_unorm8(c: f64) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
