@@ -2,7 +2,9 @@
 //! OUT_DIR, included by `src/gpu/shaders.rs`).
 //!
 //! Every `shaders/*.comp`, `*.vert` and `*.frag` is one module.  A compute shader `x.comp`
-//! becomes `x.spv` and the constant `X`; the graphics stages keep their extension
+//! becomes `x.spv` and the constant `X`, and is compiled a second time with the macro
+//! `ADDRESSES` into `x.addr.spv` and `X_ADDR` (the variant that reaches the scene's large
+//! buffers by device address, see shaders/common.glsl); the graphics stages keep their extension
 //! (`native.vert` -> `native.vert.spv`, `NATIVE_VERT`), since a vertex and a fragment shader of
 //! one pipeline share a stem.
 //!
@@ -70,6 +72,9 @@ struct Module {
     constant: String,
     #[cfg_attr(not(feature = "compile-shaders"), allow(dead_code))]
     stage: &'static str,
+    /// Macro defined for this variant, if any.
+    #[cfg_attr(not(feature = "compile-shaders"), allow(dead_code))]
+    define: Option<&'static str>,
 }
 
 fn modules(shader_dir: &Path) -> Vec<Module> {
@@ -81,7 +86,7 @@ fn modules(shader_dir: &Path) -> Vec<Module> {
     entries.sort();
     entries
         .into_iter()
-        .filter_map(|path| {
+        .filter_map(|path| -> Option<Vec<Module>> {
             let file = path.file_name()?.to_str()?.to_string();
             let stem = path.file_stem()?.to_str()?.to_string();
             let (stage, spv, constant) = match path.extension()?.to_str()? {
@@ -93,13 +98,25 @@ fn modules(shader_dir: &Path) -> Vec<Module> {
                 ),
                 _ => return None,
             };
-            Some(Module {
-                source: path,
+            let mut variants = vec![Module {
+                source: path.clone(),
                 spv,
-                constant,
+                constant: constant.clone(),
                 stage,
-            })
+                define: None,
+            }];
+            if stage == "compute" {
+                variants.push(Module {
+                    source: path,
+                    spv: format!("{stem}.addr.spv"),
+                    constant: format!("{constant}_ADDR"),
+                    stage,
+                    define: Some("ADDRESSES"),
+                });
+            }
+            Some(variants)
         })
+        .flatten()
         .collect()
 }
 
@@ -146,6 +163,9 @@ fn compile(modules: &[Module], shader_dir: &'static Path, out: &Path) {
         options.set_target_spirv(shaderc::SpirvVersion::V1_5);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         options.set_warnings_as_errors();
+        if let Some(name) = m.define {
+            options.add_macro_definition(name, None);
+        }
         let header = header.clone();
         options.set_include_callback(move |name, _kind, _from, _depth| {
             if name == "abi.glsl" {
@@ -219,8 +239,9 @@ fn main() {
         let path = spv_dir.join(&m.spv);
         writeln!(
             list,
-            "/// SPIR-V of `{}`.\npub const {}: &[u8] = include_bytes!({:?});",
+            "/// SPIR-V of `{}`{}.\npub const {}: &[u8] = include_bytes!({:?});",
             m.source.display(),
+            m.define.map_or(String::new(), |d| format!(" with `{d}`")),
             m.constant,
             path.display().to_string()
         )

@@ -42,6 +42,7 @@ bool bin_triangle(uint r) {
 }
 
 void main() {
+    load_addresses();
     uint r = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     bool valid = r < min(counters.raster_count, frame.raster_capacity) && !scatter_overflows();
     bool small_tri = valid && bin_triangle(r);

@@ -9,6 +9,7 @@
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
+    load_addresses();
     uint k = linear_group();
     if (k >= min(counters.large_count, frame.large_capacity) || scatter_overflows()) return;
     uint r = large[k];

@@ -12,6 +12,7 @@ shared uint run_sum[SCAN_WG_SIZE];
 shared uint run_nonempty[SCAN_WG_SIZE];
 
 void main() {
+    load_addresses();
     uint tiles = frame.tiles_x * frame.tiles_y;
     uint per = (tiles + SCAN_WG_SIZE - 1u) / SCAN_WG_SIZE;
     uint lane = gl_LocalInvocationID.x;

@@ -2,30 +2,90 @@
 // buffer bindings and small helpers.  Each stage uses only the bindings it needs.
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
+#ifdef ADDRESSES
+#extension GL_EXT_buffer_reference : require
+#endif
 #include "abi.glsl"
 
 layout(std140, set = 0, binding = BIND_FRAME) uniform FrameBlock { FrameUniforms frame; };
-layout(std430, set = 0, binding = BIND_VERTICES) readonly buffer VerticesBlock { VertexIn vertices[]; };
-layout(std430, set = 0, binding = BIND_INDICES) readonly buffer IndicesBlock { uint indices[]; };
 layout(std430, set = 0, binding = BIND_OBJECTS) readonly buffer ObjectsBlock { ObjectGpu objects[]; };
 layout(std430, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
 layout(std430, set = 0, binding = BIND_LIGHTS) readonly buffer LightsBlock { LightGpu lights[]; };
 layout(std140, set = 0, binding = BIND_LIGHTS_UBO) uniform LightsUbo { LightGpu ubo_lights[MAX_UBO_LIGHTS]; };
 // Member m of light k, from the buffer the stage is specialised to (LIGHTS_SSBO, lighting.glsl).
 #define LIGHT(k, m) (LIGHTS_SSBO ? lights[k].m : ubo_lights[k].m)
+layout(std430, set = 0, binding = BIND_COUNTERS) buffer CountersBlock { Counters counters; };
+layout(std430, set = 0, binding = BIND_TILE_COUNT) buffer TileCountBlock { uint tile_count[]; };
+layout(std430, set = 0, binding = BIND_TILE_LIST) buffer TileListBlock { uint tile_list[]; };
+layout(std430, set = 0, binding = BIND_DEPTH) buffer DepthBlock { uint64_t depth_id[]; };
+layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; };
+
+// The buffers whose size grows with the scene.  build.rs compiles every stage twice: with
+// ADDRESSES (x.addr.spv) they are reached by device address (FrameUniforms.addr_*), so that no
+// binding's range limits a scene (maxStorageBufferRange: 128 MiB on lavapipe, 1.2 M triangles
+// of interpolation planes), only the allocation; the renderer uses that variant only for scenes
+// that need it.  Each name reads like the array it replaces.
+#ifdef ADDRESSES
+layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer VerticesRef { VertexIn v[]; };
+VerticesRef vertices_ref;
+#define vertices (vertices_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer IndicesRef { uint v[]; };
+IndicesRef indices_ref;
+#define indices (indices_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer ClipRef { vec4 v[]; };
+ClipRef clip_ref;
+#define clip (clip_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer WorldRef { VertexOut v[]; };
+WorldRef world_ref;
+#define world (world_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer RasterRef { RasterTri v[]; };
+RasterRef raster_ref;
+#define raster (raster_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer InterpRef { TriInterp v[]; };
+InterpRef interp_ref;
+#define interp (interp_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer LargeRef { uint v[]; };
+LargeRef large_ref;
+#define large (large_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 8) buffer BinsRef { uvec2 v[]; };
+BinsRef bins_ref;
+#define bins (bins_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer EdgesRef { uint v[]; };
+EdgesRef edges_ref;
+#define edges (edges_ref.v)
+layout(buffer_reference, std430, buffer_reference_align = 4) buffer SmallRef { uint v[]; };
+SmallRef small_ref;
+#define small (small_ref.v)
+
+// Loads the buffer addresses once per invocation (every stage calls it first): read from the
+// uniform buffer at each access, they cost lavapipe a load per array access.
+void load_addresses() {
+    vertices_ref = VerticesRef(frame.addr_vertices);
+    indices_ref = IndicesRef(frame.addr_indices);
+    clip_ref = ClipRef(frame.addr_clip);
+    world_ref = WorldRef(frame.addr_world);
+    raster_ref = RasterRef(frame.addr_raster);
+    interp_ref = InterpRef(frame.addr_interp);
+    large_ref = LargeRef(frame.addr_large);
+    bins_ref = BinsRef(frame.addr_bins);
+    edges_ref = EdgesRef(frame.addr_edges);
+    small_ref = SmallRef(frame.addr_small);
+}
+#else
+// The same buffers through bindings: the variant for scenes whose buffers all fit one binding,
+// which lavapipe reads about twice as fast as through addresses (measured in shade).
+layout(std430, set = 0, binding = BIND_VERTICES) readonly buffer VerticesBlock { VertexIn vertices[]; };
+layout(std430, set = 0, binding = BIND_INDICES) readonly buffer IndicesBlock { uint indices[]; };
 layout(std430, set = 0, binding = BIND_CLIP) buffer ClipBlock { vec4 clip[]; };
 layout(std430, set = 0, binding = BIND_WORLD) buffer WorldBlock { VertexOut world[]; };
 layout(std430, set = 0, binding = BIND_RASTER) buffer RasterBlock { RasterTri raster[]; };
 layout(std430, set = 0, binding = BIND_INTERP) buffer InterpBlock { TriInterp interp[]; };
-layout(std430, set = 0, binding = BIND_COUNTERS) buffer CountersBlock { Counters counters; };
-layout(std430, set = 0, binding = BIND_TILE_COUNT) buffer TileCountBlock { uint tile_count[]; };
-layout(std430, set = 0, binding = BIND_TILE_LIST) buffer TileListBlock { uint tile_list[]; };
 layout(std430, set = 0, binding = BIND_LARGE) buffer LargeBlock { uint large[]; };
 layout(std430, set = 0, binding = BIND_BINS) buffer BinsBlock { uvec2 bins[]; };
-layout(std430, set = 0, binding = BIND_DEPTH) buffer DepthBlock { uint64_t depth_id[]; };
-layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; };
 layout(std430, set = 0, binding = BIND_EDGES) readonly buffer EdgesBlock { uint edges[]; };
 layout(std430, set = 0, binding = BIND_SMALL) buffer SmallBlock { uint small[]; };
+void load_addresses() {}
+#endif
 
 // The push constant of every stage (StagePush): the pass of a multi-pass shader, and for vertex
 // and setup the range of input vertices or triangles dispatched (the host dispatches each run of

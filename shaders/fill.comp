@@ -42,6 +42,7 @@ void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
 void fill(RasterTri r, ivec2 lo, ivec2 hi);
 
 void main() {
+    load_addresses();
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (push.mode == FILL_SMALL) {
         // The small-triangle path: raster triangles within one tile, listed by binning.

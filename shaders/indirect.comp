@@ -12,6 +12,7 @@ uvec4 fold(uint groups) {
 }
 
 void main() {
+    load_addresses();
     if (push.mode == INDIRECT_RASTER) {
         uint n = min(counters.raster_count, frame.raster_capacity);
         counters.args_raster = fold((n + WG_SIZE - 1u) / WG_SIZE);

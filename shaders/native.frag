@@ -5,6 +5,8 @@
 // objects[] (material), materials[], lights[], the push constant of native.vert.
 // Produces: colour (RGBA8 UNORM attachment) and the triangle id (R32_UINT attachment), so that
 // coverage and visibility can be compared pixel by pixel with the compute path.
+// FrameUniforms holds 64-bit buffer addresses (unused here).
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "abi.glsl"
 
 // Bindings: the NATIVE_BIND_* constants of src/abi_defs.rs.

@@ -4,6 +4,8 @@
 // Consumes: the vertex buffer (VertexIn: object-space position at offset 0, normal at 16),
 // objects[] (matrices), the object index in the push constant (one draw per object).
 // Produces: gl_Position, and the world-space position and normal for the fragment shader.
+// FrameUniforms holds 64-bit buffer addresses (unused here).
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "abi.glsl"
 
 // Bindings: the NATIVE_BIND_* constants of src/abi_defs.rs.

@@ -243,6 +243,7 @@ void count(uint value, uint which) {
 
 
 void main() {
+    load_addresses();
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     uint t = push.first + k;  // triangles of one run of objects the host did not cull
     bool clipped = false;

@@ -15,6 +15,7 @@ float wire_weight(uint t, vec3 l, uint flags);
 vec3 shade_surface(uint t, vec3 b, uint flags);
 
 void main() {
+    load_addresses();
     // With the empty-tile skip off, every tile of the band gets a workgroup.
     uint tile = (frame.skips & SKIP_EMPTY_TILES) != 0u ? tile_list[linear_group()] : linear_group();
     // px: the pixel in the image; buffers hold the current band only.

@@ -8,6 +8,7 @@
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
+    load_addresses();
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (k >= push.count) return;
     uint i = push.first + k;  // vertices of one run of objects the host did not cull

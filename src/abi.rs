@@ -28,6 +28,9 @@ macro_rules! rust_type {
     (mat4) => {
         [[f32; 4]; 4]
     };
+    (uint64_t) => {
+        u64
+    };
 }
 
 /// Base alignment of a GLSL type in std430.
@@ -52,6 +55,9 @@ macro_rules! glsl_align {
     };
     (mat4) => {
         16
+    };
+    (uint64_t) => {
+        8
     };
 }
 

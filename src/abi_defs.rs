@@ -264,6 +264,29 @@ macro_rules! with_abi {
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,
+                    /// Device addresses (bufferDeviceAddress) of the buffers whose size grows
+                    /// with the scene, which the shaders reach through buffer references
+                    /// rather than bindings, so that no maxStorageBufferRange (128 MiB on
+                    /// lavapipe) limits a scene: input vertices (VertexIn).
+                    addr_vertices: uint64_t,
+                    /// Input triangles: three uint indices each.
+                    addr_indices: uint64_t,
+                    /// Input triangles' polygon-edge bits.
+                    addr_edges: uint64_t,
+                    /// vertex -> setup: clip-space positions (vec4).
+                    addr_clip: uint64_t,
+                    /// vertex -> shade: world-space attributes (VertexOut).
+                    addr_world: uint64_t,
+                    /// setup -> binning, fill: snapped triangles (RasterTri).
+                    addr_raster: uint64_t,
+                    /// setup -> fill, shade: interpolation planes (TriInterp).
+                    addr_interp: uint64_t,
+                    /// binning: raster triangles too large for one invocation (uint).
+                    addr_large: uint64_t,
+                    /// binning -> fill: bin entries (uvec2).
+                    addr_bins: uint64_t,
+                    /// binning -> fill: small raster triangles (uint).
+                    addr_small: uint64_t,
                 }
                 /// The push constant of every compute stage (StagePush in GLSL).
                 struct StagePush {

@@ -153,6 +153,9 @@ pub struct FrameStats {
     pub tiles_nonempty: u64,
     /// Pixels shaded: exactly the covered pixels, each once.
     pub pixels_shaded: u64,
+    /// Bytes of device memory in the renderer's buffers after the frame (compute path only):
+    /// what the frame needed, or more when buffers of an earlier, larger frame are kept.
+    pub device_bytes: u64,
     /// Per-stage GPU times (compute path only; not part of the JSON counters).
     #[serde(skip)]
     pub stage_ms: Option<StageTimes>,

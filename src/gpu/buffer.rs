@@ -59,6 +59,15 @@ impl Buffer {
         }
     }
 
+    /// The buffer's device address, for shaders that reach it through a buffer reference.
+    /// The buffer must have been created with `SHADER_DEVICE_ADDRESS` usage.
+    pub fn address(&self) -> u64 {
+        let info = vk::BufferDeviceAddressInfo::default().buffer(self.raw);
+        // SAFETY: the buffer is alive and bound to memory allocated with the device-address
+        // flag (the allocator is created with buffer_device_address).
+        unsafe { self.ctx.device.get_buffer_device_address(&info) }
+    }
+
     fn mapped(&mut self) -> Result<&mut [u8]> {
         let name = self.name;
         self.memory.mapped_slice_mut().ok_or_else(|| Error::Memory {

@@ -32,6 +32,11 @@ pub struct DeviceInfo {
     pub max_viewport: u32,
     /// Largest storage buffer binding, in bytes.
     pub max_storage_buffer_range: u64,
+    /// Largest single memory allocation, in bytes (maxMemoryAllocationSize): the bound on a
+    /// buffer reached by device address.
+    pub max_allocation: u64,
+    /// Size of the largest device-local memory heap, in bytes: what a frame's buffers must fit.
+    pub device_memory: u64,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
     /// Whether the compute queue supports timestamps.
@@ -238,7 +243,20 @@ impl Context {
                         | vk::SubgroupFeatureFlags::ARITHMETIC
                         | vk::SubgroupFeatureFlags::BALLOT,
                 );
+            let mut v11 = vk::PhysicalDeviceVulkan11Properties::default();
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut v11);
+            // SAFETY: p2 chains only `v11`, both alive across the call.
+            unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+            // SAFETY: a plain query on an enumerated physical device.
+            let memory = unsafe { instance.get_physical_device_memory_properties(physical) };
+            let device_memory = memory.memory_heaps[..memory.memory_heap_count as usize]
+                .iter()
+                .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+                .map(|h| h.size)
+                .max()
+                .unwrap_or(0);
             let int64 = f2.features.shader_int64 == vk::TRUE;
+            let addresses = v12.buffer_device_address == vk::TRUE;
             let atomics = v12.shader_buffer_int64_atomics == vk::TRUE;
             let family = families
                 .iter()
@@ -249,6 +267,8 @@ impl Context {
                 Some("lacks the shaderInt64 feature".to_string())
             } else if !atomics {
                 Some("lacks the shaderBufferInt64Atomics feature".to_string())
+            } else if !addresses {
+                Some("lacks the bufferDeviceAddress feature".to_string())
             } else if !subgroups {
                 Some("lacks subgroup arithmetic and ballot in compute shaders".to_string())
             } else if family.is_none() {
@@ -264,6 +284,8 @@ impl Context {
                 max_viewport: limits.max_viewport_dimensions[0]
                     .min(limits.max_viewport_dimensions[1]),
                 max_storage_buffer_range: limits.max_storage_buffer_range as u64,
+                max_allocation: v11.max_memory_allocation_size,
+                device_memory,
                 timestamp_period_ns: limits.timestamp_period as f64,
                 timestamps: limits.timestamp_compute_and_graphics == vk::TRUE
                     && families
@@ -354,8 +376,11 @@ impl Context {
         let base = vk::PhysicalDeviceFeatures::default()
             .shader_int64(true)
             .geometry_shader(supported.geometry_shader == vk::TRUE);
-        let mut v12 =
-            vk::PhysicalDeviceVulkan12Features::default().shader_buffer_int64_atomics(true);
+        // bufferDeviceAddress: the buffers that grow with the scene are reached by address, so
+        // that no binding's range limits a scene (shaders/common.glsl).
+        let mut v12 = vk::PhysicalDeviceVulkan12Features::default()
+            .shader_buffer_int64_atomics(true)
+            .buffer_device_address(true);
         let mut f2 = vk::PhysicalDeviceFeatures2::default()
             .features(base)
             .push_next(&mut v12);
@@ -378,7 +403,7 @@ impl Context {
             device: device.clone(),
             physical_device: physical,
             debug_settings: Default::default(),
-            buffer_device_address: false,
+            buffer_device_address: true,
             allocation_sizes: Default::default(),
         })
         .map_err(|e| Error::Memory {

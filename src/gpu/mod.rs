@@ -54,7 +54,12 @@ const TIMESTAMPS: u32 = Stage::ALL.len() as u32 + 1;
 /// ```
 pub struct GpuRenderer {
     buffers: Vec<Option<Buffer>>,
+    /// The pipelines that reach every buffer through bindings: all scenes whose buffers fit
+    /// one binding each.
     pipelines: Pipelines,
+    /// The variant that reaches the scene's large buffers by device address, created when a
+    /// scene first needs it ([`pipeline::ADDRESSED`]).
+    addressed: Option<Pipelines>,
     recorder: Recorder,
     ctx: Arc<Context>,
     band_rows: Option<u32>,
@@ -63,8 +68,11 @@ pub struct GpuRenderer {
     geometry: Option<Geometry>,
     /// Device buffers created so far.
     allocations: u64,
-    /// A buffer was replaced since the descriptor set was last written.
-    descriptors_dirty: bool,
+    /// Device memory a frame may use, if lower than the device's (for tests).
+    memory_budget: Option<u64>,
+    /// A buffer was replaced since the descriptor set of the bound [0] or addressed [1]
+    /// variant was last written.
+    descriptors_dirty: [bool; 2],
 }
 
 impl GpuRenderer {
@@ -75,19 +83,21 @@ impl GpuRenderer {
 
     /// Creates a renderer on an existing context.
     pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
-        let pipelines = Pipelines::new(&ctx)?;
+        let pipelines = Pipelines::new(&ctx, false)?;
         let recorder = Recorder::new(&ctx, TIMESTAMPS)?;
         ctx.check_validation()?;
         Ok(GpuRenderer {
             buffers: (0..BINDING_COUNT).map(|_| None).collect(),
             pipelines,
+            addressed: None,
             recorder,
             ctx,
             band_rows: None,
             skips: Skips::DEFAULT,
             geometry: None,
             allocations: 0,
-            descriptors_dirty: true,
+            memory_budget: None,
+            descriptors_dirty: [true; 2],
         })
     }
 
@@ -121,6 +131,13 @@ impl GpuRenderer {
         self.skips
     }
 
+    /// Lowers the device memory a frame may use below the device's own (`None`: the device's
+    /// largest device-local heap), so that refusals can be tested without filling a device.
+    #[doc(hidden)]
+    pub fn set_memory_budget(&mut self, bytes: Option<u64>) {
+        self.memory_budget = bytes;
+    }
+
     /// Device buffers this renderer has created so far.  A frame like the previous one (same
     /// meshes, resolution and no more triangles, lights or bin entries) creates none: buffers
     /// are kept while they are large enough.
@@ -148,6 +165,8 @@ impl GpuRenderer {
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        let band = self.band_height(width, height);
+        self.check_memory(scene, width, band)?;
         self.sync_geometry(scene)?;
         let geometry = self
             .geometry
@@ -155,20 +174,6 @@ impl GpuRenderer {
             .expect("geometry uploaded by sync_geometry");
         let mut data = SceneData::new(scene, geometry, self.skips, width, height);
         self.upload_scene(&data)?;
-        // The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a frame whose
-        // buffer would not fit one storage-buffer binding is rendered in horizontal bands of
-        // whole tile rows, each a full pass over the scene.  Snapping and planes use the whole
-        // image's coordinates, so banding changes no pixel.
-        let max_pixels = self.ctx.info.max_storage_buffer_range / 8;
-        let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
-        if let Some(rows) = self.band_rows {
-            rows_fit = rows_fit.min(rows);
-        }
-        let band = if rows_fit >= height {
-            height
-        } else {
-            (rows_fit / TILE_SIZE * TILE_SIZE).max(TILE_SIZE)
-        };
         let pixels = width as usize * height as usize;
         let mut out = Frame {
             color: image::RgbaImage::new(0, 0),
@@ -199,10 +204,81 @@ impl GpuRenderer {
             y0 += rows;
         }
         out.stats.meshes_culled = data.culled_objects;
+        out.stats.device_bytes = self.buffers.iter().flatten().map(|b| b.size).sum();
         out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
         Ok(out)
+    }
+
+    /// Rows per band.  The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a
+    /// frame whose buffer would not fit one storage-buffer binding is rendered in horizontal
+    /// bands of whole tile rows, each a full pass over the scene.  Snapping and planes use the
+    /// whole image's coordinates, so banding changes no pixel.
+    fn band_height(&self, width: u32, height: u32) -> u32 {
+        let max_pixels = self.ctx.info.max_storage_buffer_range / 8;
+        let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
+        if let Some(rows) = self.band_rows {
+            rows_fit = rows_fit.min(rows);
+        }
+        if rows_fit >= height {
+            height
+        } else {
+            (rows_fit / TILE_SIZE * TILE_SIZE).max(TILE_SIZE)
+        }
+    }
+
+    /// Refuses, before any allocation, a scene whose buffers cannot fit the device: one buffer
+    /// larger than the largest allocation, or all of them together larger than the device's
+    /// memory (or the budget of [`GpuRenderer::set_memory_budget`]).  The buffers are those of
+    /// the first pass over a band (`width` x `rows`); a pass that needs more (bins grown after
+    /// counting) can still fail later, with [`Error::Memory`].
+    fn check_memory(&self, scene: &Scene, width: u32, rows: u32) -> Result<()> {
+        let (v, t) = (scene.vertex_count() as u64, scene.triangle_count() as u64);
+        let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
+        let frame = FrameUniforms {
+            width,
+            band_rows: rows,
+            tiles_x,
+            tiles_y,
+            vertex_count: v.min(u32::MAX as u64) as u32,
+            triangle_count: t.min(u32::MAX as u64) as u32,
+            ..Default::default()
+        };
+        let caps = Capacities::estimate(frame.triangle_count, tiles_x * tiles_y);
+        let geometry = [
+            ("vertices", v.saturating_mul(size_of::<VertexIn>() as u64)),
+            ("indices", t.saturating_mul(12)),
+            ("polygon edges", t.saturating_mul(4)),
+        ];
+        let buffers = geometry.into_iter().chain(
+            frame_buffers(&frame, caps)
+                .into_iter()
+                .map(|(_, name, size, _)| (name, size)),
+        );
+        let mut total = 0u64;
+        let max = self.ctx.info.max_allocation;
+        for (name, size) in buffers {
+            if size > max {
+                return Err(Error::InvalidScene(format!(
+                    "buffer {name} would need {} MiB, more than the device's largest allocation \
+                     of {} MiB ({t} triangles, {v} vertices)",
+                    size >> 20,
+                    max >> 20
+                )));
+            }
+            total = total.saturating_add(size);
+        }
+        let budget = self.memory_budget.unwrap_or(self.ctx.info.device_memory);
+        if total > budget {
+            return Err(Error::InvalidScene(format!(
+                "the scene needs about {} MiB of device memory ({t} triangles, {v} vertices, \
+                 {width}x{rows} pixels a pass), more than the {} MiB the device has",
+                total.div_ceil(1 << 20),
+                budget >> 20
+            )));
+        }
+        Ok(())
     }
 
     /// Renders the band set in `data.frame`, growing the counted buffers until nothing
@@ -239,11 +315,19 @@ impl GpuRenderer {
         size: u64,
         location: MemoryLocation,
     ) -> Result<()> {
-        let limit = self.ctx.info.max_storage_buffer_range;
+        let addressed = pipeline::is_addressed(binding);
+        let (limit, what) = if addressed {
+            (self.ctx.info.max_allocation, "largest allocation")
+        } else {
+            (
+                self.ctx.info.max_storage_buffer_range,
+                "storage buffer limit",
+            )
+        };
         if size > limit {
             return Err(Error::InvalidScene(format!(
-                "buffer {name} needs {size} bytes, more than the device's storage buffer limit \
-                 of {limit} bytes; reduce the triangle count or the resolution"
+                "buffer {name} needs {size} bytes, more than the device's {what} of {limit} \
+                 bytes; reduce the triangle count or the resolution"
             )));
         }
         let slot = &mut self.buffers[binding as usize];
@@ -254,6 +338,8 @@ impl GpuRenderer {
             vk::BufferUsageFlags::UNIFORM_BUFFER
         } else if binding == BIND_COUNTERS {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER
+        } else if addressed {
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
         } else {
             vk::BufferUsageFlags::STORAGE_BUFFER
         };
@@ -261,7 +347,7 @@ impl GpuRenderer {
         *slot = None;
         *slot = Some(Buffer::new(&self.ctx, name, size, usage, location)?);
         self.allocations += 1;
-        self.descriptors_dirty = true;
+        self.descriptors_dirty = [true; 2];
         Ok(())
     }
 
@@ -381,79 +467,66 @@ impl GpuRenderer {
         Ok(())
     }
 
-    fn prepare_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<FrameUniforms> {
-        let f = &d.frame;
-        let pixels = f.width as u64 * f.band_rows as u64;
-        let tiles = (f.tiles_x * f.tiles_y) as u64;
-        let v = f.vertex_count as u64;
-        let t = f.triangle_count as u64;
-        let gpu = MemoryLocation::GpuOnly;
-        let down = MemoryLocation::GpuToCpu;
-        self.ensure(
-            BIND_FRAME,
-            "frame",
-            size_of::<FrameUniforms>() as u64,
-            MemoryLocation::CpuToGpu,
-        )?;
-        self.ensure(BIND_CLIP, "clip positions", v * 16, gpu)?;
-        self.ensure(
-            BIND_WORLD,
-            "world attributes",
-            v * size_of::<VertexOut>() as u64,
-            gpu,
-        )?;
-        self.ensure(
-            BIND_RASTER,
-            "raster triangles",
-            caps.raster as u64 * size_of::<RasterTri>() as u64,
-            gpu,
-        )?;
-        self.ensure(
-            BIND_INTERP,
-            "interpolation planes",
-            t * size_of::<TriInterp>() as u64,
-            gpu,
-        )?;
-        self.ensure(
-            BIND_COUNTERS,
-            "counters",
-            size_of::<Counters>() as u64,
-            down,
-        )?;
-        self.ensure(BIND_TILE_COUNT, "tile counts", tiles * 4, gpu)?;
-        self.ensure(BIND_TILE_LIST, "non-empty tiles", tiles * 4, gpu)?;
-        self.ensure(BIND_LARGE, "large triangles", caps.large as u64 * 4, gpu)?;
-        self.ensure(BIND_SMALL, "small triangles", caps.raster as u64 * 4, gpu)?;
-        self.ensure(BIND_BINS, "bins", caps.bins as u64 * 8, gpu)?;
-        self.ensure(BIND_DEPTH, "depth and id", pixels * 8, down)?;
-        self.ensure(BIND_COLOR, "colour", pixels * 4, down)?;
+    /// Sizes the buffers and writes the frame's uniforms; returns them and whether the frame
+    /// needs the addressed pipelines (some buffer larger than one binding allows).
+    fn prepare_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<(FrameUniforms, bool)> {
+        for (binding, name, size, location) in frame_buffers(&d.frame, caps) {
+            self.ensure(binding, name, size, location)?;
+        }
+        let addr = |b: u32| {
+            self.buffers[b as usize]
+                .as_ref()
+                .expect("ensured")
+                .address()
+        };
         let uniforms = FrameUniforms {
             raster_capacity: caps.raster,
             large_capacity: caps.large,
             bin_capacity: caps.bins,
-            ..*f
+            addr_vertices: addr(BIND_VERTICES),
+            addr_indices: addr(BIND_INDICES),
+            addr_edges: addr(BIND_EDGES),
+            addr_clip: addr(BIND_CLIP),
+            addr_world: addr(BIND_WORLD),
+            addr_raster: addr(BIND_RASTER),
+            addr_interp: addr(BIND_INTERP),
+            addr_large: addr(BIND_LARGE),
+            addr_bins: addr(BIND_BINS),
+            addr_small: addr(BIND_SMALL),
+            ..d.frame
         };
         self.buf(BIND_FRAME).write(&[uniforms])?;
-        if !std::mem::take(&mut self.descriptors_dirty) {
-            return Ok(uniforms);
+        let range = self.ctx.info.max_storage_buffer_range;
+        let addressed = pipeline::ADDRESSED.iter().any(|&b| {
+            self.buffers[b as usize]
+                .as_ref()
+                .is_some_and(|b| b.size > range)
+        });
+        if addressed && self.addressed.is_none() {
+            self.addressed = Some(Pipelines::new(&self.ctx, true)?);
         }
-
-        let infos: Vec<_> = (0..BINDING_COUNT)
+        if !std::mem::take(&mut self.descriptors_dirty[addressed as usize]) {
+            return Ok((uniforms, addressed));
+        }
+        let set = self.variant(addressed).set;
+        let infos: Vec<_> = pipeline::bound(addressed)
             .map(|b| {
-                [vk::DescriptorBufferInfo::default()
-                    .buffer(self.buffers[b as usize].as_ref().unwrap().raw)
-                    .offset(0)
-                    .range(vk::WHOLE_SIZE)]
+                (
+                    b,
+                    [vk::DescriptorBufferInfo::default()
+                        .buffer(self.buffers[b as usize].as_ref().unwrap().raw)
+                        .offset(0)
+                        .range(vk::WHOLE_SIZE)],
+                )
             })
             .collect();
         let writes: Vec<_> = infos
             .iter()
-            .enumerate()
             .map(|(b, info)| {
                 vk::WriteDescriptorSet::default()
-                    .dst_set(self.pipelines.set)
-                    .dst_binding(b as u32)
-                    .descriptor_type(if pipeline::is_uniform(b as u32) {
+                    .dst_set(set)
+                    .dst_binding(*b)
+                    .descriptor_type(if pipeline::is_uniform(*b) {
                         vk::DescriptorType::UNIFORM_BUFFER
                     } else {
                         vk::DescriptorType::STORAGE_BUFFER
@@ -464,16 +537,29 @@ impl GpuRenderer {
         // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
         // buffer is alive.
         unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
-        Ok(uniforms)
+        Ok((uniforms, addressed))
+    }
+
+    /// The bound or the addressed pipelines (the latter created by `prepare_frame`).
+    fn variant(&mut self, addressed: bool) -> &mut Pipelines {
+        if addressed {
+            self.addressed.as_mut().expect("created by prepare_frame")
+        } else {
+            &mut self.pipelines
+        }
     }
 
     fn run_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<Counters> {
-        let lit = self.pipelines.lit(d.spec)?;
-        let u = self.prepare_frame(d, caps)?;
+        let (u, addressed) = self.prepare_frame(d, caps)?;
+        let lit = self.variant(addressed).lit(d.spec)?;
         let device = &self.ctx.device;
         let rec = &self.recorder;
         let cmd = rec.cmd;
-        let p = &self.pipelines;
+        let p = if addressed {
+            self.addressed.as_ref().expect("created by prepare_frame")
+        } else {
+            &self.pipelines
+        };
         let raw = |b: u32| self.buffers[b as usize].as_ref().unwrap().raw;
         let counters = raw(BIND_COUNTERS);
         let barrier = || {
@@ -679,6 +765,72 @@ impl GpuRenderer {
         }
         Ok(())
     }
+}
+
+/// The per-frame buffers of a frame (band) with uniforms `f` and capacities `caps`: slot,
+/// name, bytes and memory location.  The one list both for allocating and for the memory
+/// estimate that refuses a scene before any allocation.
+fn frame_buffers(
+    f: &FrameUniforms,
+    caps: Capacities,
+) -> [(u32, &'static str, u64, MemoryLocation); 13] {
+    let pixels = f.width as u64 * f.band_rows as u64;
+    let tiles = (f.tiles_x * f.tiles_y) as u64;
+    let v = f.vertex_count as u64;
+    let t = f.triangle_count as u64;
+    let gpu = MemoryLocation::GpuOnly;
+    let down = MemoryLocation::GpuToCpu;
+    let bytes = |n: u64, each: usize| n.saturating_mul(each as u64);
+    [
+        (
+            BIND_FRAME,
+            "frame",
+            size_of::<FrameUniforms>() as u64,
+            MemoryLocation::CpuToGpu,
+        ),
+        (BIND_CLIP, "clip positions", bytes(v, 16), gpu),
+        (
+            BIND_WORLD,
+            "world attributes",
+            bytes(v, size_of::<VertexOut>()),
+            gpu,
+        ),
+        (
+            BIND_RASTER,
+            "raster triangles",
+            bytes(caps.raster as u64, size_of::<RasterTri>()),
+            gpu,
+        ),
+        (
+            BIND_INTERP,
+            "interpolation planes",
+            bytes(t, size_of::<TriInterp>()),
+            gpu,
+        ),
+        (
+            BIND_COUNTERS,
+            "counters",
+            size_of::<Counters>() as u64,
+            down,
+        ),
+        (BIND_TILE_COUNT, "tile counts", bytes(tiles, 4), gpu),
+        (BIND_TILE_LIST, "non-empty tiles", bytes(tiles, 4), gpu),
+        (
+            BIND_LARGE,
+            "large triangles",
+            bytes(caps.large as u64, 4),
+            gpu,
+        ),
+        (
+            BIND_SMALL,
+            "small triangles",
+            bytes(caps.raster as u64, 4),
+            gpu,
+        ),
+        (BIND_BINS, "bins", bytes(caps.bins as u64, 8), gpu),
+        (BIND_DEPTH, "depth and id", bytes(pixels, 8), down),
+        (BIND_COLOR, "colour", bytes(pixels, 4), down),
+    ]
 }
 
 impl Drop for GpuRenderer {

@@ -2,7 +2,7 @@
 
 use super::context::{vk_err, Context};
 use super::shaders;
-use crate::abi::{BINDING_COUNT, BIND_FRAME, BIND_LIGHTS_UBO, SPEC_COUNT};
+use crate::abi::*;
 use crate::{Result, Stage};
 use ash::vk;
 use std::collections::HashMap;
@@ -33,6 +33,33 @@ pub fn is_uniform(b: u32) -> bool {
     b == BIND_FRAME || b == BIND_LIGHTS_UBO
 }
 
+/// The buffers whose size grows with the scene.  The addressed variant of the pipelines reaches
+/// them by device address (FrameUniforms.addr_*, shaders/common.glsl), not through the
+/// descriptor set, so that no binding's range (maxStorageBufferRange) limits a scene; there
+/// their BIND_* numbers only name the renderer's buffer slots.
+pub const ADDRESSED: [u32; 10] = [
+    BIND_VERTICES,
+    BIND_INDICES,
+    BIND_EDGES,
+    BIND_CLIP,
+    BIND_WORLD,
+    BIND_RASTER,
+    BIND_INTERP,
+    BIND_LARGE,
+    BIND_BINS,
+    BIND_SMALL,
+];
+
+/// Whether buffer slot `b` can be reached by device address (see [`ADDRESSED`]).
+pub fn is_addressed(b: u32) -> bool {
+    ADDRESSED.contains(&b)
+}
+
+/// The slots that are descriptor-set bindings of the variant (`addressed` or not).
+pub fn bound(addressed: bool) -> impl Iterator<Item = u32> {
+    (0..BINDING_COUNT).filter(move |&b| !(addressed && is_addressed(b)))
+}
+
 /// Every compute pipeline of the renderer, one descriptor set and the layout they share.
 pub struct Pipelines {
     ctx: Arc<Context>,
@@ -52,13 +79,18 @@ pub struct Pipelines {
     pub indirect: vk::Pipeline,
     /// fill stage.
     pub fill: vk::Pipeline,
+    /// Whether this is the variant that reaches the [`ADDRESSED`] buffers by device address.
+    pub addressed: bool,
 }
 
 impl Pipelines {
     /// Creates the layouts, the descriptor set and every pipeline.
-    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+    ///
+    /// `addressed` chooses the variant that reaches the [`ADDRESSED`] buffers by device
+    /// address (for scenes whose buffers exceed one binding) rather than through bindings.
+    pub fn new(ctx: &Arc<Context>, addressed: bool) -> Result<Self> {
         let device = &ctx.device;
-        let bindings: Vec<_> = (0..BINDING_COUNT)
+        let bindings: Vec<_> = bound(addressed)
             .map(|b| {
                 vk::DescriptorSetLayoutBinding::default()
                     .binding(b)
@@ -83,6 +115,7 @@ impl Pipelines {
             binning_scan: vk::Pipeline::null(),
             indirect: vk::Pipeline::null(),
             fill: vk::Pipeline::null(),
+            addressed,
         };
         // SAFETY (this block): plain object creation on a valid device; on error the partially
         // filled struct is dropped, which destroys only the non-null handles.
@@ -100,12 +133,34 @@ impl Pipelines {
                 PUSH_BYTES,
                 "",
             )?;
-            (p.pool, p.set) = single_set(device, p.set_layout, 2, BINDING_COUNT - 2, "")?;
-            p.binning = p.create(Stage::Binning.name(), shaders::BINNING, None)?;
-            p.binning_large = p.create("binning_large", shaders::BINNING_LARGE, None)?;
-            p.binning_scan = p.create("binning_scan", shaders::BINNING_SCAN, None)?;
-            p.indirect = p.create("indirect", shaders::INDIRECT, None)?;
-            p.fill = p.create(Stage::Fill.name(), shaders::FILL, None)?;
+            let uniform = bound(addressed).filter(|&b| is_uniform(b)).count() as u32;
+            let storage = bound(addressed).count() as u32 - uniform;
+            (p.pool, p.set) = single_set(device, p.set_layout, uniform, storage, "")?;
+            p.binning = p.create(
+                Stage::Binning.name(),
+                p.module(shaders::BINNING, shaders::BINNING_ADDR),
+                None,
+            )?;
+            p.binning_large = p.create(
+                "binning_large",
+                p.module(shaders::BINNING_LARGE, shaders::BINNING_LARGE_ADDR),
+                None,
+            )?;
+            p.binning_scan = p.create(
+                "binning_scan",
+                p.module(shaders::BINNING_SCAN, shaders::BINNING_SCAN_ADDR),
+                None,
+            )?;
+            p.indirect = p.create(
+                "indirect",
+                p.module(shaders::INDIRECT, shaders::INDIRECT_ADDR),
+                None,
+            )?;
+            p.fill = p.create(
+                Stage::Fill.name(),
+                p.module(shaders::FILL, shaders::FILL_ADDR),
+                None,
+            )?;
         }
         p.lit(GENERAL)?;
         Ok(p)
@@ -129,17 +184,29 @@ impl Pipelines {
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)
             .data(bytemuck::cast_slice(&values));
-        let vertex = self.create(Stage::Vertex.name(), shaders::VERTEX, Some(&info))?;
+        let vertex = self.create(
+            Stage::Vertex.name(),
+            self.module(shaders::VERTEX, shaders::VERTEX_ADDR),
+            Some(&info),
+        )?;
         let lit = Lit {
             vertex,
             setup: self
-                .create(Stage::Setup.name(), shaders::SETUP, Some(&info))
+                .create(
+                    Stage::Setup.name(),
+                    self.module(shaders::SETUP, shaders::SETUP_ADDR),
+                    Some(&info),
+                )
                 .inspect_err(|_| self.destroy(&[vertex]))?,
             shade: vk::Pipeline::null(),
         };
         let lit = Lit {
             shade: self
-                .create(Stage::Shade.name(), shaders::SHADE, Some(&info))
+                .create(
+                    Stage::Shade.name(),
+                    self.module(shaders::SHADE, shaders::SHADE_ADDR),
+                    Some(&info),
+                )
                 .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
             ..lit
         };
@@ -151,6 +218,15 @@ impl Pipelines {
         for &p in pipelines {
             // SAFETY: created by this device and never used in a submitted command buffer.
             unsafe { self.ctx.device.destroy_pipeline(p, None) };
+        }
+    }
+
+    /// The SPIR-V of this variant: `plain` (bindings) or `addressed`.
+    fn module(&self, plain: &'static [u8], addressed: &'static [u8]) -> &'static [u8] {
+        if self.addressed {
+            addressed
+        } else {
+            plain
         }
     }
 
