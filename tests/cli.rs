@@ -1,24 +1,13 @@
 //! The command line: images for good input, one-line errors and a non-zero exit for bad input.
 
-use std::path::PathBuf;
-use std::process::Command;
+#[path = "common/binary.rs"]
+mod binary;
 
-fn fiatlux(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_fiatlux"))
-        .args(args)
-        .env("FIATLUX_VALIDATE", "1")
-        .output()
-        .expect("run fiatlux");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use binary::{exits_with, render_options, succeeds, text};
+use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    binary::tmp("cli", name)
 }
 
 fn error_line(stderr: &str) -> &str {
@@ -32,22 +21,18 @@ fn error_line(stderr: &str) -> &str {
     lines[0]
 }
 
+/// Runs fiatlux on input it must refuse and returns its one error line.
+fn refused(args: &[&str]) -> String {
+    let out = binary::run(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    error_line(&text(&out.stderr)).to_string()
+}
+
 #[test]
 fn renders_the_default_scene_with_both_backends() {
     for backend in ["gpu", "cpu"] {
         let out = tmp(&format!("default-{backend}.png"));
-        let (ok, err) = fiatlux(&[
-            "render",
-            "--backend",
-            backend,
-            "--width",
-            "160",
-            "--height",
-            "90",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(ok, "{err}");
+        succeeds(&[&["render"][..], &render_options(backend, "160", "90", &out)].concat());
         let img = image::open(&out).unwrap().to_rgba8();
         assert_eq!(img.dimensions(), (160, 90));
         // Not a blank image: several distinct colours.
@@ -64,14 +49,9 @@ fn renders_the_default_scene_with_both_backends() {
 
 #[test]
 fn missing_file_is_one_line_error() {
-    let (ok, err) = fiatlux(&[
-        "render",
-        "no-such-mesh.obj",
-        "--out",
-        tmp("x.png").to_str().unwrap(),
-    ]);
-    assert!(!ok);
-    assert!(error_line(&err).contains("no-such-mesh.obj"), "{err}");
+    let x = tmp("x.png");
+    let line = refused(&["render", "no-such-mesh.obj", "--out", x.to_str().unwrap()]);
+    assert!(line.contains("no-such-mesh.obj"), "{line}");
 }
 
 #[test]
@@ -94,20 +74,20 @@ fn bad_meshes_are_one_line_errors() {
         ),
         ("empty.obj", "# nothing here\n", "no triangles"),
     ];
+    let x = tmp("x.png");
+    let x = x.to_str().unwrap();
     for (name, text, needle) in cases {
         let p = tmp(name);
         std::fs::write(&p, text).unwrap();
         for backend in ["gpu", "cpu"] {
-            let (ok, err) = fiatlux(&[
+            let line = refused(&[
                 "render",
                 p.to_str().unwrap(),
                 "--backend",
                 backend,
                 "--out",
-                tmp("x.png").to_str().unwrap(),
+                x,
             ]);
-            assert!(!ok, "{name} should fail");
-            let line = error_line(&err);
             assert!(
                 line.contains(name) && line.contains(needle),
                 "{name}: {line}"
@@ -116,33 +96,16 @@ fn bad_meshes_are_one_line_errors() {
     }
     let p = tmp("garbage.obj");
     std::fs::write(&p, [0u8, 159, 146, 150, 255, 0, 1, 2, 3]).unwrap();
-    let (ok, err) = fiatlux(&[
-        "render",
-        p.to_str().unwrap(),
-        "--out",
-        tmp("x.png").to_str().unwrap(),
-    ]);
-    assert!(!ok);
-    assert!(error_line(&err).contains("garbage.obj"));
+    assert!(refused(&["render", p.to_str().unwrap(), "--out", x]).contains("garbage.obj"));
 }
 
 #[test]
 fn impossible_resolutions_are_one_line_errors() {
+    let x = tmp("x.png");
     for (w, h) in [("0", "100"), ("100", "0"), ("100000", "100")] {
         for backend in ["gpu", "cpu"] {
-            let (ok, err) = fiatlux(&[
-                "render",
-                "--backend",
-                backend,
-                "--width",
-                w,
-                "--height",
-                h,
-                "--out",
-                tmp("x.png").to_str().unwrap(),
-            ]);
-            assert!(!ok);
-            assert!(error_line(&err).contains("resolution"), "{err}");
+            let line = refused(&[&["render"][..], &render_options(backend, w, h, &x)].concat());
+            assert!(line.contains("resolution"), "{line}");
         }
     }
 }
@@ -156,8 +119,7 @@ fn wireframe_alone_and_over_from_the_command_line() {
         let mut args = vec!["render", "--scene", scene, "--out", out.to_str().unwrap()];
         args.extend_from_slice(&size);
         args.extend_from_slice(extra);
-        let (ok, err) = fiatlux(&args);
-        assert!(ok, "{err}");
+        succeeds(&args);
         image::open(&out).unwrap().to_rgba8()
     };
     let shaded = render(&[], "wire-none.png");
@@ -185,41 +147,22 @@ fn wireframe_alone_and_over_from_the_command_line() {
         changed > 500 && changed < 160 * 90 / 2,
         "{changed} pixels changed"
     );
-    let (ok, err) = fiatlux(&[
-        "render",
-        "--wire-width",
-        "0",
-        "--out",
-        tmp("w0.png").to_str().unwrap(),
-    ]);
-    assert!(!ok && error_line(&err).contains("wireframe width"), "{err}");
-    let (ok, err) = fiatlux(&["render", "--wire-color", "2,0,0"]);
-    assert!(!ok && err.contains("0..1"), "{err}");
-}
-
-/// Runs fiatlux and returns its whole output (status, stdout, stderr).
-fn output(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fiatlux"))
-        .args(args)
-        .env("FIATLUX_VALIDATE", "1")
-        .output()
-        .expect("run fiatlux")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
+    let w0 = tmp("w0.png");
+    let line = refused(&["render", "--wire-width", "0", "--out", w0.to_str().unwrap()]);
+    assert!(line.contains("wireframe width"), "{line}");
+    let out = binary::run(&["render", "--wire-color", "2,0,0"]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success() && err.contains("0..1"), "{err}");
 }
 
 #[test]
 fn version_and_help_with_defaults() {
-    let out = output(&["--version"]);
-    assert!(out.status.success());
+    let out = succeeds(&["--version"]);
     assert_eq!(
         text(&out.stdout).trim(),
         format!("fiatlux {}", env!("CARGO_PKG_VERSION"))
     );
-    let out = output(&["render", "--help"]);
-    assert!(out.status.success());
+    let out = succeeds(&["render", "--help"]);
     let help = text(&out.stdout);
     for default in [
         "[default: gpu]",
@@ -291,14 +234,7 @@ fn exit_status_is_2_for_usage_and_1_for_bad_input() {
         &["no-such-command"],
         &[],
     ] {
-        let out = output(args);
-        assert_eq!(
-            out.status.code(),
-            Some(2),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
-        assert!(!text(&out.stderr).contains("panicked"));
+        assert!(!exits_with(2, args).contains("panicked"));
     }
     let x = tmp("exit-1.png");
     for args in [
@@ -321,14 +257,7 @@ fn exit_status_is_2_for_usage_and_1_for_bad_input() {
         ],
         &["render", "--backend", "cpu", "--out", "image.jpg"],
     ] {
-        let out = output(args);
-        assert_eq!(
-            out.status.code(),
-            Some(1),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
-        error_line(&text(&out.stderr));
+        error_line(&exits_with(1, args));
     }
 }
 
@@ -343,17 +272,18 @@ fn output_formats_are_checked_before_rendering() {
         "--material-ids",
     ] {
         let _ = std::fs::remove_file(&out);
-        let run = output(&[
-            "render",
-            "--backend",
-            "cpu",
-            "--out",
-            out.to_str().unwrap(),
-            flag,
-            tmp("aov.exr").to_str().unwrap(),
-        ]);
-        assert_eq!(run.status.code(), Some(1), "{flag}");
-        let stderr = text(&run.stderr);
+        let stderr = exits_with(
+            1,
+            &[
+                "render",
+                "--backend",
+                "cpu",
+                "--out",
+                out.to_str().unwrap(),
+                flag,
+                tmp("aov.exr").to_str().unwrap(),
+            ],
+        );
         let line = error_line(&stderr);
         assert!(
             line.contains("aov.exr") && line.contains(".png") && line.contains(".npy"),
@@ -370,19 +300,8 @@ fn output_formats_are_checked_before_rendering() {
 #[test]
 fn stdout_is_empty_unless_json_is_asked_for() {
     let out = tmp("json.png");
-    let args = [
-        "render",
-        "--backend",
-        "cpu",
-        "--width",
-        "96",
-        "--height",
-        "64",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let run = output(&args);
-    assert!(run.status.success(), "{}", text(&run.stderr));
+    let args = [&["render"][..], &render_options("cpu", "96", "64", &out)].concat();
+    let run = succeeds(&args);
     assert!(run.stdout.is_empty(), "{}", text(&run.stdout));
     let stderr = text(&run.stderr);
     assert!(
@@ -390,8 +309,7 @@ fn stdout_is_empty_unless_json_is_asked_for() {
         "{stderr}"
     );
 
-    let run = output(&[&args[..], &["--json", "--frames", "2"]].concat());
-    assert!(run.status.success(), "{}", text(&run.stderr));
+    let run = succeeds(&[&args[..], &["--json", "--frames", "2"]].concat());
     let json: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON on stdout");
     assert_eq!(json["backend"], "cpu");
     assert_eq!(
@@ -412,7 +330,7 @@ fn stdout_is_empty_unless_json_is_asked_for() {
 #[test]
 fn gpu_json_has_stage_times_and_quiet_leaves_stderr_empty() {
     let out = tmp("json-gpu.png");
-    let run = output(&[
+    let run = succeeds(&[
         "render",
         "--width",
         "96",
@@ -423,7 +341,6 @@ fn gpu_json_has_stage_times_and_quiet_leaves_stderr_empty() {
         "--json",
         "--quiet",
     ]);
-    assert!(run.status.success(), "{}", text(&run.stderr));
     assert!(run.stderr.is_empty(), "{}", text(&run.stderr));
     let json: serde_json::Value = serde_json::from_slice(&run.stdout).expect("JSON on stdout");
     let v = &json["views"][0];
@@ -444,32 +361,21 @@ fn quiet_leaves_only_errors_and_warnings_go_to_stderr() {
     std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n").unwrap();
     let out = tmp("quiet.png");
     let args = [
-        "render",
-        mesh.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--width",
-        "96",
-        "--height",
-        "64",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let run = output(&args);
-    assert!(run.status.success(), "{}", text(&run.stderr));
+        &["render", mesh.to_str().unwrap()][..],
+        &render_options("cpu", "96", "64", &out),
+    ]
+    .concat();
+    let run = succeeds(&args);
     assert!(run.stdout.is_empty());
     assert!(text(&run.stderr).contains("warning:") && text(&run.stderr).contains("line element"));
-    let run = output(&[&args[..], &["--quiet"]].concat());
-    assert!(run.status.success());
+    let run = succeeds(&[&args[..], &["--quiet"]].concat());
     assert!(
         run.stdout.is_empty() && run.stderr.is_empty(),
         "{}",
         text(&run.stderr)
     );
     // Errors still show.
-    let run = output(&["render", "-q", "no-such-mesh.obj"]);
-    assert_eq!(run.status.code(), Some(1));
-    error_line(&text(&run.stderr));
+    error_line(&exits_with(1, &["render", "-q", "no-such-mesh.obj"]));
 }
 
 #[test]
@@ -483,20 +389,13 @@ fn a_partial_camera_takes_the_defaults() {
     )
     .unwrap();
     let out = tmp("partial-camera.png");
-    let run = output(&[
-        "render",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--width",
-        "96",
-        "--height",
-        "64",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(run.status.success(), "{}", text(&run.stderr));
+    succeeds(
+        &[
+            &["render", "--scene", scene.to_str().unwrap()][..],
+            &render_options("cpu", "96", "64", &out),
+        ]
+        .concat(),
+    );
     let (mut s, _) = fiatlux::scene::file::load_scene(&scene).unwrap();
     assert_eq!(s.camera, fiatlux::scene::Camera::default());
     s.camera = fiatlux::scene::Camera::default();

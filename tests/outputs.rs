@@ -2,8 +2,11 @@
 //! in one run: files read back equal the frame's buffers, ids map to the scene's objects, and
 //! orbit views equal separate renders of the same cameras.
 
+#[path = "common/binary.rs"]
+mod binary;
 mod common;
 
+use binary::{exits_with, render_options, succeeds};
 use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::aov::{self, Aov, Format, TriangleMap};
 use fiatlux::scene::views;
@@ -11,15 +14,12 @@ use fiatlux::scene::{procedural, Camera, Light, Material, Scene};
 use fiatlux::Frame;
 use glam::{Mat4, Vec3};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const W: u32 = 96;
 const H: u32 = 64;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("outputs");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    binary::tmp("outputs", name)
 }
 
 /// A parsed `.npy` file: dtype, shape and the raw little-endian data.
@@ -62,20 +62,21 @@ fn read_npy(path: &Path) -> Npy {
 }
 
 impl Npy {
-    fn u32s(&self) -> Vec<u32> {
-        assert_eq!(self.descr, "<u4");
+    /// The data as 4-byte little-endian values of the dtype `descr`.
+    fn words<T>(&self, descr: &str, from_le_bytes: fn([u8; 4]) -> T) -> Vec<T> {
+        assert_eq!(self.descr, descr);
         self.data
             .chunks_exact(4)
-            .map(|b| u32::from_le_bytes(b.try_into().unwrap()))
+            .map(|b| from_le_bytes(b.try_into().unwrap()))
             .collect()
     }
 
+    fn u32s(&self) -> Vec<u32> {
+        self.words("<u4", u32::from_le_bytes)
+    }
+
     fn f32s(&self) -> Vec<f32> {
-        assert_eq!(self.descr, "<f4");
-        self.data
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
-            .collect()
+        self.words("<f4", f32::from_le_bytes)
     }
 }
 
@@ -319,14 +320,6 @@ fn normals_are_the_shading_normals() {
     assert!(n.dot(Vec3::Z) > 0.999, "{n}");
 }
 
-fn cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fiatlux"))
-        .args(args)
-        .env("FIATLUX_VALIDATE", "1")
-        .output()
-        .expect("run fiatlux")
-}
-
 /// An asymmetric OBJ (an L of two boxes' faces), so that every view differs.
 fn mesh() -> PathBuf {
     let p = tmp("l-shape.obj");
@@ -390,13 +383,7 @@ fn orbit_views_equal_separate_renders() {
             ids.to_str().unwrap(),
         ];
         args.extend_from_slice(&size);
-        let run = cli(&args);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        assert!(run.stdout.is_empty());
+        assert!(succeeds(&args).stdout.is_empty());
         // The single view equals view 0 file for file.
         let single = tmp(&format!("orbit-{backend}-single.png"));
         let mut args = vec![
@@ -408,7 +395,7 @@ fn orbit_views_equal_separate_renders() {
             single.to_str().unwrap(),
         ];
         args.extend_from_slice(&size);
-        assert!(cli(&args).status.success());
+        succeeds(&args);
         let view = |k: usize| tmp(&format!("orbit-{backend}-{k}.png"));
         assert_eq!(
             std::fs::read(&single).unwrap(),
@@ -451,25 +438,14 @@ fn scene_cameras_render_one_file_each() {
     .unwrap();
     let out = tmp("camera-{}.png");
     let depth = tmp("camera-depth-{}.png");
-    let run = cli(&[
-        "render",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--width",
-        "96",
-        "--height",
-        "64",
-        "--out",
-        out.to_str().unwrap(),
-        "--depth",
-        depth.to_str().unwrap(),
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let with_scene = ["render", "--scene", scene.to_str().unwrap()];
+    succeeds(
+        &[
+            &with_scene[..],
+            &render_options("cpu", "96", "64", &out),
+            &["--depth", depth.to_str().unwrap()],
+        ]
+        .concat(),
     );
     let loaded = fiatlux::scene::file::load_scene_views(&scene).unwrap();
     assert_eq!(loaded.cameras.len(), 2);
@@ -490,29 +466,11 @@ fn scene_cameras_render_one_file_each() {
     // Several views and no `{}` in a file name: an error before anything is rendered.
     let fixed = tmp("camera-fixed.png");
     let _ = std::fs::remove_file(&fixed);
-    let run = cli(&[
-        "render",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--out",
-        fixed.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&run.stderr);
+    let fixed_out = ["--backend", "cpu", "--out", fixed.to_str().unwrap()];
+    let err = exits_with(1, &[&with_scene[..], &fixed_out].concat());
     assert!(err.contains("{}") && err.starts_with("error:"), "{err}");
     assert!(!fixed.exists());
     // --orbit needs a single camera.
-    let run = cli(&[
-        "render",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--orbit",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("one camera"));
+    let orbit = ["--orbit", "2", "--out", out.to_str().unwrap()];
+    assert!(exits_with(1, &[&with_scene[..], &orbit].concat()).contains("one camera"));
 }
