@@ -41,25 +41,27 @@ fn overlapping_and_interpenetrating_planes() {
     common::check("planes", &s, 320, 240);
 }
 
-fn single_triangle(s: &mut Scene, p: [Vec3; 3], m: usize) {
+/// A [`lit`] scene with the default camera and one triangle, `p`, of `material` drawn from both
+/// sides.
+fn single_triangle(material: Material, p: [Vec3; 3]) -> Scene {
+    let mut s = lit(Camera::default());
+    let m = s.add_material(two_sided(material));
     let mesh = Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap();
     s.add_object(mesh, Mat4::IDENTITY, m);
+    s
 }
 
 #[test]
 fn triangle_crossing_the_near_plane() {
-    let mut s = lit(Camera::default());
-    let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.8, 0.8, 0.2))));
     // A floor under the eye (at z = 5) reaching behind it: the triangle must be clipped at the
     // near plane, not dropped, inverted or stretched to infinity.
-    single_triangle(
-        &mut s,
+    let s = single_triangle(
+        Material::plastic(Vec3::new(0.8, 0.8, 0.2)),
         [
             Vec3::new(-3.0, -1.0, 0.0),
             Vec3::new(3.0, -1.0, 0.0),
             Vec3::new(0.0, -1.0, 12.0),
         ],
-        m,
     );
     let frame = common::check("near_plane", &s, 320, 240).got;
     let covered = frame.triangle.iter().filter(|&&t| t == 0).count();
@@ -69,16 +71,13 @@ fn triangle_crossing_the_near_plane() {
 
 #[test]
 fn triangle_far_larger_than_the_screen() {
-    let mut s = lit(Camera::default());
-    let m = s.add_material(two_sided(Material::matte(Vec3::new(0.6, 0.6, 0.6))));
-    single_triangle(
-        &mut s,
+    let s = single_triangle(
+        Material::matte(Vec3::new(0.6, 0.6, 0.6)),
         [
             Vec3::new(-1e4, -1e4, -1.0),
             Vec3::new(1e4, -1e4, -1.0),
             Vec3::new(0.0, 1e4, -1.0),
         ],
-        m,
     );
     let mut gpu = common::gpu();
     let r = common::check_with(&mut gpu, "huge_triangle", &s, 320, 240, Bounds::USUAL);

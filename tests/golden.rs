@@ -4,8 +4,8 @@
 
 mod common;
 
+use common::lecture;
 use fiatlux::reference::Reference;
-use fiatlux::scene::file::load_scene;
 use fiatlux::scene::{Light, Scene, Shading, Wireframe};
 use glam::Vec3;
 use std::path::PathBuf;
@@ -15,12 +15,6 @@ const H: u32 = 135;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn lecture(step: &str) -> Scene {
-    load_scene(&root().join(format!("scenes/lecture-{step}.json")))
-        .unwrap()
-        .0
 }
 
 /// Renders `scene` with the reference, compares it with tests/golden/<name>.png exactly, then
@@ -90,14 +84,7 @@ fn each_light_type() {
         ),
         (
             "spot",
-            Light::spot(
-                Vec3::new(0.0, 4.0, 2.0),
-                Vec3::new(0.0, -1.0, -0.4),
-                0.45,
-                6.0,
-                Vec3::splat(1.4),
-                Vec3::new(1.0, 0.0, 0.0),
-            ),
+            common::lecture_spot(Vec3::splat(1.4), Vec3::new(1.0, 0.0, 0.0)),
         ),
         (
             "directional",

@@ -6,7 +6,7 @@ mod common;
 use common::Bounds;
 
 use fiatlux::scene::{procedural, Camera, Light, Material, Scene, Shading};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 
 /// A coarse sphere over a floor, with the given lights and shading model.
 fn scene(lights: Vec<Light>, shading: Shading, blinn: bool) -> Scene {
@@ -22,18 +22,13 @@ fn scene(lights: Vec<Light>, shading: Shading, blinn: bool) -> Scene {
         blinn,
         ..m
     };
-    let ball = s.add_material(with(Material::plastic(Vec3::new(0.9, 0.3, 0.2))));
-    let floor = s.add_material(with(Material::matte(Vec3::new(0.6, 0.6, 0.55))));
-    s.add_object(
+    common::add_placed(
+        &mut s,
         procedural::uv_sphere(1.0, 16, 8),
-        Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0)),
-        ball,
+        Vec3::new(0.0, 0.5, 0.0),
+        with(Material::plastic(common::BALL)),
     );
-    s.add_object(
-        procedural::plane(8.0, 8.0, 6),
-        Mat4::from_translation(Vec3::new(0.0, -0.5, 0.0)),
-        floor,
-    );
+    common::add_floor(&mut s, 8.0, with(Material::matte(common::FLOOR)));
     s.lights = lights;
     s
 }

@@ -19,44 +19,27 @@ fn check_mesh(relative: &str, w: u32, h: u32) {
     common::check(&name, &scene, w, h);
 }
 
-#[test]
-fn stanford_bunny_1080p() {
-    check_mesh("stanford_bunny/stanford-bunny.obj", 1920, 1080);
+/// One test per mesh: `name: "folder/file.obj", width, height;` runs [`check_mesh`].
+macro_rules! mesh_tests {
+    ($($name:ident: $relative:literal, $w:literal, $h:literal;)*) => {
+        $(
+            #[test]
+            fn $name() {
+                check_mesh($relative, $w, $h);
+            }
+        )*
+    };
 }
 
-#[test]
-fn armadillo() {
-    check_mesh("armadillo_remeshed/armadillo.obj", 640, 480);
-}
-
-#[test]
-fn spot() {
-    check_mesh("spot/spot_triangulated.obj", 640, 480);
-}
-
-#[test]
-fn spot_with_file_normals() {
-    check_mesh("spot_lowres_normals/spot_low_resolution.obj", 640, 480);
-}
-
-#[test]
-fn low_resolution_bunny() {
-    check_mesh("bunny_lowres_npm/bunny.obj", 640, 480);
-}
-
-#[test]
-fn teapot() {
-    check_mesh("teapot/teapot.obj", 640, 480);
-}
-
-#[test]
-fn cornell_box_with_materials() {
-    check_mesh("cornell_box_mcguire/CornellBox-Original.obj", 640, 480);
-}
-
-#[test]
-fn tobj_cornell_box() {
-    check_mesh("tobj_cornell_box/cornell_box.obj", 640, 480);
+mesh_tests! {
+    stanford_bunny_1080p: "stanford_bunny/stanford-bunny.obj", 1920, 1080;
+    armadillo: "armadillo_remeshed/armadillo.obj", 640, 480;
+    spot: "spot/spot_triangulated.obj", 640, 480;
+    spot_with_file_normals: "spot_lowres_normals/spot_low_resolution.obj", 640, 480;
+    low_resolution_bunny: "bunny_lowres_npm/bunny.obj", 640, 480;
+    teapot: "teapot/teapot.obj", 640, 480;
+    cornell_box_with_materials: "cornell_box_mcguire/CornellBox-Original.obj", 640, 480;
+    tobj_cornell_box: "tobj_cornell_box/cornell_box.obj", 640, 480;
 }
 
 #[test]

@@ -5,25 +5,32 @@
 mod common;
 
 use common::{check_with, gpu, lit, Bounds};
-use fiatlux::scene::{procedural, Camera, Material};
+use fiatlux::scene::{procedural, Camera, Material, Scene};
 use glam::{Mat4, Vec3};
+
+/// A [`lit`] torus of 2 x `segments` x `sides` triangles in plastic of `colour`, tilted towards
+/// the camera.
+fn torus(segments: u32, sides: u32, colour: Vec3) -> Scene {
+    let mut scene = lit(Camera {
+        eye: Vec3::new(0.0, 1.6, 3.2),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    });
+    let m = scene.add_material(Material::plastic(colour));
+    scene.add_object(
+        procedural::torus(1.0, 0.4, segments, sides),
+        Mat4::from_rotation_x(0.6),
+        m,
+    );
+    scene
+}
 
 /// Interpolation planes take 112 bytes per input triangle: 2.5 M triangles need 280 MB, more
 /// than twice lavapipe's 128 MiB binding, and the clip positions, world attributes, raster
 /// triangles and small-triangle list of the 1.25 M vertices and 2.5 M triangles exceed it too.
 #[test]
 fn a_mesh_beyond_two_bindings_matches_the_reference() {
-    let mut scene = lit(Camera {
-        eye: Vec3::new(0.0, 1.6, 3.2),
-        target: Vec3::ZERO,
-        ..Camera::default()
-    });
-    let m = scene.add_material(Material::plastic(Vec3::new(0.8, 0.5, 0.2)));
-    scene.add_object(
-        procedural::torus(1.0, 0.4, 1250, 1000),
-        Mat4::from_rotation_x(0.6),
-        m,
-    );
+    let scene = torus(1250, 1000, Vec3::new(0.8, 0.5, 0.2));
     assert_eq!(scene.triangle_count(), 2_500_000);
     let mut renderer = gpu();
     let binding = renderer.device().max_storage_buffer_range;
@@ -90,17 +97,7 @@ fn a_scene_beyond_the_memory_budget_is_refused_before_any_allocation() {
 #[test]
 #[ignore]
 fn six_million_triangles_match_the_reference() {
-    let mut scene = lit(Camera {
-        eye: Vec3::new(0.0, 1.6, 3.2),
-        target: Vec3::ZERO,
-        ..Camera::default()
-    });
-    let m = scene.add_material(Material::plastic(Vec3::new(0.3, 0.6, 0.8)));
-    scene.add_object(
-        procedural::torus(1.0, 0.4, 2000, 1500),
-        Mat4::from_rotation_x(0.6),
-        m,
-    );
+    let scene = torus(2000, 1500, Vec3::new(0.3, 0.6, 0.8));
     assert_eq!(scene.triangle_count(), 6_000_000);
     let both = check_with(&mut gpu(), "six_million", &scene, 640, 480, Bounds::USUAL);
     eprintln!(

@@ -191,20 +191,12 @@ fn default_scene_and_lights_of_each_kind() {
     let mut gpu = common::gpu();
     let s = Scene::default_scene();
     identical_without_each_skip(&mut gpu, "skips_default", &s, 240, 135);
-    let mut s = fiatlux::scene::file::load_scene(
-        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/lecture-specular.json"),
-    )
-    .unwrap()
-    .0;
+    let mut s = common::lecture("specular");
     s.lights.push(fiatlux::scene::Light::directional(
         Vec3::new(1.0, -1.0, -1.0),
         Vec3::splat(0.3),
     ));
-    s.lights.push(fiatlux::scene::Light::spot(
-        Vec3::new(0.0, 4.0, 2.0),
-        Vec3::new(0.0, -1.0, -0.4),
-        0.45,
-        6.0,
+    s.lights.push(common::lecture_spot(
         Vec3::splat(1.0),
         Vec3::new(1.0, 0.1, 0.0),
     ));

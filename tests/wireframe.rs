@@ -28,24 +28,19 @@ fn scene(wireframe: Option<Wireframe>) -> Scene {
         near: 0.5,
         ..Camera::default()
     });
-    let ball = s.add_material(Material::plastic(Vec3::new(0.9, 0.3, 0.2)));
-    let ring = s.add_material(common::two_sided(Material::metal(Vec3::new(0.3, 0.4, 0.9))));
-    let floor = s.add_material(Material::matte(Vec3::new(0.6, 0.6, 0.55)));
-    s.add_object(
+    common::add_placed(
+        &mut s,
         procedural::uv_sphere(0.8, 12, 6),
-        Mat4::from_translation(Vec3::new(-0.7, 0.3, 0.0)),
-        ball,
+        Vec3::new(-0.7, 0.3, 0.0),
+        Material::plastic(common::BALL),
     );
+    let ring = s.add_material(common::two_sided(Material::metal(Vec3::new(0.3, 0.4, 0.9))));
     s.add_object(
         procedural::torus(0.5, 0.18, 16, 8),
         Mat4::from_translation(Vec3::new(0.9, 0.3, 0.0)) * Mat4::from_rotation_x(1.2),
         ring,
     );
-    s.add_object(
-        procedural::plane(12.0, 12.0, 6),
-        Mat4::from_translation(Vec3::new(0.0, -0.5, 0.0)),
-        floor,
-    );
+    common::add_floor(&mut s, 12.0, Material::matte(common::FLOOR));
     s.wireframe = wireframe;
     s
 }

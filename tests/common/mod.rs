@@ -12,9 +12,9 @@ pub use screen::Screen;
 use fiatlux::compare::{self, Agreement};
 use fiatlux::gpu::{Context, GpuRenderer};
 use fiatlux::reference::Reference;
-use fiatlux::scene::{Camera, Light, Material, Scene};
+use fiatlux::scene::{procedural, Camera, Light, Material, Mesh, Scene};
 use fiatlux::{Frame, FrameStats};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -169,6 +169,26 @@ pub fn check_with(
     both
 }
 
+/// The lecture scene `scenes/lecture-<step>.json` (step: wireframe, ambient, diffuse or
+/// specular).
+pub fn lecture(step: &str) -> Scene {
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/lecture-{step}.json"));
+    fiatlux::scene::file::load_scene(&path).unwrap().0
+}
+
+/// A spot light above the objects of the [`lecture`] scenes, pointing down at them.
+pub fn lecture_spot(intensity: Vec3, attenuation: Vec3) -> Light {
+    Light::spot(
+        Vec3::new(0.0, 4.0, 2.0),
+        Vec3::new(0.0, -1.0, -0.4),
+        0.45,
+        6.0,
+        intensity,
+        attenuation,
+    )
+}
+
 /// The shared meshes folder beside the project, if present.
 pub fn shared_mesh(relative: &str) -> Option<PathBuf> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -199,6 +219,23 @@ pub fn lit(camera: Camera) -> Scene {
         Vec3::new(1.0, 0.05, 0.0),
     ));
     s
+}
+
+/// The colours of the ball and of the floor of the lighting and wireframe scenes.
+pub const BALL: Vec3 = Vec3::new(0.9, 0.3, 0.2);
+pub const FLOOR: Vec3 = Vec3::new(0.6, 0.6, 0.55);
+
+/// Adds `material`, and `mesh` made of it moved to `position`.
+pub fn add_placed(s: &mut Scene, mesh: Mesh, position: Vec3, material: Material) {
+    let m = s.add_material(material);
+    s.add_object(mesh, Mat4::from_translation(position), m);
+}
+
+/// Adds `material` and a floor made of it under the objects of the lighting and wireframe
+/// scenes: a `size` x `size` plane of 6 x 6 quads at y = -0.5.
+pub fn add_floor(s: &mut Scene, size: f32, material: Material) {
+    let floor = procedural::plane(size, size, 6);
+    add_placed(s, floor, Vec3::new(0.0, -0.5, 0.0), material);
 }
 
 /// `m`, drawn from both sides.
