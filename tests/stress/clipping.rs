@@ -2,14 +2,13 @@
 //! behind the eye (clip w = 0 and w < 0), and triangles through the near plane are clipped,
 //! never divided by zero or dropped.
 
-use crate::common::{self, Bounds, Screen};
-use crate::{diff, flat_material, gpu, partition, say_timed};
+use crate::common::{self, Both, Bounds, Screen};
+use crate::{diff, flat_material, partition, TimedCase};
 use fiatlux::compare;
 use fiatlux::scene::procedural::SplitMix64;
 use fiatlux::scene::Mesh;
 use glam::Vec3;
 use std::f64::consts::TAU;
-use std::time::Instant;
 
 /// Forty triangles with one or two vertices 1e5 px out (beyond the 32768 px guard band) and
 /// the rest on screen, at distinct depths so that no depth tie can occur.
@@ -57,8 +56,7 @@ fn shared_1e5_pairs(scr: &Screen) -> Vec<Vec<Vec3>> {
 /// pairs sharing a long edge that is clipped, which must stay watertight.
 #[test]
 fn range_vertices_at_1e5_pixels() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range vertices at 1e5 px");
     let (w, h) = (320, 240);
     let scr = Screen::new(w, h);
     let far = 1e5;
@@ -71,7 +69,7 @@ fn range_vertices_at_1e5_pixels() {
         vec![[0, 1, 2]],
     );
     let r = diff(
-        &mut gpu,
+        &mut case.gpu,
         "range_1e5_full",
         &scr.scene_with(full, flat_material()),
         w,
@@ -84,7 +82,7 @@ fn range_vertices_at_1e5_pixels() {
     );
     // (b) Triangles reaching 1e5 px out: coverage and ids exact, colour in the next test.
     let rb = diff(
-        &mut gpu,
+        &mut case.gpu,
         "range_1e5_reaching_ids",
         &scr.scene_with(reaching_1e5(&scr), flat_material()),
         w,
@@ -99,7 +97,7 @@ fn range_vertices_at_1e5_pixels() {
             scr.scene_with(m, flat_material())
         };
         let p = partition(
-            &mut gpu,
+            &mut case.gpu,
             &format!("range_1e5_shared_{i}"),
             &scene_of,
             &[vec![[0, 1, 2]], vec![[1, 0, 3]]],
@@ -110,26 +108,21 @@ fn range_vertices_at_1e5_pixels() {
         p.assert_tiles(format!("shared edge {i}"));
         pair_px.push(p.covered);
     }
-    say_timed(
-        "range vertices at 1e5 px",
-        t,
-        format!(
-            "{w}x{h}: full-screen triangle all {} px id 0; 40 triangles reaching 1e5 px out at \
-             distinct depths: {} drawn, {} px, ids identical; 4 clipped shared-edge pairs \
-             (px {pair_px:?}): 0 overlap, 0 missing",
-            w * h,
-            rb.got.stats.triangles_drawn,
-            rb.got.covered_pixels()
-        ),
-    );
+    case.say(format!(
+        "{w}x{h}: full-screen triangle all {} px id 0; 40 triangles reaching 1e5 px out at \
+         distinct depths: {} drawn, {} px, ids identical; 4 clipped shared-edge pairs \
+         (px {pair_px:?}): 0 overlap, 0 missing",
+        w * h,
+        rb.got.stats.triangles_drawn,
+        rb.got.covered_pixels()
+    ));
 }
 
 /// The shading of the triangles reaching 1e5 px out, and of the clipped shared-edge pairs,
 /// must stay within 1/255 of the reference like any other.
 #[test]
 fn range_shading_of_triangles_reaching_1e5_pixels() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range shading 1e5 px out");
     let (w, h) = (320, 240);
     let scr = Screen::new(w, h);
     let mut scenes = vec![(
@@ -144,7 +137,7 @@ fn range_shading_of_triangles_reaching_1e5_pixels() {
     let mut failing = Vec::new();
     for (i, (name, s)) in scenes.iter().enumerate() {
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("range_1e5_colour_{i}"),
             s,
             w,
@@ -163,11 +156,7 @@ fn range_shading_of_triangles_reaching_1e5_pixels() {
             failing.push(format!("{name} ({over} px, images in {})", dir.display()));
         }
     }
-    say_timed(
-        "range shading 1e5 px out",
-        t,
-        format!("{w}x{h}: {}", out.join(", ")),
-    );
+    case.say(format!("{w}x{h}: {}", out.join(", ")));
     assert!(
         failing.is_empty(),
         "colour beyond 1/255 of the reference: {}",
@@ -179,51 +168,28 @@ fn range_shading_of_triangles_reaching_1e5_pixels() {
 /// clipped by the near plane, never divided by.
 #[test]
 fn range_w_zero_and_negative() {
-    let t = Instant::now();
-    let mut gpu = gpu();
-    let (w, h) = (160, 120);
-    let scr = Screen::new(w, h);
+    let case = TimedCase::start("range w = 0 and w < 0");
+    let scr = Screen::new(160, 120);
+    // An edge in front of the eye, for the cases that move only the third vertex.
+    let (a, b) = (Vec3::new(-0.8, -0.6, 0.0), Vec3::new(0.7, -0.5, 0.0));
     let tiny = 1.0 - f32::EPSILON / 2.0; // clip w = 1 - z = 2^-24
     let cases: [(&str, [Vec3; 3]); 8] = [
         (
             "vertex at the eye",
-            [
-                Vec3::new(-0.8, -0.6, 0.0),
-                Vec3::new(0.7, -0.5, -0.2),
-                Vec3::new(0.0, 0.0, 1.0),
-            ],
+            [a, Vec3::new(0.7, -0.5, -0.2), Vec3::new(0.0, 0.0, 1.0)],
         ),
         (
             "vertex on the eye plane (w = 0)",
-            [
-                Vec3::new(-0.8, -0.6, 0.0),
-                Vec3::new(0.7, -0.5, 0.0),
-                Vec3::new(0.4, 0.5, 1.0),
-            ],
+            [a, b, Vec3::new(0.4, 0.5, 1.0)],
         ),
-        (
-            "vertex at w = 2^-24",
-            [
-                Vec3::new(-0.8, -0.6, 0.0),
-                Vec3::new(0.7, -0.5, 0.0),
-                Vec3::new(1e-3, 2e-3, tiny),
-            ],
-        ),
+        ("vertex at w = 2^-24", [a, b, Vec3::new(1e-3, 2e-3, tiny)]),
         (
             "two vertices behind",
-            [
-                Vec3::new(-0.8, -0.6, 0.0),
-                Vec3::new(0.5, 0.4, 3.0),
-                Vec3::new(-0.3, 0.8, 2.0),
-            ],
+            [a, Vec3::new(0.5, 0.4, 3.0), Vec3::new(-0.3, 0.8, 2.0)],
         ),
         (
             "vertex far behind (w = -1e6)",
-            [
-                Vec3::new(-0.8, -0.6, 0.0),
-                Vec3::new(0.7, -0.5, 0.0),
-                Vec3::new(0.1, 0.1, 1e6),
-            ],
+            [a, b, Vec3::new(0.1, 0.1, 1e6)],
         ),
         (
             "spanning behind, wide",
@@ -250,37 +216,47 @@ fn range_w_zero_and_negative() {
             ],
         ),
     ];
-    let mut out = Vec::new();
-    for (i, (name, p)) in cases.iter().enumerate() {
-        let mesh = Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap();
-        let r = diff(
-            &mut gpu,
-            &format!("range_w_{i}"),
-            &scr.scene_with(mesh, flat_material()),
-            w,
-            h,
-            Bounds::EXACT_IDS,
-        );
-        let n = r.got.covered_pixels();
+    single_triangles(case, &scr, "range_w", &cases, |name, r| {
         if name.starts_with("all") {
+            let n = r.got.covered_pixels();
             assert_eq!(n, 0, "{name}: nothing in front of the eye, nothing drawn");
         }
-        out.push(format!("{name} {n} px"));
+    });
+}
+
+/// Renders each of the named `triangles` alone on both backends with identical ids (failure
+/// images as `<prefix>_<i>`), hands each one's frames to `check`, then says how many pixels
+/// each covered.
+fn single_triangles(
+    mut case: TimedCase,
+    scr: &Screen,
+    prefix: &str,
+    triangles: &[(&str, [Vec3; 3])],
+    mut check: impl FnMut(&str, &Both),
+) {
+    let mut out = Vec::new();
+    for (i, (name, p)) in triangles.iter().enumerate() {
+        let mesh = Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap();
+        let r = diff(
+            &mut case.gpu,
+            &format!("{prefix}_{i}"),
+            &scr.scene_with(mesh, flat_material()),
+            scr.w,
+            scr.h,
+            Bounds::EXACT_IDS,
+        );
+        check(name, &r);
+        out.push(format!("{name} {} px", r.got.covered_pixels()));
     }
-    say_timed(
-        "range w = 0 and w < 0",
-        t,
-        format!("{w}x{h}, ids identical: {}", out.join(", ")),
-    );
+    let (w, h) = (scr.w, scr.h);
+    case.say(format!("{w}x{h}, ids identical: {}", out.join(", ")));
 }
 
 /// Triangles crossing the near plane, lying exactly on it, and a floor running under the eye.
 #[test]
 fn range_near_plane_crossing() {
-    let t = Instant::now();
-    let mut gpu = gpu();
-    let (w, h) = (160, 120);
-    let scr = Screen::new(w, h);
+    let case = TimedCase::start("range near plane");
+    let scr = Screen::new(160, 120);
     let zn = 1.0 - Screen::NEAR; // the near plane's z
     let zf = 1.0 - Screen::FAR;
     let cases: [(&str, [Vec3; 3]); 6] = [
@@ -333,25 +309,9 @@ fn range_near_plane_crossing() {
             ],
         ),
     ];
-    let mut out = Vec::new();
     let mut ties = 0;
-    for (i, (name, p)) in cases.iter().enumerate() {
-        let mesh = Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap();
-        let r = diff(
-            &mut gpu,
-            &format!("range_near_{i}"),
-            &scr.scene_with(mesh, flat_material()),
-            w,
-            h,
-            Bounds::EXACT_IDS,
-        );
+    single_triangles(case, &scr, "range_near", &cases, |_, r| {
         ties += r.agreement.tie_px;
-        out.push(format!("{name} {} px", r.got.covered_pixels()));
-    }
-    say_timed(
-        "range near plane",
-        t,
-        format!("{w}x{h}, ids identical: {}", out.join(", ")),
-    );
+    });
     assert_eq!(ties, 0);
 }

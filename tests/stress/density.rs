@@ -1,7 +1,7 @@
 //! Density: nothing dropped, however many triangles land on one tile, pixel or bin buffer.
 
 use crate::common::{Bounds, Screen};
-use crate::{diff, flat_material, gpu, say, say_timed};
+use crate::{covered_and_seconds, diff, flat_material, gpu, say, say_timed};
 use fiatlux::abi::{NO_TRIANGLE, TILE_SIZE};
 use fiatlux::scene::procedural::SplitMix64;
 use fiatlux::scene::Mesh;
@@ -161,14 +161,10 @@ fn density_overlapping_screen_size_triangles() {
                 "density 2000 screen-size triangles",
                 t,
                 format!(
-                    "{w}x{h}: {} drawn, {} bin entries, {} px covered, {}; CPU {:.1} s GPU {:.1} \
-                     s",
+                    "{w}x{h}: {} drawn, {} bin entries, {}",
                     r.got.stats.triangles_drawn,
                     r.got.stats.bin_entries,
-                    r.got.covered_pixels(),
-                    r.agreement,
-                    r.cpu_s,
-                    r.gpu_s
+                    covered_and_seconds(&r, 1)
                 ),
             );
         }

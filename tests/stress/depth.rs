@@ -1,17 +1,15 @@
 //! Depth: coplanar duplicates, an extreme near/far ratio and interpenetrating planes.
 
 use crate::common::{lit, two_sided, Bounds, Screen};
-use crate::{diff, flat_material, gpu, say_timed};
+use crate::{diff, flat_material, TimedCase};
 use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::scene::{procedural, Camera, Light, Material, Mesh, Scene};
 use glam::{Mat4, Vec3};
-use std::time::Instant;
 
 /// Coplanar duplicates: exactly equal depths go to the smaller id, on every run.
 #[test]
 fn depth_coplanar_duplicates() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("depth coplanar duplicates");
     let (w, h) = (320, 240);
     let scr = Screen::new(w, h);
     let tilted = [
@@ -64,7 +62,7 @@ fn depth_coplanar_duplicates() {
     ));
     for (name, s, ok) in &scenes {
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("coplanar_{}", name.replace(' ', "_")),
             s,
             w,
@@ -81,7 +79,7 @@ fn depth_coplanar_duplicates() {
             .count();
         let mut same = 0;
         for _ in 0..10 {
-            same += gpu.render(s, w, h).unwrap().identical(&r.got) as usize;
+            same += case.gpu.render(s, w, h).unwrap().identical(&r.got) as usize;
         }
         out.push(format!(
             "{name}: {} px, {losers} px won by the larger id, {same}/10 runs identical",
@@ -104,10 +102,17 @@ fn depth_coplanar_duplicates() {
     p.extend(q(-0.7, -0.5, 1.6, 1.4));
     let m = Mesh::from_triangles(p, tris.to_vec()).unwrap();
     let s = scr.scene_with(m, flat_material());
-    let r = diff(&mut gpu, "coplanar_tilted_quads", &s, w, h, Bounds::USUAL);
+    let r = diff(
+        &mut case.gpu,
+        "coplanar_tilted_quads",
+        &s,
+        w,
+        h,
+        Bounds::USUAL,
+    );
     let mut same = 0;
     for _ in 0..10 {
-        same += gpu.render(&s, w, h).unwrap().identical(&r.got) as usize;
+        same += case.gpu.render(&s, w, h).unwrap().identical(&r.got) as usize;
     }
     let in_first: usize = r.got.triangle.iter().filter(|&&t| t <= 1).count();
     out.push(format!(
@@ -116,18 +121,13 @@ fn depth_coplanar_duplicates() {
         r.agreement.tie_px
     ));
     assert_eq!(same, 10);
-    say_timed(
-        "depth coplanar duplicates",
-        t,
-        format!("{w}x{h}: {}", out.join("; ")),
-    );
+    case.say(format!("{w}x{h}: {}", out.join("; ")));
 }
 
 /// near = 1e-3, far = 1e5: interpenetrating spheres from 1e-2 to 1e4 units away.
 #[test]
 fn depth_near_1e_3_far_1e5() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("depth near 1e-3 far 1e5");
     let (w, h) = (320, 240);
     let camera = Camera {
         eye: Vec3::ZERO,
@@ -162,23 +162,18 @@ fn depth_near_1e_3_far_1e5() {
             * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
         b,
     );
-    let r = diff(&mut gpu, "near_1e-3_far_1e5", &s, w, h, Bounds::USUAL);
-    say_timed(
-        "depth near 1e-3 far 1e5",
-        t,
-        format!(
-            "{w}x{h}, sphere pairs at 0.01, 1, 100, 1e4: {} px covered, {}",
-            r.got.covered_pixels(),
-            r.agreement
-        ),
-    );
+    let r = diff(&mut case.gpu, "near_1e-3_far_1e5", &s, w, h, Bounds::USUAL);
+    case.say(format!(
+        "{w}x{h}, sphere pairs at 0.01, 1, 100, 1e4: {} px covered, {}",
+        r.got.covered_pixels(),
+        r.agreement
+    ));
 }
 
 /// Planes crossing at 30, 1 and 0.01 degrees: the intersection lines are depth ties.
 #[test]
 fn depth_interpenetrating_planes() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("depth interpenetrating planes");
     let (w, h) = (320, 240);
     let mut out = Vec::new();
     for (i, deg) in [30f32, 1.0, 0.01].iter().enumerate() {
@@ -198,7 +193,7 @@ fn depth_interpenetrating_planes() {
             b,
         );
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("interpenetrating_{i}"),
             &s,
             w,
@@ -212,9 +207,5 @@ fn depth_interpenetrating_planes() {
             r.agreement.visibility_px
         ));
     }
-    say_timed(
-        "depth interpenetrating planes",
-        t,
-        format!("{w}x{h}: {}", out.join(", ")),
-    );
+    case.say(format!("{w}x{h}: {}", out.join(", ")));
 }

@@ -1,7 +1,7 @@
 //! Determinism: byte-identical frames across runs and across lavapipe's thread counts.
 
 use crate::common::two_sided;
-use crate::{gpu, say_timed, tmp_dir};
+use crate::{gpu, say_timed, tmp_dir, TimedCase};
 use fiatlux::scene::{procedural, Material, Scene};
 use glam::{Mat4, Vec3};
 use std::time::Instant;
@@ -10,8 +10,7 @@ use std::time::Instant;
 /// renderer are byte-identical: colour, triangle ids and depth bits.
 #[test]
 fn determinism_ten_runs() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("determinism 10 runs");
     let (w, h) = (320, 240);
     let mut s = Scene::default_scene();
     let m = s.add_material(two_sided(Material::plastic(Vec3::new(0.3, 0.6, 0.9))));
@@ -23,20 +22,16 @@ fn determinism_ten_runs() {
     let facing = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
     s.add_object(procedural::plane(3.0, 3.0, 3), facing, m);
     s.add_object(procedural::plane(3.0, 3.0, 4), facing, m);
-    let first = gpu.render(&s, w, h).unwrap();
+    let first = case.gpu.render(&s, w, h).unwrap();
     let mut same = 1;
     for _ in 1..10 {
-        same += gpu.render(&s, w, h).unwrap().identical(&first) as usize;
+        same += case.gpu.render(&s, w, h).unwrap().identical(&first) as usize;
     }
-    say_timed(
-        "determinism 10 runs",
-        t,
-        format!(
-            "{w}x{h}, {} triangles, {} px covered: {same}/10 byte-identical",
-            s.triangle_count(),
-            first.covered_pixels()
-        ),
-    );
+    case.say(format!(
+        "{w}x{h}, {} triangles, {} px covered: {same}/10 byte-identical",
+        s.triangle_count(),
+        first.covered_pixels()
+    ));
     assert_eq!(same, 10);
 }
 

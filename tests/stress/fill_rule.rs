@@ -2,11 +2,10 @@
 //! rule, identically on both backends.
 
 use crate::common::{Bounds, Screen};
-use crate::{diff, flat_material, gpu, say_timed};
+use crate::{diff, flat_material, TimedCase};
 use fiatlux::scene::procedural::SplitMix64;
 use fiatlux::scene::Material;
 use glam::Vec3;
-use std::time::Instant;
 
 /// Triangles with vertices and edges exactly on pixel centres, horizontal and vertical edges,
 /// and boxes one sub-pixel step beside the centres: the triangle-id buffers of the two backends
@@ -14,8 +13,7 @@ use std::time::Instant;
 /// cover exactly those pixels.
 #[test]
 fn fill_rule_on_pixel_centres() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("fill rule on pixel centres");
     let (cols, rows, cell) = (12u32, 8u32, 8u32);
     let (w, h) = (cols * cell, rows * cell);
     let scr = Screen::new(w, h);
@@ -123,7 +121,7 @@ fn fill_rule_on_pixel_centres() {
     {
         let s = scr.scene_with(mesh.clone(), material);
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("fill_rule_{}", side.1),
             &s,
             w,
@@ -154,17 +152,13 @@ fn fill_rule_on_pixel_centres() {
             checked += 1;
         }
     }
-    say_timed(
-        "fill rule on pixel centres",
-        t,
-        format!(
-            "{} cells / {} triangles at {w}x{h} (vertices on centres, axis edges, boxes +-1/256 \
-             px): ids identical bit for bit, two-sided {} px, one-sided {} px; {checked} shapes \
-             match the top-left rule's pixel counts",
-            cells.len(),
-            tris.len(),
-            total_px[0],
-            total_px[1]
-        ),
-    );
+    case.say(format!(
+        "{} cells / {} triangles at {w}x{h} (vertices on centres, axis edges, boxes +-1/256 \
+         px): ids identical bit for bit, two-sided {} px, one-sided {} px; {checked} shapes \
+         match the top-left rule's pixel counts",
+        cells.len(),
+        tris.len(),
+        total_px[0],
+        total_px[1]
+    ));
 }

@@ -67,10 +67,47 @@ fn say_timed(case: &str, started: Instant, result: impl Display) {
     );
 }
 
+/// A case of the suite that prints its line with the seconds it took: its name, when it
+/// started, and the suite's renderer, held from the start.
+struct TimedCase {
+    name: &'static str,
+    started: Instant,
+    gpu: MutexGuard<'static, GpuRenderer>,
+}
+
+impl TimedCase {
+    /// Starts the clock, then takes the renderer.
+    fn start(name: &'static str) -> TimedCase {
+        let started = Instant::now();
+        TimedCase {
+            name,
+            started,
+            gpu: gpu(),
+        }
+    }
+
+    /// The case's line: [`say_timed`] from its start.
+    fn say(&self, result: impl Display) {
+        say_timed(self.name, self.started, result);
+    }
+}
+
 /// [`common::check_with`] for a case of this suite: its failure images go to
 /// `target/tmp/differential/stress_<case>/`.
 fn diff(gpu: &mut GpuRenderer, case: &str, scene: &Scene, w: u32, h: u32, bounds: Bounds) -> Both {
     common::check_with(gpu, &format!("stress_{case}"), scene, w, h, bounds)
+}
+
+/// "N px covered, <agreement>; CPU x s GPU y s" for the frames of a case, the seconds with
+/// `digits` decimals.
+fn covered_and_seconds(r: &Both, digits: usize) -> String {
+    format!(
+        "{} px covered, {}; CPU {:.digits$} s GPU {:.digits$} s",
+        r.got.covered_pixels(),
+        r.agreement,
+        r.cpu_s,
+        r.gpu_s
+    )
 }
 
 fn flat_material() -> Material {

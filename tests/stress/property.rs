@@ -1,19 +1,17 @@
 //! Property tests: seeded random soups and shared-edge quads, GPU against CPU.
 
 use crate::common::{lit, two_sided, Bounds, Screen};
-use crate::{diff, flat_material, gpu, partition, say_timed};
+use crate::{diff, flat_material, partition, TimedCase};
 use fiatlux::scene::procedural::SplitMix64;
 use fiatlux::scene::{Camera, Material, Mesh};
 use glam::{Mat4, Vec3};
 use std::f64::consts::TAU;
-use std::time::Instant;
 
 /// Seeded random soups: triangles of random size (some huge), some through the near plane or
 /// behind the eye, random winding, one-sided and two-sided materials.
 #[test]
 fn property_random_soups() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("property random soups");
     let (w, h) = (160, 120);
     let (mut tris, mut drawn, mut px, mut ties, mut max_colour) = (0, 0, 0, 0, 0);
     let seeds = 30;
@@ -55,21 +53,24 @@ fn property_random_soups() {
             let mesh = Mesh::from_triangles(positions, triangles).unwrap();
             s.add_object(mesh, Mat4::IDENTITY, material);
         }
-        let r = diff(&mut gpu, &format!("soup_{seed}"), &s, w, h, Bounds::USUAL);
+        let r = diff(
+            &mut case.gpu,
+            &format!("soup_{seed}"),
+            &s,
+            w,
+            h,
+            Bounds::USUAL,
+        );
         tris += s.triangle_count();
         drawn += r.got.stats.triangles_drawn;
         px += r.got.covered_pixels();
         ties += r.agreement.tie_px;
         max_colour = max_colour.max(r.agreement.max_abs);
     }
-    say_timed(
-        "property random soups",
-        t,
-        format!(
-            "{seeds} seeds at {w}x{h}: {tris} triangles, {drawn} drawn after clipping, {px} px \
-             covered, coverage identical, {ties} tie px, colour max {max_colour}/255"
-        ),
-    );
+    case.say(format!(
+        "{seeds} seeds at {w}x{h}: {tris} triangles, {drawn} drawn after clipping, {px} px \
+         covered, coverage identical, {ties} tie px, colour max {max_colour}/255"
+    ));
 }
 
 /// Seeded random convex quads at random sub-pixel positions (a third of the vertices exactly
@@ -77,8 +78,7 @@ fn property_random_soups() {
 /// nothing out.
 #[test]
 fn property_random_shared_edges() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("property random shared edges");
     let (w, h) = (24, 24);
     let scr = Screen::new(w, h);
     let (mut pairs, mut px) = (0, 0);
@@ -114,7 +114,7 @@ fn property_random_shared_edges() {
         let z = rng.range(-0.5, 0.3) as f32;
         let scene_of = |t: &[[u32; 3]]| scr.scene_with(scr.mesh(&pts, t, z), flat_material());
         let p = partition(
-            &mut gpu,
+            &mut case.gpu,
             &format!("random_shared_edge_{seed}"),
             &scene_of,
             &[vec![tris[0]], vec![tris[1]]],
@@ -126,10 +126,8 @@ fn property_random_shared_edges() {
         pairs += 1;
         px += p.covered;
     }
-    say_timed(
-        "property random shared edges",
-        t,
-        format!("{pairs} convex quads at {w}x{h}: {px} px, 0 overlap, 0 missing, ids identical"),
-    );
+    case.say(format!(
+        "{pairs} convex quads at {w}x{h}: {px} px, 0 overlap, 0 missing, ids identical"
+    ));
     assert!(pairs >= 15);
 }

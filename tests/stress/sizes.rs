@@ -3,7 +3,7 @@
 //! limit.
 
 use crate::common::{Bounds, Screen};
-use crate::{diff, flat_material, gpu, say, say_timed};
+use crate::{covered_and_seconds, diff, flat_material, gpu, say, TimedCase};
 use fiatlux::abi::{MAX_VIEWPORT, NO_TRIANGLE, TILE_SIZE};
 use fiatlux::scene::procedural::SplitMix64;
 use fiatlux::scene::{Material, Mesh, Scene};
@@ -24,14 +24,13 @@ fn full_screen_triangle(scr: &Screen) -> Mesh {
 /// The classic full-screen triangle (corners at (0, 0), (2W, 0), (0, 2H)) covers every pixel.
 #[test]
 fn range_full_screen_triangle() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range full-screen triangle");
     let mut out = Vec::new();
     for (w, h) in [(320u32, 240u32), (17, 5)] {
         let scr = Screen::new(w, h);
         let mesh = full_screen_triangle(&scr);
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("full_screen_{w}x{h}"),
             &scr.scene_with(mesh, Material::matte(Vec3::ONE)),
             w,
@@ -44,11 +43,7 @@ fn range_full_screen_triangle() {
         );
         out.push(format!("{w}x{h} all {} px id 0", w * h));
     }
-    say_timed(
-        "range full-screen triangle",
-        t,
-        format!("{} (one-sided, front-facing)", out.join(", ")),
-    );
+    case.say(format!("{} (one-sided, front-facing)", out.join(", ")));
 }
 
 /// Slivers 1e-3 px wide and 4000 px long at 4096x64: below the 1/256 px snapping step, so most
@@ -56,8 +51,7 @@ fn range_full_screen_triangle() {
 /// and on every pixel they cover.
 #[test]
 fn range_slivers() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range slivers 1e-3 x 4000 px");
     let (w, h) = (4096, 64);
     let scr = Screen::new(w, h);
     let mut rng = SplitMix64::new(99);
@@ -89,27 +83,19 @@ fn range_slivers() {
     }
     let mesh = scr.mesh(&pts, &tris, 0.0);
     let r = diff(
-        &mut gpu,
+        &mut case.gpu,
         "slivers",
         &scr.scene_with(mesh, flat_material()),
         w,
         h,
         Bounds::USUAL,
     );
-    say_timed(
-        "range slivers 1e-3 x 4000 px",
-        t,
-        format!(
-            "{} triangles at {w}x{h}: {} survive snapping and culling, {} px covered, {}; CPU \
-             {:.2} s GPU {:.2} s",
-            tris.len(),
-            r.got.stats.triangles_drawn,
-            r.got.covered_pixels(),
-            r.agreement,
-            r.cpu_s,
-            r.gpu_s
-        ),
-    );
+    case.say(format!(
+        "{} triangles at {w}x{h}: {} survive snapping and culling, {}",
+        tris.len(),
+        r.got.stats.triangles_drawn,
+        covered_and_seconds(&r, 2)
+    ));
 }
 
 /// Triangles whose covered pixels span 127, 128 and 129 px, at offsets to the 16 px tile grid:
@@ -117,8 +103,7 @@ fn range_slivers() {
 /// workgroup per triangle.
 #[test]
 fn range_bounding_boxes_127_128_129() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range bounding boxes 127/128/129 px");
     let (w, h) = (160, 160);
     let scr = Screen::new(w, h);
     let mut tiles_seen = Vec::new();
@@ -145,7 +130,7 @@ fn range_bounding_boxes_127_128_129() {
                 let mesh = scr.mesh(&pts, &[[0, 1, 2]], 0.0);
                 let name = format!("bbox_{n}_{o}_{}", s.replace(' ', "_"));
                 let r = diff(
-                    &mut gpu,
+                    &mut case.gpu,
                     &name,
                     &scr.scene_with(mesh, flat_material()),
                     w,
@@ -174,25 +159,20 @@ fn range_bounding_boxes_127_128_129() {
     }
     tiles_seen.sort();
     tiles_seen.dedup();
-    say_timed(
-        "range bounding boxes 127/128/129 px",
-        t,
-        format!(
-            "{cases} triangles at {w}x{h} (3 sizes x 4 tile offsets x 3 shapes): pixel boxes \
-             exactly n x n, ids identical, tiles touched {tiles_seen:?}"
-        ),
-    );
+    case.say(format!(
+        "{cases} triangles at {w}x{h} (3 sizes x 4 tile offsets x 3 shapes): pixel boxes \
+         exactly n x n, ids identical, tiles touched {tiles_seen:?}"
+    ));
 }
 
 /// Extreme viewport shapes the reference can still check: 1x1, 4097x3 and 3x4097.
 #[test]
 fn range_viewports_1x1_and_4097x3() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("range viewports");
     let mut out = Vec::new();
     for (w, h) in [(1u32, 1u32), (4097, 3), (3, 4097), (1, 4097)] {
         let r = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("viewport_default_{w}x{h}"),
             &Scene::default_scene(),
             w,
@@ -202,7 +182,7 @@ fn range_viewports_1x1_and_4097x3() {
         let scr = Screen::new(w, h);
         let mesh = full_screen_triangle(&scr);
         let f = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("viewport_full_{w}x{h}"),
             &scr.scene_with(mesh, flat_material()),
             w,
@@ -216,7 +196,7 @@ fn range_viewports_1x1_and_4097x3() {
             r.agreement
         ));
     }
-    say_timed("range viewports", t, out.join("; "));
+    case.say(out.join("; "));
 }
 
 /// The largest viewport (MAX_VIEWPORT = 16384 square) must render on the GPU.  The reference

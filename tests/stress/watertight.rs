@@ -2,19 +2,17 @@
 //! share an edge cover every pixel along it exactly once, whatever the vertex order.
 
 use crate::common::{lit, Bounds, Screen};
-use crate::{diff, flat_material, gpu, partition, say_timed};
+use crate::{diff, flat_material, partition, TimedCase};
 use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::scene::{procedural, Camera, Material};
 use glam::{Mat4, Vec3};
 use std::f64::consts::TAU;
-use std::time::Instant;
 
 /// Closed meshes with a one-sided material: every pixel inside the silhouette is covered by
 /// exactly the front layer, so an uncovered pixel enclosed by covered ones is a crack.
 #[test]
 fn watertight_closed_meshes() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("watertight closed meshes");
     let meshes = [
         ("icosphere", procedural::icosphere(1.5, 4)),
         ("torus", procedural::torus(1.3, 0.5, 96, 48)),
@@ -33,7 +31,7 @@ fn watertight_closed_meshes() {
             let m = s.add_material(Material::plastic(Vec3::new(0.8, 0.3, 0.2)));
             s.add_object(mesh.clone(), Mat4::from_axis_angle(axis, angle), m);
             let r = diff(
-                &mut gpu,
+                &mut case.gpu,
                 &format!("watertight_{name}_{k}"),
                 &s,
                 w,
@@ -54,15 +52,11 @@ fn watertight_closed_meshes() {
             mesh.triangles.len()
         ));
     }
-    say_timed(
-        "watertight closed meshes",
-        t,
-        format!(
-            "{renders} views at 320x240 and 643x479 ({}), {px} px covered, {holes} hole px, \
-             {regions} large enclosed gaps (torus hole), GPU == CPU",
-            per_mesh.join(", ")
-        ),
-    );
+    case.say(format!(
+        "{renders} views at 320x240 and 643x479 ({}), {px} px covered, {holes} hole px, \
+         {regions} large enclosed gaps (torus hole), GPU == CPU",
+        per_mesh.join(", ")
+    ));
     assert_eq!(
         holes, 0,
         "pixels inside a closed mesh's silhouette were left uncovered"
@@ -73,8 +67,7 @@ fn watertight_closed_meshes() {
 /// pixel of the pair is covered by exactly one of them, whatever the vertex order.
 #[test]
 fn watertight_shared_edge_pairs() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("watertight shared edge");
     let (w, h) = (8, 8);
     let scr = Screen::new(w, h);
     let (a, b) = (0.49993896484375, 6.50006103515625);
@@ -114,7 +107,7 @@ fn watertight_shared_edge_pairs() {
                     };
                     let name = format!("shared_edge_{qname}_{diagonal}_{reversed}_{rotation}");
                     let p = partition(
-                        &mut gpu,
+                        &mut case.gpu,
                         &name,
                         &scene_of,
                         &[vec![tris[0]], vec![tris[1]]],
@@ -136,17 +129,13 @@ fn watertight_shared_edge_pairs() {
     }
     unions.sort();
     unions.dedup();
-    say_timed(
-        "watertight shared edge",
-        t,
-        format!(
-            "{configs} pairs (2 quads x 2 diagonals x 2 windings x 3 rotations) at {w}x{h}, \
-             vertices asked at 0.49993896484375 / 6.50006103515625 px, unrounded {:.9} / {:.9} \
-             px, snapped to 0.5 / 6.5: 0 px overlap, 0 px missing, union sizes {unions:?} \
-             (square 36 = 6x6 as the top-left rule says)",
-            achieved.0, achieved_b.0
-        ),
-    );
+    case.say(format!(
+        "{configs} pairs (2 quads x 2 diagonals x 2 windings x 3 rotations) at {w}x{h}, \
+         vertices asked at 0.49993896484375 / 6.50006103515625 px, unrounded {:.9} / {:.9} \
+         px, snapped to 0.5 / 6.5: 0 px overlap, 0 px missing, union sizes {unions:?} \
+         (square 36 = 6x6 as the top-left rule says)",
+        achieved.0, achieved_b.0
+    ));
 }
 
 /// A fan of 1000 slivers around a pixel centre: every pixel covered exactly once.  Adjacent
@@ -154,8 +143,7 @@ fn watertight_shared_edge_pairs() {
 /// claimed twice within a part; that pixel is checked by removing its owner.
 #[test]
 fn watertight_fan_of_1000_triangles() {
-    let t = Instant::now();
-    let mut gpu = gpu();
+    let mut case = TimedCase::start("watertight fan 1000");
     let (w, h) = (64, 64);
     let scr = Screen::new(w, h);
     let n = 1000u32;
@@ -192,7 +180,7 @@ fn watertight_fan_of_1000_triangles() {
         let odd: Vec<_> = tris.iter().copied().skip(1).step_by(2).collect();
         let name = format!("fan_{}", if reversed { "cw" } else { "ccw" });
         let p = partition(
-            &mut gpu,
+            &mut case.gpu,
             &name,
             &scene_of,
             &[even, odd],
@@ -225,7 +213,7 @@ fn watertight_fan_of_1000_triangles() {
             .map(|(_, t)| *t)
             .collect();
         let without = diff(
-            &mut gpu,
+            &mut case.gpu,
             &format!("{name}_without_owner"),
             &scene_of(&rest),
             w,
@@ -262,11 +250,7 @@ fn watertight_fan_of_1000_triangles() {
             p.covered, p.part_px[0], p.part_px[1]
         ));
     }
-    say_timed(
-        "watertight fan 1000",
-        t,
-        format!("{} at {w}x{h}", figures.join("; ")),
-    );
+    case.say(format!("{} at {w}x{h}", figures.join("; ")));
 }
 
 /// Uncovered pixels that the background cannot reach from the image border (4-connected):
