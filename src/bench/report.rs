@@ -23,9 +23,59 @@ pub(super) fn opt(v: Option<f64>, digits: usize) -> String {
     }
 }
 
-/// The records as readable tables: frame times, error, and the sweep.
+/// A column of a text table: its cells left- or right-aligned in a width; or a `|` between
+/// columns.
+#[derive(Clone, Copy)]
+enum Col {
+    Left(usize),
+    Right(usize),
+    Bar,
+}
+
+/// One table of [`table`]: the layout of its columns, their titles and a line of cells per
+/// row.  The header and the rows share the layout.
+struct Table {
+    layout: Vec<Col>,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// The table with `layout` and `header`, and a row for each of `records` that `cells`
+    /// gives cells for.
+    fn new<'r>(
+        layout: Vec<Col>,
+        header: &[&str],
+        records: &[&'r Record],
+        cells: impl Fn(&'r Record) -> Option<Vec<String>>,
+    ) -> Self {
+        Table {
+            layout,
+            header: header.iter().map(|h| h.to_string()).collect(),
+            rows: records.iter().filter_map(|r| cells(r)).collect(),
+        }
+    }
+
+    /// Writes one line: `cells` in the columns of the layout, one space apart.
+    fn line(&self, s: &mut String, cells: &[String]) {
+        let mut cells = cells.iter();
+        let mut cell = || cells.next().expect("a cell for every column");
+        let text: Vec<String> = self
+            .layout
+            .iter()
+            .map(|col| match *col {
+                Col::Left(w) => format!("{:<w$}", cell()),
+                Col::Right(w) => format!("{:>w$}", cell()),
+                Col::Bar => "|".to_string(),
+            })
+            .collect();
+        let _ = writeln!(s, "{}", text.join(" "));
+    }
+}
+
+/// The records as readable tables: frame times, error, counters and the sweep, each with a
+/// blank line before it but the first, each left out without rows.
 pub fn table(records: &[Record]) -> String {
-    let mut s = String::new();
     let (runs, sweep): (Vec<&Record>, Vec<&Record>) =
         records.iter().partition(|r| r.sweep.is_none());
     // The scene column is as wide as the longest name.
@@ -35,158 +85,183 @@ pub fn table(records: &[Record]) -> String {
         .chain([16])
         .max()
         .unwrap_or(16);
-    if !runs.is_empty() {
-        let _ = write!(
-            s,
-            "{:<n$} {:<7} {:>10} {:>3} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} |",
-            "scene",
-            "backend",
-            "size",
-            "lts",
-            "tris",
-            "drawn",
-            "median",
-            "min",
-            "max",
-            "wall",
-            "compile"
-        );
-        for stage in Stage::ALL {
-            let _ = write!(s, " {:>7}", stage.name());
+    let tables = [
+        times_table(&runs, n),
+        error_table(&runs, n),
+        counters_table(&runs, n),
+        sweep_table(&sweep, n),
+    ];
+    let mut s = String::new();
+    for (i, t) in tables.iter().enumerate() {
+        if t.rows.is_empty() {
+            continue;
         }
-        let _ = writeln!(s);
-        for r in &runs {
-            let st = r.stage_ms.as_ref();
-            let _ = write!(
-                s,
-                "{:<n$} {:<7} {:>10} {:>3} {:>9} {:>9} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8} |",
-                r.scene,
-                r.backend,
-                format!("{}x{}", r.width, r.height),
-                r.lights,
-                r.triangles,
-                r.triangles_drawn.map_or("-".into(), |d| d.to_string()),
-                r.ms_median,
-                r.ms_min,
-                r.ms_max,
-                r.wall_ms_median,
-                opt(r.compile_ms, 1),
-            );
-            for stage in Stage::ALL {
-                let _ = write!(s, " {:>7}", opt(st.map(|t| t[stage]), 2));
-            }
+        if i > 0 {
             let _ = writeln!(s);
         }
-    }
-    if runs.iter().any(|r| r.error.is_some()) {
-        let _ = writeln!(s);
-        let _ = writeln!(
-            s,
-            "{:<n$} {:<7} {:>10} | {:>9} {:>9} {:>7} {:>7} {:>7} {:>8} | {:>19}",
-            "error vs cpu",
-            "backend",
-            "size",
-            "coverage",
-            "visib.",
-            "ties",
-            "max",
-            "rmse",
-            "psnr dB",
-            "native vs gpu cov/id"
-        );
-        for r in runs.iter().filter(|r| r.error.is_some()) {
-            let e = r.error.as_ref().expect("filtered");
-            let _ = writeln!(
-                s,
-                "{:<n$} {:<7} {:>10} | {:>9} {:>9} {:>7} {:>7} {:>7.3} {:>8} | {:>19}",
-                r.scene,
-                r.backend,
-                format!("{}x{}", r.width, r.height),
-                e.coverage_px,
-                e.visibility_px,
-                e.tie_px,
-                e.max_abs,
-                e.rmse,
-                e.psnr.map_or("inf".into(), |p| format!("{p:.1}")),
-                match (r.native_coverage_diff_px, r.native_triangle_diff_px) {
-                    (Some(c), Some(t)) => format!("{c} px / {t} px"),
-                    (Some(c), None) => format!("{c} px"),
-                    _ => "-".into(),
-                },
-            );
-        }
-    }
-    if runs.iter().any(|r| r.counters.is_some()) {
-        let _ = writeln!(s);
-        let _ = writeln!(
-            s,
-            "{:<n$} {:<7} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9}",
-            "counters",
-            "backend",
-            "tris in",
-            "meshes",
-            "backface",
-            "frustum",
-            "degen.",
-            "clipped",
-            "bins",
-            "tiles",
-            "shaded px"
-        );
-        for r in runs.iter().filter(|r| r.counters.is_some()) {
-            let c = r.counters.as_ref().expect("filtered");
-            let _ = writeln!(
-                s,
-                "{:<n$} {:<7} {:>9} {:>7} {:>9} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9}",
-                r.scene,
-                r.backend,
-                c.triangles_in,
-                c.meshes_culled,
-                c.culled_backface,
-                c.culled_frustum,
-                c.culled_degenerate,
-                c.clipped,
-                c.bin_entries,
-                c.tiles_nonempty,
-                c.pixels_shaded
-            );
-        }
-    }
-    if !sweep.is_empty() {
-        let _ = writeln!(s);
-        let _ = writeln!(
-            s,
-            "{:<n$} {:<7} {:<8} {:>9} {:>8} {:>8} | {:>10} {:>8} | {:>9} {:>10}",
-            "sweep",
-            "backend",
-            "shading",
-            "tris",
-            "median",
-            "wall",
-            "silhouette",
-            "disc",
-            "shade max",
-            "shade rmse"
-        );
-        for r in &sweep {
-            let f = r.sweep.as_ref().expect("partitioned");
-            let _ = writeln!(
-                s,
-                "{:<n$} {:<7} {:<8} {:>9} {:>8.2} {:>8.2} | {:>10} {:>8} | {:>9} {:>10.3}",
-                r.scene,
-                r.backend,
-                r.shading,
-                r.triangles,
-                r.ms_median,
-                r.wall_ms_median,
-                f.silhouette_px,
-                f.disc_px,
-                f.shading_max_abs,
-                f.shading_rmse
-            );
+        t.line(&mut s, &t.header);
+        for row in &t.rows {
+            t.line(&mut s, row);
         }
     }
     s
+}
+
+/// "WxH".
+fn size(r: &Record) -> String {
+    format!("{}x{}", r.width, r.height)
+}
+
+/// Milliseconds with two decimals.
+fn ms(v: f64) -> String {
+    format!("{v:.2}")
+}
+
+/// The titles of [`times_table`] before the stages'.
+const TIMES: [&str; 11] = [
+    "scene", "backend", "size", "lts", "tris", "drawn", "median", "min", "max", "wall", "compile",
+];
+
+/// Frame times, and the stage times of the compute path.
+fn times_table(runs: &[&Record], n: usize) -> Table {
+    use Col::{Bar, Left, Right};
+    let mut layout = vec![Left(n), Left(7), Right(10), Right(3), Right(9), Right(9)];
+    layout.extend([Right(8); 5]);
+    layout.push(Bar);
+    layout.extend(Stage::ALL.map(|_| Right(7)));
+    let mut header = TIMES.to_vec();
+    header.extend(Stage::ALL.map(Stage::name));
+    Table::new(layout, &header, runs, |r| {
+        let st = r.stage_ms.as_ref();
+        let mut cells = vec![
+            r.scene.clone(),
+            r.backend.clone(),
+            size(r),
+            r.lights.to_string(),
+            r.triangles.to_string(),
+            r.triangles_drawn.map_or("-".into(), |d| d.to_string()),
+        ];
+        cells.extend([r.ms_median, r.ms_min, r.ms_max, r.wall_ms_median].map(ms));
+        cells.push(opt(r.compile_ms, 1));
+        cells.extend(Stage::ALL.map(|stage| opt(st.map(|t| t[stage]), 2)));
+        Some(cells)
+    })
+}
+
+/// The titles of [`error_table`].
+const ERROR: [&str; 10] = [
+    "error vs cpu",
+    "backend",
+    "size",
+    "coverage",
+    "visib.",
+    "ties",
+    "max",
+    "rmse",
+    "psnr dB",
+    "native vs gpu cov/id",
+];
+
+/// Error against the reference, and the native pipeline's differences from the compute path.
+fn error_table(runs: &[&Record], n: usize) -> Table {
+    use Col::{Bar, Left, Right};
+    let mut layout = vec![Left(n), Left(7), Right(10), Bar, Right(9), Right(9)];
+    layout.extend([Right(7), Right(7), Right(7), Right(8), Bar, Right(19)]);
+    Table::new(layout, &ERROR, runs, |r| {
+        let e = r.error.as_ref()?;
+        let native = match (r.native_coverage_diff_px, r.native_triangle_diff_px) {
+            (Some(c), Some(t)) => format!("{c} px / {t} px"),
+            (Some(c), None) => format!("{c} px"),
+            _ => "-".into(),
+        };
+        Some(vec![
+            r.scene.clone(),
+            r.backend.clone(),
+            size(r),
+            e.coverage_px.to_string(),
+            e.visibility_px.to_string(),
+            e.tie_px.to_string(),
+            e.max_abs.to_string(),
+            format!("{:.3}", e.rmse),
+            e.psnr.map_or("inf".into(), |p| format!("{p:.1}")),
+            native,
+        ])
+    })
+}
+
+/// The titles of [`counters_table`].
+const COUNTERS: [&str; 11] = [
+    "counters",
+    "backend",
+    "tris in",
+    "meshes",
+    "backface",
+    "frustum",
+    "degen.",
+    "clipped",
+    "bins",
+    "tiles",
+    "shaded px",
+];
+
+/// The frame counters.
+fn counters_table(runs: &[&Record], n: usize) -> Table {
+    use Col::{Left, Right};
+    let mut layout = vec![Left(n), Left(7), Right(9), Right(7), Right(9), Right(9)];
+    layout.extend([Right(7), Right(7), Right(8), Right(7), Right(9)]);
+    Table::new(layout, &COUNTERS, runs, |r| {
+        let c = r.counters.as_ref()?;
+        let counts = [
+            c.triangles_in,
+            c.meshes_culled,
+            c.culled_backface,
+            c.culled_frustum,
+            c.culled_degenerate,
+            c.clipped,
+            c.bin_entries,
+            c.tiles_nonempty,
+            c.pixels_shaded,
+        ];
+        let mut cells = vec![r.scene.clone(), r.backend.clone()];
+        cells.extend(counts.map(|count| count.to_string()));
+        Some(cells)
+    })
+}
+
+/// The titles of [`sweep_table`].
+const SWEEP: [&str; 10] = [
+    "sweep",
+    "backend",
+    "shading",
+    "tris",
+    "median",
+    "wall",
+    "silhouette",
+    "disc",
+    "shade max",
+    "shade rmse",
+];
+
+/// The sweep's times and its error against the analytic sphere.
+fn sweep_table(sweep: &[&Record], n: usize) -> Table {
+    use Col::{Bar, Left, Right};
+    let mut layout = vec![Left(n), Left(7), Left(8), Right(9), Right(8), Right(8), Bar];
+    layout.extend([Right(10), Right(8), Bar, Right(9), Right(10)]);
+    Table::new(layout, &SWEEP, sweep, |r| {
+        let f = r.sweep.as_ref()?;
+        Some(vec![
+            r.scene.clone(),
+            r.backend.clone(),
+            r.shading.clone(),
+            r.triangles.to_string(),
+            ms(r.ms_median),
+            ms(r.wall_ms_median),
+            f.silhouette_px.to_string(),
+            f.disc_px.to_string(),
+            f.shading_max_abs.to_string(),
+            format!("{:.3}", f.shading_rmse),
+        ])
+    })
 }
 
 /// The JSON file: the device and environment, and the records.

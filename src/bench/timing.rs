@@ -222,54 +222,46 @@ pub(super) fn bench_scene(
             max: f64::NAN,
         })
     };
-    if let Some(t) = &gpu_t {
-        let s = summary(&t.ms);
-        let a = compare::compare(&reference, &want, &t.frame)?;
-        records.push(Record {
-            backend: "gpu".into(),
-            triangles_drawn: Some(t.frame.stats.triangles_drawn),
-            frame_ms: t.ms.clone(),
+    // What every backend's record has: the backend's name and its frame times.
+    let timed = |backend: &str, ms: &[f64], wall_ms_median: f64| {
+        let s = summary(ms);
+        Record {
+            backend: backend.into(),
+            frame_ms: ms.to_vec(),
             ms_median: s.median,
             ms_min: s.min,
             ms_max: s.max,
-            wall_ms_median: summary(&t.wall).median,
+            wall_ms_median,
+            ..base.clone()
+        }
+    };
+    if let Some(t) = &gpu_t {
+        let a = compare::compare(&reference, &want, &t.frame)?;
+        records.push(Record {
+            triangles_drawn: Some(t.frame.stats.triangles_drawn),
             compile_ms: r.gpu.as_ref().map(|g| g.1),
             stage_ms: stage_medians(&t.stages),
             error: Some(ErrorFigures::from(&a)),
             counters: Some(t.frame.stats.clone()),
-            ..base.clone()
+            ..timed("gpu", &t.ms, summary(&t.wall).median)
         });
     }
     if let Some(t) = &native_t {
-        let s = summary(&t.ms);
         let a = compare::compare(&reference, &want, &t.frame)?;
         records.push(Record {
-            backend: "native".into(),
             shading: "phong".into(),
-            frame_ms: t.ms.clone(),
-            ms_median: s.median,
-            ms_min: s.min,
-            ms_max: s.max,
-            wall_ms_median: summary(&t.wall).median,
             compile_ms: r.native.as_ref().map(|n| n.1),
             error: Some(ErrorFigures::from(&a)),
             native_coverage_diff_px: gpu_t.as_ref().map(|g| coverage_diff(&t.frame, &g.frame)),
             native_triangle_diff_px: gpu_t.as_ref().map(|g| triangle_diff(&t.frame, &g.frame)),
-            ..base.clone()
+            ..timed("native", &t.ms, summary(&t.wall).median)
         });
     }
     if cpu_wanted {
-        let s = summary(&cpu_ms);
         records.push(Record {
-            backend: "cpu".into(),
             triangles_drawn: Some(want.stats.triangles_drawn),
-            frame_ms: cpu_ms.clone(),
-            ms_median: s.median,
-            ms_min: s.min,
-            ms_max: s.max,
-            wall_ms_median: s.median,
             counters: Some(want.stats.clone()),
-            ..base
+            ..timed("cpu", &cpu_ms, summary(&cpu_ms).median)
         });
     }
     Ok(records)

@@ -5,7 +5,7 @@
 mod render;
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -25,87 +25,87 @@ enum Command {
     #[cfg(feature = "bench")]
     /// Benchmark run time against error: the compute path, the CPU reference and the device's
     /// own graphics pipeline side by side, then the icosphere sweep against the analytic sphere.
-    Bench {
-        /// OBJ (or scene) files; without any, the default set: three procedural scenes and the
-        /// shared meshes that are present.
-        meshes: Vec<PathBuf>,
-        /// Image width (default: each scene's own, 1920x1080 for the bunny, 1280x720 otherwise).
-        #[arg(long)]
-        width: Option<u32>,
-        /// Image height.
-        #[arg(long)]
-        height: Option<u32>,
-        /// Replace each scene's lights with N point lights around its bounding sphere.
-        #[arg(long)]
-        lights: Option<u32>,
-        /// Timed frames per scene and backend, after one warm-up frame.
-        #[arg(long, default_value_t = 5)]
-        frames: u32,
-        /// Backends, comma-separated: gpu, cpu, native (default: all three).
-        #[arg(long, value_delimiter = ',')]
-        backends: Vec<fiatlux::bench::BenchBackend>,
-        /// Write every record, with the device and environment, as JSON.
-        #[arg(long)]
-        json: Option<PathBuf>,
-        /// Draw the sweep (frame time against silhouette and shading error) as a PNG.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Skip the icosphere sweep.
-        #[arg(long)]
-        no_sweep: bool,
-        /// Highest icosphere level of the sweep (20 * 4^level triangles).
-        #[arg(long, default_value_t = 7)]
-        sweep_levels: u32,
-        /// Run only the ablation of the compute path's skips: the Stanford bunny and a scene
-        /// of objects mostly beside and behind the camera, each with every skip on, each skip
-        /// off in turn and every skip off (default 1920x1080); exits with an error if any
-        /// configuration changes the image.
-        #[arg(long, conflicts_with_all = ["meshes", "backends", "plot"])]
-        ablation: bool,
-        /// Run only the shading-model comparison: the Stanford bunny (or the first mesh given)
-        /// with flat, Gouraud, Phong, toon and the wireframe, each one's GPU time and its error
-        /// against the CPU Phong reference (default 1920x1080).
-        #[arg(long, conflicts_with_all = ["ablation", "backends", "plot"])]
-        models: bool,
-    },
+    Bench(BenchArgs),
     /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG: one view or
     /// several, with depth, normals and ids beside the colour if asked.
     Render(render::RenderArgs),
 }
 
+/// What `fiatlux bench` takes.
+#[cfg(feature = "bench")]
+#[derive(Args)]
+struct BenchArgs {
+    /// OBJ (or scene) files; without any, the default set: three procedural scenes and the
+    /// shared meshes that are present.
+    meshes: Vec<PathBuf>,
+    /// Image width (default: each scene's own, 1920x1080 for the bunny, 1280x720 otherwise).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Replace each scene's lights with N point lights around its bounding sphere.
+    #[arg(long)]
+    lights: Option<u32>,
+    /// Timed frames per scene and backend, after one warm-up frame.
+    #[arg(long, default_value_t = 5)]
+    frames: u32,
+    /// Backends, comma-separated: gpu, cpu, native (default: all three).
+    #[arg(long, value_delimiter = ',')]
+    backends: Vec<fiatlux::bench::BenchBackend>,
+    /// Write every record, with the device and environment, as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Draw the sweep (frame time against silhouette and shading error) as a PNG.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Skip the icosphere sweep.
+    #[arg(long)]
+    no_sweep: bool,
+    /// Highest icosphere level of the sweep (20 * 4^level triangles).
+    #[arg(long, default_value_t = 7)]
+    sweep_levels: u32,
+    /// Run only the ablation of the compute path's skips: the Stanford bunny and a scene
+    /// of objects mostly beside and behind the camera, each with every skip on, each skip
+    /// off in turn and every skip off (default 1920x1080); exits with an error if any
+    /// configuration changes the image.
+    #[arg(long, conflicts_with_all = ["meshes", "backends", "plot"])]
+    ablation: bool,
+    /// Run only the shading-model comparison: the Stanford bunny (or the first mesh given)
+    /// with flat, Gouraud, Phong, toon and the wireframe, each one's GPU time and its error
+    /// against the CPU Phong reference (default 1920x1080).
+    #[arg(long, conflicts_with_all = ["ablation", "backends", "plot"])]
+    models: bool,
+}
+
+#[cfg(feature = "bench")]
+impl BenchArgs {
+    /// The benchmark's options, the library's defaults where the command line has no say.
+    fn options(&self) -> fiatlux::bench::BenchOptions {
+        fiatlux::bench::BenchOptions {
+            meshes: self.meshes.clone(),
+            width: self.width,
+            height: self.height,
+            lights: self.lights,
+            frames: self.frames,
+            backends: self.backends.clone(),
+            json: self.json.clone(),
+            plot: self.plot.clone(),
+            sweep: !self.no_sweep,
+            sweep_max_level: self.sweep_levels,
+            ..Default::default()
+        }
+    }
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         #[cfg(feature = "bench")]
-        Command::Bench {
-            meshes,
-            width,
-            height,
-            lights,
-            frames,
-            backends,
-            json,
-            plot,
-            no_sweep,
-            sweep_levels,
-            ablation,
-            models,
-        } => {
-            let options = fiatlux::bench::BenchOptions {
-                meshes,
-                width,
-                height,
-                lights,
-                frames,
-                backends,
-                json,
-                plot,
-                sweep: !no_sweep,
-                sweep_max_level: sweep_levels,
-                ..Default::default()
-            };
-            if models {
+        Command::Bench(args) => {
+            let options = args.options();
+            if args.models {
                 fiatlux::bench::run_models(&options)?;
-            } else if ablation {
+            } else if args.ablation {
                 let records = fiatlux::bench::run_ablation(&options)?;
                 let changed: Vec<String> = records
                     .iter()

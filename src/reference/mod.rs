@@ -331,6 +331,16 @@ mod tests {
         }
     }
 
+    /// Points (x, y) of the z = 0 plane, at which the camera of [`scene`] looks.
+    fn in_plane<const N: usize>(xy: [(f32, f32); N]) -> [Vec3; N] {
+        xy.map(|(x, y)| Vec3::new(x, y, 0.0))
+    }
+
+    /// The triangle (-h, -h), (h, -h), (0, h) in the z = 0 plane, wound to face +z.
+    fn upright(h: f32) -> [Vec3; 3] {
+        in_plane([(-h, -h), (h, -h), (0.0, h)])
+    }
+
     /// A scene with one object made of `tris`, front side towards +z, one light at the eye.
     fn scene(tris: &[[Vec3; 3]], two_sided: bool) -> Scene {
         let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
@@ -356,11 +366,7 @@ mod tests {
 
     #[test]
     fn single_triangle_covers_its_area() {
-        let t = [
-            Vec3::new(-2.0, -2.0, 0.0),
-            Vec3::new(3.0, -1.0, 0.0),
-            Vec3::new(0.0, 2.5, 0.0),
-        ];
+        let t = in_plane([(-2.0, -2.0), (3.0, -1.0), (0.0, 2.5)]);
         let s = scene(&[t], false);
         let f = render(&s, 64, 64).unwrap();
         // World area 10.25 at 6.4 pixels per unit.
@@ -391,12 +397,7 @@ mod tests {
         // A quad split along either diagonal (and in the other vertex order) must cover the
         // same pixels: its outer edges are the same snapped segments, and each pixel on the
         // diagonal goes to exactly one half (counted per pixel in fill.rs's tests).
-        let q = [
-            Vec3::new(-3.1, -2.3, 0.0),
-            Vec3::new(2.7, -3.0, 0.0),
-            Vec3::new(3.3, 2.9, 0.0),
-            Vec3::new(-2.2, 3.4, 0.0),
-        ];
+        let q = in_plane([(-3.1, -2.3), (2.7, -3.0), (3.3, 2.9), (-2.2, 3.4)]);
         // (triangles, two-sided): the last two are wound clockwise, i.e. back faces, and
         // need a two-sided material to be drawn at all.
         let splits = [
@@ -429,11 +430,7 @@ mod tests {
 
     #[test]
     fn back_faces_are_culled_only_for_one_sided_materials() {
-        let front = [
-            Vec3::new(-2.0, -2.0, 0.0),
-            Vec3::new(2.0, -2.0, 0.0),
-            Vec3::new(0.0, 2.0, 0.0),
-        ];
+        let front = upright(2.0);
         let back = [front[0], front[2], front[1]];
         let one = render(&scene(&[back], false), 32, 32).unwrap();
         assert_eq!(drawn(&one), 0);
@@ -491,12 +488,7 @@ mod tests {
     #[test]
     fn huge_triangle_is_clipped_to_the_guard_band() {
         // Vertices about 1e5 pixels from the centre, far beyond the 32768-pixel guard band.
-        let u = 1e5 / 6.4;
-        let t = [
-            Vec3::new(-u, -u, 0.0),
-            Vec3::new(u, -u, 0.0),
-            Vec3::new(0.0, u, 0.0),
-        ];
+        let t = upright(1e5 / 6.4);
         let s = scene(&[t], false);
         let f = render(&s, 64, 64).unwrap();
         assert!(f.stats.triangles_drawn >= 1);
@@ -507,11 +499,7 @@ mod tests {
 
     #[test]
     fn equal_depths_go_to_the_smaller_id_and_nearer_wins() {
-        let t = [
-            Vec3::new(-2.0, -2.0, 0.0),
-            Vec3::new(2.0, -2.0, 0.0),
-            Vec3::new(0.0, 2.0, 0.0),
-        ];
+        let t = upright(2.0);
         let f = render(&scene(&[t, t], false), 32, 32).unwrap();
         assert!(drawn(&f) > 50);
         assert!(f.triangle.iter().all(|&id| id == 0 || id == NO_TRIANGLE));
@@ -541,11 +529,7 @@ mod tests {
     fn phong_at_one_pixel_matches_hand_computation() {
         // 3x3 image: the centre pixel's ray is the camera axis, hitting the z = 0 plane at the
         // origin, so P = 0, N = V = +z.
-        let big = [
-            Vec3::new(-9.0, -9.0, 0.0),
-            Vec3::new(9.0, -9.0, 0.0),
-            Vec3::new(0.0, 9.0, 0.0),
-        ];
+        let big = upright(9.0);
         let mut s = Scene::new(camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO));
         s.ambient = Vec3::splat(0.2);
         let m = s.add_material(Material::new(
@@ -646,11 +630,7 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error() {
-        let t = [
-            Vec3::new(-2.0, -2.0, 0.0),
-            Vec3::new(2.0, -2.0, 0.0),
-            Vec3::new(0.0, 2.0, 0.0),
-        ];
+        let t = upright(2.0);
         let s = scene(&[t], false);
         assert!(Reference::new(&s, 0, 10).is_err());
         assert!(Reference::new(&s, 10, MAX_VIEWPORT + 1).is_err());

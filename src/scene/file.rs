@@ -544,7 +544,8 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use crate::scene::normals::tests::corner_normals;
+    use crate::scene::obj::test_files::TempDir;
 
     /// Writes `files` into a fresh temporary folder and loads `scene.json` from it.
     fn load(files: &[(&str, &str)]) -> Result<(Scene, Vec<String>)> {
@@ -553,26 +554,11 @@ mod tests {
 
     /// Like [`load`], with every camera.
     fn load_views(files: &[(&str, &str)]) -> Result<LoadedScene> {
-        static NEXT: AtomicUsize = AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "fiatlux-scene-{}-{}",
-            std::process::id(),
-            NEXT.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = TempDir::new("scene");
         for (name, text) in files {
-            std::fs::write(dir.join(name), text).unwrap();
+            dir.write(name, text);
         }
-        let result = load_scene_views(&dir.join("scene.json"));
-        let _ = std::fs::remove_dir_all(&dir);
-        result
-    }
-
-    fn corner_normals(mesh: &Mesh) -> Vec<Vec3> {
-        mesh.triangles
-            .iter()
-            .flat_map(|t| t.map(|i| mesh.normals[i as usize]))
-            .collect()
+        load_scene_views(&dir.0.join("scene.json"))
     }
 
     #[test]

@@ -113,6 +113,21 @@ impl Material {
     pub fn matte(color: Vec3) -> Self {
         Self::new("matte", color * 0.25, color * 0.9, Vec3::ZERO, 1.0)
     }
+
+    /// Checks the coefficients, as [`Light`]'s `check` does the lights'; `Err` says what is
+    /// wrong.
+    fn check(&self) -> std::result::Result<(), String> {
+        let usable = self.ambient.is_finite()
+            && self.diffuse.is_finite()
+            && self.specular.is_finite()
+            && self.shininess.is_finite()
+            && self.shininess >= 0.0;
+        if usable {
+            Ok(())
+        } else {
+            Err("has a non-finite or negative coefficient".into())
+        }
+    }
 }
 
 impl Default for Material {
@@ -430,17 +445,8 @@ impl Scene {
                 .or_else(|e| bad(format!("object {i}: {e}")))?;
         }
         for (i, m) in self.materials.iter().enumerate() {
-            let ok = m.ambient.is_finite()
-                && m.diffuse.is_finite()
-                && m.specular.is_finite()
-                && m.shininess.is_finite()
-                && m.shininess >= 0.0;
-            if !ok {
-                return bad(format!(
-                    "material {i} ({}) has a non-finite or negative coefficient",
-                    m.name
-                ));
-            }
+            m.check()
+                .or_else(|e| bad(format!("material {i} ({}) {e}", m.name)))?;
         }
         for (i, l) in self.lights.iter().enumerate() {
             l.check().or_else(|e| bad(format!("light {i}: {e}")))?;

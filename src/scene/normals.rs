@@ -407,12 +407,31 @@ fn unit(n: Vec3) -> Option<Vec3> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::scene::procedural;
 
     fn assert_unit(n: Vec3) {
         assert!(n.is_finite() && (n.length() - 1.0).abs() < 1e-5, "{n}");
+    }
+
+    /// A closed sphere of each tessellation: uv (quads and pole triangles) and icosphere.
+    fn spheres() -> [Mesh; 2] {
+        [
+            procedural::uv_sphere(1.5, 24, 12),
+            procedural::icosphere(0.5, 2),
+        ]
+    }
+
+    /// Positions for degenerate input: three on a line, one beside it, one far away.
+    fn degenerate_positions() -> Vec<Vec3> {
+        vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::X * 2.0, // collinear with 0 and 1
+            Vec3::Y,
+            Vec3::splat(7.0), // used by no triangle
+        ]
     }
 
     #[test]
@@ -454,10 +473,7 @@ mod tests {
 
     #[test]
     fn closed_sphere_normals_point_outward() {
-        for sphere in [
-            procedural::uv_sphere(1.5, 24, 12),
-            procedural::icosphere(0.5, 2),
-        ] {
+        for sphere in spheres() {
             let mut mesh = sphere.clone();
             mesh.normals.clear();
             mesh.compute_vertex_normals();
@@ -470,13 +486,7 @@ mod tests {
 
     #[test]
     fn degenerate_and_isolated_vertices_get_unit_normals() {
-        let positions = vec![
-            Vec3::ZERO,
-            Vec3::X,
-            Vec3::X * 2.0, // collinear with 0 and 1
-            Vec3::Y,
-            Vec3::splat(7.0), // used by no triangle
-        ];
+        let positions = degenerate_positions();
         let mut mesh = Mesh {
             positions,
             normals: Vec::new(),
@@ -613,7 +623,7 @@ mod tests {
     }
 
     /// The normal at every triangle corner, in triangle order.
-    fn corner_normals(mesh: &Mesh) -> Vec<Vec3> {
+    pub(in crate::scene) fn corner_normals(mesh: &Mesh) -> Vec<Vec3> {
         mesh.triangles
             .iter()
             .flat_map(|t| t.map(|i| mesh.normals[i as usize]))
@@ -753,10 +763,7 @@ mod tests {
 
     #[test]
     fn crease_leaves_a_sphere_smooth() {
-        for sphere in [
-            procedural::uv_sphere(1.5, 24, 12),
-            procedural::icosphere(0.5, 2),
-        ] {
+        for sphere in spheres() {
             let mut smooth = sphere.clone();
             smooth.compute_normals(NormalKind::AngleWeighted);
             let mut creased = sphere.clone();
@@ -833,13 +840,7 @@ mod tests {
 
     #[test]
     fn every_kind_gives_unit_normals_on_degenerate_input() {
-        let positions = vec![
-            Vec3::ZERO,
-            Vec3::X,
-            Vec3::X * 2.0, // collinear with 0 and 1
-            Vec3::Y,
-            Vec3::splat(7.0), // used by no triangle
-        ];
+        let positions = degenerate_positions();
         let triangles = vec![[0, 1, 2], [0, 0, 0], [0, 1, 3], [1, 0, 3]];
         for kind in [
             NormalKind::Average,

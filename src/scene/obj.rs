@@ -254,7 +254,8 @@ fn fan_triangulate(indices: &[u32], arities: &[u32]) -> (Vec<[u32; 3]>, Vec<u8>)
     (triangles, flags)
 }
 
-/// Files to load in the tests of the OBJ loader, of its line scan and of its MTL libraries.
+/// Files to load in the tests of the OBJ loader, of its line scan, of its MTL libraries and of
+/// the scene files.
 #[cfg(test)]
 pub(super) mod test_files {
     use super::{load_obj, ObjModel};

@@ -121,10 +121,11 @@ impl ObjScan {
         let Some(keyword) = words.next() else {
             return Ok(());
         };
+        let values: Vec<&str> = words.collect();
         match keyword {
-            "v" => self.vertex(words),
-            "vn" => self.normal(words),
-            "f" => self.face(words, number),
+            "v" => self.vertex(&values),
+            "vn" => self.normal(&values),
+            "f" => self.face(&values, number),
             // Texture coordinates are not used: dropping them (and their indices in faces)
             // also spares tobj's checks of indices that do not matter here.
             "vt" => Ok(()),
@@ -154,11 +155,7 @@ impl ObjScan {
         }
     }
 
-    fn vertex<'a>(
-        &mut self,
-        words: impl Iterator<Item = &'a str>,
-    ) -> std::result::Result<(), String> {
-        let values: Vec<&str> = words.collect();
+    fn vertex(&mut self, values: &[&str]) -> std::result::Result<(), String> {
         if !matches!(values.len(), 3 | 4 | 6) {
             return Err(format!(
                 "bad vertex: expected `v x y z`, `v x y z w` or `v x y z r g b`, found {} value(s)",
@@ -197,11 +194,7 @@ impl ObjScan {
         Ok(())
     }
 
-    fn normal<'a>(
-        &mut self,
-        words: impl Iterator<Item = &'a str>,
-    ) -> std::result::Result<(), String> {
-        let values: Vec<&str> = words.collect();
+    fn normal(&mut self, values: &[&str]) -> std::result::Result<(), String> {
         if values.len() < 3 {
             return Err(format!(
                 "bad normal: expected `vn x y z`, found {} value(s)",
@@ -217,15 +210,10 @@ impl ObjScan {
         Ok(())
     }
 
-    fn face<'a>(
-        &mut self,
-        words: impl Iterator<Item = &'a str>,
-        number: usize,
-    ) -> std::result::Result<(), String> {
-        let corners: Vec<&str> = words.collect();
+    fn face(&mut self, corners: &[&str], number: usize) -> std::result::Result<(), String> {
         let mut out = String::from("f");
         let mut dangling = false;
-        for corner in &corners {
+        for corner in corners {
             let mut parts = corner.split('/');
             let v = parts.next().unwrap_or("");
             let vt = parts.next().unwrap_or("");
