@@ -45,7 +45,7 @@
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
 use super::images::Image;
-use super::pipeline::{pipeline_layout, single_set};
+use super::pipeline::{pipeline_layout, set_layout, single_set};
 use super::recorder::Recorder;
 use super::scene_data::{Geometry, SceneData};
 use super::Skips;
@@ -85,33 +85,20 @@ impl Target {
         width: u32,
         height: u32,
     ) -> Result<Self> {
-        let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
-        let color = Image::new(
-            ctx,
-            "native colour",
-            COLOR_FORMAT,
-            color_usage,
+        let image = |name, format, usage, aspect| {
+            Image::new(ctx, name, format, usage, aspect, width, height)
+        };
+        let (attachment, aspect) = (
+            vk::ImageUsageFlags::COLOR_ATTACHMENT,
             vk::ImageAspectFlags::COLOR,
-            width,
-            height,
-        )?;
-        let id = Image::new(
-            ctx,
-            "native triangle ids",
-            ID_FORMAT,
-            color_usage,
-            vk::ImageAspectFlags::COLOR,
-            width,
-            height,
-        )?;
-        let depth = Image::new(
-            ctx,
+        );
+        let color = image("native colour", COLOR_FORMAT, attachment, aspect)?;
+        let id = image("native triangle ids", ID_FORMAT, attachment, aspect)?;
+        let depth = image(
             "native depth",
             DEPTH_FORMAT,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
-            width,
-            height,
         )?;
         let pixels = width as u64 * height as u64;
         let readback = Buffer::new(
@@ -331,24 +318,12 @@ impl NativeRenderer {
                 vk::DescriptorType::STORAGE_BUFFER,
                 vk::ShaderStageFlags::FRAGMENT,
             ),
-        ]
-        .map(|(binding, ty, stages)| {
-            vk::DescriptorSetLayoutBinding::default()
-                .binding(binding)
-                .descriptor_type(ty)
-                .descriptor_count(1)
-                .stage_flags(stages)
-        });
+        ];
         // SAFETY (this block): plain object creation on a valid device, every create info
         // refers to locals alive across its call; each handle is stored at once so Drop
         // destroys it should a later step fail.
         unsafe {
-            self.set_layout = device
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
-                .map_err(vk_err("creating the native descriptor set layout"))?;
+            self.set_layout = set_layout(device, &bindings, "native ")?;
             self.layout = pipeline_layout(
                 device,
                 self.set_layout,

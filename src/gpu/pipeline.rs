@@ -92,15 +92,12 @@ impl Pipelines {
         let device = &ctx.device;
         let bindings: Vec<_> = bound(addressed)
             .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(if is_uniform(b) {
-                        vk::DescriptorType::UNIFORM_BUFFER
-                    } else {
-                        vk::DescriptorType::STORAGE_BUFFER
-                    })
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+                let ty = if is_uniform(b) {
+                    vk::DescriptorType::UNIFORM_BUFFER
+                } else {
+                    vk::DescriptorType::STORAGE_BUFFER
+                };
+                (b, ty, vk::ShaderStageFlags::COMPUTE)
             })
             .collect();
         let mut p = Pipelines {
@@ -120,12 +117,7 @@ impl Pipelines {
         // SAFETY (this block): plain object creation on a valid device; on error the partially
         // filled struct is dropped, which destroys only the non-null handles.
         unsafe {
-            p.set_layout = device
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
-                .map_err(vk_err("creating the descriptor set layout"))?;
+            p.set_layout = set_layout(device, &bindings, "")?;
             p.layout = pipeline_layout(
                 device,
                 p.set_layout,
@@ -136,31 +128,11 @@ impl Pipelines {
             let uniform = bound(addressed).filter(|&b| is_uniform(b)).count() as u32;
             let storage = bound(addressed).count() as u32 - uniform;
             (p.pool, p.set) = single_set(device, p.set_layout, uniform, storage, "")?;
-            p.binning = p.create(
-                Stage::Binning.name(),
-                p.module(shaders::BINNING, shaders::BINNING_ADDR),
-                None,
-            )?;
-            p.binning_large = p.create(
-                "binning_large",
-                p.module(shaders::BINNING_LARGE, shaders::BINNING_LARGE_ADDR),
-                None,
-            )?;
-            p.binning_scan = p.create(
-                "binning_scan",
-                p.module(shaders::BINNING_SCAN, shaders::BINNING_SCAN_ADDR),
-                None,
-            )?;
-            p.indirect = p.create(
-                "indirect",
-                p.module(shaders::INDIRECT, shaders::INDIRECT_ADDR),
-                None,
-            )?;
-            p.fill = p.create(
-                Stage::Fill.name(),
-                p.module(shaders::FILL, shaders::FILL_ADDR),
-                None,
-            )?;
+            p.binning = p.create(Stage::Binning.name(), None)?;
+            p.binning_large = p.create("binning_large", None)?;
+            p.binning_scan = p.create("binning_scan", None)?;
+            p.indirect = p.create("indirect", None)?;
+            p.fill = p.create(Stage::Fill.name(), None)?;
         }
         p.lit(GENERAL)?;
         Ok(p)
@@ -184,29 +156,17 @@ impl Pipelines {
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)
             .data(bytemuck::cast_slice(&values));
-        let vertex = self.create(
-            Stage::Vertex.name(),
-            self.module(shaders::VERTEX, shaders::VERTEX_ADDR),
-            Some(&info),
-        )?;
+        let vertex = self.create(Stage::Vertex.name(), Some(&info))?;
         let lit = Lit {
             vertex,
             setup: self
-                .create(
-                    Stage::Setup.name(),
-                    self.module(shaders::SETUP, shaders::SETUP_ADDR),
-                    Some(&info),
-                )
+                .create(Stage::Setup.name(), Some(&info))
                 .inspect_err(|_| self.destroy(&[vertex]))?,
             shade: vk::Pipeline::null(),
         };
         let lit = Lit {
             shade: self
-                .create(
-                    Stage::Shade.name(),
-                    self.module(shaders::SHADE, shaders::SHADE_ADDR),
-                    Some(&info),
-                )
+                .create(Stage::Shade.name(), Some(&info))
                 .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
             ..lit
         };
@@ -221,22 +181,25 @@ impl Pipelines {
         }
     }
 
-    /// The SPIR-V of this variant: `plain` (bindings) or `addressed`.
-    fn module(&self, plain: &'static [u8], addressed: &'static [u8]) -> &'static [u8] {
-        if self.addressed {
-            addressed
+    /// The SPIR-V of shader `stem` (`shaders/<stem>.comp`) in this variant: bound
+    /// (`<stem>.spv`) or addressed (`<stem>.addr.spv`).
+    fn module(&self, stem: &str) -> Result<&'static [u8]> {
+        let file = if self.addressed {
+            format!("{stem}.addr.spv")
         } else {
-            plain
-        }
+            format!("{stem}.spv")
+        };
+        shaders::ALL
+            .iter()
+            .find(|(name, _)| *name == file)
+            .map(|(_, spirv)| *spirv)
+            .ok_or_else(|| crate::Error::Internal(format!("no shader module {file}")))
     }
 
-    fn create(
-        &self,
-        name: &str,
-        spirv: &[u8],
-        spec: Option<&vk::SpecializationInfo>,
-    ) -> Result<vk::Pipeline> {
+    /// The pipeline of shader `name` (its file stem, [`Pipelines::module`]).
+    fn create(&self, name: &str, spec: Option<&vk::SpecializationInfo>) -> Result<vk::Pipeline> {
         let device = &self.ctx.device;
+        let spirv = self.module(name)?;
         let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| {
             crate::Error::Internal(format!("the SPIR-V of {name} does not parse: {e}"))
         })?;
@@ -308,6 +271,38 @@ pub(crate) unsafe fn single_set(
                 vk_err(format!("allocating the {what}descriptor set"))(e)
             })?[0];
         Ok((pool, set))
+    }
+}
+
+/// A descriptor set layout of one buffer per binding: (binding, type, stages) each; `what`
+/// prefixes the object's name in errors.
+///
+/// # Safety
+/// `device` must be valid.
+pub(crate) unsafe fn set_layout(
+    device: &ash::Device,
+    bindings: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
+    what: &str,
+) -> Result<vk::DescriptorSetLayout> {
+    let bindings: Vec<_> = bindings
+        .iter()
+        .map(|&(binding, ty, stages)| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(binding)
+                .descriptor_type(ty)
+                .descriptor_count(1)
+                .stage_flags(stages)
+        })
+        .collect();
+    // SAFETY: the caller guarantees a valid device; the create info points at a local alive
+    // across the call.
+    unsafe {
+        device
+            .create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                None,
+            )
+            .map_err(vk_err(format!("creating the {what}descriptor set layout")))
     }
 }
 

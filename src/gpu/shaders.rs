@@ -5,7 +5,8 @@
 //! shipped in `shaders/spirv/`, or, with the feature `compile-shaders`, compiled from the GLSL
 //! in this build (see build.rs).
 
-// `ALL`, `INPUTS_HASH` and `COMPILED` serve the up-to-date test below.
+// The pipelines look modules up in `ALL` by file name; `INPUTS_HASH` and `COMPILED` serve the
+// up-to-date test below, so most constants are unused.
 #![allow(dead_code)]
 
 include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
