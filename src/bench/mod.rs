@@ -33,6 +33,12 @@
 //! counters, and whether every frame's colour and triangle ids are byte-identical to those with
 //! every skip on (a skip must not change a pixel).
 //!
+//! The **scaling** ([`run_scaling`], `fiatlux bench --scaling`) measures how the compute path
+//! and native grow with the input: a torus ([`scaling_torus`]) at increasing triangle counts
+//! at 1920x1080, and the Stanford bunny at increasing resolutions, with the stage costs per
+//! input triangle and per pixel, the ratio of the two backends and the device memory; a
+//! scene a backend refuses (too large for the device) is a record that says why.
+//!
 //! The scenes are plain descriptions in [`crate::scene::presets`] ([`default_set`], [`load`],
 //! [`sweep_scene`], [`away_scene`], [`ring_lights`]), there without the benchmark.  This
 //! module holds the rest, one part per file: the records and the statistics over their frames,
@@ -41,6 +47,7 @@
 //! dependencies (plotters, indicatif) come with the `bench` feature, on by default.
 //!
 //! [`away_scene`]: crate::scene::presets::away_scene
+//! [`scaling_torus`]: crate::scene::presets::scaling_torus
 //! [`sweep_scene`]: crate::scene::presets::sweep_scene
 //! [`Skips`]: crate::gpu::Skips
 //! [`Skips::each_off`]: crate::gpu::Skips::each_off
@@ -59,6 +66,7 @@ mod models;
 mod plot;
 mod records;
 mod report;
+mod scaling;
 mod sweep;
 mod timing;
 
@@ -67,6 +75,7 @@ pub use models::{run_models, ModelRecord};
 pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures};
 pub use report::table;
+pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
 
 pub use crate::stats::{median, Summary};
 
@@ -151,6 +160,8 @@ pub struct BenchOptions {
     pub sweep_size: Option<(u32, u32)>,
     /// Show a progress bar on stderr (only drawn when stderr is a terminal).
     pub progress: bool,
+    /// The triangle counts and image sizes of the scaling run ([`run_scaling`]).
+    pub scaling: ScalingPlan,
 }
 
 impl Default for BenchOptions {
@@ -169,6 +180,7 @@ impl Default for BenchOptions {
             sweep_max_level: 7,
             sweep_size: None,
             progress: true,
+            scaling: ScalingPlan::default(),
         }
     }
 }

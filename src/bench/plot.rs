@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 /// up where the XDG Base Directory specification keeps shared data (`$XDG_DATA_DIRS`, by
 /// default /usr/local/share and /usr/share, each with `fonts/` below); Debian's
 /// fonts-dejavu-core installs DejaVuSans.ttf there.  Without one the plot has no text.
-fn plot_font() -> bool {
+pub(super) fn plot_font() -> bool {
     static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FONT.get_or_init(|| {
         let dirs = std::env::var("XDG_DATA_DIRS")

@@ -76,6 +76,12 @@ struct BenchArgs {
     /// against the CPU Phong reference (default 1920x1080).
     #[arg(long, conflicts_with_all = ["ablation", "backends", "plot"])]
     models: bool,
+    /// Run only the scaling: a torus from 10 k to 16 M triangles at 1920x1080 and the Stanford
+    /// bunny from 640x360 to 7680x4320, gpu and native, with the stage costs per triangle and
+    /// per pixel; a scene the device refuses is reported as refused.  --plot draws time against
+    /// triangles and against pixels, log-log.
+    #[arg(long, conflicts_with_all = ["meshes", "ablation", "models"])]
+    scaling: bool,
 }
 
 #[cfg(feature = "bench")]
@@ -103,7 +109,9 @@ fn run(cli: Cli) -> Result<()> {
         #[cfg(feature = "bench")]
         Command::Bench(args) => {
             let options = args.options();
-            if args.models {
+            if args.scaling {
+                fiatlux::bench::run_scaling(&options)?;
+            } else if args.models {
                 fiatlux::bench::run_models(&options)?;
             } else if args.ablation {
                 let records = fiatlux::bench::run_ablation(&options)?;

@@ -1,6 +1,7 @@
 //! Ready-made scenes: the default scene, framing and lighting for a loaded mesh, and the
 //! scenes of the benchmark: its default set ([`default_set`], built by [`load`]), the icosphere
-//! of its sweep ([`sweep_scene`]), the scene of its ablation ([`away_scene`]) and the ring of
+//! of its sweep ([`sweep_scene`]), the scene of its ablation ([`away_scene`]), the torus of its scaling
+//! ([`scaling_torus`]) and the ring of
 //! lights that replaces a scene's own ([`ring_lights`]).  They are plain scene descriptions,
 //! so the tests use them as fixtures without the benchmark.
 
@@ -352,6 +353,29 @@ pub fn sweep_scene(level: u32, shading: Shading, lights: Option<u32>) -> Scene {
             ),
         ],
     };
+    s
+}
+
+/// The torus of the benchmark's scaling run with about `triangles` triangles (at least 144):
+/// `2 * segments * sides` with twice as many segments around the ring as sides around the
+/// tube, tilted towards the camera and framed like the procedural scenes of the default set
+/// for an image of aspect `aspect`, in one plastic material under [`light_rig`].
+///
+/// ```
+/// let scene = fiatlux::scene::presets::scaling_torus(10_000, 16.0 / 9.0);
+/// assert_eq!(scene.triangle_count(), 10_000);
+/// ```
+pub fn scaling_torus(triangles: u64, aspect: f32) -> Scene {
+    let sides =
+        ((triangles as f64 / 4.0).sqrt().round() as u32).clamp(6, procedural::MAX_SEGMENTS / 2);
+    let mut s = Scene::new(Camera::default());
+    let m = s.add_material(Material::plastic(Vec3::new(0.75, 0.45, 0.2)));
+    s.add_object(
+        procedural::torus(1.0, 0.35, 2 * sides, sides),
+        Mat4::from_rotation_x(0.6),
+        m,
+    );
+    s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
     s
 }
 
