@@ -26,50 +26,44 @@ layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; 
 // of interpolation planes), only the allocation; the renderer uses that variant only for scenes
 // that need it.  Each name reads like the array it replaces.
 #ifdef ADDRESSES
-layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer VerticesRef { VertexIn v[]; };
-VerticesRef vertices_ref;
+// One buffer reached by address: its reference type NAME_t and this invocation's NAME_ref.
+#define BUFFER_REF(QUAL, ELEM, ALIGN, NAME) \
+    layout(buffer_reference, std430, buffer_reference_align = ALIGN) QUAL buffer NAME##_t { ELEM v[]; }; \
+    NAME##_t NAME##_ref
+BUFFER_REF(readonly, VertexIn, 16, vertices);
 #define vertices (vertices_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer IndicesRef { uint v[]; };
-IndicesRef indices_ref;
+BUFFER_REF(readonly, uint, 4, indices);
 #define indices (indices_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 16) buffer ClipRef { vec4 v[]; };
-ClipRef clip_ref;
+BUFFER_REF(, vec4, 16, clip);
 #define clip (clip_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 16) buffer WorldRef { VertexOut v[]; };
-WorldRef world_ref;
+BUFFER_REF(, VertexOut, 16, world);
 #define world (world_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 16) buffer RasterRef { RasterTri v[]; };
-RasterRef raster_ref;
+BUFFER_REF(, RasterTri, 16, raster);
 #define raster (raster_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 16) buffer InterpRef { TriInterp v[]; };
-InterpRef interp_ref;
+BUFFER_REF(, TriInterp, 16, interp);
 #define interp (interp_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 4) buffer LargeRef { uint v[]; };
-LargeRef large_ref;
+BUFFER_REF(, uint, 4, large);
 #define large (large_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 8) buffer BinsRef { uvec2 v[]; };
-BinsRef bins_ref;
+BUFFER_REF(, uvec2, 8, bins);
 #define bins (bins_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer EdgesRef { uint v[]; };
-EdgesRef edges_ref;
+BUFFER_REF(readonly, uint, 4, edges);
 #define edges (edges_ref.v)
-layout(buffer_reference, std430, buffer_reference_align = 4) buffer SmallRef { uint v[]; };
-SmallRef small_ref;
+BUFFER_REF(, uint, 4, small);
 #define small (small_ref.v)
 
 // Loads the buffer addresses once per invocation (every stage calls it first): read from the
 // uniform buffer at each access, they cost lavapipe a load per array access.
 void load_addresses() {
-    vertices_ref = VerticesRef(frame.addr_vertices);
-    indices_ref = IndicesRef(frame.addr_indices);
-    clip_ref = ClipRef(frame.addr_clip);
-    world_ref = WorldRef(frame.addr_world);
-    raster_ref = RasterRef(frame.addr_raster);
-    interp_ref = InterpRef(frame.addr_interp);
-    large_ref = LargeRef(frame.addr_large);
-    bins_ref = BinsRef(frame.addr_bins);
-    edges_ref = EdgesRef(frame.addr_edges);
-    small_ref = SmallRef(frame.addr_small);
+    vertices_ref = vertices_t(frame.addr_vertices);
+    indices_ref = indices_t(frame.addr_indices);
+    clip_ref = clip_t(frame.addr_clip);
+    world_ref = world_t(frame.addr_world);
+    raster_ref = raster_t(frame.addr_raster);
+    interp_ref = interp_t(frame.addr_interp);
+    large_ref = large_t(frame.addr_large);
+    bins_ref = bins_t(frame.addr_bins);
+    edges_ref = edges_t(frame.addr_edges);
+    small_ref = small_t(frame.addr_small);
 }
 #else
 // The same buffers through bindings: the variant for scenes whose buffers all fit one binding,

@@ -2,7 +2,7 @@
 //! and [`away_scene`], with the time each one saves and a check that no pixel changes.
 
 use super::records::stage_medians;
-use super::report::{opt, threads_label, write_json};
+use super::report::{opt, threads_label, write_json, Sections};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchOptions, Summary};
 use crate::gpu::{Context, GpuRenderer, Skips};
@@ -448,7 +448,11 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
         );
     }
     if let Some(path) = &options.json {
-        write_json(path, &device, (frames, warmup), &[], &records)?;
+        let sections = Sections {
+            ablation: &records,
+            ..Default::default()
+        };
+        write_json(path, &device, (frames, warmup), sections)?;
     }
     Ok(records)
 }

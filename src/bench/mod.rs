@@ -289,8 +289,10 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
             path,
             &device,
             (options.frames.max(1), options.warmup),
-            &records,
-            &[],
+            report::Sections {
+                records: &records,
+                ..Default::default()
+            },
         )?;
     }
     if let Some(path) = &options.plot {

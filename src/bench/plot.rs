@@ -6,6 +6,52 @@ use super::report::io_error;
 use crate::Result;
 use std::path::{Path, PathBuf};
 
+/// Draws a `w` x `h` plot with `draw` into an RGB buffer and saves it as a PNG at `path`
+/// (through `image`, so that plotters' own, older image encoder stays out).
+pub(super) fn draw_png(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(
+        &plotters::drawing::DrawingArea<
+            plotters::backend::BitMapBackend<'_>,
+            plotters::coord::Shift,
+        >,
+    ) -> Result<()>,
+) -> Result<()> {
+    use plotters::drawing::IntoDrawingArea as _;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root =
+            plotters::backend::BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        draw(&root)?;
+        root.present()
+            .map_err(|e| io_error(path, format!("drawing the plot: {e}")))?;
+    }
+    let image = image::RgbImage::from_raw(w, h, buf)
+        .ok_or_else(|| io_error(path, "plot buffer of the wrong size"))?;
+    image.save(path).map_err(|e| io_error(path, e))
+}
+
+/// Draws the series legend of `chart` at `position`, in the one style of the bench's plots.
+pub(super) fn legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    position: plotters::chart::SeriesLabelPosition,
+) -> std::result::Result<(), String>
+where
+    DB: plotters::backend::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::style::{Color as _, BLACK, WHITE};
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Finds a TrueType sans-serif font for the plot's labels and registers it with plotters, once.
 ///
 /// plotters draws text only through a font backend; with none it panics.  The font is looked
@@ -69,8 +115,6 @@ pub fn plot(records: &[Record], path: &Path) -> Result<()> {
 /// [`plot`], with the labels and the mesh when `text` (a font is registered).
 fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
     use plotters::prelude::*;
-    let (w, h) = (1400u32, 560u32);
-    let mut buf = vec![255u8; (w * h * 3) as usize];
     let err = |e: String| io_error(path, format!("drawing the plot: {e}"));
     // (label, colour, points (ms, silhouette, rmse, level)).
     type Series = (String, RGBColor, Vec<(f64, f64, f64, u32)>);
@@ -118,8 +162,7 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
         range(all().map(|p| p.1).collect(), 0.5),
         range(all().map(|p| p.2).collect(), 0.01),
     ];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+    draw_png(path, (1400, 560), |root| {
         let panels = root.split_evenly((1, 2));
         for (k, panel) in panels.iter().enumerate() {
             let (y_floor, y_top) = ranges[k];
@@ -185,21 +228,11 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
                 }
             }
             if text {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
+                legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(err)?;
             }
         }
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    let image = image::RgbImage::from_raw(w, h, buf)
-        .ok_or_else(|| io_error(path, "plot buffer of the wrong size"))?;
-    image.save(path).map_err(|e| io_error(path, e))
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! run or an ablation.
 
 use super::records::Record;
+use super::scaling::ScalingRecord;
 use super::AblationRecord;
 use crate::{Error, Result, Stage};
 use serde::Serialize;
@@ -277,6 +278,20 @@ struct JsonOut<'a> {
     /// benchmark's file.
     #[serde(skip_serializing_if = "<[_]>::is_empty")]
     ablation: &'a [AblationRecord],
+    /// The scaling run's records (`bench --scaling`); left out of the other files.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    scaling: &'a [ScalingRecord],
+}
+
+/// The records a JSON file holds: a normal run's, an ablation's or a scaling run's.
+#[derive(Default)]
+pub(super) struct Sections<'a> {
+    /// One record per scene and backend.
+    pub records: &'a [Record],
+    /// The ablation's configurations.
+    pub ablation: &'a [AblationRecord],
+    /// The scaling run's sizes.
+    pub scaling: &'a [ScalingRecord],
 }
 
 /// An I/O error about `path`.
@@ -284,15 +299,19 @@ pub(super) fn io_error(path: &Path, message: impl ToString) -> Error {
     Error::io(path, message.to_string())
 }
 
-/// Writes the JSON file of a run (`records`) or an ablation (`ablation`) to `path`, with the
-/// device, the environment and `(frames, warmup)`, and says so on stderr.
+/// Writes the JSON file of a run, an ablation or a scaling run to `path`, with the device, the
+/// environment and `(frames, warmup)`, and says so on stderr.
 pub(super) fn write_json(
     path: &Path,
     device: &str,
     (frames, warmup): (u32, u32),
-    records: &[Record],
-    ablation: &[AblationRecord],
+    sections: Sections,
 ) -> Result<()> {
+    let Sections {
+        records,
+        ablation,
+        scaling,
+    } = sections;
     let out = JsonOut {
         device,
         lp_num_threads: std::env::var("LP_NUM_THREADS").ok(),
@@ -301,6 +320,7 @@ pub(super) fn write_json(
         warmup,
         records,
         ablation,
+        scaling,
     };
     let text = serde_json::to_string_pretty(&out).map_err(|e| io_error(path, e))?;
     std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))?;

@@ -5,9 +5,9 @@
 //!
 //! [`scaling_torus`]: crate::scene::presets::scaling_torus
 
-use super::plot::plot_font;
+use super::plot::{draw_png, legend, plot_font};
 use super::records::stage_medians;
-use super::report::{io_error, opt, threads_label};
+use super::report::{io_error, opt, threads_label, write_json, Sections};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchBackend, BenchOptions, Summary};
 use crate::gpu::native::NativeRenderer;
@@ -335,56 +335,40 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
         }
     };
     let mut records = Vec::new();
+    // One size of one series: timed on both backends, its records appended.
+    let mut measure =
+        |renderers: &mut Renderers, series: &str, name: &str, scene: Scene, size: (u32, u32)| {
+            let scene = with_lights(scene);
+            let triangles = scene.triangle_count() as u64;
+            bar.set_message(format!(
+                "{series}: {name} {triangles} {}x{}",
+                size.0, size.1
+            ));
+            let frames = frames_for(triangles, size);
+            let (g, n) = time_runs(renderers, &scene, size, frames, options.warmup, &bar);
+            records.extend(records_of(
+                series,
+                name,
+                triangles,
+                size,
+                [("gpu", g), ("native", n)],
+            ));
+            bar.inc(1);
+        };
     let size = plan.triangle_size;
     for &wanted in &plan.triangles {
-        let scene = with_lights(scaling_torus(wanted, aspect(size)));
-        let triangles = scene.triangle_count() as u64;
-        bar.set_message(format!(
-            "triangles: torus {triangles} {}x{}",
-            size.0, size.1
-        ));
-        let (g, n) = time_runs(
-            &mut renderers,
-            &scene,
-            size,
-            frames_for(triangles, size),
-            options.warmup,
-            &bar,
-        );
-        records.extend(records_of(
-            "triangles",
-            "torus",
-            triangles,
-            size,
-            [("gpu", g), ("native", n)],
-        ));
-        bar.inc(1);
+        let scene = scaling_torus(wanted, aspect(size));
+        measure(&mut renderers, "triangles", "torus", scene, size);
     }
     if !plan.sizes.is_empty() {
+        // A fresh renderer, so that the buffers kept from the largest torus do not count as
+        // the bunny's device memory.
         renderers.gpu = None;
         renderers.gpu = new_gpu()?;
     }
     for &size in &plan.sizes {
         let (name, scene) = pixel_scene(aspect(size))?;
-        let scene = with_lights(scene);
-        let triangles = scene.triangle_count() as u64;
-        bar.set_message(format!("pixels: {name} {}x{}", size.0, size.1));
-        let (g, n) = time_runs(
-            &mut renderers,
-            &scene,
-            size,
-            frames_for(triangles, size),
-            options.warmup,
-            &bar,
-        );
-        records.extend(records_of(
-            "pixels",
-            &name,
-            triangles,
-            size,
-            [("gpu", g), ("native", n)],
-        ));
-        bar.inc(1);
+        measure(&mut renderers, "pixels", &name, scene, size);
     }
     bar.finish_and_clear();
 
@@ -401,7 +385,16 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
     );
     print!("{}", scaling_table(&records));
     if let Some(path) = &options.json {
-        write_scaling_json(path, &device, options, &records)?;
+        let sections = Sections {
+            scaling: &records,
+            ..Default::default()
+        };
+        write_json(
+            path,
+            &device,
+            (options.frames.max(1), options.warmup),
+            sections,
+        )?;
     }
     if let Some(path) = &options.plot {
         plot_scaling(&records, path)?;
@@ -463,41 +456,6 @@ pub fn scaling_table(records: &[ScalingRecord]) -> String {
     s
 }
 
-/// The JSON file of a scaling run: the device and environment, as the other modes write
-/// them, an empty `records` and the `scaling` records.
-#[derive(Serialize)]
-struct ScalingJson<'a> {
-    device: &'a str,
-    lp_num_threads: Option<String>,
-    mesa_shader_cache_disable: Option<String>,
-    frames: u32,
-    warmup: u32,
-    records: [(); 0],
-    scaling: &'a [ScalingRecord],
-}
-
-/// Writes the scaling records to `path` and says so on stderr.
-fn write_scaling_json(
-    path: &Path,
-    device: &str,
-    options: &BenchOptions,
-    records: &[ScalingRecord],
-) -> Result<()> {
-    let out = ScalingJson {
-        device,
-        lp_num_threads: std::env::var("LP_NUM_THREADS").ok(),
-        mesa_shader_cache_disable: std::env::var("MESA_SHADER_CACHE_DISABLE").ok(),
-        frames: options.frames.max(1),
-        warmup: options.warmup,
-        records: [],
-        scaling: records,
-    };
-    let text = serde_json::to_string_pretty(&out).map_err(|e| io_error(path, e))?;
-    std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))?;
-    eprintln!("wrote {}", path.display());
-    Ok(())
-}
-
 /// Draws the scaling records as a PNG: frame time against triangles (left) and against pixels
 /// (right), both axes logarithmic, a line per backend; refused runs are left out.
 pub fn plot_scaling(records: &[ScalingRecord], path: &Path) -> Result<()> {
@@ -508,8 +466,6 @@ pub fn plot_scaling(records: &[ScalingRecord], path: &Path) -> Result<()> {
 /// [`plot_scaling`], with the labels and the mesh when `text` (a font is registered).
 fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()> {
     use plotters::prelude::*;
-    let (w, h) = (1400u32, 560u32);
-    let mut buf = vec![255u8; (w * h * 3) as usize];
     let err = |e: String| io_error(path, format!("drawing the plot: {e}"));
     let colour = |backend: &str| {
         if backend == "gpu" {
@@ -534,8 +490,7 @@ fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()
     if records.iter().all(|r| r.ms_median.is_none()) {
         return Err(io_error(path, "no scaling runs with times to plot"));
     }
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+    draw_png(path, (1400, 560), |root| {
         let areas = root.split_evenly((1, 2));
         for (area, (series, x, title)) in areas.iter().zip(panels) {
             let all: Vec<(f64, f64)> = ["gpu", "native"]
@@ -634,21 +589,11 @@ fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()
                     ))
                     .map_err(|e| err(e.to_string()))?;
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperLeft)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
+                legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(err)?;
             }
         }
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    let image = image::RgbImage::from_raw(w, h, buf)
-        .ok_or_else(|| io_error(path, "plot buffer of the wrong size"))?;
-    image.save(path).map_err(|e| io_error(path, e))
+        Ok(())
+    })
 }
 
 /// Ticks of a logarithmic axis from `lo` to `hi`: 1, 2 and 5 times the powers of ten between.

@@ -433,27 +433,19 @@ impl NativeRenderer {
     fn update_descriptors(&mut self) {
         let b = &self.buffers;
         let slots = [
-            (
-                NATIVE_BIND_FRAME,
-                &b.frame,
-                vk::DescriptorType::UNIFORM_BUFFER,
-            ),
-            (
-                NATIVE_BIND_OBJECTS,
-                &b.objects,
-                vk::DescriptorType::STORAGE_BUFFER,
-            ),
-            (
-                NATIVE_BIND_MATERIALS,
-                &b.materials,
-                vk::DescriptorType::STORAGE_BUFFER,
-            ),
-            (
-                NATIVE_BIND_LIGHTS,
-                &b.lights,
-                vk::DescriptorType::STORAGE_BUFFER,
-            ),
-        ];
+            (NATIVE_BIND_FRAME, &b.frame),
+            (NATIVE_BIND_OBJECTS, &b.objects),
+            (NATIVE_BIND_MATERIALS, &b.materials),
+            (NATIVE_BIND_LIGHTS, &b.lights),
+        ]
+        .map(|(binding, buffer)| {
+            let ty = if binding == NATIVE_BIND_FRAME {
+                vk::DescriptorType::UNIFORM_BUFFER
+            } else {
+                vk::DescriptorType::STORAGE_BUFFER
+            };
+            (binding, buffer, ty)
+        });
         let infos: Vec<_> = slots
             .iter()
             .map(|(_, buf, _)| {
