@@ -214,6 +214,25 @@ impl Frame {
             .count()
     }
 
+    /// Pixels covered in one frame and not in the other.
+    ///
+    /// ```
+    /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
+    /// let mut b = a.clone();
+    /// assert_eq!(a.coverage_differences(&b), 0);
+    /// b.triangle.fill(fiatlux::NO_TRIANGLE);
+    /// assert_eq!(a.coverage_differences(&b), a.covered_pixels());
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn coverage_differences(&self, other: &Frame) -> usize {
+        let covered = |t: &u32| *t != crate::NO_TRIANGLE;
+        self.triangle
+            .iter()
+            .zip(&other.triangle)
+            .filter(|(a, b)| covered(a) != covered(b))
+            .count()
+    }
+
     /// Pixels where some channel (alpha included) differs from `other`'s by more than
     /// `steps` / 255; 0 counts every change.
     ///
@@ -233,7 +252,8 @@ impl Frame {
             .count()
     }
 
-    /// Pixels whose colour or visible triangle differs from `other`'s.
+    /// Pixels whose colour or visible triangle differs from `other`'s; frames of different
+    /// sizes differ at every pixel of the larger.
     ///
     /// ```
     /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
@@ -245,6 +265,11 @@ impl Frame {
     /// # Ok::<(), fiatlux::Error>(())
     /// ```
     pub fn differing_pixels(&self, other: &Frame) -> usize {
+        if self.color.dimensions() != other.color.dimensions()
+            || self.triangle.len() != other.triangle.len()
+        {
+            return self.triangle.len().max(other.triangle.len()).max(1);
+        }
         self.color
             .pixels()
             .zip(other.color.pixels())

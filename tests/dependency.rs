@@ -29,6 +29,22 @@ fn readme_example(readme: &str) -> String {
     )
 }
 
+/// Runs the outer build's cargo with `args` in the scratch crate `dir`, building into `target`.
+/// Nothing of the outer build may leak in: no features, flags or configuration of its cargo.
+fn scratch_cargo(dir: &Path, target: &Path, args: &[&str]) -> std::process::Output {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(dir).args(args);
+    for (k, _) in std::env::vars_os() {
+        let k = k.to_string_lossy();
+        if (k.starts_with("CARGO_") && k != "CARGO_HOME") || k == "RUSTFLAGS" {
+            cmd.env_remove(k.as_ref());
+        }
+    }
+    cmd.env("CARGO_TARGET_DIR", target);
+    cmd.output().expect("cargo runs")
+}
+
 #[test]
 fn a_crate_outside_the_repository_builds_and_runs_the_readme_example() {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -54,20 +70,7 @@ fn a_crate_outside_the_repository_builds_and_runs_the_readme_example() {
     std::fs::copy(repo.join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
 
     let target: PathBuf = repo.join("target").join("dependent");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(&dir)
-        .args(["run", "--quiet", "--offline"])
-        .env("CARGO_TARGET_DIR", &target);
-    // Nothing of this build may leak in: no features, flags or configuration of the outer cargo.
-    for (k, _) in std::env::vars_os() {
-        let k = k.to_string_lossy();
-        if (k.starts_with("CARGO_") && k != "CARGO_HOME") || k == "RUSTFLAGS" {
-            cmd.env_remove(k.as_ref());
-        }
-    }
-    cmd.env("CARGO_TARGET_DIR", &target);
-    let out = cmd.output().expect("cargo runs");
+    let out = scratch_cargo(&dir, &target, &["run", "--quiet", "--offline"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),
@@ -75,19 +78,18 @@ fn a_crate_outside_the_repository_builds_and_runs_the_readme_example() {
         out.status
     );
     // No shader compiler may be involved: shaderc is not in the dependency graph at all.
-    let tree = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .current_dir(&dir)
-        .args([
+    let tree = scratch_cargo(
+        &dir,
+        &target,
+        &[
             "tree",
             "--offline",
             "-e",
             "normal,build",
             "--prefix",
             "none",
-        ])
-        .env("CARGO_TARGET_DIR", &target)
-        .output()
-        .expect("cargo tree runs");
+        ],
+    );
     let tree = String::from_utf8_lossy(&tree.stdout);
     assert!(tree.contains("fiatlux"), "cargo tree:\n{tree}");
     assert!(

@@ -47,21 +47,28 @@ fn a_mesh_beyond_two_bindings_matches_the_reference() {
         240,
         Bounds::USUAL,
     );
+    assert!(renderer.last_frame_addressed(), "the large scene ran bound");
     let bytes = both.got.stats.device_bytes;
     assert!(
         bytes > 2 * binding,
         "{bytes} bytes of buffers: the scene should not fit two bindings"
     );
     assert!(both.got.covered_pixels() > 20_000);
-    // The same renderer goes back to the bound variant for a small scene.
+    // The same renderer goes back to the bound variant for a small scene: buffers kept from the
+    // large one that exceed a binding are replaced by ones that fit, not reused.
     let small = fiatlux::scene::Scene::default_scene();
-    check_with(
+    let after = check_with(
         &mut renderer,
         "after_a_large_scene",
         &small,
         160,
         90,
         Bounds::USUAL,
+    );
+    assert!(
+        !renderer.last_frame_addressed(),
+        "a small scene ran the addressed variant ({} bytes of buffers kept)",
+        after.got.stats.device_bytes
     );
 }
 

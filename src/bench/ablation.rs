@@ -86,22 +86,6 @@ pub fn ablation_configs() -> Vec<(&'static str, Skips)> {
     configs
 }
 
-/// Pixels whose colour or triangle id differs between two frames of the same size.
-fn differing_px(a: &Frame, b: &Frame) -> u64 {
-    if a.color.as_raw() == b.color.as_raw() && a.triangle == b.triangle {
-        return 0;
-    }
-    if a.color.dimensions() != b.color.dimensions() || a.triangle.len() != b.triangle.len() {
-        return a.triangle.len().max(b.triangle.len()).max(1) as u64;
-    }
-    a.color
-        .pixels()
-        .zip(b.color.pixels())
-        .zip(a.triangle.iter().zip(&b.triangle))
-        .filter(|((p, q), (s, t))| p != q || s != t)
-        .count() as u64
-}
-
 /// Runs the ablation of one scene with `gpu`: every configuration of [`ablation_configs`] in
 /// turn, each with `warmup` (at least one) untimed frames and then `frames` (at least one)
 /// timed ones, and returns one record per configuration.  Every frame is compared with the
@@ -171,7 +155,7 @@ fn ablate_with(
                 }
                 bar.tick();
                 match &baseline {
-                    Some(b) => worst[c] = worst[c].max(differing_px(b, &frame)),
+                    Some(b) => worst[c] = worst[c].max(b.differing_pixels(&frame) as u64),
                     None => baseline = Some(frame),
                 }
             }
@@ -193,7 +177,7 @@ fn ablate_with(
                     gpu_ms[c].push(s.total());
                     stages[c].push(s.clone());
                 }
-                worst[c] = worst[c].max(differing_px(&baseline, &frame));
+                worst[c] = worst[c].max(baseline.differing_pixels(&frame) as u64);
                 last[c] = Some(frame);
             }
         }
@@ -513,8 +497,13 @@ mod tests {
             f.color.put_pixel(0, 0, image::Rgba([red, 0, 0, 255]));
             f
         };
-        assert_eq!(differing_px(&frame(1, 0), &frame(1, 0)), 0);
-        assert_eq!(differing_px(&frame(1, 0), &frame(2, 0)), 1);
-        assert_eq!(differing_px(&frame(1, 0), &frame(2, 9)), 2);
+        assert_eq!(frame(1, 0).differing_pixels(&frame(1, 0)), 0);
+        assert_eq!(frame(1, 0).differing_pixels(&frame(2, 0)), 1);
+        assert_eq!(frame(1, 0).differing_pixels(&frame(2, 9)), 2);
+        let mut wider = frame(1, 0);
+        wider.color = image::RgbaImage::new(3, 1);
+        wider.triangle.push(NO_TRIANGLE);
+        wider.depth.push(f32::INFINITY);
+        assert_eq!(frame(1, 0).differing_pixels(&wider), 3);
     }
 }

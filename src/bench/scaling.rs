@@ -142,14 +142,7 @@ impl Run {
             Ok(stats) => {
                 if timed {
                     self.wall.push(wall);
-                    self.ms.push(
-                        stats
-                            .stage_ms
-                            .as_ref()
-                            .map(StageTimes::total)
-                            .or(stats.gpu_ms)
-                            .unwrap_or(wall),
-                    );
+                    self.ms.push(stats.gpu_ms.unwrap_or(wall));
                     if let Some(s) = &stats.stage_ms {
                         self.stages.push(s.clone());
                     }

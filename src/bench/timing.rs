@@ -3,7 +3,6 @@
 
 use super::records::{stage_medians, ErrorFigures, Record};
 use super::{BenchBackend, BenchOptions, Summary};
-use crate::abi::NO_TRIANGLE;
 use crate::compare;
 use crate::gpu::native::NativeRenderer;
 use crate::gpu::{Context, GpuRenderer};
@@ -127,17 +126,12 @@ pub(super) fn time_gpu_native(
             let t = Instant::now();
             let frame = g.render(scene, w, h)?;
             let wall = ms_since(t);
-            let stages = frame.stats.stage_ms.clone();
+            let (gpu_ms, stages) = (frame.stats.gpu_ms, frame.stats.stage_ms.clone());
             let entry = keep(&mut gpu_t, frame);
             if timed {
                 entry.wall.push(wall);
-                match stages {
-                    Some(s) => {
-                        entry.ms.push(s.total());
-                        entry.stages.push(s);
-                    }
-                    None => entry.ms.push(wall),
-                }
+                entry.ms.push(gpu_ms.unwrap_or(wall));
+                entry.stages.extend(stages);
             }
         }
         // The baseline draws no wireframe: such scenes are timed on the compute path only.
@@ -155,24 +149,6 @@ pub(super) fn time_gpu_native(
         bar.tick();
     }
     Ok((gpu_t, native_t))
-}
-
-/// Pixels covered in one frame and not in the other.
-fn coverage_diff(a: &Frame, b: &Frame) -> u64 {
-    a.triangle
-        .iter()
-        .zip(&b.triangle)
-        .filter(|(x, y)| (**x == NO_TRIANGLE) != (**y == NO_TRIANGLE))
-        .count() as u64
-}
-
-/// Pixels whose visible triangle differs.
-fn triangle_diff(a: &Frame, b: &Frame) -> u64 {
-    a.triangle
-        .iter()
-        .zip(&b.triangle)
-        .filter(|(x, y)| x != y)
-        .count() as u64
 }
 
 /// Benchmarks one scene with every wanted backend.
@@ -252,8 +228,12 @@ pub(super) fn bench_scene(
             shading: "phong".into(),
             compile_ms: r.native.as_ref().map(|n| n.1),
             error: Some(ErrorFigures::from(&a)),
-            native_coverage_diff_px: gpu_t.as_ref().map(|g| coverage_diff(&t.frame, &g.frame)),
-            native_triangle_diff_px: gpu_t.as_ref().map(|g| triangle_diff(&t.frame, &g.frame)),
+            native_coverage_diff_px: gpu_t
+                .as_ref()
+                .map(|g| t.frame.coverage_differences(&g.frame) as u64),
+            native_triangle_diff_px: gpu_t
+                .as_ref()
+                .map(|g| t.frame.differing_ids(&g.frame) as u64),
             ..timed("native", &t.ms, summary(&t.wall).median)
         });
     }

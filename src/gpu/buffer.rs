@@ -15,6 +15,8 @@ pub struct Buffer {
     /// Size in bytes.
     pub size: u64,
     name: &'static str,
+    /// The device address, for buffers created with `SHADER_DEVICE_ADDRESS` usage.
+    address: Option<u64>,
 }
 
 impl Buffer {
@@ -44,13 +46,25 @@ impl Buffer {
             unsafe { device.bind_buffer_memory(raw, m, o) }
         });
         match memory {
-            Ok(memory) => Ok(Buffer {
-                ctx: ctx.clone(),
-                raw,
-                memory,
-                size,
-                name,
-            }),
+            Ok(memory) => {
+                let address = usage
+                    .contains(vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS)
+                    .then(|| {
+                        let info = vk::BufferDeviceAddressInfo::default().buffer(raw);
+                        // SAFETY: the buffer is alive and bound to memory allocated with the
+                        // device-address flag (the allocator is created with
+                        // buffer_device_address).
+                        unsafe { device.get_buffer_device_address(&info) }
+                    });
+                Ok(Buffer {
+                    ctx: ctx.clone(),
+                    raw,
+                    memory,
+                    size,
+                    name,
+                    address,
+                })
+            }
             Err(e) => {
                 // SAFETY: the buffer has no memory bound and is not in use.
                 unsafe { device.destroy_buffer(raw, None) };
@@ -59,13 +73,10 @@ impl Buffer {
         }
     }
 
-    /// The buffer's device address, for shaders that reach it through a buffer reference.
-    /// The buffer must have been created with `SHADER_DEVICE_ADDRESS` usage.
-    pub fn address(&self) -> u64 {
-        let info = vk::BufferDeviceAddressInfo::default().buffer(self.raw);
-        // SAFETY: the buffer is alive and bound to memory allocated with the device-address
-        // flag (the allocator is created with buffer_device_address).
-        unsafe { self.ctx.device.get_buffer_device_address(&info) }
+    /// The buffer's device address, for shaders that reach it through a buffer reference;
+    /// `None` unless it was created with `SHADER_DEVICE_ADDRESS` usage.
+    pub fn address(&self) -> Option<u64> {
+        self.address
     }
 
     fn mapped(&mut self) -> Result<&mut [u8]> {

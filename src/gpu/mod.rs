@@ -70,6 +70,8 @@ pub struct GpuRenderer {
     allocations: u64,
     /// Device memory a frame may use, if lower than the device's (for tests).
     memory_budget: Option<u64>,
+    /// Whether the last frame ran the addressed variant of the pipelines.
+    last_addressed: bool,
     /// A buffer was replaced since the descriptor set of the bound [0] or addressed [1]
     /// variant was last written.
     descriptors_dirty: [bool; 2],
@@ -97,6 +99,7 @@ impl GpuRenderer {
             geometry: None,
             allocations: 0,
             memory_budget: None,
+            last_addressed: false,
             descriptors_dirty: [true; 2],
         })
     }
@@ -136,6 +139,13 @@ impl GpuRenderer {
     #[doc(hidden)]
     pub fn set_memory_budget(&mut self, bytes: Option<u64>) {
         self.memory_budget = bytes;
+    }
+
+    /// Whether the last frame reached the scene's large buffers by device address (some buffer
+    /// exceeded one binding) rather than through bindings.
+    #[doc(hidden)]
+    pub fn last_frame_addressed(&self) -> bool {
+        self.last_addressed
     }
 
     /// Device buffers this renderer has created so far.  A frame like the previous one (same
@@ -330,8 +340,15 @@ impl GpuRenderer {
                  bytes; reduce the triangle count or the resolution"
             )));
         }
+        // A buffer is kept while it is large enough, unless it exceeds one binding where the
+        // frame needs no more than one: then it would put the frame on the addressed variant
+        // (slower on lavapipe) only because an earlier scene was larger.
+        let range = self.ctx.info.max_storage_buffer_range;
         let slot = &mut self.buffers[binding as usize];
-        if slot.as_ref().is_some_and(|b| b.size >= size) {
+        if slot
+            .as_ref()
+            .is_some_and(|b| b.size >= size && (b.size <= range || size > range))
+        {
             return Ok(());
         }
         let usage = if pipeline::is_uniform(binding) {
@@ -474,10 +491,10 @@ impl GpuRenderer {
             self.ensure(binding, name, size, location)?;
         }
         let addr = |b: u32| {
-            self.buffers[b as usize]
-                .as_ref()
-                .expect("ensured")
+            let buffer = self.buffers[b as usize].as_ref().expect("ensured");
+            buffer
                 .address()
+                .expect("created with SHADER_DEVICE_ADDRESS usage")
         };
         let uniforms = FrameUniforms {
             raster_capacity: caps.raster,
@@ -551,6 +568,7 @@ impl GpuRenderer {
 
     fn run_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<Counters> {
         let (u, addressed) = self.prepare_frame(d, caps)?;
+        self.last_addressed = addressed;
         let lit = self.variant(addressed).lit(d.spec)?;
         let device = &self.ctx.device;
         let rec = &self.recorder;
