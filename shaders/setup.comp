@@ -1,11 +1,12 @@
 #version 450
 // setup stage: one invocation per input triangle.
-// Consumes: indices, clip[] (from vertex), vertices[].object and objects[] (culling mode and
-// material); for flat materials world[] (from vertex), materials and lights.
+// Consumes: indices (stored once per mesh), clip[] (from vertex), the segment's object (see
+// StagePush) and objects[] (culling mode and material); for flat materials world[] (from
+// vertex), materials and lights.
 // With a wireframe, edges[] (polygon-edge bits) too.
 // Produces: raster[] (snapped, oriented fan triangles, appended at counters.raster_count) and
-// interp[t] (perspective-correct interpolation and depth planes of input triangle t, and the
-// colour of a flat-shaded triangle).
+// interp[t - push.triangle_base] (perspective-correct interpolation and depth planes of input
+// triangle t, its vertices' chunk slots, and the colour of a flat-shaded triangle).
 // Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
 // value decides coverage.
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -70,11 +71,12 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, i
     return flags == 0u ? bb : culled;
 }
 
-// Interpolation planes of input triangle t: depth z/w and b_i/w are affine in screen space, so
+// Interpolation planes of input triangle t (stored as triangle s, vertices in chunk slots
+// `slot`), written to interp[t - push.triangle_base]: depth z/w and b_i/w are affine in screen space, so
 // they are fitted through three points of the (clipped) triangle, in pixels relative to the
 // first (well conditioned even for tiny triangles, unlike inverting the 3x3 matrix of clip
 // positions in f32).  (pa, ba) is a clip position and its barycentrics in the input triangle.
-void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back,
+void write_interp(uint t, uint s, uvec3 slot, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, ivec4 box, bool back,
                   uint material) {
     vec2 half_size = 0.5 * vec2(frame.width, frame.height);
     // Relative to the centre of the drawn pixels, to keep f32 cancellation small; the planes
@@ -105,9 +107,13 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     vec4 ddx = ((fb - fa) * e2.y - (fc - fa) * e1.y) * inv_area;
     vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
     vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
+    t -= push.triangle_base;
     interp[t].origin = vec4(o, 0.0, 0.0);
     interp[t].material = material;
-    uint edge_bits = HAS_WIRE && frame.wire_mode != WIRE_OFF ? edges[t] << INTERP_EDGE_SHIFT : 0u;
+    interp[t].v0 = slot.x;
+    interp[t].v1 = slot.y;
+    interp[t].v2 = slot.z;
+    uint edge_bits = HAS_WIRE && frame.wire_mode != WIRE_OFF ? edges[s] << INTERP_EDGE_SHIFT : 0u;
     interp[t].flags = (back ? INTERP_BACK : 0u) | edge_bits;
     interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
     interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
@@ -117,8 +123,7 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     if (HAS_FLAT && m.mode.x == SHADING_FLAT) {
         // One colour per triangle, evaluated here once instead of at every pixel: the equation
         // at the centroid with the face normal (counter-clockwise front; negated for back faces).
-        uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
-        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        vec3 p0 = world[slot.x].position.xyz, p1 = world[slot.y].position.xyz, p2 = world[slot.z].position.xyz;
         vec3 N = cross(p1 - p0, p2 - p0);
         float len = length(N);
         vec3 n = len > 0.0 ? (back ? -N : N) / len : vec3(0.0);
@@ -126,16 +131,21 @@ void write_interp(uint t, vec4 pa, vec3 ba, vec4 pb, vec3 bb, vec4 pc, vec3 bc, 
     }
 }
 
-// Sets up input triangle t and returns its OUTCOME_*; `clipped` tells whether it needed
-// clipping.
-uint setup_triangle(uint t, out bool clipped) {
+// Sets up input triangle t, stored as triangle s, and returns its OUTCOME_*; `clipped` tells
+// whether it needed clipping.
+uint setup_triangle(uint t, uint s, out bool clipped) {
     clipped = false;
-    uint i0 = indices[3u * t];
-    uint i1 = indices[3u * t + 1u];
-    uint i2 = indices[3u * t + 2u];
-    vec4 c0 = clip[i0];
-    vec4 c1 = clip[i1];
-    vec4 c2 = clip[i2];
+    uint i0 = indices[3u * s];
+    uint i1 = indices[3u * s + 1u];
+    uint i2 = indices[3u * s + 2u];
+    // Stored vertex index -> the chunk slot where the vertex stage put this instance's copy.
+    // Indices from push.vertex_split on lie beyond a seam, in the segment's second range.
+    uvec3 i = uvec3(i0, i1, i2);
+    ivec3 delta = mix(ivec3(push.vertex_delta), ivec3(push.vertex_delta_high), greaterThanEqual(i, uvec3(push.vertex_split)));
+    uvec3 slot = uvec3(ivec3(i) + delta);
+    vec4 c0 = clip[slot.x];
+    vec4 c1 = clip[slot.y];
+    vec4 c2 = clip[slot.z];
     if (any(isnan(c0)) || any(isnan(c1)) || any(isnan(c2)) ||
         any(isinf(c0)) || any(isinf(c1)) || any(isinf(c2))) return OUTCOME_DEGENERATE;
     // Off the view frustum's sides entirely: nothing to draw (skips clipping work).
@@ -144,7 +154,7 @@ uint setup_triangle(uint t, out bool clipped) {
         (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w))) {
         return OUTCOME_FRUSTUM;
     }
-    uint object = vertices[i0].object;
+    uint object = push.object == OBJECT_OF_VERTEX ? vertices[i0].object : push.object;
     bool cull_back = (objects[object].flags & OBJECT_CULL_BACK) != 0u;
     uint material = objects[object].material;
 
@@ -160,7 +170,7 @@ uint setup_triangle(uint t, out bool clipped) {
         // The common case: nothing to clip, one raster triangle, no polygon arrays.
         ivec4 box = emit(t, snap(c0), snap(c1), snap(c2), cull_back, back, reason);
         if (box.x > box.z) return reason;
-        write_interp(t, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back, material);
+        write_interp(t, s, slot, c0, vec3(1, 0, 0), c1, vec3(0, 1, 0), c2, vec3(0, 0, 1), box, back, material);
         return OUTCOME_DRAWN;
     }
     clipped = true;
@@ -225,7 +235,7 @@ uint setup_triangle(uint t, out bool clipped) {
         if (area > best_area) { best_area = area; best = k; }
     }
     if (box.x > box.z) return reason;  // nothing drawn: shade never reads interp[t]
-    write_interp(t, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back, material);
+    write_interp(t, s, slot, poly[0], bary[0], poly[best - 1u], bary[best - 1u], poly[best], bary[best], box, back, material);
     return OUTCOME_DRAWN;
 }
 
@@ -245,9 +255,10 @@ void count(uint value, uint which) {
 void main() {
     load_addresses();
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
-    uint t = push.first + k;  // triangles of one run of objects the host did not cull
+    // A segment of the scene (see StagePush): triangle id push.first + k, stored at
+    // push.source + k.
     bool clipped = false;
-    uint outcome = k < push.count ? setup_triangle(t, clipped) : OUTCOME_NONE;
+    uint outcome = k < push.count ? setup_triangle(push.first + k, push.source + k, clipped) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
     count(outcome == OUTCOME_BACKFACE ? 1u : 0u, OUTCOME_BACKFACE);
     count(outcome == OUTCOME_FRUSTUM ? 1u : 0u, OUTCOME_FRUSTUM);

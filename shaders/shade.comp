@@ -2,7 +2,7 @@
 // shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
-// (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
+// (from vertex), materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
 // The material's model picks where the equation (lighting.glsl) is evaluated; a wireframe is
 // blended over the result (or over the background) near the triangle's polygon edges.
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -21,8 +21,10 @@ void main() {
     // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     px.y += frame.band_y0;
+    // Covered by a triangle of this chunk: ids [push.first, push.first + push.count) (all of
+    // the frame's triangles when it is one chunk; the background's NO_TRIANGLE never is).
     bool covered = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows &&
-        uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) != NO_TRIANGLE;
+        uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) - push.first < push.count;
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
@@ -32,7 +34,7 @@ void main() {
 // Shades the covered pixel px.
 void shade_pixel(uvec2 px) {
     uint idx = (px.y - frame.band_y0) * frame.width + px.x;
-    uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
+    uint t = uint(depth_id[idx] & 0xFFFFFFFFul) - push.first;  // the chunk's interp[] slot
     // Members are read one by one, only those used: on lavapipe every load is paid per lane,
     // and they, not the arithmetic, dominate this stage.
     vec3 d = vec3(vec2(px) + 0.5 - interp[t].origin.xy, 1.0);
@@ -46,7 +48,7 @@ void shade_pixel(uvec2 px) {
 }
 
 // Weight of the wireframe colour at a pixel where the planes of triangle t have the values l
-// (b_i / w).  The edge opposite vertex j is the line l_j = 0, and l_j is affine in
+// (b_i / w); t is its interp[] slot.  The edge opposite vertex j is the line l_j = 0, and l_j is affine in
 // screen space, so |l_j| / |grad l_j| is the pixel centre's distance to it in pixels, exactly
 // the distance to the projected input edge, however the triangle was clipped.
 float wire_weight(uint t, vec3 l, uint flags) {
@@ -60,9 +62,9 @@ float wire_weight(uint t, vec3 l, uint flags) {
     return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
 }
 
-// The lit colour of triangle t at perspective-correct barycentrics b.
+// The lit colour of the triangle in interp[t] at perspective-correct barycentrics b.
 vec3 shade_surface(uint t, vec3 b, uint flags) {
-    uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
+    uint i0 = interp[t].v0, i1 = interp[t].v1, i2 = interp[t].v2;  // chunk slots in world[]
     uint mi = interp[t].material;
     // With one shading model in the scene the model is a constant and the others fold away.
     const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;

@@ -1,6 +1,6 @@
 #version 450
 // vertex stage.
-// Consumes: vertices (object space), objects (matrices).
+// Consumes: vertices (object space, stored once per mesh), objects (matrices).
 // Produces: clip[] (clip-space position per vertex, for setup) and world[] (world-space position
 // and normal per vertex, for shade; for Gouraud materials also the vertex's colour, both sides).
 #include "common.glsl"
@@ -11,9 +11,12 @@ void main() {
     load_addresses();
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (k >= push.count) return;
-    uint i = push.first + k;  // vertices of one run of objects the host did not cull
-    VertexIn v = vertices[i];
-    mat4 m = objects[v.object].mvp;
+    // A segment of the scene (see StagePush): stored vertex push.source + k goes to the
+    // chunk's slot push.first + k, transformed by the segment's object.
+    uint i = push.first + k;
+    VertexIn v = vertices[push.source + k];
+    uint object = push.object == OBJECT_OF_VERTEX ? v.object : push.object;
+    mat4 m = objects[object].mvp;
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
     // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
     // coverage, decided by these values alone, matches exactly.
@@ -24,12 +27,12 @@ void main() {
     clip[i] = vec4(cx, cy, cz, cw);
 
     // Members one by one: each load costs per lane on lavapipe, and the mvp is already read.
-    vec4 wp = objects[v.object].model * vec4(v.px, v.py, v.pz, 1.0);
-    mat3 nm = mat3(objects[v.object].normal0.xyz, objects[v.object].normal1.xyz, objects[v.object].normal2.xyz);
+    vec4 wp = objects[object].model * vec4(v.px, v.py, v.pz, 1.0);
+    mat3 nm = mat3(objects[object].normal0.xyz, objects[object].normal1.xyz, objects[object].normal2.xyz);
     vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
     world[i].position = vec4(wp.xyz, 1.0);
     world[i].normal = vec4(wn, 0.0);
-    uint material = objects[v.object].material;
+    uint material = objects[object].material;
     if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.

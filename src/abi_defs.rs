@@ -45,6 +45,9 @@ macro_rules! with_abi {
                 MAX_GROUPS_X: u32 = 65535;
                 /// Triangle id of a pixel that no triangle covers.
                 NO_TRIANGLE: u32 = 0xFFFFFFFF;
+                /// StagePush.object of a dispatch over a run of objects: each vertex names
+                /// its object (VertexIn.object) instead.
+                OBJECT_OF_VERTEX: u32 = 0xFFFFFFFF;
                 /// Vertices of a triangle clipped by the near, far and four guard planes.
                 MAX_CLIP_VERTS: u32 = 9;
                 /// Most lights a scene may hold: bounds the shade loop.
@@ -288,17 +291,43 @@ macro_rules! with_abi {
                     /// binning -> fill: small raster triangles (uint).
                     addr_small: uint64_t,
                 }
-                /// The push constant of every compute stage (StagePush in GLSL).
+                /// The push constant of every compute stage (StagePush in GLSL).  Vertex and
+                /// setup run over segments: a run of objects, one instance of a shared mesh, or
+                /// the part of an object that falls in one chunk of a streamed frame.  Stored
+                /// geometry (vertices, indices, edges) is read at `source`; the per-frame
+                /// buffers (clip, world, interp) hold the chunk only, indexed from 0.
                 struct StagePush {
                     /// The pass of a multi-pass shader: INDIRECT_*, BINNING_*, FILL_*.
                     mode: uint,
-                    /// vertex and setup: the first input vertex or triangle of the run of
-                    /// objects dispatched (runs skip objects culled whole).
+                    /// vertex: the chunk's slot of the segment's first vertex (clip[], world[]).
+                    /// setup: the id of the segment's first triangle (its number in the scene).
+                    /// shade: the id of the chunk's first triangle.
                     first: uint,
-                    /// vertex and setup: the number of vertices or triangles in the run.
+                    /// vertex and setup: the number of vertices or triangles in the segment.
+                    /// shade: the number of triangle ids in the chunk (pixels won by others are
+                    /// left alone).
                     count: uint,
+                    /// vertex and setup: the stored vertex or triangle the segment starts at.
+                    source: uint,
+                    /// vertex and setup: the object (ObjectGpu) of the segment, or
+                    /// OBJECT_OF_VERTEX.
+                    object: uint,
+                    /// setup: added to a stored vertex index to give the vertex's chunk slot.
+                    vertex_delta: int,
+                    /// setup and fill: the id of the chunk's first triangle; interp[] holds
+                    /// triangle id - triangle_base.
+                    triangle_base: uint,
+                    /// setup: stored vertex indices from this one on (the far side of a seam)
+                    /// take vertex_delta_high instead; 0xFFFFFFFF: none.
+                    vertex_split: uint,
+                    /// setup: the delta of the vertices from vertex_split on.
+                    vertex_delta_high: int,
                     /// Unused.
-                    pad: uint,
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
+                    /// Unused.
+                    pad2: uint,
                 }
                 /// The push constant of the native pipeline's shaders (one draw per object).
                 struct NativePush {
@@ -438,10 +467,18 @@ macro_rules! with_abi {
                     material: uint,
                     /// INTERP_* flags.
                     flags: uint,
+                    /// Chunk slot (world[]) of vertex 0 of the input triangle.
+                    v0: uint,
+                    /// Chunk slot of vertex 1.
+                    v1: uint,
+                    /// Chunk slot of vertex 2.
+                    v2: uint,
                     /// Unused.
                     pad0: uint,
                     /// Unused.
                     pad1: uint,
+                    /// Unused.
+                    pad2: uint,
                 }
                 /// Counters written by the GPU stages and read back by the host.
                 struct Counters {

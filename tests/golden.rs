@@ -114,7 +114,7 @@ fn gouraud_against_phong_on_a_coarse_sphere() {
     for shading in [Shading::Gouraud, Shading::Phong] {
         let mut s = lecture("specular");
         s.objects.truncate(1);
-        s.objects[0].mesh = fiatlux::scene::procedural::uv_sphere(0.9, 10, 6);
+        s.objects[0].mesh = fiatlux::scene::procedural::uv_sphere(0.9, 10, 6).into();
         for m in &mut s.materials {
             m.shading = shading;
             m.shininess = 80.0;

@@ -1,12 +1,15 @@
 //! Scenes larger than one storage-buffer binding: their buffers are reached by device address
 //! (the addressed variant of the pipelines), and the frame must still match the CPU reference.
-//! Scenes that cannot fit the device's memory are refused before any allocation.
+//! Scenes whose per-frame data does not fit the device's memory stream through in chunks;
+//! instances of one mesh store it once.  Scenes that cannot fit the device's memory even so are
+//! refused before any allocation.
 
 mod common;
 
 use common::{check_with, gpu, lit, Bounds};
 use fiatlux::scene::{procedural, Camera, Material, Scene};
 use glam::{Mat4, Vec3};
+use std::sync::Arc;
 
 /// A [`lit`] torus of 2 x `segments` x `sides` triangles in plastic of `colour`, tilted towards
 /// the camera.
@@ -25,7 +28,7 @@ fn torus(segments: u32, sides: u32, colour: Vec3) -> Scene {
     scene
 }
 
-/// Interpolation planes take 112 bytes per input triangle: 2.5 M triangles need 280 MB, more
+/// Interpolation planes take 128 bytes per input triangle: 2.5 M triangles need 280 MB, more
 /// than twice lavapipe's 128 MiB binding, and the clip positions, world attributes, raster
 /// triangles and small-triangle list of the 1.25 M vertices and 2.5 M triangles exceed it too.
 #[test]
@@ -34,7 +37,7 @@ fn a_mesh_beyond_two_bindings_matches_the_reference() {
     assert_eq!(scene.triangle_count(), 2_500_000);
     let mut renderer = gpu();
     let binding = renderer.device().max_storage_buffer_range;
-    let interp_bytes = scene.triangle_count() as u64 * 112;
+    let interp_bytes = scene.triangle_count() as u64 * 128;
     if interp_bytes <= 2 * binding {
         eprintln!("skipping: this device's bindings ({binding} bytes) hold the whole scene");
         return;
@@ -96,6 +99,156 @@ fn a_scene_beyond_the_memory_budget_is_refused_before_any_allocation() {
     renderer.set_memory_budget(None);
     let frame = renderer.render(&scene, 640, 360).expect("fits the device");
     assert!(frame.stats.device_bytes > 1 << 20);
+}
+
+/// Asserts that two GPU frames of one scene are the same bits: colour, depth and ids.
+fn assert_same_frame(a: &fiatlux::Frame, b: &fiatlux::Frame, what: &str) {
+    assert_eq!(a.triangle, b.triangle, "{what}: triangle ids differ");
+    let bits = |f: &fiatlux::Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(a), bits(b), "{what}: depths differ");
+    assert!(a.color == b.color, "{what}: colours differ");
+}
+
+/// A torus of 262,144 triangles (8 blocks of 32,768), an instance of it and a cube, streamed
+/// through chunks of two blocks: chunks split both tori (the last block of each closes the
+/// torus's seam, so it uses its first and last vertices), and the frame matches the reference
+/// and is bit for bit the frame rendered in one chunk.
+#[test]
+fn a_chunked_frame_whose_chunks_split_objects_matches_the_reference() {
+    let mut scene = torus(2048, 64, Vec3::new(0.8, 0.5, 0.2));
+    let mesh = scene.objects[0].mesh.clone();
+    let m = scene.add_material(Material::plastic(Vec3::new(0.2, 0.5, 0.8)));
+    scene.add_instance(&mesh, Mat4::from_translation(Vec3::new(0.9, -0.3, -0.8)), m);
+    let cube = scene.add_material(Material::matte(Vec3::new(0.3, 0.8, 0.3)));
+    scene.add_object(
+        procedural::cube(0.6),
+        Mat4::from_translation(Vec3::new(-1.0, 0.2, 0.5)),
+        cube,
+    );
+    let mut renderer = gpu();
+    renderer.set_max_chunk_triangles(Some(2 * 32_768));
+    let both = check_with(&mut renderer, "chunked", &scene, 320, 240, Bounds::USUAL);
+    let chunks = renderer.last_frame_chunks();
+    assert!(chunks >= 8, "{chunks} chunks");
+    assert!(both.got.covered_pixels() > 20_000);
+    let chunked_bytes = both.got.stats.device_bytes;
+    renderer.set_max_chunk_triangles(None);
+    let whole = renderer
+        .render(&scene, 320, 240)
+        .expect("renders in one chunk");
+    assert_eq!(renderer.last_frame_chunks(), 1);
+    assert_same_frame(&both.got, &whole, "chunked against one chunk");
+    // Counters do not depend on chunking (besides the tiles, counted per chunk).
+    let (a, b) = (&both.got.stats, &whole.stats);
+    assert_eq!(
+        (
+            a.triangles_drawn,
+            a.culled_backface,
+            a.bin_entries,
+            a.pixels_shaded
+        ),
+        (
+            b.triangles_drawn,
+            b.culled_backface,
+            b.bin_entries,
+            b.pixels_shaded
+        )
+    );
+    // A fresh renderer's chunked frame holds far fewer bytes than the whole frame's.
+    let mut fresh = gpu();
+    fresh.set_max_chunk_triangles(Some(2 * 32_768));
+    let f = fresh.render(&scene, 320, 240).expect("renders chunked");
+    assert_same_frame(&f, &whole, "fresh chunked renderer");
+    assert!(
+        f.stats.device_bytes * 2 < whole.stats.device_bytes,
+        "chunked {} bytes against {} in one chunk (first chunked frame {chunked_bytes})",
+        f.stats.device_bytes,
+        whole.stats.device_bytes
+    );
+}
+
+/// A memory budget below the whole frame's needs makes the renderer stream in chunks on its
+/// own, and the frame still matches the reference.
+#[test]
+fn a_frame_beyond_the_memory_budget_streams_through_chunks() {
+    let scene = torus(1024, 256, Vec3::new(0.6, 0.6, 0.3));
+    assert_eq!(scene.triangle_count(), 524_288);
+    let mut renderer = gpu();
+    let whole = renderer.render(&scene, 320, 240).expect("fits the device");
+    assert_eq!(renderer.last_frame_chunks(), 1);
+    let budget = whole.stats.device_bytes / 2;
+    let mut limited = gpu();
+    limited.set_memory_budget(Some(budget));
+    let both = check_with(
+        &mut limited,
+        "budget_chunks",
+        &scene,
+        320,
+        240,
+        Bounds::USUAL,
+    );
+    assert!(limited.last_frame_chunks() > 1);
+    assert!(
+        both.got.stats.device_bytes <= budget,
+        "{} bytes used, budget {budget}",
+        both.got.stats.device_bytes
+    );
+    assert_same_frame(&both.got, &whole, "budget-chunked against one chunk");
+}
+
+/// Instances: one sphere mesh placed 60 times with its own transforms and materials is stored
+/// once, matches the reference (triangle ids count every instance), and needs less device
+/// memory than the same scene with a copy of the mesh per object.
+#[test]
+fn instances_store_one_mesh_and_match_the_reference() {
+    let build = |shared: bool| {
+        let mut scene = lit(Camera {
+            eye: Vec3::new(0.0, 5.0, 9.0),
+            target: Vec3::ZERO,
+            ..Camera::default()
+        });
+        let mesh = Arc::new(procedural::uv_sphere(0.4, 96, 48));
+        for k in 0..60 {
+            let hue = k as f32 / 60.0;
+            let m = scene.add_material(Material::plastic(Vec3::new(hue, 1.0 - hue, 0.5)));
+            let at = Vec3::new((k % 10) as f32 - 4.5, 0.0, (k / 10) as f32 * 1.1 - 3.0);
+            let place = Mat4::from_translation(at) * Mat4::from_rotation_y(k as f32);
+            if shared {
+                scene.add_instance(&mesh, place, m);
+            } else {
+                scene.add_object((*mesh).clone(), place, m);
+            }
+        }
+        scene
+    };
+    let shared = build(true);
+    let mut renderer = gpu();
+    let both = check_with(&mut renderer, "instances", &shared, 480, 270, Bounds::USUAL);
+    assert!(both.got.covered_pixels() > 20_000);
+    // Every instance is drawn: ids of the last instance appear.
+    let per = shared.objects[0].mesh.triangles.len() as u32;
+    assert!(both
+        .got
+        .triangle
+        .iter()
+        .any(|&t| t != u32::MAX && t >= 59 * per));
+    let copies = build(false);
+    let mut other = gpu();
+    let c = other.render(&copies, 480, 270).expect("renders");
+    assert_same_frame(&both.got, &c, "instances against copies");
+    // Instanced and chunked at once.
+    renderer.set_max_chunk_triangles(Some(32_768));
+    let chunked = renderer.render(&shared, 480, 270).expect("renders chunked");
+    assert!(renderer.last_frame_chunks() > 1);
+    assert_same_frame(&chunked, &c, "chunked instances against copies");
+    let mut fresh = gpu();
+    let f = fresh.render(&shared, 480, 270).expect("renders");
+    assert!(
+        f.stats.device_bytes < c.stats.device_bytes,
+        "instances take {} bytes, copies {}",
+        f.stats.device_bytes,
+        c.stats.device_bytes
+    );
 }
 
 /// Six million triangles (the "done when"): about 1.7 GB of device buffers, within

@@ -8,6 +8,13 @@
 //! triangle is ever dropped.  A frame whose per-pixel buffers would exceed one storage-buffer
 //! binding is rendered in horizontal bands of whole tile rows.
 //!
+//! A mesh shared by several objects (instances) is stored on the device once.  The per-frame
+//! data of the triangles (transformed vertices, raster triangles, interpolation planes, bins)
+//! lives on the device one *chunk* at a time: a scene whose per-frame data does not fit the
+//! device's memory beside its stored geometry is streamed through in chunks, twice per frame
+//! (visibility of every chunk first, then each chunk shades the pixels it won), so that a frame
+//! needs the memory of its stored geometry and one chunk.
+//!
 //! [`native::NativeRenderer`] draws the same scene through an ordinary graphics pipeline on the
 //! same device: the benchmark's baseline and an external check of coverage.
 
@@ -35,7 +42,7 @@ use buffer::Buffer;
 use gpu_allocator::MemoryLocation;
 use pipeline::Pipelines;
 use recorder::Recorder;
-use scene_data::{Capacities, Geometry, Run, SceneData};
+use scene_data::{Capacities, Chunk, ChunkLimits, Geometry, SceneData};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -70,6 +77,10 @@ pub struct GpuRenderer {
     allocations: u64,
     /// Device memory a frame may use, if lower than the device's (for tests).
     memory_budget: Option<u64>,
+    /// Most triangles per chunk ([`GpuRenderer::set_max_chunk_triangles`]).
+    max_chunk_triangles: Option<u32>,
+    /// Chunks in the last frame.
+    last_chunks: usize,
     /// Whether the last frame ran the addressed variant of the pipelines.
     last_addressed: bool,
     /// A buffer was replaced since the descriptor set of the bound [0] or addressed [1]
@@ -99,6 +110,8 @@ impl GpuRenderer {
             geometry: None,
             allocations: 0,
             memory_budget: None,
+            max_chunk_triangles: None,
+            last_chunks: 0,
             last_addressed: false,
             descriptors_dirty: [true; 2],
         })
@@ -141,6 +154,20 @@ impl GpuRenderer {
         self.memory_budget = bytes;
     }
 
+    /// Streams frames through chunks of at most `triangles` triangles (rounded up to whole
+    /// blocks of 32768), bounding the per-frame device memory to about 220 bytes a triangle of
+    /// one chunk beside the stored geometry; `None` (the default): only when the whole frame
+    /// would not fit the device's memory.  Chunking changes no pixel; it costs vertex, setup
+    /// and binning twice.
+    pub fn set_max_chunk_triangles(&mut self, triangles: Option<u32>) {
+        self.max_chunk_triangles = triangles;
+    }
+
+    /// Chunks the last frame was streamed through (1 unless it was chunked).
+    pub fn last_frame_chunks(&self) -> usize {
+        self.last_chunks
+    }
+
     /// Whether the last frame reached the scene's large buffers by device address (some buffer
     /// exceeded one binding) rather than through bindings.
     #[doc(hidden)]
@@ -176,13 +203,33 @@ impl GpuRenderer {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         let band = self.band_height(width, height);
-        self.check_memory(scene, width, band)?;
+        let limits = self.plan_memory(scene, width, band)?;
         self.sync_geometry(scene)?;
         let geometry = self
             .geometry
             .as_ref()
             .expect("geometry uploaded by sync_geometry");
         let mut data = SceneData::new(scene, geometry, self.skips, width, height);
+        let chunks = match limits {
+            None => geometry.chunks(&data.visible, ChunkLimits::NONE),
+            Some(l) => {
+                let floor = geometry.chunk_floor();
+                let limits = ChunkLimits {
+                    triangles: l.triangles.max(floor.triangles),
+                    vertices: l.vertices.max(floor.vertices),
+                };
+                geometry.chunks(&data.visible, limits)
+            }
+        };
+        // The per-frame buffers hold the largest chunk.
+        data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
+        data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
+        let chunks = if chunks.is_empty() {
+            vec![Chunk::default()]
+        } else {
+            chunks
+        };
+        self.last_chunks = chunks.len();
         self.upload_scene(&data)?;
         let pixels = width as usize * height as usize;
         let mut out = Frame {
@@ -202,13 +249,8 @@ impl GpuRenderer {
             data.frame.band_y0 = y0;
             data.frame.band_rows = rows;
             data.frame.tiles_y = tiles_y;
-            let counters = self.render_band(&data, tiles_x * tiles_y)?;
-            self.read_band(
-                &mut out,
-                &mut rgba,
-                width as usize * rows as usize,
-                &counters,
-            )?;
+            self.render_band(&data, &chunks, tiles_x * tiles_y, &mut out.stats)?;
+            self.read_band(&mut out, &mut rgba, width as usize * rows as usize)?;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += data.culled_triangles;
             y0 += rows;
@@ -238,67 +280,148 @@ impl GpuRenderer {
         }
     }
 
-    /// Refuses, before any allocation, a scene whose buffers cannot fit the device: one buffer
-    /// larger than the largest allocation, or all of them together larger than the device's
-    /// memory (or the budget of [`GpuRenderer::set_memory_budget`]).  The buffers are those of
-    /// the first pass over a band (`width` x `rows`); a pass that needs more (bins grown after
-    /// counting) can still fail later, with [`Error::Memory`].
-    fn check_memory(&self, scene: &Scene, width: u32, rows: u32) -> Result<()> {
+    /// Plans the frame's device memory before any allocation: `None` when the whole frame
+    /// fits (one chunk), else the chunk limits that fit beside the stored geometry; refuses a
+    /// scene whose stored geometry and smallest chunk cannot fit the device's memory (or the
+    /// budget of [`GpuRenderer::set_memory_budget`]), or whose buffers exceed the device's
+    /// largest allocation.  The buffers counted are those of the first pass over a band
+    /// (`width` x `rows`); a pass that needs more (bins grown after counting) can still fail
+    /// later, with a clear allocation error.
+    fn plan_memory(&self, scene: &Scene, width: u32, rows: u32) -> Result<Option<ChunkLimits>> {
         let (v, t) = (scene.vertex_count() as u64, scene.triangle_count() as u64);
-        let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
-        let frame = FrameUniforms {
-            width,
-            band_rows: rows,
-            tiles_x,
-            tiles_y,
-            vertex_count: v.min(u32::MAX as u64) as u32,
-            triangle_count: t.min(u32::MAX as u64) as u32,
-            ..Default::default()
-        };
-        let caps = Capacities::estimate(frame.triangle_count, tiles_x * tiles_y);
-        let geometry = [
-            ("vertices", v.saturating_mul(size_of::<VertexIn>() as u64)),
-            ("indices", t.saturating_mul(12)),
-            ("polygon edges", t.saturating_mul(4)),
-        ];
-        let buffers = geometry.into_iter().chain(
-            frame_buffers(&frame, caps)
-                .into_iter()
-                .map(|(_, name, size, _)| (name, size)),
-        );
-        let mut total = 0u64;
-        let max = self.ctx.info.max_allocation;
-        for (name, size) in buffers {
-            if size > max {
-                return Err(Error::InvalidScene(format!(
-                    "buffer {name} would need {} MiB, more than the device's largest allocation \
-                     of {} MiB ({t} triangles, {v} vertices)",
-                    size >> 20,
-                    max >> 20
-                )));
+        // Each distinct mesh is stored once.
+        let mut seen = std::collections::HashSet::new();
+        let (mut sv, mut st) = (0u64, 0u64);
+        for o in &scene.objects {
+            if seen.insert(Arc::as_ptr(&o.mesh)) {
+                sv += o.mesh.positions.len() as u64;
+                st += o.mesh.triangles.len() as u64;
             }
-            total = total.saturating_add(size);
         }
+        let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
+        let per_frame = |vertices: u64, triangles: u64| {
+            let frame = FrameUniforms {
+                width,
+                band_rows: rows,
+                tiles_x,
+                tiles_y,
+                vertex_count: vertices.min(u32::MAX as u64) as u32,
+                triangle_count: triangles.min(u32::MAX as u64) as u32,
+                ..Default::default()
+            };
+            let caps = Capacities::estimate(frame.triangle_count, tiles_x * tiles_y);
+            frame_buffers(&frame, caps).map(|(_, name, size, _)| (name, size))
+        };
+        let stored = [
+            ("vertices", sv.saturating_mul(size_of::<VertexIn>() as u64)),
+            ("indices", st.saturating_mul(12)),
+            ("polygon edges", st.saturating_mul(4)),
+        ];
+        let max = self.ctx.info.max_allocation;
         let budget = self.memory_budget.unwrap_or(self.ctx.info.device_memory);
-        if total > budget {
+        let fits = |buffers: &[(&'static str, u64)]| {
+            let too_large = buffers.iter().find(|(_, size)| *size > max).copied();
+            let total = buffers.iter().fold(0u64, |a, (_, b)| a.saturating_add(*b));
+            (too_large, total)
+        };
+        let with = |vertices: u64, triangles: u64| {
+            let mut all = stored.to_vec();
+            all.extend(per_frame(vertices, triangles));
+            fits(&all)
+        };
+        if let Some((name, size)) = stored.iter().find(|(_, size)| *size > max) {
             return Err(Error::InvalidScene(format!(
-                "the scene needs about {} MiB of device memory ({t} triangles, {v} vertices, \
-                 {width}x{rows} pixels a pass), more than the {} MiB the device has",
+                "buffer {name} would need {} MiB, more than the device's largest allocation \
+                 of {} MiB ({st} triangles, {sv} vertices stored)",
+                size >> 20,
+                max >> 20
+            )));
+        }
+        let wanted = self.max_chunk_triangles.map(|c| c as u64);
+        if wanted.is_none_or(|c| c >= t) {
+            if let (None, total) = with(v, t) {
+                if total <= budget {
+                    return Ok(None);
+                }
+            }
+        }
+        // Chunks: the largest whole number of blocks that fits, within any requested maximum.
+        let block = scene_data::CHUNK_BLOCK as u64;
+        let ratio = v as f64 / t.max(1) as f64;
+        let vertices_for = |triangles: u64| (triangles as f64 * ratio * 1.25).ceil() as u64;
+        let fits_chunk = |triangles: u64| {
+            let (too_large, total) = with(vertices_for(triangles), triangles);
+            too_large.is_none() && total <= budget
+        };
+        let mut blocks = wanted.unwrap_or(t).div_ceil(block).max(1);
+        while blocks > 1 && !fits_chunk(blocks * block) {
+            blocks = (blocks * 3 / 4).min(blocks - 1);
+        }
+        if !fits_chunk(blocks * block) {
+            let (_, total) = with(vertices_for(block), block);
+            return Err(Error::InvalidScene(format!(
+                "the scene needs about {} MiB of device memory ({st} triangles and {sv} vertices \
+                 stored, {t} triangles drawn, chunks of {block} triangles, {width}x{rows} \
+                 pixels a pass), more than the {} MiB the device has",
                 total.div_ceil(1 << 20),
                 budget >> 20
             )));
         }
+        let triangles = (blocks * block).min(u32::MAX as u64) as u32;
+        Ok(Some(ChunkLimits {
+            triangles,
+            vertices: vertices_for(triangles as u64).min(u32::MAX as u64) as u32,
+        }))
+    }
+
+    /// Renders the band set in `data.frame` chunk by chunk, adding the counters and stage
+    /// times to `stats`.  One chunk: one pass.  Several: a visibility pass over every chunk,
+    /// then a pass that shades, chunk by chunk, the pixels each chunk's triangles won.
+    fn render_band(
+        &mut self,
+        data: &SceneData,
+        chunks: &[Chunk],
+        tiles: u32,
+        stats: &mut FrameStats,
+    ) -> Result<()> {
+        let passes: &[Pass] = if chunks.len() == 1 {
+            &[Pass::All]
+        } else {
+            &[Pass::Visibility, Pass::Shade]
+        };
+        for (p, &pass) in passes.iter().enumerate() {
+            for (k, chunk) in chunks.iter().enumerate() {
+                let clear = p == 0 && k == 0;
+                let counters = self.render_chunk(data, chunk, pass, clear, tiles)?;
+                add_counters(stats, &counters, pass);
+                if let Some(t) = self.stage_times() {
+                    let sum = stats.stage_ms.get_or_insert_with(StageTimes::default);
+                    for stage in Stage::ALL {
+                        sum[stage] += t[stage];
+                    }
+                    stats.gpu_ms = Some(sum.total());
+                }
+            }
+        }
         Ok(())
     }
 
-    /// Renders the band set in `data.frame`, growing the counted buffers until nothing
-    /// overflows.
-    fn render_band(&mut self, data: &SceneData, tiles: u32) -> Result<Counters> {
-        let mut caps = Capacities::estimate(data.frame.triangle_count, tiles);
+    /// Renders one chunk's pass, growing the counted buffers until nothing overflows.  A
+    /// re-run changes nothing already drawn: depth is an atomic minimum, and shade writes the
+    /// same colours again.
+    fn render_chunk(
+        &mut self,
+        data: &SceneData,
+        chunk: &Chunk,
+        pass: Pass,
+        clear: bool,
+        tiles: u32,
+    ) -> Result<Counters> {
+        let mut caps = Capacities::estimate(chunk.span, tiles);
         // Each re-run sizes a buffer from an exact count; a raster overflow hides the true bin
         // count, so up to three runs can be needed.
         for _ in 0..4 {
-            let counters = self.run_frame(data, caps)?;
+            let counters = self.run_frame(data, chunk, pass, clear, caps)?;
             let needed = Capacities {
                 raster: caps.raster.max(counters.raster_count),
                 large: caps.large.max(counters.large_count),
@@ -381,7 +504,7 @@ impl GpuRenderer {
             return Ok(());
         }
         self.geometry = None;
-        let (geometry, vertices, indices, edges) = Geometry::build(scene, cache);
+        let (geometry, vertices, indices, edges) = Geometry::build(scene);
         // Device-local buffers, filled by one copy from a staging buffer: a discrete GPU then
         // reads its geometry from its own memory, and the staging memory is freed at once.
         let parts: [&[u8]; 3] = [
@@ -566,7 +689,16 @@ impl GpuRenderer {
         }
     }
 
-    fn run_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<Counters> {
+    /// Records and runs `pass` over `chunk`; `clear` clears the depth and colour images first
+    /// (the band's first chunk).
+    fn run_frame(
+        &mut self,
+        d: &SceneData,
+        chunk: &Chunk,
+        pass: Pass,
+        clear: bool,
+        caps: Capacities,
+    ) -> Result<Counters> {
         let (u, addressed) = self.prepare_frame(d, caps)?;
         self.last_addressed = addressed;
         let lit = self.variant(addressed).lit(d.spec)?;
@@ -606,10 +738,12 @@ impl GpuRenderer {
             rec.reset_stamps();
             device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
-            // All ones: the largest (depth, id) key, i.e. "no triangle".
-            device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
-            // Shade only visits non-empty tiles: everything else is background.
-            device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
+            if clear {
+                // All ones: the largest (depth, id) key, i.e. "no triangle".
+                device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
+                // Shade only visits non-empty tiles: everything else is background.
+                device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
+            }
             barrier();
             // Timestamp 0 opens the frame; timestamp k + 1 closes stage k.
             let stamp_at = |i: u32| {
@@ -631,6 +765,15 @@ impl GpuRenderer {
                     bytemuck::bytes_of(&push),
                 );
             };
+            // Fill reads the chunk's planes and shade the chunk's pixels: both from the chunk's
+            // first triangle id.
+            let chunk_push = |mode: u32| StagePush {
+                mode,
+                first: chunk.first_triangle,
+                count: chunk.span,
+                triangle_base: chunk.first_triangle,
+                ..Default::default()
+            };
             let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
                 device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
                 device.cmd_bind_descriptor_sets(
@@ -642,10 +785,7 @@ impl GpuRenderer {
                     &[],
                 );
                 if let Some(mode) = mode {
-                    push(StagePush {
-                        mode,
-                        ..Default::default()
-                    });
+                    push(chunk_push(mode));
                 }
             };
             let dispatch_groups = |groups: u32| {
@@ -664,24 +804,42 @@ impl GpuRenderer {
                 barrier();
             };
 
-            // Vertex and setup run over the runs of objects not culled whole.
-            let ranges = |pipe: vk::Pipeline, range: fn(&Run) -> (u32, u32)| {
-                bind(pipe, None);
-                for run in &d.runs {
-                    let (first, count) = range(run);
+            // Vertex and setup run over the chunk's segments (see StagePush).
+            stamp_start();
+            bind(lit.vertex, None);
+            for seg in &chunk.segments {
+                let ranges = [
+                    (seg.vertex_slot, seg.vertex_source, seg.vertices),
+                    (seg.high_slot, seg.high_source, seg.high_vertices),
+                ];
+                for (first, source, count) in ranges.into_iter().filter(|r| r.2 > 0) {
                     push(StagePush {
                         first,
                         count,
+                        source,
+                        object: seg.object,
                         ..Default::default()
                     });
                     dispatch_items(count);
                 }
-            };
-            stamp_start();
-            ranges(lit.vertex, |r| (r.first_vertex, r.vertices));
+            }
             barrier();
             stamp(Stage::Vertex);
-            ranges(lit.setup, |r| (r.first_triangle, r.triangles));
+            bind(lit.setup, None);
+            for seg in &chunk.segments {
+                push(StagePush {
+                    first: seg.first_triangle,
+                    count: seg.triangles,
+                    source: seg.triangle_source,
+                    object: seg.object,
+                    vertex_delta: seg.vertex_delta(),
+                    vertex_split: seg.vertex_split(),
+                    vertex_delta_high: seg.high_delta(),
+                    triangle_base: chunk.first_triangle,
+                    ..Default::default()
+                });
+                dispatch_items(seg.triangles);
+            }
             barrier();
             stamp(Stage::Setup);
 
@@ -696,33 +854,44 @@ impl GpuRenderer {
             bind(p.binning_scan, None);
             device.cmd_dispatch(cmd, 1, 1, 1);
             barrier();
-            indirect(INDIRECT_FILL);
-            bind(p.binning, Some(BINNING_SCATTER));
-            device.cmd_dispatch_indirect(cmd, counters, args(0));
-            barrier();
-            bind(p.binning_large, Some(BINNING_SCATTER));
-            device.cmd_dispatch_indirect(cmd, counters, args(1));
-            barrier();
+            // The shading pass of a chunked frame needs the chunk's non-empty tiles only: its
+            // visibility is already in the depth buffer.
+            let visibility = pass != Pass::Shade;
+            if visibility {
+                indirect(INDIRECT_FILL);
+                bind(p.binning, Some(BINNING_SCATTER));
+                device.cmd_dispatch_indirect(cmd, counters, args(0));
+                barrier();
+                bind(p.binning_large, Some(BINNING_SCATTER));
+                device.cmd_dispatch_indirect(cmd, counters, args(1));
+                barrier();
+            }
             stamp(Stage::Binning);
 
-            bind(p.fill, Some(FILL_BINS));
-            device.cmd_dispatch_indirect(cmd, counters, args(2));
-            barrier();
-            if self.skips.small_triangles {
-                indirect(INDIRECT_SMALL);
-                bind(p.fill, Some(FILL_SMALL));
-                device.cmd_dispatch_indirect(cmd, counters, args(4));
+            if visibility {
+                bind(p.fill, Some(FILL_BINS));
+                device.cmd_dispatch_indirect(cmd, counters, args(2));
                 barrier();
+                if self.skips.small_triangles {
+                    indirect(INDIRECT_SMALL);
+                    bind(p.fill, Some(FILL_SMALL));
+                    device.cmd_dispatch_indirect(cmd, counters, args(4));
+                    barrier();
+                }
             }
             stamp(Stage::Fill);
 
-            if self.skips.empty_tiles {
-                indirect(INDIRECT_SHADE);
-                bind(lit.shade, None);
-                device.cmd_dispatch_indirect(cmd, counters, args(3));
-            } else {
-                bind(lit.shade, None);
-                dispatch_groups(u.tiles_x * u.tiles_y);
+            if pass != Pass::Visibility {
+                if self.skips.empty_tiles {
+                    indirect(INDIRECT_SHADE);
+                    bind(lit.shade, None);
+                    push(chunk_push(0));
+                    device.cmd_dispatch_indirect(cmd, counters, args(3));
+                } else {
+                    bind(lit.shade, None);
+                    push(chunk_push(0));
+                    dispatch_groups(u.tiles_x * u.tiles_y);
+                }
             }
             self.ctx.memory_barrier(
                 cmd,
@@ -743,16 +912,8 @@ impl GpuRenderer {
         Some(StageTimes::from_fn(|s| ms[s.index()]))
     }
 
-    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, and adds its
-    /// counters.  Counters of banded frames are sums over bands: a triangle that reaches two
-    /// bands is set up, and counted, in both.
-    fn read_band(
-        &mut self,
-        out: &mut Frame,
-        rgba: &mut Vec<u8>,
-        pixels: usize,
-        c: &Counters,
-    ) -> Result<()> {
+    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`.
+    fn read_band(&mut self, out: &mut Frame, rgba: &mut Vec<u8>, pixels: usize) -> Result<()> {
         // Decoded straight from the mapped buffers: one pass, no intermediate copies.
         for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
             let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
@@ -765,7 +926,26 @@ impl GpuRenderer {
             });
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
-        let s = &mut out.stats;
+        Ok(())
+    }
+}
+
+/// What one submission over a chunk does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pass {
+    /// Every stage: a frame in one chunk.
+    All,
+    /// Vertex, setup, binning and fill: the chunk's visibility.
+    Visibility,
+    /// Vertex, setup, binning's tile count and shade of the pixels the chunk won.
+    Shade,
+}
+
+/// Adds the counters of one pass over a chunk to `s`.  Counters of banded frames are sums
+/// over bands: a triangle that reaches two bands is set up, and counted, in both; a chunked
+/// frame counts its triangles in the visibility pass and its pixels in the shading pass.
+fn add_counters(s: &mut FrameStats, c: &Counters, pass: Pass) {
+    if pass != Pass::Shade {
         s.triangles_drawn += c.raster_count as u64;
         s.culled_backface += c.culled_backface as u64;
         s.culled_frustum += c.culled_frustum as u64;
@@ -773,16 +953,8 @@ impl GpuRenderer {
         s.clipped += c.clipped as u64;
         s.bin_entries += c.bin_total as u64;
         s.tiles_nonempty += c.tiles_nonempty as u64;
-        s.pixels_shaded += c.pixels_shaded as u64;
-        if let Some(t) = self.stage_times() {
-            let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
-            for stage in Stage::ALL {
-                sum[stage] += t[stage];
-            }
-            s.gpu_ms = Some(sum.total());
-        }
-        Ok(())
     }
+    s.pixels_shaded += c.pixels_shaded as u64;
 }
 
 /// The per-frame buffers of a frame (band) with uniforms `f` and capacities `caps`: slot,

@@ -376,7 +376,7 @@ impl NativeRenderer {
         }
         // Every object is drawn (the depth test and the rasterizer do the culling here), and
         // the geometry is uploaded each frame: the baseline is the plain graphics pipeline.
-        let (geometry, vertices, indices, _) = Geometry::build(scene, false);
+        let (geometry, vertices, indices, _) = Geometry::build(scene);
         let data = SceneData::new(scene, &geometry, Skips::NONE, width, height);
         self.upload(&data, &vertices, &indices)?;
         if self
@@ -388,7 +388,7 @@ impl NativeRenderer {
             self.target = Some(Target::new(&self.ctx, self.render_pass, width, height)?);
         }
         self.update_descriptors();
-        self.record_and_submit(scene, &data)?;
+        self.record_and_submit(scene, &geometry, &data)?;
         let gpu_ms = self.frame_ms();
         self.read_frame(scene, gpu_ms)
     }
@@ -471,7 +471,12 @@ impl NativeRenderer {
         unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
     }
 
-    fn record_and_submit(&mut self, scene: &Scene, d: &SceneData) -> Result<()> {
+    fn record_and_submit(
+        &mut self,
+        scene: &Scene,
+        geometry: &Geometry,
+        d: &SceneData,
+    ) -> Result<()> {
         let device = &self.ctx.device;
         let rec = &self.recorder;
         let cmd = rec.cmd;
@@ -602,8 +607,10 @@ impl NativeRenderer {
                         0,
                         bytemuck::bytes_of(&push),
                     );
-                    // The indices already hold each object's base vertex (SceneData).
-                    device.cmd_draw_indexed(cmd, 3 * count, 1, 3 * first_triangle, 0, 0);
+                    // The indices already hold the base vertex of the object's stored mesh;
+                    // instances draw the same stored triangles.
+                    let stored = geometry.objects[i].stored_triangle;
+                    device.cmd_draw_indexed(cmd, 3 * count, 1, 3 * stored, 0, 0);
                 }
                 first_triangle += count;
             }

@@ -7,37 +7,191 @@ use super::skips::Skips;
 use crate::abi::*;
 use crate::raster;
 use crate::scene::{Light, Mesh, Scene, Shading};
+use std::sync::Arc;
 
 /// The scene's geometry as uploaded, kept while its meshes do not change
-/// ([`Skips::geometry_cache`]).
+/// ([`Skips::geometry_cache`]).  A mesh shared by several objects (instances) is stored once.
 pub(super) struct Geometry {
-    /// The meshes uploaded, in object order: the cache key, compared in full every frame.
-    pub(super) meshes: Vec<Mesh>,
-    /// Per object: where its vertices and triangles lie and its bounding sphere.
+    /// The meshes of the objects, in object order: the cache key.  Holding a clone of every
+    /// `Arc` makes the pointer comparison sound: a mesh changed through `Arc::make_mut` is
+    /// copied first, so it has a new address.
+    pub(super) meshes: Vec<Arc<Mesh>>,
+    /// Per object: where its mesh is stored, its triangle ids and its bounding sphere.
     pub(super) objects: Vec<ObjectRange>,
+    /// Vertices and triangles of the scene, instances counted each time.
     pub(super) vertex_count: u32,
     pub(super) triangle_count: u32,
+    /// Per distinct mesh, in order of first use: the vertex window of each block of
+    /// CHUNK_BLOCK triangles, for splitting a mesh into chunks.
+    windows: Vec<Vec<Window>>,
 }
 
-/// One object's slice of the geometry buffers, and its object-space bounding sphere.
+/// Triangles per block: the unit in which an object too large for one chunk is split.  Each
+/// block records the range of vertices its triangles use, so that a chunk transforms only the
+/// vertices it needs (meshes list their triangles with good locality, so the windows are small).
+pub(super) const CHUNK_BLOCK: u32 = 1 << 15;
+
+/// The vertices (mesh-local indices, inclusive ranges) that a block of triangles uses: one
+/// range, or two where the block closes a seam (a torus's last ring of triangles uses its first
+/// and its last vertices, and nothing between).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Window {
+    low: [u32; 2],
+    high: Option<[u32; 2]>,
+}
+
+impl Window {
+    /// The window of `block`'s vertex indices.  A wide range is split at its largest gap, found
+    /// on a grid of 4096 cells, so the two ranges cover every index used.
+    fn of(block: &[[u32; 3]]) -> Window {
+        let flat = || block.iter().flatten().copied();
+        let lo = flat().min().unwrap_or(0);
+        let hi = flat().max().unwrap_or(0);
+        let range = hi - lo + 1;
+        // Dense enough already: a closed mesh has about half a vertex per triangle.
+        if range as usize <= 2 * block.len() {
+            return Window {
+                low: [lo, hi],
+                high: None,
+            };
+        }
+        const CELLS: u32 = 4096;
+        let size = range.div_ceil(CELLS);
+        let mut used = vec![false; CELLS as usize];
+        for k in flat() {
+            used[((k - lo) / size) as usize] = true;
+        }
+        // The longest run of unused cells.
+        let (mut best, mut run_start, mut best_start) = (0u32, 0u32, 0u32);
+        for (c, &u) in used.iter().enumerate() {
+            let c = c as u32;
+            if u {
+                run_start = c + 1;
+            } else if c + 1 - run_start > best {
+                best = c + 1 - run_start;
+                best_start = run_start;
+            }
+        }
+        if best as u64 * size as u64 * 2 < range as u64 {
+            return Window {
+                low: [lo, hi],
+                high: None,
+            };
+        }
+        Window {
+            low: [lo, lo + best_start * size - 1],
+            high: Some([lo + (best_start + best) * size, hi]),
+        }
+    }
+
+    fn vertices(&self) -> u32 {
+        let n = |[a, b]: [u32; 2]| b - a + 1;
+        n(self.low) + self.high.map_or(0, n)
+    }
+}
+
+/// One object's mesh in the stored geometry, its triangle ids, and its object-space bounding
+/// sphere.
 #[derive(Clone, Copy)]
 pub(super) struct ObjectRange {
-    pub(super) first_vertex: u32,
-    pub(super) vertices: u32,
+    /// The first stored vertex and triangle of its mesh.
+    pub(super) stored_vertex: u32,
+    pub(super) stored_triangle: u32,
+    /// The id of its first triangle: triangle ids number the scene's triangles object by
+    /// object, instances counted each time.
     pub(super) first_triangle: u32,
+    pub(super) vertices: u32,
     pub(super) triangles: u32,
+    /// Whether the stored vertices name this object (VertexIn.object): it is the first user
+    /// of its mesh.
+    pub(super) owner: bool,
+    /// Index into `Geometry::windows`.
+    mesh: usize,
     pub(super) center: glam::Vec3,
     pub(super) radius: f32,
 }
 
-/// A run of consecutive objects that are dispatched: [first, first + count) of the vertices
-/// and of the triangles.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Run {
-    pub(super) first_vertex: u32,
+/// A piece of the scene that vertex and setup process in one dispatch each (see StagePush):
+/// a run of objects, an instance, or the part of an object that lies in one chunk.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Segment {
+    /// OBJECT_OF_VERTEX for a run of objects that own their stored vertices, else the object.
+    pub(super) object: u32,
+    /// The chunk slot of its first vertex, the first stored vertex, and how many.
+    pub(super) vertex_slot: u32,
+    pub(super) vertex_source: u32,
     pub(super) vertices: u32,
+    /// A second range of vertices (the far side of a seam; `high_vertices` 0 if none): stored
+    /// vertices from `high_source` on go to the slots from `high_slot` on.
+    pub(super) high_slot: u32,
+    pub(super) high_source: u32,
+    pub(super) high_vertices: u32,
+    /// The id of its first triangle, its first stored triangle, and how many.
     pub(super) first_triangle: u32,
+    pub(super) triangle_source: u32,
     pub(super) triangles: u32,
+}
+
+impl Segment {
+    /// Added to a stored vertex index to give its chunk slot.
+    pub(super) fn vertex_delta(&self) -> i32 {
+        self.vertex_slot.wrapping_sub(self.vertex_source) as i32
+    }
+
+    /// Added to a stored vertex index from `vertex_split()` on.
+    pub(super) fn high_delta(&self) -> i32 {
+        self.high_slot.wrapping_sub(self.high_source) as i32
+    }
+
+    /// The first stored vertex index of the second range (u32::MAX: none).
+    pub(super) fn vertex_split(&self) -> u32 {
+        if self.high_vertices > 0 {
+            self.high_source
+        } else {
+            u32::MAX
+        }
+    }
+
+    /// Whether `next` continues this segment: the same mapping, stored and numbered next to it.
+    fn continued_by(&self, next: &Segment) -> bool {
+        self.high_vertices == 0
+            && next.high_vertices == 0
+            && self.object == OBJECT_OF_VERTEX
+            && next.object == OBJECT_OF_VERTEX
+            && self.vertex_delta() == next.vertex_delta()
+            && self.vertex_source + self.vertices == next.vertex_source
+            && self.first_triangle + self.triangles == next.first_triangle
+            && self.triangle_source + self.triangles == next.triangle_source
+    }
+}
+
+/// A set of triangle ids whose per-frame data (transformed vertices, raster triangles,
+/// interpolation planes, bins) is on the device at one time.  A frame of several chunks
+/// streams them through twice: visibility first (the depth test is an order-independent
+/// atomic minimum, so chunks compose exactly), then each chunk shades the pixels it won.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Chunk {
+    /// The id of its first triangle; its ids span [first_triangle, first_triangle + span).
+    pub(super) first_triangle: u32,
+    pub(super) span: u32,
+    /// Vertex slots used.
+    pub(super) vertex_slots: u32,
+    pub(super) segments: Vec<Segment>,
+}
+
+/// Most triangle ids and vertex slots one chunk may hold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct ChunkLimits {
+    pub(super) triangles: u32,
+    pub(super) vertices: u32,
+}
+
+impl ChunkLimits {
+    /// No limit: the whole frame in one chunk.
+    pub(super) const NONE: ChunkLimits = ChunkLimits {
+        triangles: u32::MAX,
+        vertices: u32::MAX,
+    };
 }
 
 /// The per-frame part of the scene: what the shaders read besides the geometry.
@@ -48,8 +202,9 @@ pub(super) struct SceneData {
     pub(super) lights: Vec<LightGpu>,
     /// The background as the shader's packUnorm4x8 would write it.
     pub(super) background_rgba8: u32,
-    /// The runs of objects to dispatch (all objects with the mesh-frustum skip off).
-    pub(super) runs: Vec<Run>,
+    /// The objects to draw, in order: all but those culled whole (all with the mesh-frustum
+    /// skip off).
+    pub(super) visible: Vec<usize>,
     /// Triangles of objects culled whole by their bounding sphere.
     pub(super) culled_triangles: u64,
     /// Objects culled whole.
@@ -103,71 +258,196 @@ pub(super) fn light_gpu(light: &Light) -> LightGpu {
 }
 
 impl Geometry {
-    /// Flattens the meshes of `scene` into vertices, indices and polygon-edge bits; with
-    /// `keep`, a copy of the meshes is kept to recognise them in later frames.
-    pub(super) fn build(
-        scene: &Scene,
-        keep: bool,
-    ) -> (Geometry, Vec<VertexIn>, Vec<u32>, Vec<u32>) {
-        let mut vertices = Vec::with_capacity(scene.vertex_count());
-        let mut indices = Vec::with_capacity(scene.triangle_count() * 3);
-        let mut edges = Vec::with_capacity(scene.triangle_count());
+    /// Flattens the distinct meshes of `scene` into vertices, indices and polygon-edge bits.
+    pub(super) fn build(scene: &Scene) -> (Geometry, Vec<VertexIn>, Vec<u32>, Vec<u32>) {
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        let mut edges = Vec::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
+        let mut windows = Vec::new();
+        // Distinct meshes by address, with their index and ObjectRange.
+        let mut stored: std::collections::HashMap<*const Mesh, ObjectRange> = Default::default();
+        let mut first_triangle = 0u32;
         for (i, o) in scene.objects.iter().enumerate() {
-            let base = vertices.len() as u32;
-            for (p, n) in o.mesh.positions.iter().zip(&o.mesh.normals) {
-                vertices.push(VertexIn {
-                    px: p.x,
-                    py: p.y,
-                    pz: p.z,
-                    object: i as u32,
-                    nx: n.x,
-                    ny: n.y,
-                    nz: n.z,
-                    pad: 0,
-                });
-            }
-            let first_triangle = (indices.len() / 3) as u32;
-            indices.extend(o.mesh.triangles.iter().flatten().map(|&k| base + k));
-            edges.extend((0..o.mesh.triangles.len()).map(|t| o.mesh.polygon_edge_flags(t) as u32));
-            let (lo, hi) = o.mesh.bounds().unwrap_or_default();
-            let center = (lo + hi) * 0.5;
-            let radius = o
-                .mesh
-                .positions
-                .iter()
-                .map(|p| p.distance(center))
-                .fold(0.0f32, f32::max);
-            objects.push(ObjectRange {
-                first_vertex: base,
-                vertices: o.mesh.positions.len() as u32,
-                first_triangle,
-                triangles: o.mesh.triangles.len() as u32,
-                center,
-                radius,
-            });
+            let key = Arc::as_ptr(&o.mesh);
+            let mut range = match stored.get(&key) {
+                Some(r) => ObjectRange { owner: false, ..*r },
+                None => {
+                    let m = &o.mesh;
+                    let base = vertices.len() as u32;
+                    for (p, n) in m.positions.iter().zip(&m.normals) {
+                        vertices.push(VertexIn {
+                            px: p.x,
+                            py: p.y,
+                            pz: p.z,
+                            object: i as u32,
+                            nx: n.x,
+                            ny: n.y,
+                            nz: n.z,
+                            pad: 0,
+                        });
+                    }
+                    let stored_triangle = (indices.len() / 3) as u32;
+                    indices.extend(m.triangles.iter().flatten().map(|&k| base + k));
+                    edges.extend((0..m.triangles.len()).map(|t| m.polygon_edge_flags(t) as u32));
+                    windows.push(
+                        m.triangles
+                            .chunks(CHUNK_BLOCK as usize)
+                            .map(Window::of)
+                            .collect(),
+                    );
+                    let (lo, hi) = m.bounds().unwrap_or_default();
+                    let center = (lo + hi) * 0.5;
+                    let radius = m
+                        .positions
+                        .iter()
+                        .map(|p| p.distance(center))
+                        .fold(0.0f32, f32::max);
+                    let r = ObjectRange {
+                        stored_vertex: base,
+                        stored_triangle,
+                        first_triangle: 0,
+                        vertices: m.positions.len() as u32,
+                        triangles: m.triangles.len() as u32,
+                        owner: true,
+                        mesh: windows.len() - 1,
+                        center,
+                        radius,
+                    };
+                    stored.insert(key, r);
+                    r
+                }
+            };
+            range.first_triangle = first_triangle;
+            first_triangle += range.triangles;
+            objects.push(range);
         }
         let geometry = Geometry {
-            meshes: if keep {
-                scene.objects.iter().map(|o| o.mesh.clone()).collect()
-            } else {
-                Vec::new()
-            },
+            meshes: scene.objects.iter().map(|o| o.mesh.clone()).collect(),
+            vertex_count: scene.vertex_count() as u32,
+            triangle_count: first_triangle,
             objects,
-            vertex_count: vertices.len() as u32,
-            triangle_count: (indices.len() / 3) as u32,
+            windows,
         };
         (geometry, vertices, indices, edges)
     }
 
-    /// Whether these are the meshes of `scene`, in order.
+    /// Whether these are the meshes of `scene`, in order: O(objects), by address.
     pub(super) fn matches(&self, scene: &Scene) -> bool {
         self.meshes.len() == scene.objects.len()
             && self
                 .meshes
                 .iter()
                 .zip(&scene.objects)
-                .all(|(m, o)| *m == o.mesh)
+                .all(|(m, o)| Arc::ptr_eq(m, &o.mesh))
+    }
+
+    /// Splits the objects in `visible` (object indices, in order) into chunks within
+    /// `limits`.  An object that does not fit a chunk is split into runs of whole blocks of
+    /// CHUNK_BLOCK triangles; a single block always makes a chunk, so `limits` may be
+    /// exceeded by one block's triangles or vertex window (see [`Geometry::chunk_floor`]).
+    pub(super) fn chunks(&self, visible: &[usize], limits: ChunkLimits) -> Vec<Chunk> {
+        let mut chunks: Vec<Chunk> = Vec::new();
+        let mut open: Option<Chunk> = None;
+        let push = |open: &mut Option<Chunk>, chunks: &mut Vec<Chunk>, seg: Segment| {
+            let fits = |c: &Chunk| {
+                seg.first_triangle + seg.triangles - c.first_triangle <= limits.triangles
+                    && c.vertex_slots + seg.vertices + seg.high_vertices <= limits.vertices
+            };
+            if open.as_ref().is_some_and(|c| !fits(c)) {
+                chunks.extend(open.take());
+            }
+            let c = open.get_or_insert_with(|| Chunk {
+                first_triangle: seg.first_triangle,
+                ..Default::default()
+            });
+            let seg = Segment {
+                vertex_slot: c.vertex_slots,
+                high_slot: c.vertex_slots + seg.vertices,
+                ..seg
+            };
+            c.vertex_slots += seg.vertices + seg.high_vertices;
+            c.span = seg.first_triangle + seg.triangles - c.first_triangle;
+            match c.segments.last_mut() {
+                Some(last) if last.continued_by(&seg) => {
+                    last.vertices += seg.vertices;
+                    last.triangles += seg.triangles;
+                }
+                _ => c.segments.push(seg),
+            }
+        };
+        for &i in visible {
+            let r = &self.objects[i];
+            let object = if r.owner { OBJECT_OF_VERTEX } else { i as u32 };
+            let whole = Segment {
+                object,
+                vertex_source: r.stored_vertex,
+                vertices: r.vertices,
+                first_triangle: r.first_triangle,
+                triangle_source: r.stored_triangle,
+                triangles: r.triangles,
+                ..Default::default()
+            };
+            if r.triangles <= limits.triangles && r.vertices <= limits.vertices {
+                push(&mut open, &mut chunks, whole);
+                continue;
+            }
+            // Too large for any chunk: runs of blocks, each run within the limits.  A block
+            // whose window is split (a seam) is a segment of its own.
+            let windows = &self.windows[r.mesh];
+            let mut b = 0;
+            while b < windows.len() {
+                let mut w = windows[b];
+                let mut end = b + 1;
+                while w.high.is_none() && end < windows.len() && windows[end].high.is_none() {
+                    let [l, h] = windows[end].low;
+                    let low = [w.low[0].min(l), w.low[1].max(h)];
+                    let tris = (end + 1 - b) as u32 * CHUNK_BLOCK;
+                    if tris > limits.triangles || low[1] - low[0] + 1 > limits.vertices {
+                        break;
+                    }
+                    w.low = low;
+                    end += 1;
+                }
+                let t0 = b as u32 * CHUNK_BLOCK;
+                let t1 = (end as u32 * CHUNK_BLOCK).min(r.triangles);
+                let [hs, he] = w.high.unwrap_or([1, 0]);
+                push(
+                    &mut open,
+                    &mut chunks,
+                    Segment {
+                        object,
+                        vertex_source: r.stored_vertex + w.low[0],
+                        vertices: w.low[1] - w.low[0] + 1,
+                        high_source: r.stored_vertex + hs,
+                        high_vertices: he.wrapping_sub(hs).wrapping_add(1),
+                        first_triangle: r.first_triangle + t0,
+                        triangle_source: r.stored_triangle + t0,
+                        triangles: t1 - t0,
+                        ..Default::default()
+                    },
+                );
+                b = end;
+            }
+        }
+        chunks.extend(open);
+        chunks
+    }
+
+    /// The smallest limits every chunk can keep: one block's triangles and the widest block
+    /// window of any mesh.
+    pub(super) fn chunk_floor(&self) -> ChunkLimits {
+        let widest = self
+            .windows
+            .iter()
+            .flatten()
+            .map(Window::vertices)
+            .max()
+            .unwrap_or(0);
+        ChunkLimits {
+            triangles: CHUNK_BLOCK,
+            vertices: widest,
+        }
     }
 }
 
@@ -266,7 +546,7 @@ impl SceneData {
         height: u32,
     ) -> Self {
         let mut objects = Vec::with_capacity(scene.objects.len());
-        let mut runs: Vec<Run> = Vec::new();
+        let mut visible = Vec::with_capacity(scene.objects.len());
         let mut culled_triangles = 0;
         let mut culled_objects = 0;
         let ndc = raster::ndc_scale(width, height);
@@ -275,7 +555,6 @@ impl SceneData {
         } else {
             [ndc[2], ndc[3]]
         };
-        let mut extend_run = true;
         for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
             let material = &scene.materials[o.material];
@@ -298,22 +577,9 @@ impl SceneData {
             if skips.mesh_frustum && sphere_outside(&mvp, range.center, range.radius, sides) {
                 culled_triangles += range.triangles as u64;
                 culled_objects += 1;
-                extend_run = false;
                 continue;
             }
-            match runs.last_mut() {
-                Some(run) if extend_run => {
-                    run.vertices += range.vertices;
-                    run.triangles += range.triangles;
-                }
-                _ => runs.push(Run {
-                    first_vertex: range.first_vertex,
-                    vertices: range.vertices,
-                    first_triangle: range.first_triangle,
-                    triangles: range.triangles,
-                }),
-            }
-            extend_run = true;
+            visible.push(i);
         }
         let materials = scene
             .materials
@@ -376,7 +642,7 @@ impl SceneData {
             objects,
             materials,
             lights,
-            runs,
+            visible,
             culled_triangles,
             culled_objects,
             spec: if skips.specialization {
@@ -550,10 +816,10 @@ mod tests {
         let m = scene.add_material(Material::matte(Vec3::ONE));
         scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, m);
         scene.add_object(procedural::cube(2.0), Mat4::IDENTITY, m);
-        let (g, vertices, indices, edges) = Geometry::build(&scene, true);
-        let cube = &scene.objects[0].mesh;
+        let (g, vertices, indices, edges) = Geometry::build(&scene);
+        let cube = scene.objects[0].mesh.clone();
         assert_eq!(g.objects.len(), 2);
-        assert_eq!(g.objects[1].first_vertex as usize, cube.positions.len());
+        assert_eq!(g.objects[1].stored_vertex as usize, cube.positions.len());
         assert_eq!(g.objects[1].first_triangle as usize, cube.triangles.len());
         assert_eq!(vertices.len(), 2 * cube.positions.len());
         assert_eq!(indices.len(), 6 * cube.triangles.len());
@@ -566,8 +832,159 @@ mod tests {
         // The bounding sphere of a cube of side 2 centred at the origin has radius sqrt(3).
         assert!((g.objects[1].radius - 3f32.sqrt()).abs() < 1e-5);
         assert!(g.matches(&scene));
-        scene.objects[1].mesh.positions[0].x += 1.0;
+        // The cache holds the mesh, so changing it copies it first: a new address.
+        Arc::make_mut(&mut scene.objects[1].mesh).positions[0].x += 1.0;
         assert!(!g.matches(&scene));
+    }
+
+    /// A scene of `n` instances of one torus and a cube after them.
+    fn instanced(n: usize) -> Scene {
+        let mut scene = Scene::new(Camera::default());
+        let m = scene.add_material(Material::matte(Vec3::ONE));
+        let torus = scene.add_object(procedural::torus(1.0, 0.3, 64, 32), Mat4::IDENTITY, m);
+        for k in 1..n {
+            scene.add_instance(&torus, Mat4::from_translation(Vec3::X * k as f32), m);
+        }
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, m);
+        scene
+    }
+
+    #[test]
+    fn instances_store_their_mesh_once() {
+        let scene = instanced(5);
+        let (g, vertices, indices, _) = Geometry::build(&scene);
+        let torus = &scene.objects[0].mesh;
+        let cube = &scene.objects[5].mesh;
+        assert_eq!(vertices.len(), torus.positions.len() + cube.positions.len());
+        assert_eq!(
+            indices.len(),
+            3 * (torus.triangles.len() + cube.triangles.len())
+        );
+        assert_eq!(g.triangle_count as usize, scene.triangle_count());
+        // Ids count every instance; storage does not.
+        let r = &g.objects[3];
+        assert_eq!(r.first_triangle as usize, 3 * torus.triangles.len());
+        assert_eq!((r.stored_vertex, r.stored_triangle, r.owner), (0, 0, false));
+        assert!(g.objects[0].owner && g.objects[5].owner);
+        assert_eq!(g.objects[5].stored_triangle as usize, torus.triangles.len());
+    }
+
+    /// Checks that `chunks` cover the ids of `visible` exactly once, in order, within
+    /// `limits`, and that every segment maps its triangles' stored vertices into its slots.
+    fn check_chunks(
+        g: &Geometry,
+        indices: &[u32],
+        visible: &[usize],
+        chunks: &[Chunk],
+        limits: ChunkLimits,
+    ) {
+        let mut ids = Vec::new();
+        for c in chunks {
+            assert!(
+                c.span <= limits.triangles.max(CHUNK_BLOCK),
+                "span {}",
+                c.span
+            );
+            assert!(c.vertex_slots <= limits.vertices.max(g.chunk_floor().vertices));
+            for seg in &c.segments {
+                assert!(seg.first_triangle >= c.first_triangle);
+                assert!(seg.first_triangle + seg.triangles <= c.first_triangle + c.span);
+                assert!(seg.high_slot + seg.high_vertices <= c.vertex_slots);
+                for k in 0..seg.triangles {
+                    ids.push(seg.first_triangle + k);
+                    for &v in &indices[3 * (seg.triangle_source + k) as usize..][..3] {
+                        // As setup maps it.
+                        let (delta, slot0, n, source) = if v >= seg.vertex_split() {
+                            (
+                                seg.high_delta(),
+                                seg.high_slot,
+                                seg.high_vertices,
+                                seg.high_source,
+                            )
+                        } else {
+                            (
+                                seg.vertex_delta(),
+                                seg.vertex_slot,
+                                seg.vertices,
+                                seg.vertex_source,
+                            )
+                        };
+                        let slot = v.wrapping_add(delta as u32);
+                        assert!(
+                            slot >= slot0
+                                && slot < slot0 + n
+                                && v >= source
+                                && v - source == slot - slot0,
+                            "vertex {v} maps outside its segment's slots"
+                        );
+                    }
+                }
+            }
+        }
+        let expected: Vec<u32> = visible
+            .iter()
+            .flat_map(|&i| {
+                let r = &g.objects[i];
+                r.first_triangle..r.first_triangle + r.triangles
+            })
+            .collect();
+        assert_eq!(ids, expected);
+    }
+
+    #[test]
+    fn one_chunk_merges_owners_and_names_instances() {
+        let scene = instanced(3);
+        let (g, _, indices, _) = Geometry::build(&scene);
+        let all: Vec<usize> = (0..scene.objects.len()).collect();
+        let limits = ChunkLimits {
+            triangles: u32::MAX,
+            vertices: u32::MAX,
+        };
+        let chunks = g.chunks(&all, limits);
+        assert_eq!(chunks.len(), 1);
+        check_chunks(&g, &indices, &all, &chunks, limits);
+        let objects: Vec<u32> = chunks[0].segments.iter().map(|s| s.object).collect();
+        // The first torus owns its vertices; the instances name themselves; the cube owns its
+        // vertices but its slots follow the instances', so it is a segment of its own.
+        assert_eq!(objects, [OBJECT_OF_VERTEX, 1, 2, OBJECT_OF_VERTEX]);
+        assert_eq!(chunks[0].vertex_slots as usize, scene.vertex_count());
+        // Objects with their own meshes, in order, merge into one dispatch.
+        let mut plain = Scene::new(Camera::default());
+        let m = plain.add_material(Material::matte(Vec3::ONE));
+        for k in 0..4 {
+            plain.add_object(procedural::cube(1.0 + k as f32), Mat4::IDENTITY, m);
+        }
+        let (g, _, _, _) = Geometry::build(&plain);
+        assert_eq!(g.chunks(&[0, 1, 2, 3], limits)[0].segments.len(), 1);
+        // A culled object in the middle breaks the run (the slots are packed).
+        assert_eq!(g.chunks(&[0, 1, 3], limits)[0].segments.len(), 2);
+    }
+
+    #[test]
+    fn large_objects_split_into_blocks_within_the_limits() {
+        // 2 x 64 x 2048 = 262144 triangles: 8 blocks.
+        let mut scene = Scene::new(Camera::default());
+        let m = scene.add_material(Material::matte(Vec3::ONE));
+        let big = scene.add_object(procedural::torus(1.0, 0.3, 2048, 64), Mat4::IDENTITY, m);
+        scene.add_instance(&big, Mat4::from_translation(Vec3::X), m);
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, m);
+        let (g, _, indices, _) = Geometry::build(&scene);
+        for visible in [vec![0, 1, 2], vec![1, 2], vec![0, 2]] {
+            for triangles in [CHUNK_BLOCK, 3 * CHUNK_BLOCK, 100_000, 1 << 20] {
+                let limits = ChunkLimits {
+                    triangles,
+                    vertices: 200_000,
+                };
+                let chunks = g.chunks(&visible, limits);
+                check_chunks(&g, &indices, &visible, &chunks, limits);
+                if triangles == CHUNK_BLOCK {
+                    assert!(chunks.len() >= 8 * (visible.len() - 1));
+                }
+            }
+        }
+        // Each block of the torus uses a narrow window of its vertices, the seam's two.
+        assert!(g.chunk_floor().vertices < 20_000, "{:?}", g.chunk_floor());
+        assert!(g.windows[0].last().unwrap().high.is_some());
     }
 
     #[test]

@@ -440,7 +440,7 @@ mod tests {
         // points away from the camera (-z); negated it faces the light at the eye, so the
         // image equals that of the front triangle with normal +z.
         let mut s = scene(&[back], true);
-        s.objects[0].mesh.normals = vec![-Vec3::Z; 3];
+        std::sync::Arc::make_mut(&mut s.objects[0].mesh).normals = vec![-Vec3::Z; 3];
         let two = render(&s, 32, 32).unwrap();
         let reference = render(&scene(&[front], true), 32, 32).unwrap();
         assert!(drawn(&two) > 50);

@@ -576,7 +576,7 @@ mod tests {
         let fold = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 1 1\n\
                     f 1//1 2//1 3//1\nf 2//1 1//1 4//1\n";
         let (scene, _) = load(&[("scene.json", scene), ("fold.obj", fold)]).unwrap();
-        let meshes: Vec<&Mesh> = scene.objects.iter().map(|o| &o.mesh).collect();
+        let meshes: Vec<&Mesh> = scene.objects.iter().map(|o| &*o.mesh).collect();
         let analytic = procedural::cube(2.0);
         // Without "normals", the analytic face normals; "angle" smooths the corners.
         assert_eq!(meshes[0].normals, analytic.normals);

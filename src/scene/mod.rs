@@ -19,6 +19,7 @@ pub use mesh::{Mesh, NormalKind};
 
 use crate::{Error, Result};
 use glam::{Mat3, Mat4, Vec3, Vec4};
+use std::sync::Arc;
 
 /// Phong material coefficients (lecture notation: k_a, k_d, k_s, n).
 #[derive(Clone, Debug, PartialEq)]
@@ -271,8 +272,9 @@ impl Light {
 /// A mesh placed in the world with a material.
 #[derive(Clone, Debug)]
 pub struct Object {
-    /// The geometry, in object space.
-    pub mesh: Mesh,
+    /// The geometry, in object space.  Objects that share one mesh (instances: clones of the
+    /// same `Arc`) store it once on the device; see [`Scene::add_instance`].
+    pub mesh: Arc<Mesh>,
     /// Object -> world transform.
     pub transform: Mat4,
     /// Index into [`Scene::materials`].
@@ -376,10 +378,40 @@ impl Scene {
         self.materials.len() - 1
     }
 
-    /// Adds an object.
-    pub fn add_object(&mut self, mesh: Mesh, transform: Mat4, material: usize) {
+    /// Adds an object and returns its mesh, for [`Scene::add_instance`].
+    pub fn add_object(
+        &mut self,
+        mesh: impl Into<Arc<Mesh>>,
+        transform: Mat4,
+        material: usize,
+    ) -> Arc<Mesh> {
+        let mesh = mesh.into();
         self.objects.push(Object {
-            mesh,
+            mesh: mesh.clone(),
+            transform,
+            material,
+        });
+        mesh
+    }
+
+    /// Adds another instance of `mesh`: an object that shares the mesh (it is stored once on
+    /// the device and set up per instance) with its own transform and material.
+    ///
+    /// ```
+    /// use fiatlux::scene::{procedural, Camera, Material, Scene};
+    /// use glam::{Mat4, Vec3};
+    ///
+    /// let mut scene = Scene::new(Camera::default());
+    /// let m = scene.add_material(Material::default());
+    /// let sphere = scene.add_object(procedural::uv_sphere(0.5, 16, 8), Mat4::IDENTITY, m);
+    /// for k in 1..10 {
+    ///     scene.add_instance(&sphere, Mat4::from_translation(Vec3::X * k as f32), m);
+    /// }
+    /// assert_eq!(scene.triangle_count(), 10 * sphere.triangles.len());
+    /// ```
+    pub fn add_instance(&mut self, mesh: &Arc<Mesh>, transform: Mat4, material: usize) {
+        self.objects.push(Object {
+            mesh: mesh.clone(),
             transform,
             material,
         });
