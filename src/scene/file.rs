@@ -14,7 +14,10 @@
 //!   ],
 //!   "objects": [ { "mesh": { "sphere": { "radius": 1 } }, "material": "red" },
 //!                // "normals": "average" | "area" | "angle" | { "crease": degrees }
-//!                { "mesh": { "cube": { "size": 1 } }, "normals": { "crease": 30 } } ]
+//!                { "mesh": { "cube": { "size": 1 } }, "normals": { "crease": 30 } },
+//!                // One mesh placed several times, stored once.
+//!                { "mesh": { "torus": { "major": 1, "minor": 0.3 } },
+//!                  "instances": [ { "translate": [2, 0, 0] }, { "scale": 0.5, "material": "red" } ] } ]
 //! }
 //! ```
 //!
@@ -27,6 +30,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -269,6 +273,34 @@ struct ObjectFile {
     rotate_degrees: [f32; 3],
     #[serde(default = "unit_scale")]
     scale: f32,
+    /// Places the mesh once per entry instead of once: each entry's transform applies after
+    /// the object's own, and its material (if named) replaces the object's.  The mesh is
+    /// loaded or generated once and stored once on the device.
+    instances: Option<Vec<InstanceFile>>,
+}
+
+/// One placement of an object's mesh.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InstanceFile {
+    material: Option<String>,
+    #[serde(default)]
+    translate: [f32; 3],
+    /// Rotation about x, then y, then z, in degrees.
+    #[serde(default)]
+    rotate_degrees: [f32; 3],
+    #[serde(default = "unit_scale")]
+    scale: f32,
+}
+
+/// The transform of `translate`, `rotate_degrees` (x, then y, then z) and a uniform `scale`.
+fn placement(translate: [f32; 3], rotate_degrees: [f32; 3], scale: f32) -> Mat4 {
+    let r = rotate_degrees.map(f32::to_radians);
+    Mat4::from_scale_rotation_translation(
+        Vec3::splat(scale),
+        Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
+        translate.into(),
+    )
 }
 
 fn unit_scale() -> f32 {
@@ -444,20 +476,30 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
     let mut default_material = None;
     let mut budget = MAX_GENERATED_TRIANGLES + 1;
     for (i, o) in file.objects.iter().enumerate() {
-        let named = match &o.material {
-            Some(name) => Some(*names.get(name).ok_or_else(|| {
+        let material = |name: &Option<String>| match name {
+            Some(name) => names.get(name).copied().map(Some).ok_or_else(|| {
                 err(format!(
                     "object {i} uses material \"{name}\", which is not defined"
                 ))
-            })?),
-            None => None,
+            }),
+            None => Ok(None),
         };
-        let r = o.rotate_degrees.map(f32::to_radians);
-        let transform = Mat4::from_scale_rotation_translation(
-            Vec3::splat(o.scale),
-            Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
-            o.translate.into(),
-        );
+        let named = material(&o.material)?;
+        let transform = placement(o.translate, o.rotate_degrees, o.scale);
+        // (transform, material) of each placement of the mesh.
+        let placements: Vec<(Mat4, Option<usize>)> = match &o.instances {
+            None => vec![(transform, named)],
+            Some(list) if list.is_empty() => {
+                return Err(err(format!("object {i} has an empty \"instances\" list")))
+            }
+            Some(list) => list
+                .iter()
+                .map(|p| {
+                    let t = placement(p.translate, p.rotate_degrees, p.scale) * transform;
+                    Ok((t, material(&p.material)?.or(named)))
+                })
+                .collect::<Result<_>>()?,
+        };
         let normals = o
             .normals
             .map(NormalsFile::kind)
@@ -506,8 +548,11 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             if let Some(kind) = normals {
                 mesh.compute_normals(kind);
             }
-            let m = named.unwrap_or_else(|| fallback(&mut scene));
-            scene.add_object(mesh, transform, m);
+            let mesh = Arc::new(mesh);
+            for &(t, m) in &placements {
+                let m = m.unwrap_or_else(|| fallback(&mut scene));
+                scene.add_instance(&mesh, t, m);
+            }
             continue;
         }
         let MeshFile::Obj(relative) = &o.mesh else {
@@ -518,19 +563,26 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             .map_err(|e| err(format!("object {i}: {e}")))?;
         warnings.extend(model.warnings);
         let base = scene.materials.len();
-        if named.is_none() {
+        if placements.iter().any(|(_, m)| m.is_none()) {
             for mut m in model.materials {
                 m.shading = default_shading;
                 scene.materials.push(m);
             }
         }
-        for (mesh, material) in model.meshes {
-            let m = match (named, material) {
-                (Some(m), _) => m,
-                (None, Some(k)) => base + k,
-                (None, None) => fallback(&mut scene),
-            };
-            scene.add_object(mesh, transform, m);
+        let meshes: Vec<_> = model
+            .meshes
+            .into_iter()
+            .map(|(mesh, material)| (Arc::new(mesh), material))
+            .collect();
+        for &(t, named) in &placements {
+            for (mesh, material) in &meshes {
+                let m = match (named, *material) {
+                    (Some(m), _) => m,
+                    (None, Some(k)) => base + k,
+                    (None, None) => fallback(&mut scene),
+                };
+                scene.add_instance(mesh, t, m);
+            }
         }
     }
     scene.validate().map_err(|e| err(e.to_string()))?;
@@ -602,6 +654,44 @@ mod tests {
             .normals
             .iter()
             .all(|n| (*n - given).length() < 1e-6));
+    }
+
+    #[test]
+    fn instances_share_one_mesh_and_compose_their_transforms() {
+        let scene = r#"{ "materials": { "red": { "diffuse": [1, 0, 0] }, "blue": { "diffuse": [0, 0, 1] } },
+            "objects": [
+            { "mesh": { "sphere": { "radius": 1 } }, "material": "red", "translate": [0, 1, 0],
+              "instances": [ {}, { "translate": [5, 0, 0], "material": "blue" },
+                             { "scale": 2, "rotate_degrees": [0, 90, 0] } ] },
+            { "mesh": { "obj": "fold.obj" }, "instances": [ { "translate": [0, 0, -3] }, {} ] }
+        ] }"#;
+        let fold = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 4 2\n";
+        let (s, _) = load(&[("scene.json", scene), ("fold.obj", fold)]).unwrap();
+        assert_eq!(s.objects.len(), 5);
+        assert!(Arc::ptr_eq(&s.objects[0].mesh, &s.objects[2].mesh));
+        assert!(Arc::ptr_eq(&s.objects[3].mesh, &s.objects[4].mesh));
+        let at = |k: usize| s.objects[k].transform.transform_point3(Vec3::ZERO);
+        assert!(at(0).abs_diff_eq(Vec3::new(0.0, 1.0, 0.0), 1e-6));
+        assert!(at(1).abs_diff_eq(Vec3::new(5.0, 1.0, 0.0), 1e-6));
+        // The instance's transform applies after the object's: scaled by 2 about the origin.
+        assert!(at(2).abs_diff_eq(Vec3::new(0.0, 2.0, 0.0), 1e-5));
+        assert!(at(3).abs_diff_eq(Vec3::new(0.0, 0.0, -3.0), 1e-6));
+        let name = |k: usize| s.materials[s.objects[k].material].name.as_str();
+        assert_eq!((name(0), name(1), name(2)), ("red", "blue", "red"));
+        for (bad, expected) in [
+            (r#""instances": []"#, "empty \"instances\" list"),
+            (
+                r#""instances": [ { "material": "green" } ]"#,
+                "\"green\", which is not defined",
+            ),
+            (r#""instances": [ { "spin": 1 } ]"#, "unknown field"),
+        ] {
+            let scene = format!(
+                r#"{{ "objects": [ {{ "mesh": {{ "cube": {{ "size": 1 }} }}, {bad} }} ] }}"#
+            );
+            let e = load(&[("scene.json", &scene)]).unwrap_err().to_string();
+            assert!(e.contains(expected), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -242,12 +242,13 @@ pub fn load(spec: &SceneSpec, aspect: f32) -> Result<(Scene, Vec<String>)> {
                 .iter()
                 .map(|&c| s.add_material(Material::plastic(c)))
                 .collect();
-            let sphere = procedural::icosphere(0.45, 3);
+            // One mesh, 64 instances: stored once on the device.
+            let sphere = std::sync::Arc::new(procedural::icosphere(0.45, 3));
             for j in 0..8 {
                 for i in 0..8 {
                     let at = Vec3::new(i as f32 - 3.5, 0.0, j as f32 - 3.5);
-                    s.add_object(
-                        sphere.clone(),
+                    s.add_instance(
+                        &sphere,
                         Mat4::from_translation(at),
                         materials[(i + j) % materials.len()],
                     );
