@@ -10,6 +10,7 @@
 // Follows the rasterization contract of src/raster.rs, steps 2-6, with `precise` wherever a
 // value decides coverage.
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 #include "raster.glsl"
 #include "lighting.glsl"
@@ -34,6 +35,17 @@ ivec2 snap(vec4 c) {
     precise float fx = (c.x / c.w + 1.0) * frame.ndc_scale.x;
     precise float fy = (c.y / c.w + 1.0) * frame.ndc_scale.y;
     return ivec2(roundEven(fx), roundEven(fy));
+}
+
+// A slot in raster[] for this lane's triangle: one atomic per subgroup for the lanes that
+// append together (a hot global counter costs about 24 ns per atomic on lavapipe).  The lanes
+// active here are those appending; the elected lane is the lowest active one, whose value
+// subgroupBroadcastFirst hands to the others.
+uint append_raster() {
+    uvec4 lanes = subgroupBallot(true);
+    uint base = 0u;
+    if (subgroupElect()) base = atomicAdd(counters.raster_count, subgroupBallotBitCount(lanes));
+    return subgroupBroadcastFirst(base) + subgroupBallotExclusiveBitCount(lanes);
 }
 
 // Contract step 5: culls a fan triangle or appends it to raster[].  Returns its
@@ -66,7 +78,7 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, i
         bb = ivec4(lo, hi);
         flags = RASTER_DISCARD;
     }
-    uint slot = atomicAdd(counters.raster_count, 1u);
+    uint slot = append_raster();
     if (slot < frame.raster_capacity) raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, flags, bb);
     return flags == 0u ? bb : culled;
 }
