@@ -101,6 +101,48 @@ fn a_scene_beyond_the_memory_budget_is_refused_before_any_allocation() {
     assert!(frame.stats.device_bytes > 1 << 20);
 }
 
+/// With bindings limited to 256 KiB, 60,000 small triangles over a 192x128 frame need more bin
+/// entries than one binding holds: the bins (and the other per-triangle buffers) are reached by
+/// address, the frame is rendered in bands, and it matches the reference and the frame rendered
+/// with the device's own limit.
+#[test]
+fn bins_beyond_one_binding_match_the_reference() {
+    let mut scene = lit(Camera {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    });
+    let m = scene.add_material(common::two_sided(Material::plastic(Vec3::new(
+        0.7, 0.4, 0.9,
+    ))));
+    scene.add_object(
+        procedural::triangle_soup(60_000, 7, 1.6, 0.04),
+        Mat4::IDENTITY,
+        m,
+    );
+    let mut renderer = gpu();
+    let limit = 256 << 10;
+    renderer.set_binding_limit(Some(limit));
+    let both = check_with(
+        &mut renderer,
+        "bins_beyond_a_binding",
+        &scene,
+        192,
+        128,
+        Bounds::USUAL,
+    );
+    let bins = both.got.stats.bin_entries * 8;
+    assert!(
+        bins > limit,
+        "{bins} bytes of bins fit one binding of {limit}"
+    );
+    assert!(renderer.last_frame_addressed());
+    renderer.set_binding_limit(None);
+    let plain = renderer.render(&scene, 192, 128).expect("renders");
+    assert!(!renderer.last_frame_addressed());
+    assert_same_frame(&both.got, &plain, "limited bindings against the device's");
+}
+
 /// Asserts that two GPU frames of one scene are the same bits: colour, depth and ids.
 fn assert_same_frame(a: &fiatlux::Frame, b: &fiatlux::Frame, what: &str) {
     assert_eq!(a.triangle, b.triangle, "{what}: triangle ids differ");

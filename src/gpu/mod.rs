@@ -77,6 +77,8 @@ pub struct GpuRenderer {
     allocations: u64,
     /// Device memory a frame may use, if lower than the device's (for tests).
     memory_budget: Option<u64>,
+    /// A storage-buffer binding limit below the device's (for tests).
+    binding_limit: Option<u64>,
     /// Most triangles per chunk ([`GpuRenderer::set_max_chunk_triangles`]).
     max_chunk_triangles: Option<u32>,
     /// Chunks in the last frame.
@@ -111,6 +113,7 @@ impl GpuRenderer {
             allocations: 0,
             memory_budget: None,
             max_chunk_triangles: None,
+            binding_limit: None,
             last_chunks: 0,
             last_addressed: false,
             descriptors_dirty: [true; 2],
@@ -161,6 +164,20 @@ impl GpuRenderer {
     /// and binning twice.
     pub fn set_max_chunk_triangles(&mut self, triangles: Option<u32>) {
         self.max_chunk_triangles = triangles;
+    }
+
+    /// Treats storage-buffer bindings as limited to `bytes` (at most the device's limit), so
+    /// that scenes beyond one binding (the addressed variant, bands) can be tested at small
+    /// sizes.
+    #[doc(hidden)]
+    pub fn set_binding_limit(&mut self, bytes: Option<u64>) {
+        self.binding_limit = bytes;
+    }
+
+    /// The storage-buffer binding limit in force.
+    fn binding_range(&self) -> u64 {
+        let device = self.ctx.info.max_storage_buffer_range;
+        self.binding_limit.map_or(device, |b| b.clamp(16, device))
     }
 
     /// Chunks the last frame was streamed through (1 unless it was chunked).
@@ -268,7 +285,7 @@ impl GpuRenderer {
     /// bands of whole tile rows, each a full pass over the scene.  Snapping and planes use the
     /// whole image's coordinates, so banding changes no pixel.
     fn band_height(&self, width: u32, height: u32) -> u32 {
-        let max_pixels = self.ctx.info.max_storage_buffer_range / 8;
+        let max_pixels = self.binding_range() / 8;
         let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
         if let Some(rows) = self.band_rows {
             rows_fit = rows_fit.min(rows);
@@ -452,10 +469,7 @@ impl GpuRenderer {
         let (limit, what) = if addressed {
             (self.ctx.info.max_allocation, "largest allocation")
         } else {
-            (
-                self.ctx.info.max_storage_buffer_range,
-                "storage buffer limit",
-            )
+            (self.binding_range(), "storage buffer limit")
         };
         if size > limit {
             return Err(Error::InvalidScene(format!(
@@ -466,7 +480,7 @@ impl GpuRenderer {
         // A buffer is kept while it is large enough, unless it exceeds one binding where the
         // frame needs no more than one: then it would put the frame on the addressed variant
         // (slower on lavapipe) only because an earlier scene was larger.
-        let range = self.ctx.info.max_storage_buffer_range;
+        let range = self.binding_range();
         let slot = &mut self.buffers[binding as usize];
         if slot
             .as_ref()
@@ -636,7 +650,7 @@ impl GpuRenderer {
             ..d.frame
         };
         self.buf(BIND_FRAME).write(&[uniforms])?;
-        let range = self.ctx.info.max_storage_buffer_range;
+        let range = self.binding_range();
         let addressed = pipeline::ADDRESSED.iter().any(|&b| {
             self.buffers[b as usize]
                 .as_ref()
