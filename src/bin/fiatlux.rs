@@ -82,6 +82,26 @@ struct BenchArgs {
     /// triangles and against pixels, log-log.
     #[arg(long, conflicts_with_all = ["meshes", "ablation", "models"])]
     scaling: bool,
+    /// Triangle counts of the scaling's torus, comma-separated (default: 10 k to 16 M).
+    #[arg(long, value_delimiter = ',', requires = "scaling")]
+    scaling_triangles: Vec<u64>,
+    /// Image sizes of the scaling's pixel series, comma-separated WxH (default: 640x360 to
+    /// 7680x4320).
+    #[arg(long, value_delimiter = ',', value_parser = parse_size, requires = "scaling")]
+    scaling_sizes: Vec<(u32, u32)>,
+}
+
+/// Parses `WxH` with both sides positive.
+#[cfg(feature = "bench")]
+fn parse_size(text: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("expected WxH (such as 1920x1080), got \"{text}\"");
+    let (w, h) = text.split_once('x').ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 #[cfg(feature = "bench")]
@@ -99,6 +119,19 @@ impl BenchArgs {
             plot: self.plot.clone(),
             sweep: !self.no_sweep,
             sweep_max_level: self.sweep_levels,
+            scaling: {
+                let mut plan = fiatlux::bench::ScalingPlan::default();
+                if !self.scaling_triangles.is_empty() {
+                    plan.triangles = self.scaling_triangles.clone();
+                    plan.triangles.sort_unstable();
+                }
+                if !self.scaling_sizes.is_empty() {
+                    plan.sizes = self.scaling_sizes.clone();
+                    plan.sizes
+                        .sort_unstable_by_key(|&(w, h)| w as u64 * h as u64);
+                }
+                plan
+            },
             ..Default::default()
         }
     }
