@@ -15,8 +15,12 @@ fn tiny_scaling_run_gives_complete_records() {
             triangles: vec![200, 800],
             triangle_size: (64, 36),
             sizes: vec![(32, 18), (64, 36)],
+            loader_triangles: vec![3_000],
             ..Default::default()
         },
+        json: Some(
+            std::env::temp_dir().join(format!("fiatlux-scaling-{}.json", std::process::id())),
+        ),
         ..Default::default()
     };
     let records = run_scaling(&options).unwrap();
@@ -84,4 +88,13 @@ fn tiny_scaling_run_gives_complete_records() {
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
+    // The JSON file holds the scaling records and the OBJ loader's measurement.
+    let path = options.json.as_ref().unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let _ = std::fs::remove_file(path);
+    assert_eq!(file["scaling"].as_array().unwrap().len(), records.len());
+    let load = &file["loader"][0];
+    assert!(load["mb_per_s"].as_f64().unwrap() > 0.0, "{load}");
+    assert!(load["triangles"].as_u64().unwrap() > 1_000, "{load}");
 }

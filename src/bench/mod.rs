@@ -62,6 +62,7 @@
 //! ```
 
 mod ablation;
+mod loader;
 mod models;
 mod plot;
 mod records;
@@ -71,6 +72,7 @@ mod sweep;
 mod timing;
 
 pub use ablation::{ablate, ablation_configs, ablation_table, run_ablation, AblationRecord};
+pub use loader::{loader_table, LoaderRecord};
 pub use models::{run_models, ModelRecord};
 pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures};

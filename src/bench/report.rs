@@ -1,6 +1,7 @@
 //! The benchmark's output as text and JSON: the tables of [`table`] and the JSON file of a
 //! run or an ablation.
 
+use super::loader::LoaderRecord;
 use super::records::Record;
 use super::scaling::ScalingRecord;
 use super::AblationRecord;
@@ -281,6 +282,9 @@ struct JsonOut<'a> {
     /// The scaling run's records (`bench --scaling`); left out of the other files.
     #[serde(skip_serializing_if = "<[_]>::is_empty")]
     scaling: &'a [ScalingRecord],
+    /// The OBJ loader's loads (`bench --scaling`); left out of the other files.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    loader: &'a [LoaderRecord],
 }
 
 /// The records a JSON file holds: a normal run's, an ablation's or a scaling run's.
@@ -292,6 +296,8 @@ pub(super) struct Sections<'a> {
     pub ablation: &'a [AblationRecord],
     /// The scaling run's sizes.
     pub scaling: &'a [ScalingRecord],
+    /// The scaling run's OBJ loads.
+    pub loader: &'a [LoaderRecord],
 }
 
 /// An I/O error about `path`.
@@ -311,6 +317,7 @@ pub(super) fn write_json(
         records,
         ablation,
         scaling,
+        loader,
     } = sections;
     let out = JsonOut {
         device,
@@ -321,6 +328,7 @@ pub(super) fn write_json(
         records,
         ablation,
         scaling,
+        loader,
     };
     let text = serde_json::to_string_pretty(&out).map_err(|e| io_error(path, e))?;
     std::fs::write(path, text + "\n").map_err(|e| io_error(path, e))?;

@@ -5,6 +5,7 @@
 //!
 //! [`scaling_torus`]: crate::scene::presets::scaling_torus
 
+use super::loader::loader_table;
 use super::plot::{draw_png, legend, plot_font};
 use super::records::stage_medians;
 use super::report::{io_error, opt, threads_label, write_json, Sections};
@@ -45,6 +46,9 @@ pub struct ScalingPlan {
     pub few_frames_pixels: u64,
     /// Timed frames of the largest runs.
     pub few_frames: u32,
+    /// Triangle counts of the OBJ files the loader measurement writes and loads
+    /// ([`LoaderRecord`](crate::bench::LoaderRecord)); empty: none.
+    pub loader_triangles: Vec<u64>,
 }
 
 impl Default for ScalingPlan {
@@ -64,6 +68,7 @@ impl Default for ScalingPlan {
             few_frames_triangles: 2_000_000,
             few_frames_pixels: 30_000_000,
             few_frames: 2,
+            loader_triangles: vec![1_100_000, 4_400_000],
         }
     }
 }
@@ -363,6 +368,11 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
         let (name, scene) = pixel_scene(aspect(size))?;
         measure(&mut renderers, "pixels", &name, scene, size);
     }
+    let mut loads = Vec::new();
+    for &triangles in &plan.loader_triangles {
+        bar.set_message(format!("loader: {triangles} triangles"));
+        loads.push(super::loader::measure(triangles, &std::env::temp_dir())?);
+    }
     bar.finish_and_clear();
 
     println!(
@@ -377,9 +387,14 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
         plan.few_frames_pixels,
     );
     print!("{}", scaling_table(&records));
+    if !loads.is_empty() {
+        println!("OBJ loader (the torus written with positions, normals and v//vn faces):");
+        print!("{}", loader_table(&loads));
+    }
     if let Some(path) = &options.json {
         let sections = Sections {
             scaling: &records,
+            loader: &loads,
             ..Default::default()
         };
         write_json(
