@@ -165,15 +165,55 @@ pub struct FrameStats {
     pub gpu_ms: Option<f64>,
 }
 
+/// Which buffers a render returns besides the colour image.  Reading the depth and triangle-id
+/// buffers back costs host time that grows with the pixels (12 bytes a pixel against colour's
+/// 4), so a caller that wants only the image asks for [`Outputs::COLOR`].
+///
+/// ```no_run
+/// use fiatlux::{gpu::GpuRenderer, Outputs};
+/// let scene = fiatlux::scene::Scene::default_scene();
+/// let mut gpu = GpuRenderer::new()?;
+/// let frame = gpu.render_with(&scene, 1920, 1080, Outputs::COLOR)?;
+/// assert!(frame.depth.is_empty() && frame.triangle.is_empty());
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Outputs {
+    /// Fill [`Frame::depth`].
+    pub depth: bool,
+    /// Fill [`Frame::triangle`].
+    pub triangle: bool,
+}
+
+impl Outputs {
+    /// Colour, depth and triangle ids: what `render` returns.
+    pub const ALL: Outputs = Outputs {
+        depth: true,
+        triangle: true,
+    };
+    /// The colour image only; [`Frame::depth`] and [`Frame::triangle`] stay empty.
+    pub const COLOR: Outputs = Outputs {
+        depth: false,
+        triangle: false,
+    };
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Outputs::ALL
+    }
+}
+
 /// One rendered image with its visibility buffers.
 #[derive(Clone, Debug)]
 pub struct Frame {
     /// The shaded image.
     pub color: RgbaImage,
     /// Depth z/w of the visible surface per pixel, row-major; `f32::INFINITY` where nothing
-    /// is drawn.
+    /// is drawn.  Empty when the render was not asked for it ([`Outputs`]).
     pub depth: Vec<f32>,
     /// Id of the visible triangle per pixel, row-major; [`crate::NO_TRIANGLE`] where none.
+    /// Empty when the render was not asked for it ([`Outputs`]).
     pub triangle: Vec<u32>,
     /// Counts and timings.
     pub stats: FrameStats,

@@ -36,7 +36,7 @@ pub mod stats;
 
 pub use abi::{MAX_VIEWPORT, NO_TRIANGLE, TILE_SIZE};
 pub use error::{Error, Result};
-pub use frame::{Frame, FrameStats, Stage, StageTimes};
+pub use frame::{Frame, FrameStats, Outputs, Stage, StageTimes};
 /// The vector maths crate of the scene API, re-exported so that callers use the same version.
 pub use glam;
 /// The image crate of [`Frame::color`], re-exported so that callers use the same version.

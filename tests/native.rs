@@ -9,7 +9,7 @@ use fiatlux::abi::NO_TRIANGLE;
 use fiatlux::gpu::native::NativeRenderer;
 use fiatlux::gpu::GpuRenderer;
 use fiatlux::scene::{presets, procedural, Camera, Light, Material, Scene};
-use fiatlux::Frame;
+use fiatlux::{Frame, Outputs};
 use glam::{Mat4, Vec3};
 
 fn renderers() -> (NativeRenderer, GpuRenderer) {
@@ -154,6 +154,46 @@ fn run(name: &str, scene: &Scene, w: u32, h: u32) {
     assert!(
         max <= 16 && mean < 0.5,
         "{name}: colour differs by up to {max}/255, mean {mean}"
+    );
+    // The colour-only frames: native's plain pass (no id attachment) draws the same image as
+    // its ids pass, and neither renderer returns the buffers it was not asked for.
+    let plain = native
+        .render_with(scene, w, h, Outputs::COLOR)
+        .expect("native plain pass");
+    assert_eq!(
+        plain.colour_differences(&n, 0),
+        0,
+        "{name}: the plain pass's colour differs from the ids pass's"
+    );
+    let colour = gpu
+        .render_with(scene, w, h, Outputs::COLOR)
+        .expect("GPU colour only");
+    assert_eq!(
+        colour.color.as_raw(),
+        g.color.as_raw(),
+        "{name}: colour-only frame differs"
+    );
+    for f in [&plain, &colour] {
+        assert!(
+            f.depth.is_empty() && f.triangle.is_empty(),
+            "{name}: unasked buffers"
+        );
+    }
+    let depth_only = Outputs {
+        depth: true,
+        triangle: false,
+    };
+    let d = gpu
+        .render_with(scene, w, h, depth_only)
+        .expect("GPU depth only");
+    assert!(d.triangle.is_empty(), "{name}: ids returned unasked");
+    assert!(
+        d.depth.len() == g.depth.len()
+            && d.depth
+                .iter()
+                .zip(&g.depth)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "{name}: the depth-only frame's depth differs"
     );
 }
 

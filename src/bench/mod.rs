@@ -13,7 +13,13 @@
 //! of its five stages (the buffer clears before the first stage are not in it), for native the
 //! render pass including its clears; read-back is in neither.  The CPU reference's are wall
 //! times of a whole render.  `wall_ms_median` is the wall time of the whole `render` call for
-//! every backend (upload, submission, wait, read-back).
+//! every backend (upload, submission, wait, read-back).  The timed frames of both GPU backends
+//! ask for the colour only ([`crate::Outputs::COLOR`]), as a user who wants the image would:
+//! native then runs its plain pass, colour and depth attachments with back faces of one-sided
+//! materials culled, the pipeline a user would write; the triangle-id attachment that the
+//! coverage comparison needs is drawn in one more, untimed, frame of each backend.
+//! [`UnitCosts`] divides each stage's median time by the work it is bound by (input
+//! triangles, bin entries, shaded pixels, lights).
 //!
 //! The **sweep** renders icospheres of increasing subdivision level against the analytic
 //! sphere they approximate: silhouette error is the number of pixels whose coverage differs
@@ -73,7 +79,7 @@ mod timing;
 pub use ablation::{ablate, ablation_configs, ablation_table, run_ablation, AblationRecord};
 pub use models::{run_models, ModelRecord};
 pub use plot::plot;
-pub use records::{ErrorFigures, Record, SweepFigures};
+pub use records::{ErrorFigures, Record, SweepFigures, UnitCosts};
 pub use report::table;
 pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
 

@@ -101,6 +101,47 @@ pub struct Record {
     pub sweep: Option<SweepFigures>,
     /// The frame's counters (compute path and reference).
     pub counters: Option<FrameStats>,
+    /// Each stage's median time per unit of the work it is bound by (compute path only).
+    pub unit_ns: Option<UnitCosts>,
+}
+
+/// Each stage's cost per unit of its work, in ns, from the median stage times and the
+/// counters of the frame: a stage whose cost per unit stays flat across scenes is bound by
+/// that unit.  A unit the frame has none of gives `None`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct UnitCosts {
+    /// Vertex stage per input triangle.
+    pub vertex_per_triangle: Option<f64>,
+    /// Setup stage per input triangle.
+    pub setup_per_triangle: Option<f64>,
+    /// Binning stage per input triangle.
+    pub binning_per_triangle: Option<f64>,
+    /// Fill stage per (triangle, tile) bin entry.
+    pub fill_per_bin_entry: Option<f64>,
+    /// Fill stage per covered pixel (the pixels shaded: each visible pixel once).
+    pub fill_per_pixel: Option<f64>,
+    /// Shade stage per shaded pixel.
+    pub shade_per_pixel: Option<f64>,
+    /// Shade stage per shaded pixel and light (per shaded pixel when there are no lights).
+    pub shade_per_pixel_light: Option<f64>,
+}
+
+impl UnitCosts {
+    /// The costs of stage times `t` over the counters `c` of a frame with `lights` lights.
+    pub fn of(t: &StageTimes, c: &FrameStats, lights: u32) -> UnitCosts {
+        use crate::Stage;
+        let per = |stage: Stage, units: u64| (units > 0).then(|| t[stage] * 1e6 / units as f64);
+        let px = c.pixels_shaded;
+        UnitCosts {
+            vertex_per_triangle: per(Stage::Vertex, c.triangles_in),
+            setup_per_triangle: per(Stage::Setup, c.triangles_in),
+            binning_per_triangle: per(Stage::Binning, c.triangles_in),
+            fill_per_bin_entry: per(Stage::Fill, c.bin_entries),
+            fill_per_pixel: per(Stage::Fill, px),
+            shade_per_pixel: per(Stage::Shade, px),
+            shade_per_pixel_light: per(Stage::Shade, px.saturating_mul(lights.max(1) as u64)),
+        }
+    }
 }
 
 /// The median of each stage over `stages`; `None` when there are none.

@@ -90,6 +90,7 @@ pub fn table(records: &[Record]) -> String {
         times_table(&runs, n),
         error_table(&runs, n),
         counters_table(&runs, n),
+        units_table(&runs, n),
         sweep_table(&sweep, n),
     ];
     let mut s = String::new();
@@ -225,6 +226,47 @@ fn counters_table(runs: &[&Record], n: usize) -> Table {
         ];
         let mut cells = vec![r.scene.clone(), r.backend.clone()];
         cells.extend(counts.map(|count| count.to_string()));
+        Some(cells)
+    })
+}
+
+/// The titles of [`units_table`].
+const UNITS: [&str; 11] = [
+    "ns per unit",
+    "backend",
+    "size",
+    "vert/tri",
+    "setup/tri",
+    "bin/tri",
+    "fill/bin",
+    "fill/px",
+    "shade/px",
+    "/px/light",
+    "wall/gpu",
+];
+
+/// Each stage's cost per unit of its work (compute path), and the wall time over the GPU time.
+fn units_table(runs: &[&Record], n: usize) -> Table {
+    use Col::{Bar, Left, Right};
+    let mut layout = vec![Left(n), Left(7), Right(10), Bar];
+    layout.extend([Right(9); 7]);
+    layout.extend([Bar, Right(8)]);
+    Table::new(layout, &UNITS, runs, |r| {
+        let u = r.unit_ns.as_ref()?;
+        let mut cells = vec![r.scene.clone(), r.backend.clone(), size(r)];
+        cells.extend(
+            [
+                u.vertex_per_triangle,
+                u.setup_per_triangle,
+                u.binning_per_triangle,
+                u.fill_per_bin_entry,
+                u.fill_per_pixel,
+                u.shade_per_pixel,
+                u.shade_per_pixel_light,
+            ]
+            .map(|v| opt(v, 2)),
+        );
+        cells.push(format!("{:.2}", r.wall_ms_median / r.ms_median));
         Some(cells)
     })
 }
@@ -370,6 +412,7 @@ mod tests {
             "stage_ms",
             "error",
             "native_coverage_diff_px",
+            "unit_ns",
         ] {
             assert!(v.get(key).is_some(), "missing {key}");
         }

@@ -1,14 +1,14 @@
 //! The renderers of a benchmark run and the timed frames of one scene: gpu and native
 //! interleaved frame by frame, the CPU reference after them, and one [`Record`] per backend.
 
-use super::records::{stage_medians, ErrorFigures, Record};
+use super::records::{stage_medians, ErrorFigures, Record, UnitCosts};
 use super::{BenchBackend, BenchOptions, Summary};
 use crate::compare;
 use crate::gpu::native::NativeRenderer;
 use crate::gpu::{Context, GpuRenderer};
 use crate::reference::Reference;
 use crate::scene::Scene;
-use crate::{Frame, Result, StageTimes};
+use crate::{Frame, Outputs, Result, StageTimes};
 use indicatif::ProgressBar;
 use std::sync::Arc;
 use std::time::Instant;
@@ -110,7 +110,10 @@ fn keep(slot: &mut Option<Timed>, frame: Frame) -> &mut Timed {
 }
 
 /// Renders `scene` `warmup + frames` times with gpu and native, interleaved frame by frame so
-/// that both see the same machine load; returns their timings.
+/// that both see the same machine load; returns their timings.  The timed frames ask for the
+/// colour only ([`Outputs::COLOR`]), as a user who wants the image would: native then runs
+/// its plain pass (colour and depth), the compute path reads back no depth or ids.  The frame
+/// kept for the comparisons is one more, untimed, with every output.
 pub(super) fn time_gpu_native(
     r: &mut Renderers,
     scene: &Scene,
@@ -124,7 +127,7 @@ pub(super) fn time_gpu_native(
         let timed = i >= warmup;
         if let Some((g, _)) = r.gpu.as_mut() {
             let t = Instant::now();
-            let frame = g.render(scene, w, h)?;
+            let frame = g.render_with(scene, w, h, Outputs::COLOR)?;
             let wall = ms_since(t);
             let (gpu_ms, stages) = (frame.stats.gpu_ms, frame.stats.stage_ms.clone());
             let entry = keep(&mut gpu_t, frame);
@@ -137,7 +140,7 @@ pub(super) fn time_gpu_native(
         // The baseline draws no wireframe: such scenes are timed on the compute path only.
         if let Some((n, _)) = r.native.as_mut().filter(|_| scene.wireframe.is_none()) {
             let t = Instant::now();
-            let frame = n.render(scene, w, h)?;
+            let frame = n.render_with(scene, w, h, Outputs::COLOR)?;
             let wall = ms_since(t);
             let gpu_ms = frame.stats.gpu_ms;
             let entry = keep(&mut native_t, frame);
@@ -147,6 +150,13 @@ pub(super) fn time_gpu_native(
             }
         }
         bar.tick();
+    }
+    // The frames the comparisons need: ids and depth too (native's ids pass), untimed.
+    if let (Some((g, _)), Some(t)) = (r.gpu.as_mut(), gpu_t.as_mut()) {
+        t.frame = g.render(scene, w, h)?;
+    }
+    if let (Some((n, _)), Some(t)) = (r.native.as_mut(), native_t.as_mut()) {
+        t.frame = n.render(scene, w, h)?;
     }
     Ok((gpu_t, native_t))
 }
@@ -219,6 +229,8 @@ pub(super) fn bench_scene(
             stage_ms: stage_medians(&t.stages),
             error: Some(ErrorFigures::from(&a)),
             counters: Some(t.frame.stats.clone()),
+            unit_ns: stage_medians(&t.stages)
+                .map(|st| UnitCosts::of(&st, &t.frame.stats, scene.lights.len() as u32)),
             ..timed("gpu", &t.ms, summary(&t.wall).median)
         });
     }

@@ -27,7 +27,7 @@ pub use recorder::TIMEOUT_ENV;
 pub use skips::Skips;
 
 use crate::abi::*;
-use crate::frame::{Frame, FrameStats, Stage, StageTimes};
+use crate::frame::{Frame, FrameStats, Outputs, Stage, StageTimes};
 use crate::scene::Scene;
 use crate::{raster, Error, Result};
 use ash::vk;
@@ -171,8 +171,21 @@ impl GpuRenderer {
         Ok(t.elapsed().as_secs_f64() * 1e3)
     }
 
-    /// Renders one frame.
+    /// Renders one frame: colour, depth and triangle ids ([`Outputs::ALL`]).
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+        self.render_with(scene, width, height, Outputs::ALL)
+    }
+
+    /// Renders one frame and reads back the buffers `outputs` asks for; the colour image
+    /// always.  [`Outputs::COLOR`] leaves [`Frame::depth`] and [`Frame::triangle`] empty and
+    /// skips their read-back (12 bytes a pixel), the frame's largest host cost.
+    pub fn render_with(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+    ) -> Result<Frame> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         let band = self.band_height(width, height);
@@ -187,8 +200,8 @@ impl GpuRenderer {
         let pixels = width as usize * height as usize;
         let mut out = Frame {
             color: image::RgbaImage::new(0, 0),
-            depth: Vec::with_capacity(pixels),
-            triangle: Vec::with_capacity(pixels),
+            depth: Vec::with_capacity(if outputs.depth { pixels } else { 0 }),
+            triangle: Vec::with_capacity(if outputs.triangle { pixels } else { 0 }),
             stats: FrameStats {
                 triangles_in: scene.triangle_count() as u64,
                 ..Default::default()
@@ -208,6 +221,7 @@ impl GpuRenderer {
                 &mut rgba,
                 width as usize * rows as usize,
                 &counters,
+                outputs,
             )?;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += data.culled_triangles;
@@ -743,26 +757,34 @@ impl GpuRenderer {
         Some(StageTimes::from_fn(|s| ms[s.index()]))
     }
 
-    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, and adds its
-    /// counters.  Counters of banded frames are sums over bands: a triangle that reaches two
-    /// bands is set up, and counted, in both.
+    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, the depth and
+    /// ids only where `outputs` asks for them, and adds its counters.  Counters of banded
+    /// frames are sums over bands: a triangle that reaches two bands is set up, and counted,
+    /// in both.
     fn read_band(
         &mut self,
         out: &mut Frame,
         rgba: &mut Vec<u8>,
         pixels: usize,
         c: &Counters,
+        outputs: Outputs,
     ) -> Result<()> {
         // Decoded straight from the mapped buffers: one pass, no intermediate copies.
-        for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
-            let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
-            let id = k as u32;
-            out.triangle.push(id);
-            out.depth.push(if id == NO_TRIANGLE {
-                f32::INFINITY
-            } else {
-                f32::from_bits((k >> 32) as u32)
-            });
+        if outputs.depth || outputs.triangle {
+            for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
+                let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
+                let id = k as u32;
+                if outputs.triangle {
+                    out.triangle.push(id);
+                }
+                if outputs.depth {
+                    out.depth.push(if id == NO_TRIANGLE {
+                        f32::INFINITY
+                    } else {
+                        f32::from_bits((k >> 32) as u32)
+                    });
+                }
+            }
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
         let s = &mut out.stats;

@@ -18,11 +18,20 @@
 //! step the two snap it one step apart, and a pixel centre that close to the edge changes side.
 //! tests/native.rs re-derives every such pixel.
 //!
-//! One render pass: colour (R8G8B8A8_UNORM, cleared to the background), triangle id (R32_UINT,
-//! cleared to [`NO_TRIANGLE`]) and depth (D32_SFLOAT, cleared to 1, test LESS), then copies of
-//! all three into one host-visible buffer.  One draw per object, with the pipeline that culls
-//! back faces for one-sided materials and the one that culls nothing for two-sided ones.
-//! Every material is shaded with Phong's model here, whatever its `shading` says.
+//! Two render passes, of which a frame runs one:
+//! - the **plain** pass, the timed baseline: colour (R8G8B8A8_UNORM, cleared to the
+//!   background) and depth (D32_SFLOAT, cleared to 1, test LESS), what a user's pipeline
+//!   writes, then a copy of the colour to a host-visible buffer.  A frame asked for
+//!   [`Outputs::COLOR`] runs it.
+//! - the **ids** pass, for the coverage comparison: the same with a triangle-id attachment
+//!   (R32_UINT, cleared to [`NO_TRIANGLE`]) written by `shaders/native_ids.frag`, then copies
+//!   of all three.  A frame asked for depth or ids runs it; the benchmark times only the plain
+//!   pass and renders one ids frame, untimed, for the comparisons.  The id attachment and
+//!   `gl_PrimitiveID` made the frame about 18% slower on lavapipe.
+//!
+//! One draw per object, with the pipeline that culls back faces for one-sided materials and
+//! the one that culls nothing for two-sided ones.  Every material is shaded with Phong's model
+//! here, whatever its `shading` says.
 //!
 //! # Orientation
 //!
@@ -50,7 +59,7 @@ use super::recorder::Recorder;
 use super::scene_data::{Geometry, SceneData};
 use super::Skips;
 use crate::abi::*;
-use crate::frame::{Frame, FrameStats};
+use crate::frame::{Frame, FrameStats, Outputs};
 use crate::scene::{Material, Scene};
 use crate::{raster, Error, Result};
 use ash::vk;
@@ -65,11 +74,15 @@ const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Timestamps per frame: before the render pass and after it.
 const TIMESTAMPS: u32 = 2;
 
-/// The attachments of one resolution, their framebuffer and the read-back buffer.
+/// The attachments of one resolution, the framebuffers of both passes and the read-back
+/// buffer.
 struct Target {
     ctx: Arc<Context>,
     width: u32,
     height: u32,
+    /// Colour and depth: the plain pass.
+    plain: vk::Framebuffer,
+    /// Colour, ids and depth: the ids pass.
     framebuffer: vk::Framebuffer,
     color: Image,
     id: Image,
@@ -81,7 +94,7 @@ struct Target {
 impl Target {
     fn new(
         ctx: &Arc<Context>,
-        render_pass: vk::RenderPass,
+        passes: [vk::RenderPass; 2],
         width: u32,
         height: u32,
     ) -> Result<Self> {
@@ -108,21 +121,32 @@ impl Target {
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
-        let views = [color.view, id.view, depth.view];
-        let info = vk::FramebufferCreateInfo::default()
-            .render_pass(render_pass)
-            .attachments(&views)
-            .width(width)
-            .height(height)
-            .layers(1);
-        // SAFETY: the views and the render pass are alive and compatible (same formats,
-        // single samples); the framebuffer is destroyed in Drop, before the images.
-        let framebuffer = unsafe { ctx.device.create_framebuffer(&info, None) }
-            .map_err(vk_err("creating the native framebuffer"))?;
+        let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
+            let info = vk::FramebufferCreateInfo::default()
+                .render_pass(pass)
+                .attachments(views)
+                .width(width)
+                .height(height)
+                .layers(1);
+            // SAFETY: the views and the render pass are alive and compatible (same formats,
+            // single samples); the framebuffer is destroyed in Drop, before the images.
+            unsafe { ctx.device.create_framebuffer(&info, None) }
+                .map_err(vk_err("creating a native framebuffer"))
+        };
+        let plain = framebuffer(passes[0], &[color.view, depth.view])?;
+        let framebuffer = match framebuffer(passes[1], &[color.view, id.view, depth.view]) {
+            Ok(f) => f,
+            Err(e) => {
+                // SAFETY: just created, not in use.
+                unsafe { ctx.device.destroy_framebuffer(plain, None) };
+                return Err(e);
+            }
+        };
         Ok(Target {
             ctx: ctx.clone(),
             width,
             height,
+            plain,
             framebuffer,
             color,
             id,
@@ -136,7 +160,10 @@ impl Drop for Target {
     fn drop(&mut self) {
         // SAFETY: the renderer waits for its fence before replacing or dropping the target;
         // the images it refers to are dropped after this (field order).
-        unsafe { self.ctx.device.destroy_framebuffer(self.framebuffer, None) };
+        unsafe {
+            self.ctx.device.destroy_framebuffer(self.plain, None);
+            self.ctx.device.destroy_framebuffer(self.framebuffer, None);
+        }
     }
 }
 
@@ -192,11 +219,11 @@ pub struct NativeRenderer {
     layout: vk::PipelineLayout,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
-    render_pass: vk::RenderPass,
-    /// Culls back faces: one-sided materials.
-    cull_back: vk::Pipeline,
-    /// Culls nothing: two-sided materials.
-    two_sided: vk::Pipeline,
+    /// The plain pass [0] (colour and depth) and the ids pass [1].
+    render_passes: [vk::RenderPass; 2],
+    /// Per pass: the pipeline that culls back faces (one-sided materials) and the one that
+    /// culls nothing (two-sided materials).
+    pipelines: [(vk::Pipeline, vk::Pipeline); 2],
     recorder: Recorder,
     ctx: Arc<Context>,
 }
@@ -289,9 +316,8 @@ impl NativeRenderer {
             layout: vk::PipelineLayout::null(),
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
-            render_pass: vk::RenderPass::null(),
-            cull_back: vk::Pipeline::null(),
-            two_sided: vk::Pipeline::null(),
+            render_passes: [vk::RenderPass::null(); 2],
+            pipelines: [(vk::Pipeline::null(), vk::Pipeline::null()); 2],
             recorder,
             ctx,
         };
@@ -332,10 +358,11 @@ impl NativeRenderer {
                 "native ",
             )?;
             (self.pool, self.set) = single_set(device, self.set_layout, 1, 3, "native ")?;
-            self.render_pass = create_render_pass(device)?;
-            let (cull_back, two_sided) = create_pipelines(device, self.layout, self.render_pass)?;
-            self.cull_back = cull_back;
-            self.two_sided = two_sided;
+            for ids in [false, true] {
+                let pass = create_render_pass(device, ids)?;
+                self.render_passes[ids as usize] = pass;
+                self.pipelines[ids as usize] = create_pipelines(device, self.layout, pass, ids)?;
+            }
         }
         Ok(())
     }
@@ -359,13 +386,29 @@ impl NativeRenderer {
             floor.material = scene.materials.len() - 1;
         }
         self.render(&scene, 64, 48)?;
+        self.render_with(&scene, 64, 48, Outputs::COLOR)?;
         Ok(t.elapsed().as_secs_f64() * 1e3)
     }
 
     /// Renders one frame: colour, depth (z/w, `f32::INFINITY` where nothing is drawn) and the
-    /// visible triangle's id per pixel.  `stats.triangles_drawn` is not counted by this path
-    /// (0) and `stats.stage_ms` is `None`; the frame's GPU time is `stats.gpu_ms`.
+    /// visible triangle's id per pixel, through the ids pass.  `stats.triangles_drawn` is not
+    /// counted by this path (0) and `stats.stage_ms` is `None`; the frame's GPU time is
+    /// `stats.gpu_ms`.
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+        self.render_with(scene, width, height, Outputs::ALL)
+    }
+
+    /// Renders one frame with the buffers `outputs` asks for: [`Outputs::COLOR`] runs the
+    /// plain pass (colour and depth attachments, as a user's pipeline; the benchmark's timed
+    /// frames), anything more the ids pass of [`NativeRenderer::render`].
+    pub fn render_with(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+    ) -> Result<Frame> {
+        let ids = outputs != Outputs::COLOR;
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         if scene.wireframe.is_some() {
@@ -385,12 +428,12 @@ impl NativeRenderer {
             .is_none_or(|t| (t.width, t.height) != (width, height))
         {
             self.target = None;
-            self.target = Some(Target::new(&self.ctx, self.render_pass, width, height)?);
+            self.target = Some(Target::new(&self.ctx, self.render_passes, width, height)?);
         }
         self.update_descriptors();
-        self.record_and_submit(scene, &data)?;
+        self.record_and_submit(scene, &data, ids)?;
         let gpu_ms = self.frame_ms();
-        self.read_frame(scene, gpu_ms)
+        self.read_frame(scene, gpu_ms, outputs)
     }
 
     fn upload(&mut self, d: &SceneData, vertices: &[VertexIn], indices: &[u32]) -> Result<()> {
@@ -471,29 +514,46 @@ impl NativeRenderer {
         unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
     }
 
-    fn record_and_submit(&mut self, scene: &Scene, d: &SceneData) -> Result<()> {
+    /// Records and runs the frame: the ids pass when `ids`, else the plain pass.
+    fn record_and_submit(&mut self, scene: &Scene, d: &SceneData, ids: bool) -> Result<()> {
         let device = &self.ctx.device;
         let rec = &self.recorder;
         let cmd = rec.cmd;
         let t = self.target.as_ref().expect("target created");
         let (w, h) = (t.width, t.height);
         let bg = scene.background.to_array();
-        let clears = [
-            vk::ClearValue {
-                color: vk::ClearColorValue { float32: bg },
+        let colour_clear = vk::ClearValue {
+            color: vk::ClearColorValue { float32: bg },
+        };
+        let id_clear = vk::ClearValue {
+            color: vk::ClearColorValue {
+                uint32: [NO_TRIANGLE; 4],
             },
-            vk::ClearValue {
-                color: vk::ClearColorValue {
-                    uint32: [NO_TRIANGLE; 4],
-                },
+        };
+        let depth_clear = vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
             },
-            vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            },
-        ];
+        };
+        let all_clears = [colour_clear, id_clear, depth_clear];
+        let plain_clears = [colour_clear, depth_clear];
+        let (clears, framebuffer, pass, (cull_back, two_sided)): (&[vk::ClearValue], _, _, _) =
+            if ids {
+                (
+                    &all_clears,
+                    t.framebuffer,
+                    self.render_passes[1],
+                    self.pipelines[1],
+                )
+            } else {
+                (
+                    &plain_clears,
+                    t.plain,
+                    self.render_passes[0],
+                    self.pipelines[0],
+                )
+            };
         let full = vk::Rect2D {
             offset: vk::Offset2D { x: 0, y: 0 },
             extent: vk::Extent2D {
@@ -525,11 +585,17 @@ impl NativeRenderer {
                     depth: 1,
                 })
         };
-        let copies = [
+        let all_copies = [
             (t.color.raw, copy(vk::ImageAspectFlags::COLOR, 0)),
             (t.id.raw, copy(vk::ImageAspectFlags::COLOR, 1)),
             (t.depth.raw, copy(vk::ImageAspectFlags::DEPTH, 2)),
         ];
+        // The plain pass reads back its colour only.
+        let copies = if ids {
+            &all_copies[..]
+        } else {
+            &all_copies[..1]
+        };
         let vertices = self.buffers.vertices.as_ref().expect("uploaded").raw;
         let indices = self.buffers.indices.as_ref().expect("uploaded").raw;
         // SAFETY (this block): standard command recording; every handle is alive until the
@@ -558,10 +624,10 @@ impl NativeRenderer {
             device.cmd_begin_render_pass(
                 cmd,
                 &vk::RenderPassBeginInfo::default()
-                    .render_pass(self.render_pass)
-                    .framebuffer(t.framebuffer)
+                    .render_pass(pass)
+                    .framebuffer(framebuffer)
                     .render_area(full)
-                    .clear_values(&clears),
+                    .clear_values(clears),
                 vk::SubpassContents::INLINE,
             );
             device.cmd_set_viewport(cmd, 0, &[viewport]);
@@ -582,9 +648,9 @@ impl NativeRenderer {
                 let count = o.mesh.triangles.len() as u32;
                 if count > 0 {
                     let pipeline = if d.objects[i].flags & OBJECT_CULL_BACK != 0 {
-                        self.cull_back
+                        cull_back
                     } else {
-                        self.two_sided
+                        two_sided
                     };
                     if pipeline != bound {
                         device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
@@ -625,7 +691,7 @@ impl NativeRenderer {
                     vk::AccessFlags::TRANSFER_READ,
                 ),
             );
-            for (image, region) in &copies {
+            for (image, region) in copies {
                 device.cmd_copy_image_to_buffer(
                     cmd,
                     *image,
@@ -650,32 +716,55 @@ impl NativeRenderer {
         self.recorder.intervals_ms().map(|ms| ms[0])
     }
 
-    fn read_frame(&mut self, scene: &Scene, gpu_ms: Option<f64>) -> Result<Frame> {
+    /// The frame read back: colour, and what else `outputs` asks for (from the ids pass).
+    fn read_frame(
+        &mut self,
+        scene: &Scene,
+        gpu_ms: Option<f64>,
+        outputs: Outputs,
+    ) -> Result<Frame> {
         let t = self.target.as_mut().expect("target created");
         let (w, h) = (t.width, t.height);
         let pixels = w as usize * h as usize;
-        let all = t.readback.read::<u32>(3 * pixels)?;
-        let (rgba, rest) = all.split_at(pixels);
-        let (ids, depth_bits) = rest.split_at(pixels);
-        let depth = ids
-            .iter()
-            .zip(depth_bits)
-            .map(|(&id, &d)| {
-                if id == NO_TRIANGLE {
-                    f32::INFINITY
-                } else {
-                    f32::from_bits(d)
-                }
-            })
-            .collect();
-        let color = image::RgbaImage::from_raw(w, h, bytemuck::cast_slice(rgba).to_vec())
-            .ok_or_else(|| {
-                Error::Internal("the native colour image read back has the wrong size".into())
-            })?;
+        let all = t.readback.bytes(if outputs == Outputs::COLOR {
+            4 * pixels
+        } else {
+            12 * pixels
+        })?;
+        let (rgba, rest) = all.split_at(4 * pixels);
+        let words = |b: &[u8]| -> Vec<u32> {
+            b.chunks_exact(4)
+                .map(|c| u32::from_le_bytes(c.try_into().expect("4-byte chunk")))
+                .collect()
+        };
+        let (ids, depth) = if outputs == Outputs::COLOR {
+            (Vec::new(), Vec::new())
+        } else {
+            let (id_bytes, depth_bytes) = rest.split_at(4 * pixels);
+            let ids = words(id_bytes);
+            let depth = if outputs.depth {
+                ids.iter()
+                    .zip(words(depth_bytes))
+                    .map(|(&id, d)| {
+                        if id == NO_TRIANGLE {
+                            f32::INFINITY
+                        } else {
+                            f32::from_bits(d)
+                        }
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            (if outputs.triangle { ids } else { Vec::new() }, depth)
+        };
+        let color = image::RgbaImage::from_raw(w, h, rgba.to_vec()).ok_or_else(|| {
+            Error::Internal("the native colour image read back has the wrong size".into())
+        })?;
         Ok(Frame {
             color,
             depth,
-            triangle: ids.to_vec(),
+            triangle: ids,
             stats: FrameStats {
                 triangles_in: scene.triangle_count() as u64,
                 triangles_drawn: 0,
@@ -688,8 +777,9 @@ impl NativeRenderer {
     }
 }
 
-/// Colour and triangle id as colour attachments, depth; all cleared, all kept for the copies.
-fn create_render_pass(device: &ash::Device) -> Result<vk::RenderPass> {
+/// Colour (and with `ids` the triangle id) as colour attachments, depth; all cleared, all kept
+/// for the copies.
+fn create_render_pass(device: &ash::Device, ids: bool) -> Result<vk::RenderPass> {
     let attachment = |format: vk::Format| {
         vk::AttachmentDescription::default()
             .format(format)
@@ -702,23 +792,23 @@ fn create_render_pass(device: &ash::Device) -> Result<vk::RenderPass> {
             .initial_layout(vk::ImageLayout::UNDEFINED)
             .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
     };
-    let attachments = [
-        attachment(COLOR_FORMAT),
-        attachment(ID_FORMAT),
-        attachment(DEPTH_FORMAT),
-    ];
-    let color_refs = [
-        vk::AttachmentReference {
-            attachment: 0,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        },
-        vk::AttachmentReference {
-            attachment: 1,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        },
-    ];
+    // Attachment order: colour, [ids,] depth.
+    let mut attachments = vec![attachment(COLOR_FORMAT)];
+    if ids {
+        attachments.push(attachment(ID_FORMAT));
+    }
+    attachments.push(attachment(DEPTH_FORMAT));
+    let color_ref = |attachment: u32| vk::AttachmentReference {
+        attachment,
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    };
+    let color_refs = if ids {
+        vec![color_ref(0), color_ref(1)]
+    } else {
+        vec![color_ref(0)]
+    };
     let depth_ref = vk::AttachmentReference {
-        attachment: 2,
+        attachment: attachments.len() as u32 - 1,
         layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
     };
     let subpasses = [vk::SubpassDescription::default()
@@ -758,18 +848,24 @@ fn create_render_pass(device: &ash::Device) -> Result<vk::RenderPass> {
         .map_err(vk_err("creating the native render pass"))
 }
 
-/// The two graphics pipelines: culling back faces, and culling nothing.
+/// The two graphics pipelines of a pass (the ids pass with `ids`): culling back faces, and
+/// culling nothing.
 fn create_pipelines(
     device: &ash::Device,
     layout: vk::PipelineLayout,
     render_pass: vk::RenderPass,
+    ids: bool,
 ) -> Result<(vk::Pipeline, vk::Pipeline)> {
     let read = |name: &str, spirv: &[u8]| {
         ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|e| Error::Internal(format!("the SPIR-V of {name} does not parse: {e}")))
     };
     let vert_code = read("native.vert", super::shaders::NATIVE_VERT)?;
-    let frag_code = read("native.frag", super::shaders::NATIVE_FRAG)?;
+    let frag_code = if ids {
+        read("native_ids.frag", super::shaders::NATIVE_IDS_FRAG)?
+    } else {
+        read("native.frag", super::shaders::NATIVE_FRAG)?
+    };
     // SAFETY: the SPIR-V was produced by shaderc at build time for Vulkan 1.2.
     let vert = unsafe {
         device.create_shader_module(
@@ -851,7 +947,8 @@ fn create_pipelines(
     let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
         .blend_enable(false)
         .color_write_mask(vk::ColorComponentFlags::RGBA); 2];
-    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let blend_attachments = &blend_attachments[..if ids { 2 } else { 1 }];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(blend_attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     let base = vk::GraphicsPipelineCreateInfo::default()
@@ -901,9 +998,13 @@ impl Drop for NativeRenderer {
             let _ = device.device_wait_idle();
             self.target = None;
             self.buffers = SceneBuffers::default();
-            device.destroy_pipeline(self.cull_back, None);
-            device.destroy_pipeline(self.two_sided, None);
-            device.destroy_render_pass(self.render_pass, None);
+            for (cull_back, two_sided) in self.pipelines {
+                device.destroy_pipeline(cull_back, None);
+                device.destroy_pipeline(two_sided, None);
+            }
+            for pass in self.render_passes {
+                device.destroy_render_pass(pass, None);
+            }
             device.destroy_descriptor_pool(self.pool, None);
             device.destroy_pipeline_layout(self.layout, None);
             device.destroy_descriptor_set_layout(self.set_layout, None);
