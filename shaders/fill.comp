@@ -63,8 +63,9 @@ void main() {
 // Writes the pixels of [lo, hi] (one tile at most) that r covers.
 void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
-    TriInterp ti = interp[r.tri];
-    vec3 dp = ti.depth.xyz;
+    // Only the members used, one by one: a whole TriInterp is seven vec4 loads per lane.
+    vec3 dp = interp[r.tri].depth.xyz;
+    vec2 origin = interp[r.tri].origin.xy;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
@@ -88,10 +89,10 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
             span(e.A.y, R.y, x0, x1);
             span(e.A.z, R.z, x0, x1);
         }
-        float row = dp.y * (float(y) + 0.5 - ti.origin.y) + dp.z;
+        float row = dp.y * (float(y) + 0.5 - origin.y) + dp.z;
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
-            float d = dp.x * (float(x) + 0.5 - ti.origin.x) + row;
+            float d = dp.x * (float(x) + 0.5 - origin.x) + row;
             // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
             d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
             uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;

@@ -10,7 +10,7 @@
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
-void shade_pixel(uvec2 px);
+void shade_pixel(uvec2 px, uint t);
 float wire_weight(uint t, vec3 l, uint flags);
 vec3 shade_surface(uint t, vec3 b, uint flags);
 
@@ -21,18 +21,19 @@ void main() {
     // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     px.y += frame.band_y0;
-    bool covered = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows &&
-        uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) != NO_TRIANGLE;
+    // The visible triangle, loaded once: every per-lane load counts on lavapipe.
+    bool inside = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows;
+    uint t = inside ? uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) : NO_TRIANGLE;
+    bool covered = t != NO_TRIANGLE;
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
-    if (covered) shade_pixel(px);
+    if (covered) shade_pixel(px, t);
 }
 
-// Shades the covered pixel px.
-void shade_pixel(uvec2 px) {
+// Shades the covered pixel px, where triangle t is visible.
+void shade_pixel(uvec2 px, uint t) {
     uint idx = (px.y - frame.band_y0) * frame.width + px.x;
-    uint t = uint(depth_id[idx] & 0xFFFFFFFFul);
     // Members are read one by one, only those used: on lavapipe every load is paid per lane,
     // and they, not the arithmetic, dominate this stage.
     vec3 d = vec3(vec2(px) + 0.5 - interp[t].origin.xy, 1.0);

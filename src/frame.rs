@@ -14,9 +14,11 @@ pub enum Stage {
     Setup,
     /// Every surviving triangle into every tile it touches (count, scan, scatter).
     Binning,
-    /// Scanline spans per tile and the 64-bit atomic depth test.
+    /// Scanline spans per tile and the 64-bit atomic depth test, after the clear of the
+    /// depth buffer.
     Fill,
-    /// Perspective-correct interpolation and the illumination equation, once per visible pixel.
+    /// Perspective-correct interpolation and the illumination equation, once per visible pixel,
+    /// after the clear of the colour buffer to the background.
     Shade,
 }
 

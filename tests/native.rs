@@ -179,6 +179,14 @@ fn run(name: &str, scene: &Scene, w: u32, h: u32) {
             "{name}: unasked buffers"
         );
     }
+    // A frame rendered into an earlier one's buffers is the same as a fresh one.
+    let mut reused = colour;
+    gpu.render_into(scene, w, h, Outputs::ALL, &mut reused)
+        .expect("GPU render into a frame");
+    assert!(
+        reused.identical(&g),
+        "{name}: the frame rendered into differs"
+    );
     let depth_only = Outputs {
         depth: true,
         triangle: false,

@@ -10,8 +10,8 @@
 //! pixels its coverage differs from the compute path's.
 //!
 //! Frame times (`ms_*`) are GPU timestamps where there are any: for the compute path the span
-//! of its five stages (the buffer clears before the first stage are not in it), for native the
-//! render pass including its clears; read-back is in neither.  The CPU reference's are wall
+//! of its five stages (the depth clear is timed with fill, the colour clear with shade), for
+//! native the render pass including its clears; read-back is in neither.  The CPU reference's are wall
 //! times of a whole render.  `wall_ms_median` is the wall time of the whole `render` call for
 //! every backend (upload, submission, wait, read-back).  The timed frames of both GPU backends
 //! ask for the colour only ([`crate::Outputs::COLOR`]), as a user who wants the image would:

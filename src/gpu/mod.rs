@@ -186,6 +186,38 @@ impl GpuRenderer {
         height: u32,
         outputs: Outputs,
     ) -> Result<Frame> {
+        let mut frame = Frame {
+            color: image::RgbaImage::new(0, 0),
+            depth: Vec::new(),
+            triangle: Vec::new(),
+            stats: FrameStats::default(),
+        };
+        self.render_into(scene, width, height, outputs, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// [`GpuRenderer::render_with`] into an existing frame, reusing its buffers' memory: a
+    /// caller that renders frame after frame saves the allocation (and the first-touch page
+    /// faults) of a new image each time.  On error the frame's contents are unspecified.
+    ///
+    /// ```no_run
+    /// use fiatlux::{gpu::GpuRenderer, Outputs};
+    /// let scene = fiatlux::scene::Scene::default_scene();
+    /// let mut gpu = GpuRenderer::new()?;
+    /// let mut frame = gpu.render_with(&scene, 1920, 1080, Outputs::COLOR)?;
+    /// for _ in 0..10 {
+    ///     gpu.render_into(&scene, 1920, 1080, Outputs::COLOR, &mut frame)?;
+    /// }
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn render_into(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+        frame: &mut Frame,
+    ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         let band = self.band_height(width, height);
@@ -198,16 +230,16 @@ impl GpuRenderer {
         let mut data = SceneData::new(scene, geometry, self.skips, width, height);
         self.upload_scene(&data)?;
         let pixels = width as usize * height as usize;
-        let mut out = Frame {
-            color: image::RgbaImage::new(0, 0),
-            depth: Vec::with_capacity(if outputs.depth { pixels } else { 0 }),
-            triangle: Vec::with_capacity(if outputs.triangle { pixels } else { 0 }),
-            stats: FrameStats {
-                triangles_in: scene.triangle_count() as u64,
-                ..Default::default()
-            },
+        let out = frame;
+        let mut rgba = std::mem::replace(&mut out.color, image::RgbaImage::new(0, 0)).into_raw();
+        rgba.clear();
+        rgba.reserve(pixels * 4);
+        out.depth.clear();
+        out.triangle.clear();
+        out.stats = FrameStats {
+            triangles_in: scene.triangle_count() as u64,
+            ..Default::default()
         };
-        let mut rgba = Vec::with_capacity(pixels * 4);
         let mut y0 = 0;
         while y0 < height {
             let rows = band.min(height - y0);
@@ -217,7 +249,7 @@ impl GpuRenderer {
             data.frame.tiles_y = tiles_y;
             let counters = self.render_band(&data, tiles_x * tiles_y)?;
             self.read_band(
-                &mut out,
+                out,
                 &mut rgba,
                 width as usize * rows as usize,
                 &counters,
@@ -232,7 +264,7 @@ impl GpuRenderer {
         out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
-        Ok(out)
+        Ok(())
     }
 
     /// Rows per band.  The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a
@@ -620,10 +652,6 @@ impl GpuRenderer {
             rec.reset_stamps();
             device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
-            // All ones: the largest (depth, id) key, i.e. "no triangle".
-            device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
-            // Shade only visits non-empty tiles: everything else is background.
-            device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
             barrier();
             // Timestamp 0 opens the frame; timestamp k + 1 closes stage k.
             let stamp_at = |i: u32| {
@@ -719,6 +747,10 @@ impl GpuRenderer {
             barrier();
             stamp(Stage::Binning);
 
+            // The per-pixel clears are timed with the stage they serve, as the native pass's
+            // clears are with its frame.  All ones: the largest (depth, id) key, "no triangle".
+            device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
+            barrier();
             bind(p.fill, Some(FILL_BINS));
             device.cmd_dispatch_indirect(cmd, counters, args(2));
             barrier();
@@ -730,6 +762,9 @@ impl GpuRenderer {
             }
             stamp(Stage::Fill);
 
+            // Shade only visits non-empty tiles: everything else is background.
+            device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
+            barrier();
             if self.skips.empty_tiles {
                 indirect(INDIRECT_SHADE);
                 bind(lit.shade, None);
@@ -769,21 +804,22 @@ impl GpuRenderer {
         c: &Counters,
         outputs: Outputs,
     ) -> Result<()> {
-        // Decoded straight from the mapped buffers: one pass, no intermediate copies.
+        // Decoded straight from the mapped buffer (8-byte aligned: mappings are), one output
+        // at a time so that each loop is a plain, vectorisable map.
         if outputs.depth || outputs.triangle {
-            for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
-                let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
-                let id = k as u32;
-                if outputs.triangle {
-                    out.triangle.push(id);
-                }
-                if outputs.depth {
-                    out.depth.push(if id == NO_TRIANGLE {
+            let keys: &[u64] = bytemuck::try_cast_slice(self.buf(BIND_DEPTH).bytes(pixels * 8)?)
+                .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
+            if outputs.triangle {
+                out.triangle.extend(keys.iter().map(|&k| k as u32));
+            }
+            if outputs.depth {
+                out.depth.extend(keys.iter().map(|&k| {
+                    if k as u32 == NO_TRIANGLE {
                         f32::INFINITY
                     } else {
                         f32::from_bits((k >> 32) as u32)
-                    });
-                }
+                    }
+                }));
             }
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
