@@ -10,9 +10,69 @@
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
+// Wide views of the per-pixel data.  lavapipe runs every storage-buffer load instruction as a
+// loop over the subgroup's lanes with a bounds check per component, whatever the load's width,
+// so this stage pays per load instruction, not per byte: the same buffers are read here through
+// 64-bit-word views, up to 32 bytes a load, in the scalar layout, so that a struct's members
+// need no 32-byte alignment.  The bits are those of the std430 structs (src/abi_defs.rs; the
+// sizes are checked by a test in src/gpu/shaders.rs), so the values are the same.
+#extension GL_EXT_scalar_block_layout : require
+// TriInterp (112 bytes): origin | depth, l0 | l1, l2 | flat_color, (material, flags, pads).
+struct InterpWide {
+    u64vec4 origin_depth;
+    u64vec4 l0_l1;
+    u64vec4 l2_flat;
+    u64vec2 material_flags;
+};
+// MaterialGpu (64 bytes): ka | kd, ks | mode.
+struct MaterialWide {
+    u64vec4 ka_kd;
+    u64vec4 ks_mode;
+};
+#ifdef ADDRESSES
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer InterpWideRef { InterpWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer WorldWideRef { u64vec4 v[]; };
+#define interp_wide (InterpWideRef(frame.addr_interp).v)
+#define tri_indices (IndicesWideRef(frame.addr_indices).v)
+#define world_wide (WorldWideRef(frame.addr_world).v)
+#else
+layout(scalar, set = 0, binding = BIND_INTERP) readonly buffer InterpWideBlock { InterpWide interp_wide[]; };
+layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
+layout(scalar, set = 0, binding = BIND_WORLD) readonly buffer WorldWideBlock { u64vec4 world_wide[]; };
+#endif
+layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
+// VertexOut is 64 bytes: two 32-byte words, position | normal first.
+const uint WORLD_WORDS = 2u;
+
+vec4 as_vec4(u64vec2 w) {
+    return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
+}
+uvec4 as_uvec4(u64vec2 w) {
+    return uvec4(unpackUint2x32(w.x), unpackUint2x32(w.y));
+}
+
+// Position and normal (xyz) of world vertex i, in one load.
+void world_position_normal(uint i, out vec3 p, out vec3 n) {
+    u64vec4 w = world_wide[WORLD_WORDS * i];
+    p = as_vec4(w.xy).xyz;
+    n = as_vec4(w.zw).xyz;
+}
+
+// Material mi, in two loads.
+MaterialGpu material_at(uint mi) {
+    u64vec4 a = materials_wide[mi].ka_kd, b = materials_wide[mi].ks_mode;
+    MaterialGpu m;
+    m.ka = as_vec4(a.xy);
+    m.kd = as_vec4(a.zw);
+    m.ks = as_vec4(b.xy);
+    m.mode = as_uvec4(b.zw);
+    return m;
+}
+
 void shade_pixel(uvec2 px, uint t);
 float wire_weight(uint t, vec3 l, uint flags);
-vec3 shade_surface(uint t, vec3 b, uint flags);
+vec3 shade_surface(uint t, vec3 b, uint flags, uint mi);
 
 void main() {
     load_addresses();
@@ -34,14 +94,19 @@ void main() {
 // Shades the covered pixel px, where triangle t is visible.
 void shade_pixel(uvec2 px, uint t) {
     uint idx = (px.y - frame.band_y0) * frame.width + px.x;
-    // Members are read one by one, only those used: on lavapipe every load is paid per lane,
-    // and they, not the arithmetic, dominate this stage.
-    vec3 d = vec3(vec2(px) + 0.5 - interp[t].origin.xy, 1.0);
+    // The planes in three loads and (material, flags) in one: every load is paid per lane on
+    // lavapipe, and loads, not the arithmetic, dominate this stage.
+    vec2 origin = as_vec4(interp_wide[t].origin_depth.xy).xy;
+    u64vec4 l01 = interp_wide[t].l0_l1;
+    vec3 l0 = as_vec4(l01.xy).xyz, l1 = as_vec4(l01.zw).xyz;
+    vec3 l2 = as_vec4(interp_wide[t].l2_flat.xy).xyz;
+    uvec2 material_flags = unpackUint2x32(interp_wide[t].material_flags.x);
+    vec3 d = vec3(vec2(px) + 0.5 - origin, 1.0);
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.
-    vec3 l = vec3(dot(interp[t].l0.xyz, d), dot(interp[t].l1.xyz, d), dot(interp[t].l2.xyz, d));
+    vec3 l = vec3(dot(l0, d), dot(l1, d), dot(l2, d));
     vec3 b = l / (l.x + l.y + l.z);
-    uint flags = interp[t].flags;
-    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags);
+    uint flags = material_flags.y;
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags, material_flags.x);
     if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }
@@ -61,14 +126,15 @@ float wire_weight(uint t, vec3 l, uint flags) {
     return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
 }
 
-// The lit colour of triangle t at perspective-correct barycentrics b.
-vec3 shade_surface(uint t, vec3 b, uint flags) {
-    uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
-    uint mi = interp[t].material;
+// The lit colour of triangle t, with interpolation flags `flags` and material mi, at
+// perspective-correct barycentrics b.
+vec3 shade_surface(uint t, vec3 b, uint flags, uint mi) {
+    uvec3 i = tri_indices[t];  // one load for the three
+    uint i0 = i.x, i1 = i.y, i2 = i.z;
     // With one shading model in the scene the model is a constant and the others fold away.
     const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;
     const uint only_model = HAS_FLAT ? SHADING_FLAT : (HAS_GOURAUD ? SHADING_GOURAUD : SHADING_PHONG);
-    uint shading = one_model ? only_model : materials[mi].mode.x;
+    uint shading = one_model ? only_model : unpackUint2x32(materials_wide[mi].ks_mode.z).x;  // mode.x
     float side = (flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
     if (shading == SHADING_GOURAUD) {
@@ -80,16 +146,19 @@ vec3 shade_surface(uint t, vec3 b, uint flags) {
         I = interp[t].flat_color.rgb;  // one colour per triangle, from setup
     } else {
         // Phong and toon: interpolated position and normal, the equation at the pixel.
-        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        vec3 p0, p1, p2, n0, n1, n2;
+        world_position_normal(i0, p0, n0);
+        world_position_normal(i1, p1, n1);
+        world_position_normal(i2, p2, n2);
         vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
-        vec3 N = b.x * world[i0].normal.xyz + b.y * world[i1].normal.xyz + b.z * world[i2].normal.xyz;
+        vec3 N = b.x * n0 + b.y * n1 + b.z * n2;
         float len = length(N);
         if (!(len > 1e-12)) {
             // Opposite vertex normals cancelled: fall back to the geometric normal.
             N = cross(p1 - p0, p2 - p0);
             len = length(N);
         }
-        I = illuminate(materials[mi], P, len > 0.0 ? side * N / len : vec3(0.0));
+        I = illuminate(material_at(mi), P, len > 0.0 ? side * N / len : vec3(0.0));
     }
     return I;
 }

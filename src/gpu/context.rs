@@ -258,6 +258,7 @@ impl Context {
             let int64 = f2.features.shader_int64 == vk::TRUE;
             let addresses = v12.buffer_device_address == vk::TRUE;
             let atomics = v12.shader_buffer_int64_atomics == vk::TRUE;
+            let scalar_layout = v12.scalar_block_layout == vk::TRUE;
             let family = families
                 .iter()
                 .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE));
@@ -269,6 +270,8 @@ impl Context {
                 Some("lacks the shaderBufferInt64Atomics feature".to_string())
             } else if !addresses {
                 Some("lacks the bufferDeviceAddress feature".to_string())
+            } else if !scalar_layout {
+                Some("lacks the scalarBlockLayout feature".to_string())
             } else if !subgroups {
                 Some("lacks subgroup arithmetic and ballot in compute shaders".to_string())
             } else if family.is_none() {
@@ -378,9 +381,12 @@ impl Context {
             .geometry_shader(supported.geometry_shader == vk::TRUE);
         // bufferDeviceAddress: the buffers that grow with the scene are reached by address, so
         // that no binding's range limits a scene (shaders/common.glsl).
+        // scalarBlockLayout: shade reads its per-pixel data through views of 32-byte words
+        // that need no 32-byte alignment (shaders/shade.comp).
         let mut v12 = vk::PhysicalDeviceVulkan12Features::default()
             .shader_buffer_int64_atomics(true)
-            .buffer_device_address(true);
+            .buffer_device_address(true)
+            .scalar_block_layout(true);
         let mut f2 = vk::PhysicalDeviceFeatures2::default()
             .features(base)
             .push_next(&mut v12);

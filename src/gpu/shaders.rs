@@ -16,6 +16,19 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    /// shade.comp reads these structs through views of 32-byte words (InterpWide,
+    /// MaterialWide, and two words per vertex): a change of their size must change those views.
+    #[test]
+    fn wide_views_of_shade_match_the_structs() {
+        use crate::abi::{MaterialGpu, TriInterp, VertexOut};
+        use std::mem::size_of;
+        assert_eq!(size_of::<TriInterp>(), 112, "InterpWide in shade.comp");
+        assert_eq!(size_of::<MaterialGpu>(), 64, "MaterialWide in shade.comp");
+        assert_eq!(size_of::<VertexOut>(), 64, "WORLD_WORDS in shade.comp");
+        assert_eq!(std::mem::offset_of!(TriInterp, material), 96);
+        assert_eq!(std::mem::offset_of!(TriInterp, flags), 100);
+    }
+
     /// With `compile-shaders`, the SPIR-V in `shaders/spirv/` must equal what this build
     /// compiled from the GLSL, and its recorded hash the hash of the sources: otherwise crates
     /// that depend on fiatlux (which use the shipped SPIR-V) would run other shaders than the
