@@ -8,12 +8,13 @@
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 #include "raster.glsl"
+#include "wide.glsl"
 #include "binning.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 // Bins raster triangle r; returns whether it takes the small-triangle path instead.
 bool bin_triangle(uint r) {
-    RasterTri t = raster[r];
+    RasterTri t = load_raster(r);
     ivec4 tr = tile_range(t);
     uint count = uint(tr.z - tr.x + 1) * uint(tr.w - tr.y + 1);
     if (count > SMALL_TRI_MAX_TILES) {

@@ -5,6 +5,7 @@
 // Consumes: large[], raster[].  Produces: tile_count[] (count pass), bins[] (scatter pass).
 #include "common.glsl"
 #include "raster.glsl"
+#include "wide.glsl"
 #include "binning.glsl"
 layout(local_size_x = WG_SIZE) in;
 
@@ -13,7 +14,7 @@ void main() {
     uint k = linear_group();
     if (k >= min(counters.large_count, frame.large_capacity) || scatter_overflows()) return;
     uint r = large[k];
-    RasterTri t = raster[r];
+    RasterTri t = load_raster(r);
     ivec4 tr = tile_range(t);
     uint w = uint(tr.z - tr.x + 1);
     uint count = w * uint(tr.w - tr.y + 1);

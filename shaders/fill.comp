@@ -7,6 +7,7 @@
 // and equal depths go to the smaller id, whatever order the invocations run in.
 #include "common.glsl"
 #include "raster.glsl"
+#include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 // Narrows [x0, x1] to the pixels x of a row where the edge value e(x) = 256 A x + K >= 0, with
@@ -47,13 +48,13 @@ void main() {
     if (push.mode == FILL_SMALL) {
         // The small-triangle path: raster triangles within one tile, listed by binning.
         if (k >= min(counters.small_count, frame.raster_capacity)) return;
-        RasterTri r = raster[small[k]];
+        RasterTri r = load_raster(small[k]);
         fill(r, r.bbox.xy, r.bbox.zw);
         return;
     }
     if (k >= counters.bin_total || counters.bin_total > frame.bin_capacity) return;
     uvec2 entry = bins[k];
-    RasterTri r = raster[entry.x];
+    RasterTri r = load_raster(entry.x);
     int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
     ivec2 lo = max(tile_origin(tx, ty), r.bbox.xy);
     ivec2 hi = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
@@ -63,9 +64,10 @@ void main() {
 // Writes the pixels of [lo, hi] (one tile at most) that r covers.
 void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
-    // Only the members used, one by one: a whole TriInterp is seven vec4 loads per lane.
-    vec3 dp = interp[r.tri].depth.xyz;
-    vec2 origin = interp[r.tri].origin.xy;
+    // The depth plane and its origin in one load (wide.glsl).
+    u64vec4 od = interp_wide[r.tri].origin_depth;
+    vec2 origin = as_vec4(od.xy).xy;
+    vec3 dp = as_vec4(od.zw).xyz;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their

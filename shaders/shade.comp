@@ -10,47 +10,7 @@
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
-// Wide views of the per-pixel data.  lavapipe runs every storage-buffer load instruction as a
-// loop over the subgroup's lanes with a bounds check per component, whatever the load's width,
-// so this stage pays per load instruction, not per byte: the same buffers are read here through
-// 64-bit-word views, up to 32 bytes a load, in the scalar layout, so that a struct's members
-// need no 32-byte alignment.  The bits are those of the std430 structs (src/abi_defs.rs; the
-// sizes are checked by a test in src/gpu/shaders.rs), so the values are the same.
-#extension GL_EXT_scalar_block_layout : require
-// TriInterp (112 bytes): origin | depth, l0 | l1, l2 | flat_color, (material, flags, pads).
-struct InterpWide {
-    u64vec4 origin_depth;
-    u64vec4 l0_l1;
-    u64vec4 l2_flat;
-    u64vec2 material_flags;
-};
-// MaterialGpu (64 bytes): ka | kd, ks | mode.
-struct MaterialWide {
-    u64vec4 ka_kd;
-    u64vec4 ks_mode;
-};
-#ifdef ADDRESSES
-layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer InterpWideRef { InterpWide v[]; };
-layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
-layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer WorldWideRef { u64vec4 v[]; };
-#define interp_wide (InterpWideRef(frame.addr_interp).v)
-#define tri_indices (IndicesWideRef(frame.addr_indices).v)
-#define world_wide (WorldWideRef(frame.addr_world).v)
-#else
-layout(scalar, set = 0, binding = BIND_INTERP) readonly buffer InterpWideBlock { InterpWide interp_wide[]; };
-layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
-layout(scalar, set = 0, binding = BIND_WORLD) readonly buffer WorldWideBlock { u64vec4 world_wide[]; };
-#endif
-layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
-// VertexOut is 64 bytes: two 32-byte words, position | normal first.
-const uint WORLD_WORDS = 2u;
-
-vec4 as_vec4(u64vec2 w) {
-    return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
-}
-uvec4 as_uvec4(u64vec2 w) {
-    return uvec4(unpackUint2x32(w.x), unpackUint2x32(w.y));
-}
+#include "wide.glsl"
 
 // Position and normal (xyz) of world vertex i, in one load.
 void world_position_normal(uint i, out vec3 p, out vec3 n) {

@@ -16,15 +16,18 @@ mod tests {
     use super::*;
     use std::path::Path;
 
-    /// shade.comp reads these structs through views of 32-byte words (InterpWide,
-    /// MaterialWide, and two words per vertex): a change of their size must change those views.
+    /// shaders/wide.glsl reads these structs through views of 64-bit words (InterpWide,
+    /// RasterWide, MaterialWide, two 32-byte words per vertex): a change of their layout must
+    /// change those views.
     #[test]
-    fn wide_views_of_shade_match_the_structs() {
-        use crate::abi::{MaterialGpu, TriInterp, VertexOut};
+    fn wide_views_match_the_structs() {
+        use crate::abi::{MaterialGpu, RasterTri, TriInterp, VertexOut};
         use std::mem::size_of;
-        assert_eq!(size_of::<TriInterp>(), 112, "InterpWide in shade.comp");
-        assert_eq!(size_of::<MaterialGpu>(), 64, "MaterialWide in shade.comp");
-        assert_eq!(size_of::<VertexOut>(), 64, "WORLD_WORDS in shade.comp");
+        assert_eq!(size_of::<RasterTri>(), 48, "RasterWide in wide.glsl");
+        assert_eq!(std::mem::offset_of!(RasterTri, bbox), 32);
+        assert_eq!(size_of::<TriInterp>(), 112, "InterpWide in wide.glsl");
+        assert_eq!(size_of::<MaterialGpu>(), 64, "MaterialWide in wide.glsl");
+        assert_eq!(size_of::<VertexOut>(), 64, "WORLD_WORDS in wide.glsl");
         assert_eq!(std::mem::offset_of!(TriInterp, material), 96);
         assert_eq!(std::mem::offset_of!(TriInterp, flags), 100);
     }

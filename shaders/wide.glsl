@@ -1,0 +1,61 @@
+// Wide views of the buffers that the stages read per lane.  lavapipe runs every storage-buffer
+// load instruction as a loop over the subgroup's lanes with a bounds check per component,
+// whatever the load's width, so a stage pays per load instruction, not per byte: these views
+// read the same buffers as 64-bit words, up to 32 bytes a load, in the scalar layout, so that a
+// struct's members need no 32-byte alignment.  The bits are those of the std430 structs
+// (src/abi_defs.rs; their sizes are checked by a test in src/gpu/shaders.rs), so the values
+// are the same.  Included after common.glsl.
+#extension GL_EXT_scalar_block_layout : require
+
+// TriInterp (112 bytes): origin | depth, l0 | l1, l2 | flat_color, (material, flags, pads).
+struct InterpWide {
+    u64vec4 origin_depth;
+    u64vec4 l0_l1;
+    u64vec4 l2_flat;
+    u64vec2 material_flags;
+};
+// RasterTri (48 bytes): the six vertex coordinates, tri and flags | bbox.
+struct RasterWide {
+    u64vec4 coords_tri_flags;
+    u64vec2 bbox;
+};
+// MaterialGpu (64 bytes): ka | kd, ks | mode.
+struct MaterialWide {
+    u64vec4 ka_kd;
+    u64vec4 ks_mode;
+};
+#ifdef ADDRESSES
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer InterpWideRef { InterpWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer WorldWideRef { u64vec4 v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer RasterWideRef { RasterWide v[]; };
+#define interp_wide (InterpWideRef(frame.addr_interp).v)
+#define tri_indices (IndicesWideRef(frame.addr_indices).v)
+#define world_wide (WorldWideRef(frame.addr_world).v)
+#define raster_wide (RasterWideRef(frame.addr_raster).v)
+#else
+layout(scalar, set = 0, binding = BIND_INTERP) readonly buffer InterpWideBlock { InterpWide interp_wide[]; };
+layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
+layout(scalar, set = 0, binding = BIND_WORLD) readonly buffer WorldWideBlock { u64vec4 world_wide[]; };
+layout(scalar, set = 0, binding = BIND_RASTER) readonly buffer RasterWideBlock { RasterWide raster_wide[]; };
+#endif
+layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
+// VertexOut is 64 bytes: two 32-byte words, position | normal first.
+const uint WORLD_WORDS = 2u;
+
+// The 32-bit words of w as floats and as unsigned integers.
+vec4 as_vec4(u64vec2 w) {
+    return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
+}
+uvec4 as_uvec4(u64vec2 w) {
+    return uvec4(unpackUint2x32(w.x), unpackUint2x32(w.y));
+}
+
+// Raster triangle r, in two loads instead of one per member.
+RasterTri load_raster(uint r) {
+    u64vec4 a = raster_wide[r].coords_tri_flags;
+    uvec4 b = as_uvec4(a.zw);
+    ivec4 xy = ivec4(as_uvec4(a.xy));
+    ivec4 bbox = ivec4(as_uvec4(raster_wide[r].bbox));
+    return RasterTri(xy.x, xy.y, xy.z, xy.w, int(b.x), int(b.y), b.z, b.w, bbox);
+}
