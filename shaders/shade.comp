@@ -10,9 +10,29 @@
 #include "lighting.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
-void shade_pixel(uvec2 px);
+#include "wide.glsl"
+
+// Position and normal (xyz) of world vertex i, in one load.
+void world_position_normal(uint i, out vec3 p, out vec3 n) {
+    u64vec4 w = world_wide[WORLD_WORDS * i];
+    p = as_vec4(w.xy).xyz;
+    n = as_vec4(w.zw).xyz;
+}
+
+// Material mi, in two loads.
+MaterialGpu material_at(uint mi) {
+    u64vec4 a = materials_wide[mi].ka_kd, b = materials_wide[mi].ks_mode;
+    MaterialGpu m;
+    m.ka = as_vec4(a.xy);
+    m.kd = as_vec4(a.zw);
+    m.ks = as_vec4(b.xy);
+    m.mode = as_uvec4(b.zw);
+    return m;
+}
+
+void shade_pixel(uvec2 px, uint t);
 float wire_weight(uint t, vec3 l, uint flags);
-vec3 shade_surface(uint t, vec3 b, uint flags);
+vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i);
 
 void main() {
     load_addresses();
@@ -21,28 +41,37 @@ void main() {
     // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     px.y += frame.band_y0;
-    // Covered by a triangle of this chunk: ids [push.first, push.first + push.count) (all of
-    // the frame's triangles when it is one chunk; the background's NO_TRIANGLE never is).
-    bool covered = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows &&
-        uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) - push.first < push.count;
+    // The visible triangle, loaded once: every per-lane load counts on lavapipe.  Covered by a
+    // triangle of this chunk: ids [push.first, push.first + push.count) (all of the frame's
+    // triangles when it is one chunk; the background's NO_TRIANGLE never is).
+    bool inside = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows;
+    uint id = inside ? uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) : NO_TRIANGLE;
+    bool covered = id - push.first < push.count;
+    uint t = id - push.first;  // the chunk's interp[] slot
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
-    if (covered) shade_pixel(px);
+    if (covered) shade_pixel(px, t);
 }
 
-// Shades the covered pixel px.
-void shade_pixel(uvec2 px) {
+// Shades the covered pixel px, where triangle t is visible.
+void shade_pixel(uvec2 px, uint t) {
     uint idx = (px.y - frame.band_y0) * frame.width + px.x;
-    uint t = uint(depth_id[idx] & 0xFFFFFFFFul) - push.first;  // the chunk's interp[] slot
-    // Members are read one by one, only those used: on lavapipe every load is paid per lane,
-    // and they, not the arithmetic, dominate this stage.
-    vec3 d = vec3(vec2(px) + 0.5 - interp[t].origin.xy, 1.0);
+    // The planes in three loads and (material, flags, vertex slots) in one: every load is paid
+    // per lane on lavapipe, and loads, not the arithmetic, dominate this stage.
+    vec2 origin = as_vec4(interp_wide[t].origin_depth.xy).xy;
+    u64vec4 l01 = interp_wide[t].l0_l1;
+    vec3 l0 = as_vec4(l01.xy).xyz, l1 = as_vec4(l01.zw).xyz;
+    vec3 l2 = as_vec4(interp_wide[t].l2_flat.xy).xyz;
+    u64vec4 tail = interp_wide[t].tail;
+    uvec2 material_flags = unpackUint2x32(tail.x);
+    uvec3 verts = uvec3(unpackUint2x32(tail.y), unpackUint2x32(tail.z).x);
+    vec3 d = vec3(vec2(px) + 0.5 - origin, 1.0);
     // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.
-    vec3 l = vec3(dot(interp[t].l0.xyz, d), dot(interp[t].l1.xyz, d), dot(interp[t].l2.xyz, d));
+    vec3 l = vec3(dot(l0, d), dot(l1, d), dot(l2, d));
     vec3 b = l / (l.x + l.y + l.z);
-    uint flags = interp[t].flags;
-    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags);
+    uint flags = material_flags.y;
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags, material_flags.x, verts);
     if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }
@@ -62,14 +91,14 @@ float wire_weight(uint t, vec3 l, uint flags) {
     return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
 }
 
-// The lit colour of the triangle in interp[t] at perspective-correct barycentrics b.
-vec3 shade_surface(uint t, vec3 b, uint flags) {
-    uint i0 = interp[t].v0, i1 = interp[t].v1, i2 = interp[t].v2;  // chunk slots in world[]
-    uint mi = interp[t].material;
+// The lit colour of the triangle in interp[t], with interpolation flags `flags`, material mi
+// and its vertices in world[] slots i, at perspective-correct barycentrics b.
+vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i) {
+    uint i0 = i.x, i1 = i.y, i2 = i.z;
     // With one shading model in the scene the model is a constant and the others fold away.
     const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;
     const uint only_model = HAS_FLAT ? SHADING_FLAT : (HAS_GOURAUD ? SHADING_GOURAUD : SHADING_PHONG);
-    uint shading = one_model ? only_model : materials[mi].mode.x;
+    uint shading = one_model ? only_model : unpackUint2x32(materials_wide[mi].ks_mode.z).x;  // mode.x
     float side = (flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
     if (shading == SHADING_GOURAUD) {
@@ -81,16 +110,19 @@ vec3 shade_surface(uint t, vec3 b, uint flags) {
         I = interp[t].flat_color.rgb;  // one colour per triangle, from setup
     } else {
         // Phong and toon: interpolated position and normal, the equation at the pixel.
-        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        vec3 p0, p1, p2, n0, n1, n2;
+        world_position_normal(i0, p0, n0);
+        world_position_normal(i1, p1, n1);
+        world_position_normal(i2, p2, n2);
         vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
-        vec3 N = b.x * world[i0].normal.xyz + b.y * world[i1].normal.xyz + b.z * world[i2].normal.xyz;
+        vec3 N = b.x * n0 + b.y * n1 + b.z * n2;
         float len = length(N);
         if (!(len > 1e-12)) {
             // Opposite vertex normals cancelled: fall back to the geometric normal.
             N = cross(p1 - p0, p2 - p0);
             len = length(N);
         }
-        I = illuminate(materials[mi], P, len > 0.0 ? side * N / len : vec3(0.0));
+        I = illuminate(material_at(mi), P, len > 0.0 ? side * N / len : vec3(0.0));
     }
     return I;
 }

@@ -34,7 +34,7 @@ pub use recorder::TIMEOUT_ENV;
 pub use skips::Skips;
 
 use crate::abi::*;
-use crate::frame::{Frame, FrameStats, Stage, StageTimes};
+use crate::frame::{Frame, FrameStats, Outputs, Stage, StageTimes};
 use crate::scene::Scene;
 use crate::{raster, Error, Result};
 use ash::vk;
@@ -215,8 +215,53 @@ impl GpuRenderer {
         Ok(t.elapsed().as_secs_f64() * 1e3)
     }
 
-    /// Renders one frame.
+    /// Renders one frame: colour, depth and triangle ids ([`Outputs::ALL`]).
     pub fn render(&mut self, scene: &Scene, width: u32, height: u32) -> Result<Frame> {
+        self.render_with(scene, width, height, Outputs::ALL)
+    }
+
+    /// Renders one frame and reads back the buffers `outputs` asks for; the colour image
+    /// always.  [`Outputs::COLOR`] leaves [`Frame::depth`] and [`Frame::triangle`] empty and
+    /// skips their read-back (12 bytes a pixel), the frame's largest host cost.
+    pub fn render_with(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+    ) -> Result<Frame> {
+        let mut frame = Frame {
+            color: image::RgbaImage::new(0, 0),
+            depth: Vec::new(),
+            triangle: Vec::new(),
+            stats: FrameStats::default(),
+        };
+        self.render_into(scene, width, height, outputs, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// [`GpuRenderer::render_with`] into an existing frame, reusing its buffers' memory: a
+    /// caller that renders frame after frame saves the allocation (and the first-touch page
+    /// faults) of a new image each time.  On error the frame's contents are unspecified.
+    ///
+    /// ```no_run
+    /// use fiatlux::{gpu::GpuRenderer, Outputs};
+    /// let scene = fiatlux::scene::Scene::default_scene();
+    /// let mut gpu = GpuRenderer::new()?;
+    /// let mut frame = gpu.render_with(&scene, 1920, 1080, Outputs::COLOR)?;
+    /// for _ in 0..10 {
+    ///     gpu.render_into(&scene, 1920, 1080, Outputs::COLOR, &mut frame)?;
+    /// }
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn render_into(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+        frame: &mut Frame,
+    ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
         let band = self.band_height(width, height);
@@ -249,16 +294,16 @@ impl GpuRenderer {
         self.last_chunks = chunks.len();
         self.upload_scene(&data)?;
         let pixels = width as usize * height as usize;
-        let mut out = Frame {
-            color: image::RgbaImage::new(0, 0),
-            depth: Vec::with_capacity(pixels),
-            triangle: Vec::with_capacity(pixels),
-            stats: FrameStats {
-                triangles_in: scene.triangle_count() as u64,
-                ..Default::default()
-            },
+        let out = frame;
+        let mut rgba = std::mem::replace(&mut out.color, image::RgbaImage::new(0, 0)).into_raw();
+        rgba.clear();
+        rgba.reserve(pixels * 4);
+        out.depth.clear();
+        out.triangle.clear();
+        out.stats = FrameStats {
+            triangles_in: scene.triangle_count() as u64,
+            ..Default::default()
         };
-        let mut rgba = Vec::with_capacity(pixels * 4);
         let mut y0 = 0;
         while y0 < height {
             let rows = band.min(height - y0);
@@ -267,7 +312,7 @@ impl GpuRenderer {
             data.frame.band_rows = rows;
             data.frame.tiles_y = tiles_y;
             self.render_band(&data, &chunks, tiles_x * tiles_y, &mut out.stats)?;
-            self.read_band(&mut out, &mut rgba, width as usize * rows as usize)?;
+            self.read_band(out, &mut rgba, width as usize * rows as usize, outputs)?;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += data.culled_triangles;
             y0 += rows;
@@ -277,7 +322,7 @@ impl GpuRenderer {
         out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
-        Ok(out)
+        Ok(())
     }
 
     /// Rows per band.  The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a
@@ -406,9 +451,9 @@ impl GpuRenderer {
         } else {
             &[Pass::Visibility, Pass::Shade]
         };
-        for (p, &pass) in passes.iter().enumerate() {
+        for &pass in passes {
             for (k, chunk) in chunks.iter().enumerate() {
-                let clear = p == 0 && k == 0;
+                let clear = k == 0;
                 let counters = self.render_chunk(data, chunk, pass, clear, tiles)?;
                 add_counters(stats, &counters, pass);
                 if let Some(t) = self.stage_times() {
@@ -703,8 +748,8 @@ impl GpuRenderer {
         }
     }
 
-    /// Records and runs `pass` over `chunk`; `clear` clears the depth and colour images first
-    /// (the band's first chunk).
+    /// Records and runs `pass` over `chunk`; `clear` (the pass's first chunk) clears the depth
+    /// image before fill and the colour image before shade, where the pass runs them.
     fn run_frame(
         &mut self,
         d: &SceneData,
@@ -752,12 +797,6 @@ impl GpuRenderer {
             rec.reset_stamps();
             device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
             device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
-            if clear {
-                // All ones: the largest (depth, id) key, i.e. "no triangle".
-                device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
-                // Shade only visits non-empty tiles: everything else is background.
-                device.cmd_fill_buffer(cmd, raw(BIND_COLOR), 0, vk::WHOLE_SIZE, d.background_rgba8);
-            }
             barrier();
             // Timestamp 0 opens the frame; timestamp k + 1 closes stage k.
             let stamp_at = |i: u32| {
@@ -883,6 +922,13 @@ impl GpuRenderer {
             stamp(Stage::Binning);
 
             if visibility {
+                // The per-pixel clears are timed with the stage they serve, as the native
+                // pass's clears are with its frame.  All ones: the largest (depth, id) key, "no
+                // triangle".  Once per frame (band): chunks after the first add to it.
+                if clear {
+                    device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
+                    barrier();
+                }
                 bind(p.fill, Some(FILL_BINS));
                 device.cmd_dispatch_indirect(cmd, counters, args(2));
                 barrier();
@@ -896,6 +942,18 @@ impl GpuRenderer {
             stamp(Stage::Fill);
 
             if pass != Pass::Visibility {
+                // Shade only visits non-empty tiles: everything else is background.  Once per
+                // frame (band): later chunks shade their own pixels over it.
+                if clear {
+                    device.cmd_fill_buffer(
+                        cmd,
+                        raw(BIND_COLOR),
+                        0,
+                        vk::WHOLE_SIZE,
+                        d.background_rgba8,
+                    );
+                    barrier();
+                }
                 if self.skips.empty_tiles {
                     indirect(INDIRECT_SHADE);
                     bind(lit.shade, None);
@@ -926,18 +984,32 @@ impl GpuRenderer {
         Some(StageTimes::from_fn(|s| ms[s.index()]))
     }
 
-    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`.
-    fn read_band(&mut self, out: &mut Frame, rgba: &mut Vec<u8>, pixels: usize) -> Result<()> {
-        // Decoded straight from the mapped buffers: one pass, no intermediate copies.
-        for k in self.buf(BIND_DEPTH).bytes(pixels * 8)?.chunks_exact(8) {
-            let k = u64::from_le_bytes(k.try_into().expect("8-byte chunk"));
-            let id = k as u32;
-            out.triangle.push(id);
-            out.depth.push(if id == NO_TRIANGLE {
-                f32::INFINITY
-            } else {
-                f32::from_bits((k >> 32) as u32)
-            });
+    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, the depth and
+    /// ids only where `outputs` asks for them.
+    fn read_band(
+        &mut self,
+        out: &mut Frame,
+        rgba: &mut Vec<u8>,
+        pixels: usize,
+        outputs: Outputs,
+    ) -> Result<()> {
+        // Decoded straight from the mapped buffer (8-byte aligned: mappings are), one output
+        // at a time so that each loop is a plain, vectorisable map.
+        if outputs.depth || outputs.triangle {
+            let keys: &[u64] = bytemuck::try_cast_slice(self.buf(BIND_DEPTH).bytes(pixels * 8)?)
+                .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
+            if outputs.triangle {
+                out.triangle.extend(keys.iter().map(|&k| k as u32));
+            }
+            if outputs.depth {
+                out.depth.extend(keys.iter().map(|&k| {
+                    if k as u32 == NO_TRIANGLE {
+                        f32::INFINITY
+                    } else {
+                        f32::from_bits((k >> 32) as u32)
+                    }
+                }));
+            }
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
         Ok(())
