@@ -2,17 +2,19 @@
 // shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
-// (from vertex), indices, materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
+// (from vertex), indices, materials, lights; for textured materials uvs[], maps[], tex_levels[]
+// and texels[] (texture.glsl).  Produces: color[] (RGBA8, packUnorm4x8).
 // The material's model picks where the equation (lighting.glsl) is evaluated; a wireframe is
 // blended over the result (or over the background) near the triangle's polygon edges.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
+#include "texture.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 void shade_pixel(uvec2 px);
 float wire_weight(uint t, vec3 l, uint flags);
-vec3 shade_surface(uint t, vec3 b, uint flags);
+vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags);
 
 void main() {
     load_addresses();
@@ -40,7 +42,7 @@ void shade_pixel(uvec2 px) {
     vec3 l = vec3(dot(interp[t].l0.xyz, d), dot(interp[t].l1.xyz, d), dot(interp[t].l2.xyz, d));
     vec3 b = l / (l.x + l.y + l.z);
     uint flags = interp[t].flags;
-    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags);
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, l, flags);
     if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }
@@ -60,8 +62,8 @@ float wire_weight(uint t, vec3 l, uint flags) {
     return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
 }
 
-// The lit colour of triangle t at perspective-correct barycentrics b.
-vec3 shade_surface(uint t, vec3 b, uint flags) {
+// The lit colour of triangle t at perspective-correct barycentrics b (plane values l).
+vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags) {
     uint i0 = indices[3u * t], i1 = indices[3u * t + 1u], i2 = indices[3u * t + 2u];
     uint mi = interp[t].material;
     // With one shading model in the scene the model is a constant and the others fold away.
@@ -88,7 +90,15 @@ vec3 shade_surface(uint t, vec3 b, uint flags) {
             N = cross(p1 - p0, p2 - p0);
             len = length(N);
         }
-        I = illuminate(materials[mi], P, len > 0.0 ? side * N / len : vec3(0.0));
+        N = len > 0.0 ? side * N / len : vec3(0.0);
+        if (HAS_TEXTURES && materials[mi].mode.w != 0u) {
+            // Texture maps (texture.glsl) change a copy of the coefficients and the normal.
+            MaterialGpu m = materials[mi];
+            apply_maps(t, mi, uvec3(i0, i1, i2), p0, p1, p2, b, l, m, N);
+            I = illuminate(m, P, N);
+        } else {
+            I = illuminate(materials[mi], P, N);
+        }
     }
     return I;
 }

@@ -111,8 +111,10 @@ macro_rules! with_abi {
                 /// Lights are read from the storage buffer (more than MAX_UBO_LIGHTS, or the
                 /// general variant); else from the uniform buffer.
                 SPEC_LIGHTS_SSBO: u32 = 11;
+                /// Some material has a texture map on a mesh with texture coordinates.
+                SPEC_TEXTURES: u32 = 12;
                 /// Number of specialization constants.
-                SPEC_COUNT: u32 = 12;
+                SPEC_COUNT: u32 = 13;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -146,6 +148,37 @@ macro_rules! with_abi {
                 SHADING_TOON: u32 = 3;
                 /// MaterialGpu.mode.y bit: Blinn-Phong specular with the half vector.
                 MATERIAL_BLINN: u32 = 1;
+                /// Largest texture side in texels: larger images are halved on loading
+                /// until they fit.  8192^2 texels are 256 MiB, with the pyramid 341 MiB,
+                /// which keeps one texture within the allocations every device we run on
+                /// makes, and texel indices far below 2^32.
+                MAX_TEXTURE_SIZE: u32 = 8192;
+                /// Most samples the anisotropic filter takes along a footprint.
+                MAX_ANISOTROPY: u32 = 16;
+                /// Map slots of a material (MaterialGpu.mode.w bit MAP_* set: the map is used).
+                MAP_DIFFUSE: u32 = 0;
+                /// Ambient map slot.
+                MAP_AMBIENT: u32 = 1;
+                /// Specular map slot.
+                MAP_SPECULAR: u32 = 2;
+                /// Shininess map slot.
+                MAP_SHININESS: u32 = 3;
+                /// Bump (height) map slot.
+                MAP_BUMP: u32 = 4;
+                /// Tangent-space normal map slot.
+                MAP_NORMAL: u32 = 5;
+                /// Map slots per material.
+                MAP_KINDS: u32 = 6;
+                /// MapGpu.flags bit: clamp texture coordinates to the edge texels (else repeat).
+                MAP_CLAMP: u32 = 1;
+                /// FrameUniforms.texture_filter: nearest texel of level 0.
+                FILTER_NEAREST: u32 = 0;
+                /// Bilinear on level 0.
+                FILTER_BILINEAR: u32 = 1;
+                /// Trilinear between two mip levels.
+                FILTER_TRILINEAR: u32 = 2;
+                /// Up to MAX_ANISOTROPY trilinear samples along the footprint's major axis.
+                FILTER_ANISOTROPIC: u32 = 3;
 
                 /// Descriptor bindings (one set, shared by every stage).
                 BIND_FRAME: u32 = 0;
@@ -187,8 +220,17 @@ macro_rules! with_abi {
                 BIND_SMALL: u32 = 18;
                 /// The first MAX_UBO_LIGHTS lights again, as a uniform buffer.
                 BIND_LIGHTS_UBO: u32 = 19;
+                /// Texture coordinates, one vec2 per input vertex (a placeholder when no
+                /// textured material is drawn).
+                BIND_UVS: u32 = 20;
+                /// Texels of every texture and mip level, one packUnorm4x8 uint each.
+                BIND_TEXELS: u32 = 21;
+                /// Where each mip level lies in texels[] (TexLevelGpu).
+                BIND_TEX_LEVELS: u32 = 22;
+                /// The maps of every material (MapGpu), MAP_KINDS per material.
+                BIND_MAPS: u32 = 23;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 20;
+                BINDING_COUNT: u32 = 24;
 
                 /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
                 /// native.frag, set 0): the frame's uniforms (FrameUniforms).
@@ -249,8 +291,8 @@ macro_rules! with_abi {
                     wire_mode: uint,
                     /// SKIP_* bits: which skips are on.
                     skips: uint,
-                    /// Unused.
-                    pad1: uint,
+                    /// FILTER_* of the texture maps.
+                    texture_filter: uint,
                     /// Unused.
                     pad2: uint,
                     /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
@@ -287,6 +329,10 @@ macro_rules! with_abi {
                     addr_bins: uint64_t,
                     /// binning -> fill: small raster triangles (uint).
                     addr_small: uint64_t,
+                    /// Texture coordinates (vec2 per vertex).
+                    addr_uvs: uint64_t,
+                    /// Texels (uint, packUnorm4x8).
+                    addr_texels: uint64_t,
                 }
                 /// The push constant of every compute stage (StagePush in GLSL).
                 struct StagePush {
@@ -359,8 +405,33 @@ macro_rules! with_abi {
                     kd: vec4,
                     /// k_s (rgb) and the shininess n in w.
                     ks: vec4,
-                    /// (SHADING_*, MATERIAL_* flags, toon bands, unused).
+                    /// (SHADING_*, MATERIAL_* flags, toon bands, bit MAP_* set for each map
+                    /// the material uses).
                     mode: uvec4,
+                }
+                /// One map of a material: maps[material * MAP_KINDS + MAP_*].
+                struct MapGpu {
+                    /// Texture-coordinate transform: uv * xy + zw (MTL -s, -o).
+                    transform: vec4,
+                    /// The texture's level 0 in tex_levels[]; its levels follow.
+                    first_level: uint,
+                    /// Number of mip levels.
+                    levels: uint,
+                    /// MAP_CLAMP.
+                    flags: uint,
+                    /// Bump maps: the height of texel value 1 (MTL -bm).
+                    strength: float,
+                }
+                /// One mip level of a texture in texels[].
+                struct TexLevelGpu {
+                    /// Index of its first texel (row 0, the top of the image).
+                    offset: uint,
+                    /// Width in texels.
+                    width: uint,
+                    /// Height in texels.
+                    height: uint,
+                    /// Unused.
+                    pad: uint,
                 }
                 /// One light.
                 struct LightGpu {

@@ -21,6 +21,7 @@ mod recorder;
 mod scene_data;
 mod shaders;
 mod skips;
+mod textures;
 
 pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 pub use recorder::TIMEOUT_ENV;
@@ -66,6 +67,8 @@ pub struct GpuRenderer {
     skips: Skips,
     /// The geometry in the vertex, index and edge buffers.
     geometry: Option<Geometry>,
+    /// What the texture-coordinate and texel buffers hold.
+    textures: Option<textures::TextureData>,
     /// Device buffers created so far.
     allocations: u64,
     /// Device memory a frame may use, if lower than the device's (for tests).
@@ -97,6 +100,7 @@ impl GpuRenderer {
             band_rows: None,
             skips: Skips::DEFAULT,
             geometry: None,
+            textures: None,
             allocations: 0,
             memory_budget: None,
             last_addressed: false,
@@ -184,6 +188,7 @@ impl GpuRenderer {
             .expect("geometry uploaded by sync_geometry");
         let mut data = SceneData::new(scene, geometry, self.skips, width, height);
         self.upload_scene(&data)?;
+        self.sync_textures(scene)?;
         let pixels = width as usize * height as usize;
         let mut out = Frame {
             color: image::RgbaImage::new(0, 0),
@@ -260,6 +265,8 @@ impl GpuRenderer {
             ("vertices", v.saturating_mul(size_of::<VertexIn>() as u64)),
             ("indices", t.saturating_mul(12)),
             ("polygon edges", t.saturating_mul(4)),
+            ("texture coordinates", textures::uv_bytes(scene)),
+            ("texels", textures::texel_bytes(scene)),
         ];
         let buffers = geometry.into_iter().chain(
             frame_buffers(&frame, caps)
@@ -510,6 +517,8 @@ impl GpuRenderer {
             addr_large: addr(BIND_LARGE),
             addr_bins: addr(BIND_BINS),
             addr_small: addr(BIND_SMALL),
+            addr_uvs: addr(BIND_UVS),
+            addr_texels: addr(BIND_TEXELS),
             ..d.frame
         };
         self.buf(BIND_FRAME).write(&[uniforms])?;

@@ -37,7 +37,7 @@ pub fn is_uniform(b: u32) -> bool {
 /// them by device address (FrameUniforms.addr_*, shaders/common.glsl), not through the
 /// descriptor set, so that no binding's range (maxStorageBufferRange) limits a scene; there
 /// their BIND_* numbers only name the renderer's buffer slots.
-pub const ADDRESSED: [u32; 10] = [
+pub const ADDRESSED: [u32; 12] = [
     BIND_VERTICES,
     BIND_INDICES,
     BIND_EDGES,
@@ -48,6 +48,8 @@ pub const ADDRESSED: [u32; 10] = [
     BIND_LARGE,
     BIND_BINS,
     BIND_SMALL,
+    BIND_UVS,
+    BIND_TEXELS,
 ];
 
 /// Whether buffer slot `b` can be reached by device address (see [`ADDRESSED`]).

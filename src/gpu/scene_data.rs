@@ -6,7 +6,7 @@ use super::pipeline::{SpecKey, GENERAL};
 use super::skips::Skips;
 use crate::abi::*;
 use crate::raster;
-use crate::scene::{Light, Mesh, Scene, Shading};
+use crate::scene::{Light, Mesh, Scene, Shading, TextureFilter};
 
 /// The scene's geometry as uploaded, kept while its meshes do not change
 /// ([`Skips::geometry_cache`]).
@@ -241,6 +241,7 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
         ),
         (SPEC_WIRE, scene.wireframe.is_some()),
         (SPEC_BLINN, materials(&|m| m.blinn)),
+        (SPEC_TEXTURES, super::textures::scene_textured(scene)),
         (
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
@@ -276,9 +277,24 @@ impl SceneData {
             [ndc[2], ndc[3]]
         };
         let mut extend_run = true;
+        // Objects whose material has maps that do not apply to them (no texture coordinates)
+        // use a copy of the material without maps, appended after the scene's.
+        let mut untextured: Vec<(usize, u32)> = Vec::new();
         for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
             let material = &scene.materials[o.material];
+            let material_index = if material.maps.any() && !super::textures::maps_apply(o, material) {
+                let next = (scene.materials.len() + untextured.len()) as u32;
+                match untextured.iter().find(|(m, _)| *m == o.material) {
+                    Some(&(_, copy)) => copy,
+                    None => {
+                        untextured.push((o.material, next));
+                        next
+                    }
+                }
+            } else {
+                o.material as u32
+            };
             let mvp = raster::object_clip_matrix(scene, i, width, height);
             objects.push(ObjectGpu {
                 mvp: mvp.to_cols_array_2d(),
@@ -286,7 +302,7 @@ impl SceneData {
                 normal0: v4(nm.x_axis, 0.0),
                 normal1: v4(nm.y_axis, 0.0),
                 normal2: v4(nm.z_axis, 0.0),
-                material: o.material as u32,
+                material: material_index,
                 flags: if material.two_sided {
                     0
                 } else {
@@ -318,7 +334,9 @@ impl SceneData {
         let materials = scene
             .materials
             .iter()
-            .map(|m| MaterialGpu {
+            .map(|m| (m, super::textures::map_bits(m)))
+            .chain(untextured.iter().map(|&(m, _)| (&scene.materials[m], 0)))
+            .map(|(m, map_bits)| MaterialGpu {
                 ka: v4(m.ambient, 0.0),
                 kd: v4(m.diffuse, 0.0),
                 ks: v4(m.specular, m.shininess),
@@ -334,7 +352,12 @@ impl SceneData {
                         Shading::Toon { bands } => bands,
                         _ => 0,
                     },
-                    0,
+                    // Only per-pixel shading applies maps.
+                    if matches!(m.shading, Shading::Phong | Shading::Toon { .. }) {
+                        map_bits
+                    } else {
+                        0
+                    },
                 ],
             })
             .collect();
@@ -358,6 +381,12 @@ impl SceneData {
                 Some(_) => WIRE_OVER,
             },
             wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
+            texture_filter: match scene.texture_filter {
+                TextureFilter::Nearest => FILTER_NEAREST,
+                TextureFilter::Bilinear => FILTER_BILINEAR,
+                TextureFilter::Trilinear => FILTER_TRILINEAR,
+                TextureFilter::Anisotropic => FILTER_ANISOTROPIC,
+            },
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),

@@ -114,12 +114,14 @@ impl Rays {
         }
     }
 
-    /// The world-space ray through the centre of pixel (x, y): its point on the near plane
+    /// The world-space ray through the image point (sx, sy): its point on the near plane
     /// and the direction from the eye through it.  (Not towards the far plane's point: with
     /// far/near beyond ~1e8 the f32 projection puts the far plane at w = 0.)
-    pub(super) fn ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
-        let nx = (x as f64 + 0.5) / self.width * 2.0 - 1.0;
-        let ny = (y as f64 + 0.5) / self.height * 2.0 - 1.0;
+    /// The image point (sx, sy) is in pixels from the top-left corner: pixel (x, y) has its
+    /// centre at (x + 0.5, y + 0.5).
+    pub(super) fn ray_at(&self, sx: f64, sy: f64) -> (DVec3, DVec3) {
+        let nx = sx / self.width * 2.0 - 1.0;
+        let ny = sy / self.height * 2.0 - 1.0;
         let unproject = |z: f64| {
             let h = self.inverse * DVec4::new(nx, ny, z, 1.0);
             h.truncate() / h.w
@@ -138,7 +140,12 @@ impl Rays {
     /// (Moller-Trumbore, without its inside-the-triangle tests).  `None` when the ray is
     /// parallel to the plane (or the triangle is degenerate) or the result is not finite.
     pub(super) fn cast(&self, p: &[DVec3; 3], x: u32, y: u32) -> Option<Hit> {
-        let (orig, dir) = self.ray(x, y);
+        self.cast_at(p, x as f64 + 0.5, y as f64 + 0.5)
+    }
+
+    /// [`Rays::cast`] for the ray through the image point (sx, sy) (see [`Rays::ray_at`]).
+    pub(super) fn cast_at(&self, p: &[DVec3; 3], sx: f64, sy: f64) -> Option<Hit> {
+        let (orig, dir) = self.ray_at(sx, sy);
         let e1 = p[1] - p[0];
         let e2 = p[2] - p[0];
         let pvec = dir.cross(e2);

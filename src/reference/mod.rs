@@ -65,6 +65,7 @@
 mod fill;
 mod setup;
 mod shade;
+mod texture;
 mod vertex;
 mod wire;
 
@@ -72,7 +73,7 @@ use crate::abi::{MAX_VIEWPORT, NO_TRIANGLE};
 use crate::raster::{check_resolution, to_unorm8};
 use crate::scene::Scene;
 use crate::{Frame, FrameStats, Result};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use image::{Rgba, RgbaImage};
 
 /// A scene prepared for one resolution: vertex and setup stages done, ready to render or to
@@ -89,6 +90,11 @@ pub struct Reference {
     vertices: vertex::Vertices,
     setup: setup::Setup,
     wire: Option<wire::Wire>,
+    /// Per material: its texture maps, where its shading applies them.
+    maps: Vec<Option<texture::RefMaps>>,
+    /// Per vertex: its texture coordinates, `None` where its mesh has none.
+    uvs: Vec<Option<DVec2>>,
+    filter: crate::scene::TextureFilter,
 }
 
 impl Reference {
@@ -110,7 +116,38 @@ impl Reference {
             vertices,
             setup,
             wire: wire::Wire::new(scene, width, height),
+            maps: scene.materials.iter().map(texture::RefMaps::of).collect(),
+            uvs: scene
+                .objects
+                .iter()
+                .flat_map(|o| {
+                    (0..o.mesh.positions.len()).map(|k| o.mesh.uvs.get(k).map(|uv| uv.as_dvec2()))
+                })
+                .collect(),
+            filter: scene.texture_filter,
         })
+    }
+
+    /// Texture coordinates of input triangle `t`, if its mesh has them.
+    fn tri_uvs(&self, t: u32) -> Option<[DVec2; 3]> {
+        let v = self.setup.tris[t as usize].v;
+        Some([self.uvs[v[0]]?, self.uvs[v[1]]?, self.uvs[v[2]]?])
+    }
+
+    /// The lit colour of input triangle `t` at pixel (x, y) with its texture maps, if it has
+    /// maps that apply.
+    fn shade_textured(&self, t: u32, x: u32, y: u32, bary: [f64; 3], back: bool) -> Option<[f64; 3]> {
+        let material = self.setup.tris[t as usize].material;
+        let maps = self.maps[material].as_ref()?;
+        let uv = self.tri_uvs(t)?;
+        let p = self.world(t);
+        let side = if back { -1.0 } else { 1.0 };
+        let mut n = shade::interpolated_normal(&p, &self.normals(t), bary) * side;
+        let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
+        let tc = texture::TexCoords::at(&self.rays, &p, &uv, bary, x, y);
+        let mut surface = self.surfaces[material];
+        texture::apply(maps, self.filter, &tc, &p, &uv, &mut surface, &mut n);
+        Some(shade::illuminate(&self.lighting, &surface, pos, n))
     }
 
     /// World-space vertices of input triangle `t` (which must be in range).
@@ -134,6 +171,9 @@ impl Reference {
         let hit = self.rays.cast(&p, x, y)?;
         let surface = &self.surfaces[self.setup.tris[t as usize].material];
         let lit = || {
+            if let Some(c) = self.shade_textured(t, x, y, hit.bary, back) {
+                return c;
+            }
             shade::shade(
                 &self.lighting,
                 surface,
@@ -220,6 +260,38 @@ impl Reference {
     pub fn shade_at(&self, triangle: u32, x: u32, y: u32) -> Option<[f64; 3]> {
         let back = self.back_at(triangle, x, y)?;
         self.shade_pixel(triangle, x, y, back)
+    }
+
+    /// The pixels of `frame` (rendered from this scene) whose mip level the trilinear or
+    /// anisotropic filter could choose differently in f32: a textured pixel counts when, for
+    /// one of its maps, λ lies within 1e-3 of an integer inside the pyramid, so that floor(λ)
+    /// flips under a relative error of the derivatives far above f32 rounding.  Trilinear
+    /// blending is continuous across levels, so such pixels differ only slightly.
+    pub fn mip_level_boundary_pixels(&self, frame: &Frame) -> u64 {
+        use crate::scene::texture::MapKind;
+        let mut count = 0;
+        for (i, &t) in frame.triangle.iter().enumerate() {
+            if t == NO_TRIANGLE || t as usize >= self.setup.tris.len() {
+                continue;
+            }
+            let (x, y) = (i as u32 % self.width, i as u32 / self.width);
+            let material = self.setup.tris[t as usize].material;
+            let (Some(maps), Some(uv)) = (&self.maps[material], self.tri_uvs(t)) else {
+                continue;
+            };
+            let p = self.world(t);
+            let Some(hit) = self.rays.cast(&p, x, y) else {
+                continue;
+            };
+            let tc = texture::TexCoords::at(&self.rays, &p, &uv, hit.bary, x, y);
+            let near_boundary = MapKind::ALL.iter().any(|&k| {
+                maps.lod(k, self.filter, &tc).is_some_and(|(lod, top)| {
+                    lod > -1e-3 && lod < top + 1e-3 && (lod - lod.round()).abs() < 1e-3
+                })
+            });
+            count += u64::from(near_boundary);
+        }
+        count
     }
 
     /// Whether pixel (x, y) shows the back of `triangle` (see [`Reference::shade_at`]);
@@ -328,6 +400,7 @@ mod tests {
                 .collect(),
             positions,
             polygon_edges: Vec::new(),
+            uvs: Vec::new(),
         }
     }
 

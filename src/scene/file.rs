@@ -21,7 +21,7 @@
 //! The README documents every field.
 
 use super::mesh::NormalKind;
-use super::{obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
+use super::{obj, procedural, Camera, Light, Material, MaterialMaps, Mesh, Scene, Shading};
 use crate::{Error, Result};
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
@@ -408,6 +408,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 (shading, _) => shading,
             },
             blinn: m.blinn,
+            maps: MaterialMaps::default(),
         };
         names.insert(name.clone(), scene.add_material(material));
     }

@@ -4,7 +4,7 @@
 
 pub use super::normals::NormalKind;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// An indexed triangle mesh in object space, with one unit normal per vertex.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -20,6 +20,10 @@ pub struct Mesh {
     /// `triangles[i][(k + 1) % 3]`) is a polygon edge, not a diagonal added by triangulation.
     /// Empty means every edge of every triangle is a polygon edge (a pure triangle mesh).
     pub polygon_edges: Vec<u8>,
+    /// Texture coordinates (u, v), one per position, with v = 0 at the bottom of an image
+    /// (the OBJ convention); empty when the mesh has none, and then no texture map applies
+    /// to it.
+    pub uvs: Vec<Vec2>,
 }
 
 /// Largest deviation of a normal's length from 1 that [`Mesh::validate`] accepts.
@@ -46,6 +50,7 @@ impl Mesh {
             normals: Vec::new(),
             triangles,
             polygon_edges: Vec::new(),
+            uvs: Vec::new(),
         };
         mesh.check_not_empty()?;
         mesh.check_positions()?;
@@ -88,7 +93,23 @@ impl Mesh {
             }
         }
         self.check_indices()?;
+        self.check_uvs()?;
         self.check_polygon_edges()
+    }
+
+    /// Texture coordinates: none, or one finite pair per position.
+    fn check_uvs(&self) -> Result<(), String> {
+        if !self.uvs.is_empty() && self.uvs.len() != self.positions.len() {
+            return Err(format!(
+                "mesh has {} texture coordinates for {} positions",
+                self.uvs.len(),
+                self.positions.len()
+            ));
+        }
+        match self.uvs.iter().position(|uv| !uv.is_finite()) {
+            Some(i) => Err(format!("vertex {i} has a texture coordinate that is not finite")),
+            None => Ok(()),
+        }
     }
 
     /// The polygon-edge bits of triangle `i` (see [`Mesh::polygon_edges`]); 0b111 when the list is empty.

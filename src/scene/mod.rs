@@ -12,10 +12,12 @@ pub mod obj;
 mod obj_scan;
 pub mod presets;
 pub mod procedural;
+pub mod texture;
 pub mod views;
 
 pub use camera::Camera;
 pub use mesh::{Mesh, NormalKind};
+pub use texture::{MapKind, MaterialMaps, TextureFilter, TextureMap};
 
 use crate::{Error, Result};
 use glam::{Mat3, Mat4, Vec3, Vec4};
@@ -41,6 +43,8 @@ pub struct Material {
     /// Blinn-Phong: the specular term uses (N.H)^n with the half vector H = norm(L + V)
     /// instead of the lecture's (R.V)^n.
     pub blinn: bool,
+    /// Texture maps multiplying the coefficients or perturbing the normal (none by default).
+    pub maps: MaterialMaps,
 }
 
 /// Where the illumination equation is evaluated.
@@ -96,6 +100,7 @@ impl Material {
             two_sided: false,
             shading: Shading::Phong,
             blinn: false,
+            maps: MaterialMaps::default(),
         }
     }
 
@@ -303,6 +308,8 @@ pub struct Scene {
     pub background: Vec4,
     /// The polygon edges drawn as lines, over the shaded image or alone; `None`: no lines.
     pub wireframe: Option<Wireframe>,
+    /// How texture maps are filtered.
+    pub texture_filter: TextureFilter,
 }
 
 /// Largest wireframe line width accepted, in pixels.
@@ -367,6 +374,7 @@ impl Scene {
             camera,
             background: Vec4::new(0.05, 0.05, 0.08, 1.0),
             wireframe: None,
+            texture_filter: TextureFilter::default(),
         }
     }
 

@@ -92,6 +92,7 @@ impl Mesh {
     ///     normals: Vec::new(),
     ///     triangles: vec![[0, 1, 2]],
     ///     polygon_edges: Vec::new(),
+    ///     uvs: Vec::new(),
     /// };
     /// mesh.compute_vertex_normals();
     /// // The isolated vertex 3 still gets a unit normal.
@@ -147,6 +148,7 @@ impl Mesh {
     ///     normals: vec![Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, Vec3::NAN],
     ///     triangles: vec![[0, 1, 2]],
     ///     polygon_edges: Vec::new(),
+    ///     uvs: Vec::new(),
     /// };
     /// mesh.repair_normals();
     /// assert_eq!(mesh.normals, vec![Vec3::Z; 3]);
@@ -358,8 +360,12 @@ impl Mesh {
                     Some(b) if b == bits(n) => {}
                     Some(_) => {
                         let positions = &mut self.positions;
+                        let uvs = &mut self.uvs;
                         tri[k] = *copies.entry((v, bits(n))).or_insert_with(|| {
                             positions.push(positions[v as usize]);
+                            if !uvs.is_empty() {
+                                uvs.push(uvs[v as usize]);
+                            }
                             normals.push(n);
                             // At most one vertex per triangle corner: a mesh whose corners
                             // overflow u32 could not have been indexed in the first place.
@@ -492,6 +498,7 @@ pub(super) mod tests {
             normals: Vec::new(),
             triangles: vec![[0, 1, 2], [0, 0, 0], [0, 1, 3]],
             polygon_edges: Vec::new(),
+            uvs: Vec::new(),
         };
         mesh.compute_vertex_normals();
         mesh.validate().unwrap();
@@ -854,6 +861,7 @@ pub(super) mod tests {
                 normals: Vec::new(),
                 triangles: triangles.clone(),
                 polygon_edges: Vec::new(),
+                uvs: Vec::new(),
             };
             mesh.compute_normals(kind);
             mesh.validate().unwrap();

@@ -7,7 +7,8 @@
 //! file first goes through an own line-by-line scan that checks every `v`, `vn` and `f` line
 //! and reports the first bad one with its line number.
 //! The scan also hands tobj a normalized copy of the text: comments stripped, vertex colours
-//! and texture coordinates (not used by the renderer) removed, face indices made absolute.
+//! (not used by the renderer) removed, face indices made absolute.  Texture coordinates are
+//! kept; tobj splits a vertex where one position has several (as it does for normals).
 //! That way the known inputs on which tobj errors out without a reason (or panics, such as
 //! `Kd 0.5` in an MTL file) never reach it.
 //!
@@ -170,15 +171,30 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
+        let positions_len = positions.len();
         let (triangles, polygon_edges) = fan_triangulate(&m.indices, &m.face_arities);
         let mut mesh = Mesh {
             positions,
             normals: Vec::new(),
             triangles,
             polygon_edges,
+            uvs: Vec::new(),
         };
+        // Texture coordinates are kept when every corner has one; tobj has split the
+        // vertices where a position has several.
+        if m.texcoords.len() == 2 * positions_len {
+            mesh.uvs = m
+                .texcoords
+                .chunks_exact(2)
+                .map(|t| glam::Vec2::new(t[0], t[1]))
+                .collect();
+        } else if !m.texcoords.is_empty() {
+            warnings.push(format!(
+                "object `{name}`: only some face corners have texture coordinates; it gets none"
+            ));
+        }
         if let Some(kind) = options.normals {
-            // Asked for explicitly: the file's normals, complete or not, are not used.
+            // Crease splitting copies texture coordinates with the vertices.
             mesh.compute_normals(kind);
         } else if m.normals.len() == m.positions.len() {
             mesh.normals = m

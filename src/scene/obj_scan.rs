@@ -41,6 +41,7 @@ struct ObjScan {
     out: String,
     vertices: usize,
     normals: usize,
+    texcoords: usize,
     usemtl: Vec<(String, usize)>,
     usemtl_seen: HashSet<String>,
     /// (count, first line) of `l` elements, of faces with fewer than 3 corners, and of faces
@@ -126,9 +127,7 @@ impl ObjScan {
             "v" => self.vertex(&values),
             "vn" => self.normal(&values),
             "f" => self.face(&values, number),
-            // Texture coordinates are not used: dropping them (and their indices in faces)
-            // also spares tobj's checks of indices that do not matter here.
-            "vt" => Ok(()),
+            "vt" => self.texcoord(&values),
             // tobj turns `l` elements of three or more points into polygons; they are curves.
             "l" => {
                 count(&mut self.polylines, number);
@@ -210,6 +209,25 @@ impl ObjScan {
         Ok(())
     }
 
+    /// `vt u [v [w]]`: u and v are kept (v defaults to 0, w is dropped); they must be finite.
+    fn texcoord(&mut self, values: &[&str]) -> std::result::Result<(), String> {
+        if values.is_empty() || values.len() > 3 {
+            return Err(format!(
+                "bad texture coordinate: expected `vt u v`, found {} value(s)",
+                values.len()
+            ));
+        }
+        let mut uv = [0.0f32; 2];
+        for (k, s) in values.iter().take(2).enumerate() {
+            uv[k] = parse_num(s)
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("bad texture coordinate: `{s}` is not a finite number"))?;
+        }
+        let _ = write!(self.out, "vt {} {}", uv[0], uv[1]);
+        self.texcoords += 1;
+        Ok(())
+    }
+
     fn face(&mut self, corners: &[&str], number: usize) -> std::result::Result<(), String> {
         let mut out = String::from("f");
         let mut dangling = false;
@@ -230,6 +248,22 @@ impl ObjScan {
                 ));
             }
             let _ = write!(out, " {v}");
+            // Texture coordinates that were never defined are dropped (the mesh then has
+            // none); defined ones must be in range.
+            let vt = if vt.is_empty() || self.texcoords == 0 {
+                None
+            } else {
+                Some(resolve(
+                    vt,
+                    self.texcoords,
+                    "texture coordinate",
+                    "texture coordinates",
+                    corner,
+                )?)
+            };
+            if let Some(t) = vt {
+                let _ = write!(out, "/{t}");
+            }
             if !vn.is_empty() {
                 if self.normals == 0 {
                     if vn.parse::<i64>().is_err() {
@@ -240,7 +274,7 @@ impl ObjScan {
                     dangling = true;
                 } else {
                     let n = resolve(vn, self.normals, "normal", "normals", corner)?;
-                    let _ = write!(out, "//{n}");
+                    let _ = write!(out, "{}/{n}", if vt.is_some() { "" } else { "/" });
                 }
             }
         }

@@ -2,8 +2,12 @@
 //!
 //! Every mesh here is counter-clockwise seen from outside (the front), with unit normals
 //! that point outward, computed analytically where the surface has a closed form.  The
-//! closed ones ([`uv_sphere`], [`icosphere`], [`torus`]) share their vertices, so they are
-//! watertight: every edge belongs to exactly two triangles, traversed in opposite directions.
+//! closed ones ([`uv_sphere`], [`icosphere`], [`torus`]) are watertight once welded by
+//! position (the UV sphere and the torus repeat their seams for the texture coordinates):
+//! every edge belongs to exactly two triangles, traversed in opposite directions.
+//!
+//! [`uv_sphere`], [`cube`], [`plane`] and [`torus`] carry texture coordinates
+//! ([`Mesh::uvs`]); [`icosphere`] and [`triangle_soup`] have none.
 //!
 //! The meshes made of quads ([`plane`], [`cube`], [`torus`] and the bands of [`uv_sphere`])
 //! cut each quad into two triangles and mark the diagonal as no polygon edge in
@@ -15,7 +19,7 @@
 //! given: they should be finite and positive.
 
 use super::Mesh;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::f32::consts::{PI, TAU};
 
@@ -28,14 +32,17 @@ pub const MAX_SUBDIVISIONS: u32 = 10;
 /// A UV sphere of the given radius around the origin, poles on the y axis.
 ///
 /// `segments` (clamped to 3..=[`MAX_SEGMENTS`]) vertices per ring of latitude, `rings`
-/// (clamped to 2..=[`MAX_SEGMENTS`]) bands from pole to pole.  Each pole is a single vertex
-/// and the seam shares its vertices, so the mesh is watertight:
-/// `segments * (rings - 1) + 2` vertices and `2 * segments * (rings - 1)` triangles.
+/// (clamped to 2..=[`MAX_SEGMENTS`]) bands from pole to pole, with texture coordinates
+/// (u around the y axis, v from the south pole at 0 to the north pole at 1).  The seam
+/// column and the poles are repeated for their texture coordinates, at exactly the same
+/// positions, so the mesh is watertight once welded by position:
+/// `(segments + 1) * (rings - 1) + 2 * segments` vertices and `2 * segments * (rings - 1)`
+/// triangles.
 ///
 /// ```
 /// use fiatlux::scene::procedural::uv_sphere;
 /// let sphere = uv_sphere(1.0, 32, 16);
-/// assert_eq!(sphere.positions.len(), 32 * 15 + 2);
+/// assert_eq!(sphere.positions.len(), 33 * 15 + 2 * 32);
 /// assert_eq!(sphere.triangles.len(), 2 * 32 * 15);
 /// assert!(sphere.validate().is_ok());
 /// ```
@@ -43,27 +50,38 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
     let segments = segments.clamp(3, MAX_SEGMENTS);
     let rings = rings.clamp(2, MAX_SEGMENTS);
     let mut mesh = Mesh::default();
-    let mut push = |n: Vec3| {
+    let mut push = |n: Vec3, uv: Vec2| {
         let n = n.normalize();
         mesh.positions.push(n * radius);
         mesh.normals.push(n);
+        mesh.uvs.push(uv);
     };
-    push(Vec3::Y);
+    // u = s / segments around the y axis (the seam column s = segments repeats s = 0 with
+    // u = 1), v = 1 at the north pole down to 0 at the south pole.  Each pole has one vertex
+    // per segment, at the middle of its u range, so that the cap triangles are not sheared.
+    let column = |s: u32| s as f32 / segments as f32;
+    for s in 0..segments {
+        push(Vec3::Y, Vec2::new(column(s) + 0.5 / segments as f32, 1.0));
+    }
     for r in 1..rings {
         let (st, ct) = (PI * r as f32 / rings as f32).sin_cos();
-        for s in 0..segments {
-            let (sp, cp) = (TAU * s as f32 / segments as f32).sin_cos();
-            push(Vec3::new(st * cp, ct, -st * sp));
+        for s in 0..=segments {
+            // The seam's angle is that of column 0 exactly, so the two columns coincide.
+            let (sp, cp) = (TAU * (s % segments) as f32 / segments as f32).sin_cos();
+            let v = 1.0 - r as f32 / rings as f32;
+            push(Vec3::new(st * cp, ct, -st * sp), Vec2::new(column(s), v));
         }
     }
-    push(-Vec3::Y);
+    for s in 0..segments {
+        push(-Vec3::Y, Vec2::new(column(s) + 0.5 / segments as f32, 0.0));
+    }
 
-    let south = 1 + segments * (rings - 1);
-    let ring = |r: u32, s: u32| 1 + r * segments + s % segments;
+    let ring = |r: u32, s: u32| segments + r * (segments + 1) + s;
+    let south = |s: u32| segments + (rings - 1) * (segments + 1) + s;
     // The pole caps are true triangles; each quad between two rings is cut along its
     // diagonal a-d, edge 2 of the first triangle and edge 0 of the second.
     for s in 0..segments {
-        mesh.triangles.push([0, ring(0, s), ring(0, s + 1)]);
+        mesh.triangles.push([s, ring(0, s), ring(0, s + 1)]);
         mesh.polygon_edges.push(0b111);
     }
     for r in 0..rings - 2 {
@@ -77,7 +95,7 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
     }
     for s in 0..segments {
         mesh.triangles
-            .push([ring(rings - 2, s), south, ring(rings - 2, s + 1)]);
+            .push([ring(rings - 2, s), south(s), ring(rings - 2, s + 1)]);
         mesh.polygon_edges.push(0b111);
     }
     mesh
@@ -151,11 +169,13 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
         normals: dirs,
         triangles,
         polygon_edges: Vec::new(),
+        uvs: Vec::new(),
     }
 }
 
 /// An axis-aligned cube of side `size` centred at the origin: 6 faces of 4 vertices each
-/// (24 vertices, not shared between faces) with flat face normals, 12 triangles.
+/// (24 vertices, not shared between faces) with flat face normals, 12 triangles.  Each face
+/// has texture coordinates over [0, 1]^2, upright seen from outside.
 ///
 /// ```
 /// use fiatlux::scene::procedural::cube;
@@ -179,6 +199,8 @@ pub fn cube(size: f32) -> Mesh {
             for (du, dv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
                 mesh.positions.push((n + u * du + v * dv) * h);
                 mesh.normals.push(n);
+                // Each face carries the whole texture, upright seen from outside.
+                mesh.uvs.push(Vec2::new((du + 1.0) * 0.5, (dv + 1.0) * 0.5));
             }
             // Cut along the diagonal base-(base + 2): edge 2 of the first triangle, edge 0 of
             // the second.
@@ -192,7 +214,8 @@ pub fn cube(size: f32) -> Mesh {
 
 /// A flat rectangle in the XZ plane (y = 0) centred at the origin, facing +Y:
 /// `width` along x, `depth` along z, split into `segments` x `segments` cells (clamped to
-/// 1..=[`MAX_SEGMENTS`]) of two triangles each.  Vertices are shared between cells.
+/// 1..=[`MAX_SEGMENTS`]) of two triangles each.  Vertices are shared between cells.  Texture
+/// coordinates run over [0, 1]^2: u along +x, v along -z.
 ///
 /// ```
 /// use fiatlux::scene::procedural::plane;
@@ -210,6 +233,9 @@ pub fn plane(width: f32, depth: f32, segments: u32) -> Mesh {
             let x = width * (i as f32 / s as f32 - 0.5);
             mesh.positions.push(Vec3::new(x, 0.0, z));
             mesh.normals.push(Vec3::Y);
+            // u along +x, v along -z: upright seen from above with -z away from the viewer.
+            mesh.uvs
+                .push(Vec2::new(i as f32 / s as f32, 1.0 - j as f32 / s as f32));
         }
     }
     let index = |i: u32, j: u32| j * (s + 1) + i;
@@ -232,8 +258,10 @@ pub fn plane(width: f32, depth: f32, segments: u32) -> Mesh {
 /// radius `major` in the XZ plane, the tube has radius `minor` (use `major > minor > 0`).
 ///
 /// `segments` steps around the y axis, `sides` around the tube (both clamped to
-/// 3..=[`MAX_SEGMENTS`]); both seams share their vertices, so it is watertight:
-/// `segments * sides` vertices and twice as many triangles.
+/// 3..=[`MAX_SEGMENTS`]), with texture coordinates u = i / segments along the ring and
+/// v = j / sides around the tube.  Both seams are repeated for their texture coordinates, at
+/// exactly the same positions, so it is watertight once welded by position:
+/// `(segments + 1) * (sides + 1)` vertices and `2 * segments * sides` triangles.
 ///
 /// ```
 /// use fiatlux::scene::procedural::torus;
@@ -245,17 +273,21 @@ pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
     let segments = segments.clamp(3, MAX_SEGMENTS);
     let sides = sides.clamp(3, MAX_SEGMENTS);
     let mut mesh = Mesh::default();
-    for i in 0..segments {
-        let (su, cu) = (TAU * i as f32 / segments as f32).sin_cos();
+    for i in 0..=segments {
+        // The seams (i = segments, j = sides) take the angles of i = 0 and j = 0 exactly, so
+        // their vertices coincide with those of the first row and column.
+        let (su, cu) = (TAU * (i % segments) as f32 / segments as f32).sin_cos();
         let radial = Vec3::new(cu, 0.0, su);
-        for j in 0..sides {
-            let (sv, cv) = (TAU * j as f32 / sides as f32).sin_cos();
+        for j in 0..=sides {
+            let (sv, cv) = (TAU * (j % sides) as f32 / sides as f32).sin_cos();
             let n = (radial * cv + Vec3::Y * sv).normalize();
             mesh.positions.push(radial * major + n * minor);
             mesh.normals.push(n);
+            mesh.uvs
+                .push(Vec2::new(i as f32 / segments as f32, j as f32 / sides as f32));
         }
     }
-    let index = |i: u32, j: u32| (i % segments) * sides + j % sides;
+    let index = |i: u32, j: u32| i * (sides + 1) + j;
     for i in 0..segments {
         for j in 0..sides {
             let a = index(i, j);
@@ -304,6 +336,7 @@ pub fn triangle_soup(count: usize, seed: u64, extent: f32, size: f32) -> Mesh {
         normals: Vec::with_capacity(count * 3),
         triangles: Vec::with_capacity(count),
         polygon_edges: Vec::new(),
+        uvs: Vec::new(),
     };
     for t in 0..count as u32 {
         let centre = Vec3::new(
@@ -410,6 +443,7 @@ mod tests {
     /// Every directed edge appears once and its reverse once: each undirected edge is shared
     /// by exactly two triangles that traverse it in opposite directions.
     fn assert_watertight(mesh: &Mesh) {
+        let mesh = &welded(mesh);
         let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
         for &[a, b, c] in &mesh.triangles {
             assert!(
@@ -477,11 +511,56 @@ mod tests {
             .sum()
     }
 
+    /// `mesh` with the vertices at equal positions merged into one (the first), the others
+    /// removed: what is left of seams repeated for their texture coordinates.
+    fn welded(mesh: &Mesh) -> Mesh {
+        let mut first: HashMap<[u32; 3], u32> = HashMap::new();
+        let mut kept = Mesh::default();
+        let remap: Vec<u32> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(p, n)| {
+                *first.entry(p.to_array().map(f32::to_bits)).or_insert_with(|| {
+                    kept.positions.push(*p);
+                    kept.normals.push(*n);
+                    kept.positions.len() as u32 - 1
+                })
+            })
+            .collect();
+        kept.triangles = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| remap[i as usize]))
+            .collect();
+        kept
+    }
+
+    #[test]
+    fn seams_repeat_positions_with_their_texture_coordinates() {
+        for mesh in [uv_sphere(1.0, 12, 6), torus(1.0, 0.3, 10, 7), plane(2.0, 2.0, 3), cube(1.0)] {
+            assert_eq!(mesh.uvs.len(), mesh.positions.len());
+            assert!(mesh.validate().is_ok());
+            // No triangle spans the seam: its u range stays below half the texture.
+            for t in &mesh.triangles {
+                let u = t.map(|i| mesh.uvs[i as usize].x);
+                let span = u.iter().cloned().fold(f32::MIN, f32::max)
+                    - u.iter().cloned().fold(f32::MAX, f32::min);
+                assert!(span < 0.5, "triangle {t:?} has u {u:?}");
+            }
+            assert!(mesh.uvs.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+        }
+        assert!(icosphere(1.0, 1).uvs.is_empty());
+    }
+
     #[test]
     fn uv_sphere_is_watertight_and_outward() {
         for (segments, rings) in [(3, 2), (4, 3), (32, 16), (7, 5)] {
             let s = uv_sphere(2.0, segments, rings);
-            assert_eq!(s.positions.len() as u32, segments * (rings - 1) + 2);
+            assert_eq!(
+                s.positions.len() as u32,
+                (segments + 1) * (rings - 1) + 2 * segments
+            );
             assert_eq!(s.triangles.len() as u32, 2 * segments * (rings - 1));
             assert_watertight(&s);
             assert_outward(&s, |_| Vec3::ZERO, 0.9999);
@@ -516,7 +595,7 @@ mod tests {
         let (major, minor) = (1.5f32, 0.4f32);
         for (segments, sides) in [(3, 3), (24, 12), (64, 5)] {
             let t = torus(major, minor, segments, sides);
-            assert_eq!(t.positions.len() as u32, segments * sides);
+            assert_eq!(t.positions.len() as u32, (segments + 1) * (sides + 1));
             assert_watertight(&t);
             // Outward from the point of the tube's centre circle nearest to the vertex.
             assert_outward(&t, |p| Vec3::new(p.x, 0.0, p.z).normalize() * major, 0.9999);

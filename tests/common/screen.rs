@@ -138,6 +138,7 @@ impl Screen {
             positions,
             triangles,
             polygon_edges: Vec::new(),
+            uvs: Vec::new(),
         }
     }
 

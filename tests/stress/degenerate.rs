@@ -205,6 +205,7 @@ fn degenerate_empty_mesh_and_scene() {
             normals: vec![Vec3::Z; 3],
             triangles: vec![],
             polygon_edges: Vec::new(),
+            uvs: Vec::new(),
         },
         Mat4::IDENTITY,
         m,

@@ -1,0 +1,191 @@
+// Texture maps, included by shade.comp after common.glsl and lighting.glsl: sampling with the
+// frame's filter (FILTER_*) from texels[] (every texture and mip level packed, one
+// packUnorm4x8 uint per texel; tex_levels[] says where each level lies), and the application
+// of a material's maps (maps[], MAP_KINDS per material) at one pixel.  The reference sampler
+// (src/reference/texture.rs) implements the same filters in f64 on the same pyramid.
+//
+// Conventions (README, "Texture maps"): texture coordinates are transformed by the map's
+// -s / -o as uv * s + o; v = 0 is the bottom row of the image; a level of W x H texels has
+// texel centres at ((i + 0.5) / W, 1 - (j + 0.5) / H).  Texel values are used as stored (no
+// sRGB decoding), as k_d is.
+
+// The scene has a textured material on a mesh with texture coordinates: without, everything
+// here compiles out and shade reads no texture data.
+layout(constant_id = SPEC_TEXTURES) const bool HAS_TEXTURES = true;
+
+layout(std430, set = 0, binding = BIND_TEX_LEVELS) readonly buffer TexLevelsBlock { TexLevelGpu tex_levels[]; };
+layout(std430, set = 0, binding = BIND_MAPS) readonly buffer MapsBlock { MapGpu maps[]; };
+#ifdef ADDRESSES
+// Texture coordinates and texels grow with the scene: reached by address, like the geometry.
+BUFFER_REF(readonly, vec2, 8, uvs);
+#define uvs (uvs_ref.v)
+BUFFER_REF(readonly, uint, 4, texels);
+#define texels (texels_ref.v)
+void load_texture_addresses() {
+    uvs_ref = uvs_t(frame.addr_uvs);
+    texels_ref = texels_t(frame.addr_texels);
+}
+#else
+layout(std430, set = 0, binding = BIND_UVS) readonly buffer UvsBlock { vec2 uvs[]; };
+layout(std430, set = 0, binding = BIND_TEXELS) readonly buffer TexelsBlock { uint texels[]; };
+void load_texture_addresses() {}
+#endif
+
+// Index i in [-1, n] brought into [0, n): by one period (repeat) or to the edge (clamp).
+int wrap_index(int i, int n, bool clamped) {
+    if (clamped) return clamp(i, 0, n - 1);
+    return i < 0 ? i + n : (i >= n ? i - n : i);
+}
+
+// Texture coordinates as the level lookups take them: the fractional part when repeating
+// (so that texel indices stay within one period of the level), bounded when clamping (the
+// edge texel is taken anyway; the bound keeps the int conversion in range).
+vec2 wrap_uv(vec2 uv, bool clamped) {
+    return clamped ? clamp(uv, vec2(-1.0), vec2(2.0)) : uv - floor(uv);
+}
+
+vec4 fetch(uint off, int w, int x, int y) {
+    return unpackUnorm4x8(texels[off + uint(y * w + x)]);
+}
+
+// The texel of level `lvl` whose square contains uv.
+vec4 sample_nearest(uint lvl, vec2 uv, bool clamped) {
+    uint off = tex_levels[lvl].offset;
+    int w = int(tex_levels[lvl].width), h = int(tex_levels[lvl].height);
+    vec2 st = wrap_uv(uv, clamped);
+    int x = wrap_index(int(floor(st.x * float(w))), w, clamped);
+    int y = wrap_index(int(floor((1.0 - st.y) * float(h))), h, clamped);
+    return fetch(off, w, x, y);
+}
+
+// Bilinear between the four texel centres of level `lvl` around uv.
+vec4 sample_bilinear(uint lvl, vec2 uv, bool clamped) {
+    uint off = tex_levels[lvl].offset;
+    int w = int(tex_levels[lvl].width), h = int(tex_levels[lvl].height);
+    vec2 st = wrap_uv(uv, clamped);
+    vec2 p = vec2(st.x * float(w), (1.0 - st.y) * float(h)) - 0.5;
+    vec2 p0 = floor(p);
+    vec2 f = p - p0;
+    int x0 = wrap_index(int(p0.x), w, clamped), x1 = wrap_index(int(p0.x) + 1, w, clamped);
+    int y0 = wrap_index(int(p0.y), h, clamped), y1 = wrap_index(int(p0.y) + 1, h, clamped);
+    vec4 top = mix(fetch(off, w, x0, y0), fetch(off, w, x1, y0), f.x);
+    vec4 bottom = mix(fetch(off, w, x0, y1), fetch(off, w, x1, y1), f.x);
+    return mix(top, bottom, f.y);
+}
+
+// Bilinear on the levels floor(lod) and floor(lod) + 1, blended by the fraction of lod
+// (clamped to the pyramid).
+vec4 sample_trilinear(uint first, uint levels, vec2 uv, float lod, bool clamped) {
+    lod = clamp(lod, 0.0, float(levels - 1u));
+    float lo = floor(lod);
+    float t = lod - lo;
+    vec4 a = sample_bilinear(first + uint(lo), uv, clamped);
+    if (t > 0.0) a = mix(a, sample_bilinear(first + uint(lo) + 1u, uv, clamped), t);
+    return a;
+}
+
+// Map `slot` (maps[] index) at transformed texture coordinates uv, whose screen derivatives
+// per pixel are dx and dy, with the frame's filter.
+vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
+    uint first = maps[slot].first_level;
+    bool clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
+    uint filter_mode = frame.texture_filter;
+    if (filter_mode == FILTER_NEAREST) return sample_nearest(first, uv, clamped);
+    if (filter_mode == FILTER_BILINEAR) return sample_bilinear(first, uv, clamped);
+    uint levels = maps[slot].levels;
+    vec2 size = vec2(float(tex_levels[first].width), float(tex_levels[first].height));
+    // Footprint of the pixel on level 0, in texels, along the screen's x and y.
+    float lx = length(dx * size), ly = length(dy * size);
+    if (filter_mode == FILTER_TRILINEAR) return sample_trilinear(first, levels, uv, log2(max(lx, ly)), clamped);
+    // Anisotropic: n samples spread over the major axis, each on the level of major / n.
+    float major = max(lx, ly), minor = min(lx, ly);
+    float n = major > 0.0 ? (minor > 0.0 ? min(ceil(major / minor), float(MAX_ANISOTROPY)) : float(MAX_ANISOTROPY)) : 1.0;
+    float lod = log2(major / n);
+    vec2 axis = lx >= ly ? dx : dy;
+    vec4 sum = vec4(0.0);
+    uint count = uint(n);
+    for (uint k = 0u; k < count; ++k) {
+        vec2 at = uv + axis * ((float(k) + 0.5) / n - 0.5);
+        sum += sample_trilinear(first, levels, at, lod, clamped);
+    }
+    return sum / n;
+}
+
+// The bump map's slope (along u, along v) at transformed coordinates uv: central differences
+// one level-0 texel apart of the bilinear height (red channel), halved to a difference per
+// texel, times the strength (-bm): a height step of 1 from one texel to the next is a slope
+// of bm, whatever the texture's resolution and the mesh's size.
+vec2 bump_slope(uint slot, vec2 uv) {
+    uint first = maps[slot].first_level;
+    bool clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
+    vec2 step = 1.0 / vec2(float(tex_levels[first].width), float(tex_levels[first].height));
+    float hu = sample_bilinear(first, uv + vec2(step.x, 0.0), clamped).r - sample_bilinear(first, uv - vec2(step.x, 0.0), clamped).r;
+    float hv = sample_bilinear(first, uv + vec2(0.0, step.y), clamped).r - sample_bilinear(first, uv - vec2(0.0, step.y), clamped).r;
+    return maps[slot].strength * 0.5 * vec2(hu, hv);
+}
+
+// Applies the maps of material mi to the coefficients m and the unit normal N at the pixel of
+// triangle t with vertices i (world positions p), perspective-correct barycentrics b and plane
+// values l (b = l / (l.x + l.y + l.z)).
+void apply_maps(uint t, uint mi, uvec3 i, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec3 l,
+                inout MaterialGpu m, inout vec3 N) {
+    load_texture_addresses();
+    uint used = m.mode.w;
+    vec2 t0 = uvs[i.x], t1 = uvs[i.y], t2 = uvs[i.z];
+    vec2 uv = b.x * t0 + b.y * t1 + b.z * t2;
+    // Analytic screen derivatives: u = sum(l_k u_k) / sum(l_k) with every l_k affine in the
+    // pixel position (gradient interp[t].lk.xy), so du/dx = (sum(g_k.x u_k) - u sum(g_k.x)) / S.
+    float S = l.x + l.y + l.z;
+    vec2 g0 = interp[t].l0.xy, g1 = interp[t].l1.xy, g2 = interp[t].l2.xy;
+    vec2 dx = (g0.x * t0 + g1.x * t1 + g2.x * t2 - uv * (g0.x + g1.x + g2.x)) / S;
+    vec2 dy = (g0.y * t0 + g1.y * t1 + g2.y * t2 - uv * (g0.y + g1.y + g2.y)) / S;
+    uint base = mi * MAP_KINDS;
+    for (uint k = MAP_DIFFUSE; k <= MAP_SHININESS; ++k) {
+        if ((used & (1u << k)) == 0u) continue;
+        vec4 tr = maps[base + k].transform;
+        vec4 c = sample_map(base + k, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy);
+        if (k == MAP_DIFFUSE) m.kd.rgb *= c.rgb;
+        else if (k == MAP_AMBIENT) m.ka.rgb *= c.rgb;
+        else if (k == MAP_SPECULAR) m.ks.rgb *= c.rgb;
+        else m.ks.w *= c.r;
+    }
+    if ((used & ((1u << MAP_BUMP) | (1u << MAP_NORMAL))) == 0u) return;
+    // The triangle's tangents dP/du and dP/dv, from its positions and texture coordinates.
+    vec3 e1 = p1 - p0, e2 = p2 - p0;
+    vec2 d1 = t1 - t0, d2 = t2 - t0;
+    float det = d1.x * d2.y - d2.x * d1.y;
+    if (!(abs(det) > 0.0)) return;  // no texture parametrisation: the normal stays
+    vec3 Pu = (e1 * d2.y - e2 * d1.y) / det;
+    vec3 Pv = (e2 * d1.x - e1 * d2.x) / det;
+    if ((used & (1u << MAP_BUMP)) != 0u) {
+        // Blinn: N' = N + (F_u (N x P_v) - F_v (N x P_u)) / ((P_u x P_v) . N) for the height
+        // F over the mesh's (u, v), whose derivative F_u is the slope times |P_u| (the sign
+        // of -s mirrors it).
+        uint slot = base + MAP_BUMP;
+        vec4 tr = maps[slot].transform;
+        vec2 F = bump_slope(slot, uv * tr.xy + tr.zw) * vec2(length(Pu), length(Pv)) * sign(tr.xy);
+        float s = dot(cross(Pu, Pv), N);
+        if (abs(s) > 0.0) {
+            vec3 bumped = N + (F.x * cross(N, Pv) - F.y * cross(N, Pu)) / s;
+            float len = length(bumped);
+            if (len > 0.0) N = bumped / len;
+        }
+    }
+    if ((used & (1u << MAP_NORMAL)) != 0u) {
+        uint slot = base + MAP_NORMAL;
+        vec4 tr = maps[slot].transform;
+        vec3 c = sample_map(slot, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy).rgb * 2.0 - 1.0;
+        // Tangent frame: dP/du made orthogonal to N, the bitangent N x T turned towards dP/dv;
+        // a negative -s flips the axis it scales.
+        vec3 T = (Pu - N * dot(N, Pu)) * sign(tr.x);
+        float lt = length(T);
+        if (lt > 0.0) {
+            T /= lt;
+            vec3 B = cross(N, T);
+            if (dot(B, Pv * sign(tr.y)) < 0.0) B = -B;
+            vec3 mapped = T * c.x + B * c.y + N * c.z;
+            float len = length(mapped);
+            if (len > 0.0) N = mapped / len;
+        }
+    }
+}

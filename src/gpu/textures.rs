@@ -1,0 +1,208 @@
+//! The scene's texture maps as the shade stage reads them (`shaders/texture.glsl`): texture
+//! coordinates per vertex, every texture's mip pyramid packed into one texel buffer with a
+//! [`TexLevelGpu`] per level, and a [`MapGpu`] per material and map slot.  The conversion is
+//! device-free; [`GpuRenderer::sync_textures`] uploads it when it changes.
+
+use super::GpuRenderer;
+use crate::abi::*;
+use crate::scene::texture::{MapKind, Texture};
+use crate::scene::{Material, Object, Scene, Shading};
+use crate::Result;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// Whether `object`'s maps apply: its material has one, is shaded per pixel, and its mesh has
+/// texture coordinates.
+pub(super) fn maps_apply(object: &Object, material: &Material) -> bool {
+    material.maps.any()
+        && !object.mesh.uvs.is_empty()
+        && matches!(material.shading, Shading::Phong | Shading::Toon { .. })
+}
+
+/// Whether any object of `scene` is drawn with texture maps.
+pub(super) fn scene_textured(scene: &Scene) -> bool {
+    scene
+        .objects
+        .iter()
+        .any(|o| scene.materials.get(o.material).is_some_and(|m| maps_apply(o, m)))
+}
+
+/// MaterialGpu.mode.w of `material`: bit MAP_* per map it has.
+pub(super) fn map_bits(material: &Material) -> u32 {
+    MapKind::ALL
+        .iter()
+        .enumerate()
+        .filter(|(_, &k)| material.maps.get(k).is_some())
+        .fold(0, |bits, (i, _)| bits | 1 << i)
+}
+
+/// The distinct textures of the scene's materials, in order of first use.
+fn textures(scene: &Scene) -> Vec<Arc<Texture>> {
+    let mut out: Vec<Arc<Texture>> = Vec::new();
+    for m in &scene.materials {
+        for map in m.maps.maps.iter().flatten() {
+            if !out.iter().any(|t| Arc::ptr_eq(t, &map.texture)) {
+                out.push(map.texture.clone());
+            }
+        }
+    }
+    out
+}
+
+/// Bytes of the texture-coordinate buffer (one vec2 per vertex when some map applies).
+pub(super) fn uv_bytes(scene: &Scene) -> u64 {
+    if scene_textured(scene) {
+        scene.vertex_count() as u64 * 8
+    } else {
+        16
+    }
+}
+
+/// Bytes of the texel buffer: every texture's pyramid.
+pub(super) fn texel_bytes(scene: &Scene) -> u64 {
+    textures(scene)
+        .iter()
+        .map(|t| t.texel_count() as u64 * 4)
+        .sum::<u64>()
+        .max(16)
+}
+
+/// The texture data of a scene, ready to upload.
+pub(super) struct TextureData {
+    /// The textures packed, by identity: with `uvs`, the upload's cache key.
+    textures: Vec<Arc<Texture>>,
+    /// Texture coordinates of every vertex, object by object (zero for meshes without);
+    /// empty when no map applies.
+    uvs: Vec<[f32; 2]>,
+    texels: Vec<u32>,
+    levels: Vec<TexLevelGpu>,
+    maps: Vec<MapGpu>,
+}
+
+impl TextureData {
+    /// Packs the textures and maps of `scene`.
+    pub(super) fn new(scene: &Scene) -> TextureData {
+        let textures = textures(scene);
+        let mut texels = Vec::new();
+        let mut levels = Vec::new();
+        let mut first_level = Vec::with_capacity(textures.len());
+        for t in &textures {
+            first_level.push(levels.len() as u32);
+            for level in &t.levels {
+                levels.push(TexLevelGpu {
+                    offset: texels.len() as u32,
+                    width: level.width,
+                    height: level.height,
+                    pad: 0,
+                });
+                texels.extend(level.texels.iter().map(|&c| u32::from_le_bytes(c)));
+            }
+        }
+        let mut maps = Vec::with_capacity(scene.materials.len() * MAP_KINDS as usize);
+        for m in &scene.materials {
+            for kind in MapKind::ALL {
+                maps.push(match m.maps.get(kind) {
+                    None => MapGpu::default(),
+                    Some(map) => {
+                        let k = textures
+                            .iter()
+                            .position(|t| Arc::ptr_eq(t, &map.texture))
+                            .expect("every map's texture is packed");
+                        MapGpu {
+                            transform: [map.scale.x, map.scale.y, map.offset.x, map.offset.y],
+                            first_level: first_level[k],
+                            levels: map.texture.levels.len() as u32,
+                            flags: if map.clamp { MAP_CLAMP } else { 0 },
+                            strength: map.strength,
+                        }
+                    }
+                });
+            }
+        }
+        let uvs = if scene_textured(scene) {
+            scene
+                .objects
+                .iter()
+                .flat_map(|o| {
+                    let n = o.mesh.positions.len();
+                    (0..n).map(|i| o.mesh.uvs.get(i).map_or([0.0; 2], |uv| uv.to_array()))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        TextureData {
+            textures,
+            uvs,
+            texels,
+            levels,
+            maps,
+        }
+    }
+
+    /// Whether `self` holds the same textures and texture coordinates as `other`.
+    fn same_upload(&self, other: &TextureData) -> bool {
+        self.textures.len() == other.textures.len()
+            && self
+                .textures
+                .iter()
+                .zip(&other.textures)
+                .all(|(a, b)| Arc::ptr_eq(a, b))
+            && self.uvs == other.uvs
+    }
+}
+
+/// Zero-sized data would make an empty buffer: every binding holds at least 16 bytes.
+fn at_least_16(bytes: usize) -> u64 {
+    (bytes as u64).max(16)
+}
+
+impl GpuRenderer {
+    /// Uploads the texture coordinates and texels of `scene` unless the buffers hold them
+    /// already, and writes the maps and levels (small) every frame.
+    pub(super) fn sync_textures(&mut self, scene: &Scene) -> Result<()> {
+        use std::mem::size_of_val;
+        let data = TextureData::new(scene);
+        let up = MemoryLocation::CpuToGpu;
+        let maps = if data.maps.is_empty() {
+            vec![MapGpu::default()]
+        } else {
+            data.maps.clone()
+        };
+        let levels = if data.levels.is_empty() {
+            vec![TexLevelGpu::default()]
+        } else {
+            data.levels.clone()
+        };
+        self.ensure(BIND_MAPS, "texture maps", at_least_16(size_of_val(&maps[..])), up)?;
+        self.ensure(
+            BIND_TEX_LEVELS,
+            "texture levels",
+            at_least_16(size_of_val(&levels[..])),
+            up,
+        )?;
+        self.buf(BIND_MAPS).write(&maps)?;
+        self.buf(BIND_TEX_LEVELS).write(&levels)?;
+        let fresh = self.buffers[BIND_UVS as usize].is_none() || self.buffers[BIND_TEXELS as usize].is_none();
+        if !fresh && self.textures.as_ref().is_some_and(|t| t.same_upload(&data)) {
+            return Ok(());
+        }
+        self.textures = None;
+        self.ensure(BIND_UVS, "texture coordinates", at_least_16(data.uvs.len() * 8), up)?;
+        self.ensure(BIND_TEXELS, "texels", at_least_16(data.texels.len() * 4), up)?;
+        if !data.uvs.is_empty() {
+            self.buf(BIND_UVS).write(&data.uvs)?;
+        }
+        if !data.texels.is_empty() {
+            self.buf(BIND_TEXELS).write(&data.texels)?;
+        }
+        // The key only: the texels are on the device now.
+        self.textures = Some(TextureData {
+            texels: Vec::new(),
+            levels: Vec::new(),
+            maps: Vec::new(),
+            ..data
+        });
+        Ok(())
+    }
+}
