@@ -191,3 +191,20 @@ fn meshes_without_texture_coordinates_keep_the_colour() {
     let h = r.render(&plain, 160, 120).unwrap();
     assert!(g.color == h.color, "the GPU applied a map without texture coordinates");
 }
+
+#[test]
+fn textured_obj_with_diffuse_specular_and_normal_maps() {
+    // The tinyrenderer head: map_Kd, map_Ks and a tangent-space normal map from its MTL file.
+    let Some(path) = common::shared_mesh("african_head/african_head_textured.obj") else {
+        return;
+    };
+    let (mut scene, _) = Scene::from_obj(&path, 1.0).expect("load the textured head");
+    let m = &scene.materials[0];
+    for kind in [MapKind::Diffuse, MapKind::Specular, MapKind::Normal] {
+        assert!(m.maps.get(kind).is_some(), "{kind:?} map missing");
+    }
+    for filter in [TextureFilter::Trilinear, TextureFilter::Anisotropic] {
+        scene.texture_filter = filter;
+        check_textured(&format!("tex_head_{}", filter.name()), &scene, 400, 400);
+    }
+}

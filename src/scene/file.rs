@@ -21,7 +21,8 @@
 //! The README documents every field.
 
 use super::mesh::NormalKind;
-use super::{obj, procedural, Camera, Light, Material, MaterialMaps, Mesh, Scene, Shading};
+use super::texture::{MapKind, MaterialMaps, TextureCache, TextureFilter, TextureMap};
+use super::{obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
 use crate::{Error, Result};
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 use serde::Deserialize;
@@ -41,6 +42,9 @@ struct SceneFile {
     shading: Option<SceneShadingFile>,
     /// Polygon edges drawn as lines.
     wireframe: Option<WireframeFile>,
+    /// How texture maps are filtered: "nearest", "bilinear", "trilinear" (default) or
+    /// "anisotropic".
+    texture_filter: Option<String>,
     #[serde(default)]
     materials: BTreeMap<String, MaterialFile>,
     #[serde(default)]
@@ -134,6 +138,87 @@ struct MaterialFile {
     blinn: bool,
     /// Levels of toon shading (default 4).
     toon_bands: Option<u32>,
+    diffuse_map: Option<MapFile>,
+    ambient_map: Option<MapFile>,
+    specular_map: Option<MapFile>,
+    shininess_map: Option<MapFile>,
+    bump_map: Option<MapFile>,
+    normal_map: Option<MapFile>,
+}
+
+/// A texture map: a file name (relative to the scene file), or the file with options.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum MapFile {
+    File(String),
+    Options(MapOptionsFile),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapOptionsFile {
+    file: String,
+    scale: Option<[f32; 2]>,
+    offset: Option<[f32; 2]>,
+    #[serde(default)]
+    clamp: bool,
+    /// Bump maps: the slope of a height step of 1 per texel (MTL -bm).
+    strength: Option<f32>,
+}
+
+impl MaterialFile {
+    /// The maps named, each loaded relative to `dir` through `cache`; a file that cannot be
+    /// used is a warning naming the material, which keeps its colour.
+    fn maps(
+        &self,
+        name: &str,
+        dir: &Path,
+        cache: &mut TextureCache,
+        warnings: &mut Vec<String>,
+    ) -> Result<MaterialMaps> {
+        let mut maps = MaterialMaps::default();
+        let all = [
+            &self.diffuse_map,
+            &self.ambient_map,
+            &self.specular_map,
+            &self.shininess_map,
+            &self.bump_map,
+            &self.normal_map,
+        ];
+        for (kind, spec) in MapKind::ALL.into_iter().zip(all) {
+            let Some(spec) = spec else { continue };
+            let (file, options) = match spec {
+                MapFile::File(f) => (f, None),
+                MapFile::Options(o) => (&o.file, Some(o)),
+            };
+            let texture = match cache.load(&dir.join(file), warnings) {
+                Ok(t) => t,
+                Err(e) => {
+                    warnings.push(format!(
+                        "material `{name}`: \"{}\": {e}; the material keeps its colour",
+                        kind.scene_key()
+                    ));
+                    continue;
+                }
+            };
+            let mut map = TextureMap::new(texture);
+            if let Some(o) = options {
+                map.scale = o.scale.map_or(map.scale, glam::Vec2::from);
+                map.offset = o.offset.map_or(map.offset, glam::Vec2::from);
+                map.clamp = o.clamp;
+                map.strength = o.strength.unwrap_or(map.strength);
+                let finite = map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite();
+                if !finite {
+                    return Err(Error::InvalidScene(format!(
+                        "material `{name}`: \"{}\" has a non-finite scale, offset or strength",
+                        kind.scene_key()
+                    )));
+                }
+            }
+            maps.set(kind, Some(map));
+        }
+        Ok(maps)
+    }
 }
 
 #[derive(Deserialize)]
@@ -390,9 +475,21 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
         Some(SceneShadingFile::Surface(s)) => s.into(),
         _ => Shading::default(),
     };
+    if let Some(f) = &file.texture_filter {
+        scene.texture_filter = TextureFilter::from_name(f).ok_or_else(|| {
+            err(format!(
+                "\"texture_filter\": `{f}` is none of nearest, bilinear, trilinear, anisotropic"
+            ))
+        })?;
+    }
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let mut textures = TextureCache::new();
     let mut names = BTreeMap::new();
     for (name, m) in &file.materials {
         let d = Material::default();
+        let maps = m
+            .maps(name, &dir, &mut textures, &mut warnings)
+            .map_err(|e| err(e.to_string()))?;
         let material = Material {
             name: name.clone(),
             ambient: m.ambient.map_or(d.ambient, Vec3::from),
@@ -408,7 +505,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 (shading, _) => shading,
             },
             blinn: m.blinn,
-            maps: MaterialMaps::default(),
+            maps,
         };
         names.insert(name.clone(), scene.add_material(material));
     }
@@ -508,6 +605,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 mesh.compute_normals(kind);
             }
             let m = named.unwrap_or_else(|| fallback(&mut scene));
+            no_uv_warning(&scene, i, &mesh, m, &mut warnings);
             scene.add_object(mesh, transform, m);
             continue;
         }
@@ -531,6 +629,9 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 (None, Some(k)) => base + k,
                 (None, None) => fallback(&mut scene),
             };
+            if named.is_some() {
+                no_uv_warning(&scene, i, &mesh, m, &mut warnings);
+            }
             scene.add_object(mesh, transform, m);
         }
     }
@@ -540,6 +641,17 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
         cameras,
         warnings,
     })
+}
+
+/// Warns when object `i`'s material `m` has texture maps but `mesh` no texture coordinates.
+fn no_uv_warning(scene: &Scene, i: usize, mesh: &Mesh, m: usize, warnings: &mut Vec<String>) {
+    let material = &scene.materials[m];
+    if material.maps.any() && mesh.uvs.is_empty() {
+        warnings.push(format!(
+            "object {i} has no texture coordinates: the texture maps of material `{}` are not used on it",
+            material.name
+        ));
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ pub mod camera;
 pub mod file;
 pub mod mesh;
 mod mtl;
+mod mtl_maps;
 mod normals;
 pub mod obj;
 mod obj_scan;

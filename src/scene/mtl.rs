@@ -2,11 +2,13 @@
 //! about missing files, bad values and unsupported properties, and the conversion of their
 //! materials to Phong [`Material`]s.
 
+use super::mtl_maps::{map_kind, parse_map};
 use super::obj_scan::{decode_text, parse_num};
+use super::texture::{MaterialMaps, TextureCache, TextureMap};
 use super::Material;
 use glam::Vec3;
 use std::cell::{Cell, RefCell};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +20,10 @@ pub(super) struct MtlLibraries {
     /// Property names already warned about, so each is reported once per OBJ file.
     pub(super) reported: RefCell<HashSet<String>>,
     pub(super) failed: Cell<bool>,
+    /// Textures read so far: each file once, shared between materials.
+    pub(super) textures: RefCell<TextureCache>,
+    /// The maps of each material, by name.
+    pub(super) maps: RefCell<HashMap<String, MaterialMaps>>,
 }
 
 impl MtlLibraries {
@@ -69,14 +75,19 @@ impl MtlLibraries {
         Some(self.check_mtl(text, path))
     }
 
-    /// Keeps the lines tobj needs (newmtl, Ka, Kd, Ks, Ns) in a form it parses; warns about
-    /// bad values and, once per name, about properties the renderer does not support.
+    /// Keeps the lines tobj needs (newmtl, Ka, Kd, Ks, Ns) in a form it parses; reads the
+    /// texture maps (relative to the MTL file) into `maps`; warns about bad values, missing or
+    /// unreadable textures and unsupported map options with file and line, once about
+    /// transparency (`d`, `Tr`, `map_d`: ignored) and, once per name, about other properties
+    /// the renderer does not support.
     fn check_mtl(&self, text: &str, path: &Path) -> String {
         let mut out = String::with_capacity(text.len());
         let file = path.file_name().map_or_else(
             || path.display().to_string(),
             |f| f.to_string_lossy().into_owned(),
         );
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut current: Option<String> = None;
         for (i, line) in text.lines().enumerate() {
             let number = i + 1;
             let data = line.split('#').next().unwrap_or("").trim();
@@ -97,8 +108,10 @@ impl MtlLibraries {
                     if name.is_empty() {
                         bad("`newmtl` without a name");
                         out.push_str("newmtl (unnamed)");
+                        current = Some("(unnamed)".to_string());
                     } else {
                         let _ = write!(out, "newmtl {name}");
+                        current = Some(name.to_string());
                     }
                 }
                 "Ka" | "Kd" | "Ks" => {
@@ -122,6 +135,65 @@ impl MtlLibraries {
                     }
                     _ => bad(&format!("`{data}` is not a finite exponent >= 0")),
                 },
+                "d" | "Tr" | "map_d" => {
+                    // Not passed on: a `d 0` exported by mistake must not hide a material.
+                    if self.reported.borrow_mut().insert("transparency".to_string()) {
+                        self.warnings.borrow_mut().push(format!(
+                            "{file} line {number}: `{key}`: transparency is not supported; it is ignored (the material stays opaque)"
+                        ));
+                    }
+                }
+                _ if map_kind(key).is_some() => {
+                    let kind = map_kind(key).expect("matched");
+                    let Some(material) = current.clone() else {
+                        bad(&format!("`{key}` before any `newmtl`"));
+                        out.push('\n');
+                        continue;
+                    };
+                    match parse_map(&values) {
+                        Err(e) => {
+                            self.warnings.borrow_mut().push(format!(
+                                "{file} line {number}: `{key}`: {e}; material `{material}` keeps its colour"
+                            ));
+                        }
+                        Ok(statement) => {
+                            for option in &statement.unsupported {
+                                self.warnings.borrow_mut().push(format!(
+                                    "{file} line {number}: option `{option}` of `{key}` is not supported and is ignored"
+                                ));
+                            }
+                            let mut warnings = Vec::new();
+                            let loaded = self
+                                .textures
+                                .borrow_mut()
+                                .load(&dir.join(&statement.file), &mut warnings);
+                            for w in warnings {
+                                self.warnings
+                                    .borrow_mut()
+                                    .push(format!("{file} line {number}: {w}"));
+                            }
+                            match loaded {
+                                Err(e) => self.warnings.borrow_mut().push(format!(
+                                    "{file} line {number}: `{key}`: {e}; material `{material}` keeps its colour"
+                                )),
+                                Ok(texture) => {
+                                    let map = TextureMap {
+                                        scale: statement.scale,
+                                        offset: statement.offset,
+                                        clamp: statement.clamp,
+                                        strength: statement.strength,
+                                        ..TextureMap::new(texture)
+                                    };
+                                    self.maps
+                                        .borrow_mut()
+                                        .entry(material)
+                                        .or_default()
+                                        .set(kind, Some(map));
+                                }
+                            }
+                        }
+                    }
+                }
                 _ => {
                     // Not passed on: tobj would only store it (or fail on its value).
                     if self.reported.borrow_mut().insert(key.to_string()) {
@@ -137,9 +209,11 @@ impl MtlLibraries {
     }
 }
 
-pub(super) fn convert_material(m: &tobj::Material) -> Material {
+/// The material `m` with the maps its MTL statements gave it (`maps`, by material name).
+pub(super) fn convert_material(m: &tobj::Material, maps: &HashMap<String, MaterialMaps>) -> Material {
     let d = Material::default();
     Material {
+        maps: maps.get(&m.name).cloned().unwrap_or_default(),
         name: m.name.clone(),
         ambient: m.ambient.map_or(d.ambient, Vec3::from),
         diffuse: m.diffuse.map_or(d.diffuse, Vec3::from),
@@ -258,5 +332,54 @@ mod tests {
             .warnings
             .iter()
             .any(|w| w.contains("p.mtl line 3") && w.contains("`d`")));
+    }
+
+    #[test]
+    fn texture_maps_are_read_shared_and_checked() {
+        use crate::scene::MapKind;
+        let dir = TempDir::new("maps");
+        image::RgbaImage::from_pixel(6, 3, image::Rgba([200, 100, 50, 255]))
+            .save(dir.0.join("wood.png"))
+            .unwrap();
+        image::RgbImage::from_pixel(4, 4, image::Rgb([128, 128, 255]))
+            .save(dir.0.join("n.tga"))
+            .unwrap();
+        dir.write(
+            "t.mtl",
+            "newmtl a\nmap_Kd -s 2 3 -o 0.5 0 -clamp on wood.png\nbump -bm 0.5 wood.png\nnorm n.tga\nd 0\n\
+             newmtl b\nmap_Kd wood.png\nmap_Ks -blendu off missing.png\nmap_d wood.png\n",
+        );
+        // Position 1 has two texture coordinates: it is split.
+        let obj = "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0.5 0.5\n\
+                   usemtl a\nf 1/1 2/2 3/3\nf 1/4 3/3 4/1\nusemtl b\nf 1/1 2/2 3/3\n";
+        let model = load_obj(&dir.write("t.obj", obj)).unwrap();
+        let (a, b) = (&model.materials[0], &model.materials[1]);
+        let kd = a.maps.get(MapKind::Diffuse).unwrap();
+        assert_eq!((kd.scale, kd.offset, kd.clamp), (glam::Vec2::new(2.0, 3.0), glam::Vec2::new(0.5, 0.0), true));
+        assert_eq!(a.maps.get(MapKind::Bump).unwrap().strength, 0.5);
+        assert_eq!(a.maps.get(MapKind::Normal).unwrap().texture.size(), (4, 4));
+        // One file, one texture, shared.
+        assert!(std::sync::Arc::ptr_eq(&kd.texture, &b.maps.get(MapKind::Diffuse).unwrap().texture));
+        assert!(b.maps.get(MapKind::Specular).is_none());
+        let w = model.warnings.join("\n");
+        assert!(w.contains("t.mtl line 8") && w.contains("missing.png") && w.contains("keeps its colour"), "{w}");
+        assert!(w.contains("t.mtl line 8") && w.contains("`-blendu`"), "{w}");
+        assert_eq!(w.matches("transparency").count(), 1, "{w}");
+        assert!(w.contains("t.mtl line 5"), "{w}");
+        let mesh = &model.meshes[0].0;
+        assert_eq!(mesh.uvs.len(), mesh.positions.len());
+        assert_eq!(mesh.positions.len(), 5, "position 1 is split for its two coordinates");
+        assert!(mesh.uvs.contains(&glam::Vec2::new(0.5, 0.5)));
+
+        // A mesh without texture coordinates under a textured material: one warning.
+        let obj = format!("mtllib t.mtl\n{QUAD}usemtl b\nf 1 2 3\n");
+        let model = load_obj(&dir.write("n.obj", obj)).unwrap();
+        assert!(model.meshes[0].0.uvs.is_empty());
+        assert_eq!(
+            model.warnings.iter().filter(|w| w.contains("no texture coordinates")).count(),
+            1,
+            "{:?}",
+            model.warnings
+        );
     }
 }

@@ -118,6 +118,8 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         warnings: RefCell::new(Vec::new()),
         reported: RefCell::new(HashSet::new()),
         failed: Cell::new(false),
+        textures: RefCell::new(super::texture::TextureCache::new()),
+        maps: RefCell::new(Default::default()),
     };
     // Polygons come back whole, so that `fan_triangulate` knows which triangle edges are
     // the polygon's.
@@ -141,7 +143,11 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     };
     // MTL failures were already reported, file by file, by the loader.
     let tobj_materials = tobj_materials.unwrap_or_default();
-    let materials: Vec<Material> = tobj_materials.iter().map(convert_material).collect();
+    let maps = libraries.maps.take();
+    let materials: Vec<Material> = tobj_materials
+        .iter()
+        .map(|m| convert_material(m, &maps))
+        .collect();
 
     if !libraries.failed.get() {
         let known: HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
@@ -214,6 +220,14 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         mesh.validate()
             .map_err(|e| fail(format!("object `{name}`: {e}")))?;
         let material = m.material_id.filter(|&i| i < materials.len());
+        if let Some(mat) = material.map(|i| &materials[i]) {
+            if mat.maps.any() && mesh.uvs.is_empty() {
+                warnings.push(format!(
+                    "object `{name}` has no texture coordinates: the texture maps of material `{}` are not used on it",
+                    mat.name
+                ));
+            }
+        }
         meshes.push((mesh, material));
     }
     if meshes.is_empty() {

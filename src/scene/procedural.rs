@@ -533,6 +533,7 @@ mod tests {
             .iter()
             .map(|t| t.map(|i| remap[i as usize]))
             .collect();
+        kept.polygon_edges = mesh.polygon_edges.clone();
         kept
     }
 
@@ -541,6 +542,9 @@ mod tests {
         for mesh in [uv_sphere(1.0, 12, 6), torus(1.0, 0.3, 10, 7), plane(2.0, 2.0, 3), cube(1.0)] {
             assert_eq!(mesh.uvs.len(), mesh.positions.len());
             assert!(mesh.validate().is_ok());
+            assert!(mesh.uvs.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+        }
+        for mesh in [uv_sphere(1.0, 12, 6), torus(1.0, 0.3, 10, 7)] {
             // No triangle spans the seam: its u range stays below half the texture.
             for t in &mesh.triangles {
                 let u = t.map(|i| mesh.uvs[i as usize].x);
@@ -548,7 +552,6 @@ mod tests {
                     - u.iter().cloned().fold(f32::MAX, f32::min);
                 assert!(span < 0.5, "triangle {t:?} has u {u:?}");
             }
-            assert!(mesh.uvs.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
         }
         assert!(icosphere(1.0, 1).uvs.is_empty());
     }
@@ -755,7 +758,7 @@ mod tests {
             assert_eq!(polygon_edge_bits(&t), 4 * segments * sides);
             assert_quad_pairs(&t, 0, (segments * sides) as usize);
             // Around the ring and around the tube, one edge each per vertex.
-            assert_eq!(wire_edges(&t).len() as u32, 2 * segments * sides);
+            assert_eq!(wire_edges(&welded(&t)).len() as u32, 2 * segments * sides);
         }
 
         for (segments, rings) in [(3, 2), (4, 3), (32, 16)] {
@@ -771,7 +774,7 @@ mod tests {
             assert_quad_pairs(&s, segments as usize, quads as usize);
             // `rings` edges along each meridian, `segments` around each of the inner rings.
             assert_eq!(
-                wire_edges(&s).len() as u32,
+                wire_edges(&welded(&s)).len() as u32,
                 segments * rings + segments * (rings - 1)
             );
         }

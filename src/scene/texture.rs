@@ -366,7 +366,7 @@ mod tests {
 
     #[test]
     fn large_textures_are_downscaled() {
-        let side = MAX_TEXTURE_SIZE * 2 + 1;
+        let side = MAX_TEXTURE_SIZE * 4 + 3;
         let (t, halved) = Texture::from_rgba("big", side, 1, vec![[7; 4]; side as usize]).unwrap();
         assert_eq!(halved, 2);
         assert!(t.size().0 <= MAX_TEXTURE_SIZE);

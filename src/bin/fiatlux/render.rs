@@ -28,6 +28,30 @@ impl BackendArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum FilterArg {
+    /// The nearest texel of the full-resolution image.
+    Nearest,
+    /// Bilinear on the full-resolution image.
+    Bilinear,
+    /// Bilinear on the two mip levels around the pixel's footprint, blended.
+    Trilinear,
+    /// Up to 16 trilinear samples along the footprint's longer axis.
+    Anisotropic,
+}
+
+impl FilterArg {
+    fn filter(self) -> fiatlux::scene::TextureFilter {
+        use fiatlux::scene::TextureFilter as F;
+        match self {
+            FilterArg::Nearest => F::Nearest,
+            FilterArg::Bilinear => F::Bilinear,
+            FilterArg::Trilinear => F::Trilinear,
+            FilterArg::Anisotropic => F::Anisotropic,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum ShadingArg {
     Flat,
     Gouraud,
@@ -89,6 +113,10 @@ pub struct RenderArgs {
     /// [default: each material's own, Phong unless it names one]
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
+    /// How texture maps are filtered [default: the scene file's "texture_filter", else
+    /// trilinear]
+    #[arg(long, value_enum)]
+    texture_filter: Option<FilterArg>,
     /// Draw the polygon edges, this many pixels wide, over the shaded image (or set the
     /// width of `--shading wireframe`) [default: no lines; 1 with --shading wireframe]
     #[arg(long, value_name = "PX")]
@@ -383,6 +411,9 @@ pub fn run(args: RenderArgs) -> Result<()> {
         check_output(aov.name(), path, views.len(), false)?;
     }
     override_shading(&args, &mut scene);
+    if let Some(f) = args.texture_filter {
+        scene.texture_filter = f.filter();
+    }
     let (width, height) = (args.width, args.height);
     let mut device = None;
     let mut compile_ms = None;
