@@ -138,3 +138,115 @@ fn wireframe_over_each_shading_model() {
         golden(&format!("wireframe_over_{}", shading.name()), &s);
     }
 }
+
+mod textured {
+    //! Textured scenes (README, "Texture maps"), with procedural textures except Spot's.
+    use super::golden;
+    use crate::common::{lit, shared_mesh};
+    use fiatlux::scene::texture::{Texture, TextureCache};
+    use fiatlux::scene::{procedural, Camera, MapKind, Material, Scene, TextureFilter, TextureMap};
+    use glam::{Mat4, Vec2, Vec3};
+    use std::sync::Arc;
+
+    /// A `side` x `side` texture whose texel (x, y) is `f(x / side, y / side)`.
+    fn texture(side: u32, f: impl Fn(f32, f32) -> [u8; 4]) -> Arc<Texture> {
+        let mut texels = Vec::new();
+        for y in 0..side {
+            for x in 0..side {
+                texels.push(f((x as f32 + 0.5) / side as f32, (y as f32 + 0.5) / side as f32));
+            }
+        }
+        Arc::new(Texture::from_rgba("procedural", side, side, texels).unwrap().0)
+    }
+
+    fn checker_floor(filter: TextureFilter) -> Scene {
+        let mut s = lit(Camera {
+            eye: Vec3::new(0.0, 0.6, 3.0),
+            target: Vec3::new(0.0, 0.3, -4.0),
+            far: 300.0,
+            ..Camera::default()
+        });
+        s.texture_filter = filter;
+        let board = texture(64, |u, v| {
+            if ((u * 8.0) as u32 + (v * 8.0) as u32) % 2 == 0 {
+                [235, 235, 235, 255]
+            } else {
+                [30, 30, 40, 255]
+            }
+        });
+        let mut m = Material::matte(Vec3::ONE);
+        m.maps.set(MapKind::Diffuse, Some(TextureMap { scale: Vec2::splat(20.0), ..TextureMap::new(board) }));
+        let m = s.add_material(m);
+        s.add_object(procedural::plane(200.0, 200.0, 16), Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)), m);
+        s
+    }
+
+    #[test]
+    fn checkerboard_floor_nearest_against_trilinear() {
+        for filter in [TextureFilter::Nearest, TextureFilter::Trilinear] {
+            golden(&format!("checker_{}", filter.name()), &checker_floor(filter));
+        }
+    }
+
+    #[test]
+    fn bump_mapped_sphere() {
+        let mut s = lit(Camera::default());
+        // Round dimples on a grid: the height falls towards each cell's centre.
+        let dimples = texture(128, |u, v| {
+            let (cu, cv) = ((u * 16.0).fract() - 0.5, (v * 8.0).fract() - 0.5);
+            let r = (cu * cu + cv * cv).sqrt();
+            let h = if r < 0.35 { r / 0.35 } else { 1.0 };
+            let g = (h * 255.0) as u8;
+            [g, g, g, 255]
+        });
+        let mut m = Material::plastic(Vec3::new(0.85, 0.55, 0.2));
+        m.maps.set(MapKind::Bump, Some(TextureMap { strength: 1.5, ..TextureMap::new(dimples) }));
+        let m = s.add_material(m);
+        s.add_object(procedural::uv_sphere(1.5, 96, 48), Mat4::IDENTITY, m);
+        golden("bump_sphere", &s);
+    }
+
+    #[test]
+    fn normal_mapped_plane() {
+        let mut s = lit(Camera {
+            eye: Vec3::new(0.0, 3.0, 3.0),
+            target: Vec3::ZERO,
+            ..Camera::default()
+        });
+        // Domes: tangent-space normals of a hemisphere in each cell, flat between.
+        let domes = texture(128, |u, v| {
+            let (cu, cv) = ((u * 4.0).fract() - 0.5, (v * 4.0).fract() - 0.5);
+            let (x, y) = (cu / 0.4, -cv / 0.4);
+            let r2 = x * x + y * y;
+            let n = if r2 < 1.0 { Vec3::new(x, y, (1.0 - r2).sqrt()) } else { Vec3::Z };
+            let c = (n * 0.5 + 0.5) * 255.0;
+            [c.x as u8, c.y as u8, c.z as u8, 255]
+        });
+        let mut m = Material::plastic(Vec3::new(0.3, 0.55, 0.85));
+        m.maps.set(MapKind::Normal, Some(TextureMap::new(domes)));
+        let m = s.add_material(m);
+        s.add_object(procedural::plane(4.0, 4.0, 1), Mat4::IDENTITY, m);
+        golden("normal_plane", &s);
+    }
+
+    #[test]
+    fn spot_with_its_texture() {
+        let (Some(obj), Some(png)) = (
+            shared_mesh("spot/spot_triangulated.obj"),
+            shared_mesh("spot/spot_texture.png"),
+        ) else {
+            return;
+        };
+        let (mut s, _) = Scene::from_obj(&obj, super::W as f32 / super::H as f32).unwrap();
+        // Seen from the front and her side, with the coat turned towards the camera.
+        for o in &mut s.objects {
+            o.transform = Mat4::from_rotation_y(0.6) * o.transform;
+        }
+        s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target).length() * Vec3::new(-0.5, 0.25, -1.0).normalize();
+        let texture = TextureCache::new().load(&png, &mut Vec::new()).unwrap();
+        for m in &mut s.materials {
+            m.maps.set(MapKind::Diffuse, Some(TextureMap::new(texture.clone())));
+        }
+        golden("spot_textured", &s);
+    }
+}
