@@ -153,10 +153,17 @@ mod textured {
         let mut texels = Vec::new();
         for y in 0..side {
             for x in 0..side {
-                texels.push(f((x as f32 + 0.5) / side as f32, (y as f32 + 0.5) / side as f32));
+                texels.push(f(
+                    (x as f32 + 0.5) / side as f32,
+                    (y as f32 + 0.5) / side as f32,
+                ));
             }
         }
-        Arc::new(Texture::from_rgba("procedural", side, side, texels).unwrap().0)
+        Arc::new(
+            Texture::from_rgba("procedural", side, side, texels)
+                .unwrap()
+                .0,
+        )
     }
 
     fn checker_floor(filter: TextureFilter) -> Scene {
@@ -168,23 +175,36 @@ mod textured {
         });
         s.texture_filter = filter;
         let board = texture(64, |u, v| {
-            if ((u * 8.0) as u32 + (v * 8.0) as u32) % 2 == 0 {
+            if ((u * 8.0) as u32 + (v * 8.0) as u32).is_multiple_of(2) {
                 [235, 235, 235, 255]
             } else {
                 [30, 30, 40, 255]
             }
         });
         let mut m = Material::matte(Vec3::ONE);
-        m.maps.set(MapKind::Diffuse, Some(TextureMap { scale: Vec2::splat(20.0), ..TextureMap::new(board) }));
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap {
+                scale: Vec2::splat(20.0),
+                ..TextureMap::new(board)
+            }),
+        );
         let m = s.add_material(m);
-        s.add_object(procedural::plane(200.0, 200.0, 16), Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)), m);
+        s.add_object(
+            procedural::plane(200.0, 200.0, 16),
+            Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)),
+            m,
+        );
         s
     }
 
     #[test]
     fn checkerboard_floor_nearest_against_trilinear() {
         for filter in [TextureFilter::Nearest, TextureFilter::Trilinear] {
-            golden(&format!("checker_{}", filter.name()), &checker_floor(filter));
+            golden(
+                &format!("checker_{}", filter.name()),
+                &checker_floor(filter),
+            );
         }
     }
 
@@ -200,7 +220,13 @@ mod textured {
             [g, g, g, 255]
         });
         let mut m = Material::plastic(Vec3::new(0.85, 0.55, 0.2));
-        m.maps.set(MapKind::Bump, Some(TextureMap { strength: 1.5, ..TextureMap::new(dimples) }));
+        m.maps.set(
+            MapKind::Bump,
+            Some(TextureMap {
+                strength: 1.5,
+                ..TextureMap::new(dimples)
+            }),
+        );
         let m = s.add_material(m);
         s.add_object(procedural::uv_sphere(1.5, 96, 48), Mat4::IDENTITY, m);
         golden("bump_sphere", &s);
@@ -218,7 +244,11 @@ mod textured {
             let (cu, cv) = ((u * 4.0).fract() - 0.5, (v * 4.0).fract() - 0.5);
             let (x, y) = (cu / 0.4, -cv / 0.4);
             let r2 = x * x + y * y;
-            let n = if r2 < 1.0 { Vec3::new(x, y, (1.0 - r2).sqrt()) } else { Vec3::Z };
+            let n = if r2 < 1.0 {
+                Vec3::new(x, y, (1.0 - r2).sqrt())
+            } else {
+                Vec3::Z
+            };
             let c = (n * 0.5 + 0.5) * 255.0;
             [c.x as u8, c.y as u8, c.z as u8, 255]
         });
@@ -242,10 +272,12 @@ mod textured {
         for o in &mut s.objects {
             o.transform = Mat4::from_rotation_y(0.6) * o.transform;
         }
-        s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target).length() * Vec3::new(-0.5, 0.25, -1.0).normalize();
+        s.camera.eye = s.camera.target
+            + (s.camera.eye - s.camera.target).length() * Vec3::new(-0.5, 0.25, -1.0).normalize();
         let texture = TextureCache::new().load(&png, &mut Vec::new()).unwrap();
         for m in &mut s.materials {
-            m.maps.set(MapKind::Diffuse, Some(TextureMap::new(texture.clone())));
+            m.maps
+                .set(MapKind::Diffuse, Some(TextureMap::new(texture.clone())));
         }
         golden("spot_textured", &s);
     }

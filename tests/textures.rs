@@ -30,7 +30,10 @@ fn bumps(w: u32, h: u32) -> Arc<Texture> {
     for y in 0..h {
         for x in 0..w {
             let (u, v) = (x as f32 / w as f32, y as f32 / h as f32);
-            let z = 0.5 + 0.25 * ((u * 6.0 * std::f32::consts::TAU).sin() + (v * 4.0 * std::f32::consts::TAU).sin());
+            let z = 0.5
+                + 0.25
+                    * ((u * 6.0 * std::f32::consts::TAU).sin()
+                        + (v * 4.0 * std::f32::consts::TAU).sin());
             let g = (z * 255.0).round() as u8;
             texels.push([g, g, g, 255]);
         }
@@ -70,8 +73,16 @@ fn floor_and_sphere(material: Material, filter: TextureFilter) -> Scene {
     });
     s.texture_filter = filter;
     let m = s.add_material(material);
-    s.add_object(procedural::plane(60.0, 60.0, 8), Mat4::from_translation(Vec3::new(0.0, -0.5, -25.0)), m);
-    s.add_object(procedural::uv_sphere(0.8, 48, 24), Mat4::from_translation(Vec3::new(0.6, 0.4, 0.5)), m);
+    s.add_object(
+        procedural::plane(60.0, 60.0, 8),
+        Mat4::from_translation(Vec3::new(0.0, -0.5, -25.0)),
+        m,
+    );
+    s.add_object(
+        procedural::uv_sphere(0.8, 48, 24),
+        Mat4::from_translation(Vec3::new(0.6, 0.4, 0.5)),
+        m,
+    );
     s
 }
 
@@ -105,7 +116,12 @@ fn diffuse_map_each_filter() {
     for filter in TextureFilter::ALL {
         let mut m = Material::plastic(Vec3::ONE);
         m.maps.set(MapKind::Diffuse, Some(map(&tex, 6.0)));
-        check_textured(&format!("tex_diffuse_{}", filter.name()), &floor_and_sphere(m, filter), 320, 240);
+        check_textured(
+            &format!("tex_diffuse_{}", filter.name()),
+            &floor_and_sphere(m, filter),
+            320,
+            240,
+        );
     }
 }
 
@@ -116,7 +132,12 @@ fn ambient_specular_and_shininess_maps() {
         let mut m = Material::plastic(Vec3::new(0.6, 0.5, 0.3));
         m.ambient = Vec3::splat(0.6);
         m.maps.set(kind, Some(map(&tex, 2.0)));
-        check_textured(&format!("tex_{kind:?}"), &floor_and_sphere(m, TextureFilter::Trilinear), 320, 240);
+        check_textured(
+            &format!("tex_{kind:?}"),
+            &floor_and_sphere(m, TextureFilter::Trilinear),
+            320,
+            240,
+        );
     }
 }
 
@@ -134,7 +155,12 @@ fn clamped_and_offset_maps() {
         }),
     );
     for filter in [TextureFilter::Bilinear, TextureFilter::Anisotropic] {
-        check_textured(&format!("tex_clamped_{}", filter.name()), &floor_and_sphere(m.clone(), filter), 320, 240);
+        check_textured(
+            &format!("tex_clamped_{}", filter.name()),
+            &floor_and_sphere(m.clone(), filter),
+            320,
+            240,
+        );
     }
 }
 
@@ -148,25 +174,48 @@ fn bump_map() {
             ..map(&bumps(128, 96), 1.0)
         }),
     );
-    check_textured("tex_bump", &floor_and_sphere(m, TextureFilter::Trilinear), 320, 240);
+    check_textured(
+        "tex_bump",
+        &floor_and_sphere(m, TextureFilter::Trilinear),
+        320,
+        240,
+    );
 }
 
 #[test]
 fn normal_map() {
     let mut m = Material::plastic(Vec3::new(0.5, 0.7, 0.8));
-    m.maps.set(MapKind::Normal, Some(map(&ridges(100, 50), 2.0)));
+    m.maps
+        .set(MapKind::Normal, Some(map(&ridges(100, 50), 2.0)));
     for filter in [TextureFilter::Nearest, TextureFilter::Trilinear] {
-        check_textured(&format!("tex_normal_{}", filter.name()), &floor_and_sphere(m.clone(), filter), 320, 240);
+        check_textured(
+            &format!("tex_normal_{}", filter.name()),
+            &floor_and_sphere(m.clone(), filter),
+            320,
+            240,
+        );
     }
 }
 
 #[test]
 fn diffuse_specular_and_normal_maps_together() {
     let mut m = Material::plastic(Vec3::ONE);
-    m.maps.set(MapKind::Diffuse, Some(map(&checker(64, 48, 6, [200, 60, 40, 255], [240, 240, 240, 255]), 3.0)));
-    m.maps.set(MapKind::Specular, Some(map(&bumps(50, 50), 3.0)));
+    m.maps.set(
+        MapKind::Diffuse,
+        Some(map(
+            &checker(64, 48, 6, [200, 60, 40, 255], [240, 240, 240, 255]),
+            3.0,
+        )),
+    );
+    m.maps
+        .set(MapKind::Specular, Some(map(&bumps(50, 50), 3.0)));
     m.maps.set(MapKind::Normal, Some(map(&ridges(64, 64), 3.0)));
-    check_textured("tex_all", &floor_and_sphere(m, TextureFilter::Anisotropic), 320, 240);
+    check_textured(
+        "tex_all",
+        &floor_and_sphere(m, TextureFilter::Anisotropic),
+        320,
+        240,
+    );
 }
 
 #[test]
@@ -174,7 +223,13 @@ fn meshes_without_texture_coordinates_keep_the_colour() {
     // An icosphere has no texture coordinates: its maps do not apply, on either path.
     let mut s = lit(Camera::default());
     let mut m = Material::plastic(Vec3::new(0.3, 0.6, 0.9));
-    m.maps.set(MapKind::Diffuse, Some(map(&checker(8, 8, 2, [255, 0, 0, 255], [0, 255, 0, 255]), 1.0)));
+    m.maps.set(
+        MapKind::Diffuse,
+        Some(map(
+            &checker(8, 8, 2, [255, 0, 0, 255], [0, 255, 0, 255]),
+            1.0,
+        )),
+    );
     let textured = s.add_material(m.clone());
     s.add_object(procedural::icosphere(1.2, 3), Mat4::IDENTITY, textured);
     let plain = {
@@ -185,11 +240,17 @@ fn meshes_without_texture_coordinates_keep_the_colour() {
     check_textured("tex_no_uvs", &s, 160, 120);
     let a = fiatlux::reference::render(&s, 160, 120).unwrap();
     let b = fiatlux::reference::render(&plain, 160, 120).unwrap();
-    assert!(a.color == b.color, "the reference applied a map without texture coordinates");
+    assert!(
+        a.color == b.color,
+        "the reference applied a map without texture coordinates"
+    );
     let mut r = gpu();
     let g = r.render(&s, 160, 120).unwrap();
     let h = r.render(&plain, 160, 120).unwrap();
-    assert!(g.color == h.color, "the GPU applied a map without texture coordinates");
+    assert!(
+        g.color == h.color,
+        "the GPU applied a map without texture coordinates"
+    );
 }
 
 #[test]

@@ -283,7 +283,8 @@ impl SceneData {
         for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
             let material = &scene.materials[o.material];
-            let material_index = if material.maps.any() && !super::textures::maps_apply(o, material) {
+            let material_index = if material.maps.any() && !super::textures::maps_apply(o, material)
+            {
                 let next = (scene.materials.len() + untextured.len()) as u32;
                 match untextured.iter().find(|(m, _)| *m == o.material) {
                     Some(&(_, copy)) => copy,

@@ -21,10 +21,12 @@ pub(super) fn maps_apply(object: &Object, material: &Material) -> bool {
 
 /// Whether any object of `scene` is drawn with texture maps.
 pub(super) fn scene_textured(scene: &Scene) -> bool {
-    scene
-        .objects
-        .iter()
-        .any(|o| scene.materials.get(o.material).is_some_and(|m| maps_apply(o, m)))
+    scene.objects.iter().any(|o| {
+        scene
+            .materials
+            .get(o.material)
+            .is_some_and(|m| maps_apply(o, m))
+    })
 }
 
 /// MaterialGpu.mode.w of `material`: bit MAP_* per map it has.
@@ -174,7 +176,12 @@ impl GpuRenderer {
         } else {
             data.levels.clone()
         };
-        self.ensure(BIND_MAPS, "texture maps", at_least_16(size_of_val(&maps[..])), up)?;
+        self.ensure(
+            BIND_MAPS,
+            "texture maps",
+            at_least_16(size_of_val(&maps[..])),
+            up,
+        )?;
         self.ensure(
             BIND_TEX_LEVELS,
             "texture levels",
@@ -183,13 +190,24 @@ impl GpuRenderer {
         )?;
         self.buf(BIND_MAPS).write(&maps)?;
         self.buf(BIND_TEX_LEVELS).write(&levels)?;
-        let fresh = self.buffers[BIND_UVS as usize].is_none() || self.buffers[BIND_TEXELS as usize].is_none();
+        let fresh = self.buffers[BIND_UVS as usize].is_none()
+            || self.buffers[BIND_TEXELS as usize].is_none();
         if !fresh && self.textures.as_ref().is_some_and(|t| t.same_upload(&data)) {
             return Ok(());
         }
         self.textures = None;
-        self.ensure(BIND_UVS, "texture coordinates", at_least_16(data.uvs.len() * 8), up)?;
-        self.ensure(BIND_TEXELS, "texels", at_least_16(data.texels.len() * 4), up)?;
+        self.ensure(
+            BIND_UVS,
+            "texture coordinates",
+            at_least_16(data.uvs.len() * 8),
+            up,
+        )?;
+        self.ensure(
+            BIND_TEXELS,
+            "texels",
+            at_least_16(data.texels.len() * 4),
+            up,
+        )?;
         if !data.uvs.is_empty() {
             self.buf(BIND_UVS).write(&data.uvs)?;
         }

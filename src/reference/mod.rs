@@ -136,7 +136,14 @@ impl Reference {
 
     /// The lit colour of input triangle `t` at pixel (x, y) with its texture maps, if it has
     /// maps that apply.
-    fn shade_textured(&self, t: u32, x: u32, y: u32, bary: [f64; 3], back: bool) -> Option<[f64; 3]> {
+    fn shade_textured(
+        &self,
+        t: u32,
+        x: u32,
+        y: u32,
+        bary: [f64; 3],
+        back: bool,
+    ) -> Option<[f64; 3]> {
         let material = self.setup.tris[t as usize].material;
         let maps = self.maps[material].as_ref()?;
         let uv = self.tri_uvs(t)?;

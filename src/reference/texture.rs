@@ -80,7 +80,12 @@ impl RefMaps {
 
     /// The level of detail λ that map `kind` takes at `tc` with `filter`, and its top level;
     /// `None` without such a map or without mip-mapping (nearest, bilinear, bump maps).
-    pub(super) fn lod(&self, kind: MapKind, filter: TextureFilter, tc: &TexCoords) -> Option<(f64, f64)> {
+    pub(super) fn lod(
+        &self,
+        kind: MapKind,
+        filter: TextureFilter,
+        tc: &TexCoords,
+    ) -> Option<(f64, f64)> {
         if kind == MapKind::Bump {
             return None;
         }
@@ -137,7 +142,11 @@ fn bilinear(level: &TextureLevel, uv: DVec2, clamp: bool) -> DVec4 {
 fn trilinear(texture: &Texture, uv: DVec2, lod: f64, clamp: bool) -> DVec4 {
     let top = (texture.levels.len() - 1) as f64;
     // NaN (no footprint at all) counts as level 0, like the GPU's clamp.
-    let lod = if lod.is_nan() { 0.0 } else { lod.clamp(0.0, top) };
+    let lod = if lod.is_nan() {
+        0.0
+    } else {
+        lod.clamp(0.0, top)
+    };
     let lo = lod.floor();
     let t = lod - lo;
     let a = bilinear(&texture.levels[lo as usize], uv, clamp);
@@ -239,7 +248,14 @@ pub(super) struct TexCoords {
 
 impl TexCoords {
     /// At pixel (x, y) of the triangle with world vertices `p` and texture coordinates `uv`.
-    pub(super) fn at(rays: &Rays, p: &[DVec3; 3], uv: &[DVec2; 3], bary: [f64; 3], x: u32, y: u32) -> TexCoords {
+    pub(super) fn at(
+        rays: &Rays,
+        p: &[DVec3; 3],
+        uv: &[DVec2; 3],
+        bary: [f64; 3],
+        x: u32,
+        y: u32,
+    ) -> TexCoords {
         let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
         let interpolate = |b: [f64; 3]| uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2];
         let at = |sx: f64, sy: f64| rays.cast_at(p, sx, sy).map(|hit| interpolate(hit.bary));
@@ -268,7 +284,10 @@ pub(super) fn apply(
     surface: &mut Surface,
     n: &mut DVec3,
 ) {
-    let s = |kind: MapKind| maps.get(kind).map(|m| sample(m, filter, tc.uv, tc.dx, tc.dy));
+    let s = |kind: MapKind| {
+        maps.get(kind)
+            .map(|m| sample(m, filter, tc.uv, tc.dx, tc.dy))
+    };
     if let Some(c) = s(MapKind::Diffuse) {
         surface.kd *= c.truncate();
     }

@@ -207,7 +207,8 @@ impl MaterialFile {
                 map.offset = o.offset.map_or(map.offset, glam::Vec2::from);
                 map.clamp = o.clamp;
                 map.strength = o.strength.unwrap_or(map.strength);
-                let finite = map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite();
+                let finite =
+                    map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite();
                 if !finite {
                     return Err(Error::InvalidScene(format!(
                         "material `{name}`: \"{}\" has a non-finite scale, offset or strength",

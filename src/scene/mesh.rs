@@ -107,7 +107,9 @@ impl Mesh {
             ));
         }
         match self.uvs.iter().position(|uv| !uv.is_finite()) {
-            Some(i) => Err(format!("vertex {i} has a texture coordinate that is not finite")),
+            Some(i) => Err(format!(
+                "vertex {i} has a texture coordinate that is not finite"
+            )),
             None => Ok(()),
         }
     }

@@ -137,7 +137,11 @@ impl MtlLibraries {
                 },
                 "d" | "Tr" | "map_d" => {
                     // Not passed on: a `d 0` exported by mistake must not hide a material.
-                    if self.reported.borrow_mut().insert("transparency".to_string()) {
+                    if self
+                        .reported
+                        .borrow_mut()
+                        .insert("transparency".to_string())
+                    {
                         self.warnings.borrow_mut().push(format!(
                             "{file} line {number}: `{key}`: transparency is not supported; it is ignored (the material stays opaque)"
                         ));
@@ -210,7 +214,10 @@ impl MtlLibraries {
 }
 
 /// The material `m` with the maps its MTL statements gave it (`maps`, by material name).
-pub(super) fn convert_material(m: &tobj::Material, maps: &HashMap<String, MaterialMaps>) -> Material {
+pub(super) fn convert_material(
+    m: &tobj::Material,
+    maps: &HashMap<String, MaterialMaps>,
+) -> Material {
     let d = Material::default();
     Material {
         maps: maps.get(&m.name).cloned().unwrap_or_default(),
@@ -355,20 +362,35 @@ mod tests {
         let model = load_obj(&dir.write("t.obj", obj)).unwrap();
         let (a, b) = (&model.materials[0], &model.materials[1]);
         let kd = a.maps.get(MapKind::Diffuse).unwrap();
-        assert_eq!((kd.scale, kd.offset, kd.clamp), (glam::Vec2::new(2.0, 3.0), glam::Vec2::new(0.5, 0.0), true));
+        assert_eq!(
+            (kd.scale, kd.offset, kd.clamp),
+            (glam::Vec2::new(2.0, 3.0), glam::Vec2::new(0.5, 0.0), true)
+        );
         assert_eq!(a.maps.get(MapKind::Bump).unwrap().strength, 0.5);
         assert_eq!(a.maps.get(MapKind::Normal).unwrap().texture.size(), (4, 4));
         // One file, one texture, shared.
-        assert!(std::sync::Arc::ptr_eq(&kd.texture, &b.maps.get(MapKind::Diffuse).unwrap().texture));
+        assert!(std::sync::Arc::ptr_eq(
+            &kd.texture,
+            &b.maps.get(MapKind::Diffuse).unwrap().texture
+        ));
         assert!(b.maps.get(MapKind::Specular).is_none());
         let w = model.warnings.join("\n");
-        assert!(w.contains("t.mtl line 8") && w.contains("missing.png") && w.contains("keeps its colour"), "{w}");
+        assert!(
+            w.contains("t.mtl line 8")
+                && w.contains("missing.png")
+                && w.contains("keeps its colour"),
+            "{w}"
+        );
         assert!(w.contains("t.mtl line 8") && w.contains("`-blendu`"), "{w}");
         assert_eq!(w.matches("transparency").count(), 1, "{w}");
         assert!(w.contains("t.mtl line 5"), "{w}");
         let mesh = &model.meshes[0].0;
         assert_eq!(mesh.uvs.len(), mesh.positions.len());
-        assert_eq!(mesh.positions.len(), 5, "position 1 is split for its two coordinates");
+        assert_eq!(
+            mesh.positions.len(),
+            5,
+            "position 1 is split for its two coordinates"
+        );
         assert!(mesh.uvs.contains(&glam::Vec2::new(0.5, 0.5)));
 
         // A mesh without texture coordinates under a textured material: one warning.
@@ -376,7 +398,11 @@ mod tests {
         let model = load_obj(&dir.write("n.obj", obj)).unwrap();
         assert!(model.meshes[0].0.uvs.is_empty());
         assert_eq!(
-            model.warnings.iter().filter(|w| w.contains("no texture coordinates")).count(),
+            model
+                .warnings
+                .iter()
+                .filter(|w| w.contains("no texture coordinates"))
+                .count(),
             1,
             "{:?}",
             model.warnings

@@ -3,8 +3,8 @@
 //! used; the other options of the MTL specification are skipped with their arguments and
 //! reported.
 
-use super::texture::MapKind;
 use super::obj_scan::parse_num;
+use super::texture::MapKind;
 use glam::Vec2;
 
 /// The map kind an MTL keyword names, if it is a supported map statement.
@@ -136,7 +136,10 @@ mod tests {
     fn options_and_file_names() {
         let m = parse_map(&words("-s 2 3 1 -o 0.5 -clamp on my texture.png")).unwrap();
         assert_eq!(m.file, "my texture.png");
-        assert_eq!((m.scale, m.offset, m.clamp), (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.0), true));
+        assert_eq!(
+            (m.scale, m.offset, m.clamp),
+            (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.0), true)
+        );
         let m = parse_map(&words("-bm 0.25 -blendu off -mm 0 1 -t 1 2 h.tga")).unwrap();
         assert_eq!((m.strength, m.file.as_str()), (0.25, "h.tga"));
         assert_eq!(m.unsupported, vec!["-blendu", "-mm", "-t"]);

@@ -283,8 +283,10 @@ pub fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
             let n = (radial * cv + Vec3::Y * sv).normalize();
             mesh.positions.push(radial * major + n * minor);
             mesh.normals.push(n);
-            mesh.uvs
-                .push(Vec2::new(i as f32 / segments as f32, j as f32 / sides as f32));
+            mesh.uvs.push(Vec2::new(
+                i as f32 / segments as f32,
+                j as f32 / sides as f32,
+            ));
         }
     }
     let index = |i: u32, j: u32| i * (sides + 1) + j;
@@ -521,11 +523,13 @@ mod tests {
             .iter()
             .zip(&mesh.normals)
             .map(|(p, n)| {
-                *first.entry(p.to_array().map(f32::to_bits)).or_insert_with(|| {
-                    kept.positions.push(*p);
-                    kept.normals.push(*n);
-                    kept.positions.len() as u32 - 1
-                })
+                *first
+                    .entry(p.to_array().map(f32::to_bits))
+                    .or_insert_with(|| {
+                        kept.positions.push(*p);
+                        kept.normals.push(*n);
+                        kept.positions.len() as u32 - 1
+                    })
             })
             .collect();
         kept.triangles = mesh
@@ -539,10 +543,18 @@ mod tests {
 
     #[test]
     fn seams_repeat_positions_with_their_texture_coordinates() {
-        for mesh in [uv_sphere(1.0, 12, 6), torus(1.0, 0.3, 10, 7), plane(2.0, 2.0, 3), cube(1.0)] {
+        for mesh in [
+            uv_sphere(1.0, 12, 6),
+            torus(1.0, 0.3, 10, 7),
+            plane(2.0, 2.0, 3),
+            cube(1.0),
+        ] {
             assert_eq!(mesh.uvs.len(), mesh.positions.len());
             assert!(mesh.validate().is_ok());
-            assert!(mesh.uvs.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+            assert!(mesh
+                .uvs
+                .iter()
+                .all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
         }
         for mesh in [uv_sphere(1.0, 12, 6), torus(1.0, 0.3, 10, 7)] {
             // No triangle spans the seam: its u range stays below half the texture.

@@ -305,7 +305,11 @@ impl TextureCache {
     /// image had to be downscaled.  An error says why the file cannot be used (missing,
     /// unreadable, corrupt or of an unsupported format); it is reported once per file, later
     /// calls return the same error.
-    pub fn load(&mut self, path: &Path, warnings: &mut Vec<String>) -> Result<Arc<Texture>, String> {
+    pub fn load(
+        &mut self,
+        path: &Path,
+        warnings: &mut Vec<String>,
+    ) -> Result<Arc<Texture>, String> {
         let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
         if let Some(done) = self.loaded.get(&key) {
             return done.clone();
@@ -361,7 +365,10 @@ mod tests {
         // 5 x 5: levels 2 x 2, then 1 x 1.
         let (t, _) = Texture::from_rgba("t", 5, 5, vec![[10, 20, 30, 40]; 25]).unwrap();
         assert_eq!(t.levels.len(), 3);
-        assert!(t.levels.iter().all(|l| l.texels.iter().all(|&x| x == [10, 20, 30, 40])));
+        assert!(t
+            .levels
+            .iter()
+            .all(|l| l.texels.iter().all(|&x| x == [10, 20, 30, 40])));
     }
 
     #[test]
@@ -397,16 +404,23 @@ mod tests {
         let mut cache = TextureCache::new();
         let mut warnings = Vec::new();
         let a = cache.load(&png, &mut warnings).unwrap();
-        let again = cache.load(&dir.join(".").join("a.png"), &mut warnings).unwrap();
+        let again = cache
+            .load(&dir.join(".").join("a.png"), &mut warnings)
+            .unwrap();
         assert!(Arc::ptr_eq(&a, &again));
         assert_eq!(a.levels[0].texels[0], [1, 2, 3, 4]);
-        assert_eq!(cache.load(&tga, &mut warnings).unwrap().levels[0].texels[4], [9, 8, 7, 255]);
+        assert_eq!(
+            cache.load(&tga, &mut warnings).unwrap().levels[0].texels[4],
+            [9, 8, 7, 255]
+        );
         assert_eq!(cache.load(&bmp, &mut warnings).unwrap().size(), (2, 2));
         let j = cache.load(&jpg, &mut warnings).unwrap();
         assert!(j.levels[0].texels[0][0].abs_diff(200) < 4);
         let e = cache.load(&corrupt, &mut warnings).unwrap_err();
         assert!(e.contains("e.png") && e.contains("decode"), "{e}");
-        let e = cache.load(&dir.join("missing.png"), &mut warnings).unwrap_err();
+        let e = cache
+            .load(&dir.join("missing.png"), &mut warnings)
+            .unwrap_err();
         assert!(e.contains("missing.png"), "{e}");
         assert!(warnings.is_empty());
         std::fs::remove_dir_all(&dir).ok();
