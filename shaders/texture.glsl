@@ -1,6 +1,6 @@
 // Texture maps, included by shade.comp after common.glsl and lighting.glsl: sampling with the
 // frame's filter (FILTER_*) from texels[] (every texture and mip level packed, one
-// packUnorm4x8 uint per texel; tex_levels[] says where each level lies), and the application
+// packUnorm4x8 uint per texel; tex_levels[] says where each level starts), and the application
 // of a material's maps (maps[], MAP_KINDS per material) at one pixel.  The reference sampler
 // (src/reference/texture.rs) implements the same filters in f64 on the same pyramid.
 //
@@ -12,6 +12,18 @@
 // The scene has a textured material on a mesh with texture coordinates: without, everything
 // here compiles out and shade reads no texture data.
 layout(constant_id = SPEC_TEXTURES) const bool HAS_TEXTURES = true;
+// The filter and the map kinds in use: with one filter it is a constant and the others fold
+// away, and only the maps some material has are compiled in.
+layout(constant_id = SPEC_FILTER_NEAREST) const bool HAS_NEAREST = true;
+layout(constant_id = SPEC_FILTER_BILINEAR) const bool HAS_BILINEAR = true;
+layout(constant_id = SPEC_FILTER_TRILINEAR) const bool HAS_TRILINEAR = true;
+layout(constant_id = SPEC_FILTER_ANISOTROPIC) const bool HAS_ANISOTROPIC = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_DIFFUSE) const bool HAS_DIFFUSE_MAP = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_AMBIENT) const bool HAS_AMBIENT_MAP = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_SPECULAR) const bool HAS_SPECULAR_MAP = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_SHININESS) const bool HAS_SHININESS_MAP = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_BUMP) const bool HAS_BUMP_MAP = true;
+layout(constant_id = SPEC_MAP_FIRST + MAP_NORMAL) const bool HAS_NORMAL_MAP = true;
 
 layout(std430, set = 0, binding = BIND_TEX_LEVELS) readonly buffer TexLevelsBlock { TexLevelGpu tex_levels[]; };
 layout(std430, set = 0, binding = BIND_MAPS) readonly buffer MapsBlock { MapGpu maps[]; };
@@ -48,20 +60,45 @@ vec4 fetch(uint off, int w, int x, int y) {
     return unpackUnorm4x8(texels[off + uint(y * w + x)]);
 }
 
-// The texel of level `lvl` whose square contains uv.
-vec4 sample_nearest(uint lvl, vec2 uv, bool clamped) {
-    uint off = tex_levels[lvl].offset;
-    int w = int(tex_levels[lvl].width), h = int(tex_levels[lvl].height);
-    vec2 st = wrap_uv(uv, clamped);
-    int x = wrap_index(int(floor(st.x * float(w))), w, clamped);
-    int y = wrap_index(int(floor((1.0 - st.y) * float(h))), h, clamped);
-    return fetch(off, w, x, y);
+// A map's texture as the lookups need it, read once per map: where its levels lie, their
+// number, the size of level 0 (level k is max(1, size >> k), as the loader halves) and the
+// wrap mode.
+struct MapTex {
+    uint first;
+    uint levels;
+    ivec2 size;
+    bool clamped;
+};
+
+MapTex map_tex(uint slot) {
+    MapTex t;
+    t.first = maps[slot].first_level;
+    t.levels = maps[slot].levels;
+    t.size = ivec2(int(maps[slot].width), int(maps[slot].height));
+    t.clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
+    return t;
 }
 
-// Bilinear between the four texel centres of level `lvl` around uv.
-vec4 sample_bilinear(uint lvl, vec2 uv, bool clamped) {
-    uint off = tex_levels[lvl].offset;
-    int w = int(tex_levels[lvl].width), h = int(tex_levels[lvl].height);
+ivec2 level_size(MapTex t, uint k) {
+    return max(t.size >> ivec2(int(k)), ivec2(1));
+}
+
+// The texel of level k whose square contains uv.
+vec4 sample_nearest(MapTex t, uint k, vec2 uv) {
+    uint off = tex_levels[t.first + k].offset;
+    ivec2 s = level_size(t, k);
+    vec2 st = wrap_uv(uv, t.clamped);
+    int x = wrap_index(int(floor(st.x * float(s.x))), s.x, t.clamped);
+    int y = wrap_index(int(floor((1.0 - st.y) * float(s.y))), s.y, t.clamped);
+    return fetch(off, s.x, x, y);
+}
+
+// Bilinear between the four texel centres of level k around uv.
+vec4 sample_bilinear(MapTex t, uint k, vec2 uv) {
+    uint off = tex_levels[t.first + k].offset;
+    ivec2 s = level_size(t, k);
+    int w = s.x, h = s.y;
+    bool clamped = t.clamped;
     vec2 st = wrap_uv(uv, clamped);
     vec2 p = vec2(st.x * float(w), (1.0 - st.y) * float(h)) - 0.5;
     vec2 p0 = floor(p);
@@ -75,28 +112,28 @@ vec4 sample_bilinear(uint lvl, vec2 uv, bool clamped) {
 
 // Bilinear on the levels floor(lod) and floor(lod) + 1, blended by the fraction of lod
 // (clamped to the pyramid).
-vec4 sample_trilinear(uint first, uint levels, vec2 uv, float lod, bool clamped) {
-    lod = clamp(lod, 0.0, float(levels - 1u));
+vec4 sample_trilinear(MapTex t, vec2 uv, float lod) {
+    lod = clamp(lod, 0.0, float(t.levels - 1u));
     float lo = floor(lod);
-    float t = lod - lo;
-    vec4 a = sample_bilinear(first + uint(lo), uv, clamped);
-    if (t > 0.0) a = mix(a, sample_bilinear(first + uint(lo) + 1u, uv, clamped), t);
+    float frac = lod - lo;
+    vec4 a = sample_bilinear(t, uint(lo), uv);
+    if (frac > 0.0) a = mix(a, sample_bilinear(t, uint(lo) + 1u, uv), frac);
     return a;
 }
 
 // Map `slot` (maps[] index) at transformed texture coordinates uv, whose screen derivatives
 // per pixel are dx and dy, with the frame's filter.
 vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
-    uint first = maps[slot].first_level;
-    bool clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
-    uint filter_mode = frame.texture_filter;
-    if (filter_mode == FILTER_NEAREST) return sample_nearest(first, uv, clamped);
-    if (filter_mode == FILTER_BILINEAR) return sample_bilinear(first, uv, clamped);
-    uint levels = maps[slot].levels;
-    vec2 size = vec2(float(tex_levels[first].width), float(tex_levels[first].height));
+    MapTex t = map_tex(slot);
+    const bool one_filter = int(HAS_NEAREST) + int(HAS_BILINEAR) + int(HAS_TRILINEAR) + int(HAS_ANISOTROPIC) <= 1;
+    const uint only_filter = HAS_NEAREST ? FILTER_NEAREST : (HAS_BILINEAR ? FILTER_BILINEAR : (HAS_TRILINEAR ? FILTER_TRILINEAR : FILTER_ANISOTROPIC));
+    uint filter_mode = one_filter ? only_filter : frame.texture_filter;
+    if (HAS_NEAREST && filter_mode == FILTER_NEAREST) return sample_nearest(t, 0u, uv);
+    if (HAS_BILINEAR && filter_mode == FILTER_BILINEAR) return sample_bilinear(t, 0u, uv);
+    vec2 size = vec2(t.size);
     // Footprint of the pixel on level 0, in texels, along the screen's x and y.
     float lx = length(dx * size), ly = length(dy * size);
-    if (filter_mode == FILTER_TRILINEAR) return sample_trilinear(first, levels, uv, log2(max(lx, ly)), clamped);
+    if (!HAS_ANISOTROPIC || filter_mode == FILTER_TRILINEAR) return sample_trilinear(t, uv, log2(max(lx, ly)));
     // Anisotropic: n samples spread over the major axis, each on the level of major / n.
     float major = max(lx, ly), minor = min(lx, ly);
     float n = major > 0.0 ? (minor > 0.0 ? min(ceil(major / minor), float(MAX_ANISOTROPY)) : float(MAX_ANISOTROPY)) : 1.0;
@@ -106,9 +143,15 @@ vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
     uint count = uint(n);
     for (uint k = 0u; k < count; ++k) {
         vec2 at = uv + axis * ((float(k) + 0.5) / n - 0.5);
-        sum += sample_trilinear(first, levels, at, lod, clamped);
+        sum += sample_trilinear(t, at, lod);
     }
     return sum / n;
+}
+
+// Map `slot` at untransformed texture coordinates uv with screen derivatives dx, dy.
+vec4 map_at(uint slot, vec2 uv, vec2 dx, vec2 dy) {
+    vec4 tr = maps[slot].transform;
+    return sample_map(slot, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy);
 }
 
 // The bump map's slope (along u, along v) at transformed coordinates uv: central differences
@@ -116,11 +159,10 @@ vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
 // texel, times the strength (-bm): a height step of 1 from one texel to the next is a slope
 // of bm, whatever the texture's resolution and the mesh's size.
 vec2 bump_slope(uint slot, vec2 uv) {
-    uint first = maps[slot].first_level;
-    bool clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
-    vec2 step = 1.0 / vec2(float(tex_levels[first].width), float(tex_levels[first].height));
-    float hu = sample_bilinear(first, uv + vec2(step.x, 0.0), clamped).r - sample_bilinear(first, uv - vec2(step.x, 0.0), clamped).r;
-    float hv = sample_bilinear(first, uv + vec2(0.0, step.y), clamped).r - sample_bilinear(first, uv - vec2(0.0, step.y), clamped).r;
+    MapTex t = map_tex(slot);
+    vec2 step = 1.0 / vec2(t.size);
+    float hu = sample_bilinear(t, 0u, uv + vec2(step.x, 0.0)).r - sample_bilinear(t, 0u, uv - vec2(step.x, 0.0)).r;
+    float hv = sample_bilinear(t, 0u, uv + vec2(0.0, step.y)).r - sample_bilinear(t, 0u, uv - vec2(0.0, step.y)).r;
     return maps[slot].strength * 0.5 * vec2(hu, hv);
 }
 
@@ -140,16 +182,13 @@ void apply_maps(uint t, uint mi, uvec3 i, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec
     vec2 dx = (g0.x * t0 + g1.x * t1 + g2.x * t2 - uv * (g0.x + g1.x + g2.x)) / S;
     vec2 dy = (g0.y * t0 + g1.y * t1 + g2.y * t2 - uv * (g0.y + g1.y + g2.y)) / S;
     uint base = mi * MAP_KINDS;
-    for (uint k = MAP_DIFFUSE; k <= MAP_SHININESS; ++k) {
-        if ((used & (1u << k)) == 0u) continue;
-        vec4 tr = maps[base + k].transform;
-        vec4 c = sample_map(base + k, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy);
-        if (k == MAP_DIFFUSE) m.kd.rgb *= c.rgb;
-        else if (k == MAP_AMBIENT) m.ka.rgb *= c.rgb;
-        else if (k == MAP_SPECULAR) m.ks.rgb *= c.rgb;
-        else m.ks.w *= c.r;
-    }
-    if ((used & ((1u << MAP_BUMP) | (1u << MAP_NORMAL))) == 0u) return;
+    if (HAS_DIFFUSE_MAP && (used & (1u << MAP_DIFFUSE)) != 0u) m.kd.rgb *= map_at(base + MAP_DIFFUSE, uv, dx, dy).rgb;
+    if (HAS_AMBIENT_MAP && (used & (1u << MAP_AMBIENT)) != 0u) m.ka.rgb *= map_at(base + MAP_AMBIENT, uv, dx, dy).rgb;
+    if (HAS_SPECULAR_MAP && (used & (1u << MAP_SPECULAR)) != 0u) m.ks.rgb *= map_at(base + MAP_SPECULAR, uv, dx, dy).rgb;
+    if (HAS_SHININESS_MAP && (used & (1u << MAP_SHININESS)) != 0u) m.ks.w *= map_at(base + MAP_SHININESS, uv, dx, dy).r;
+    bool bump = HAS_BUMP_MAP && (used & (1u << MAP_BUMP)) != 0u;
+    bool normal_map = HAS_NORMAL_MAP && (used & (1u << MAP_NORMAL)) != 0u;
+    if (!bump && !normal_map) return;
     // The triangle's tangents dP/du and dP/dv, from its positions and texture coordinates.
     vec3 e1 = p1 - p0, e2 = p2 - p0;
     vec2 d1 = t1 - t0, d2 = t2 - t0;
@@ -157,7 +196,7 @@ void apply_maps(uint t, uint mi, uvec3 i, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec
     if (!(abs(det) > 0.0)) return;  // no texture parametrisation: the normal stays
     vec3 Pu = (e1 * d2.y - e2 * d1.y) / det;
     vec3 Pv = (e2 * d1.x - e1 * d2.x) / det;
-    if ((used & (1u << MAP_BUMP)) != 0u) {
+    if (bump) {
         // Blinn: N' = N + (F_u (N x P_v) - F_v (N x P_u)) / ((P_u x P_v) . N) for the height
         // F over the mesh's (u, v), whose derivative F_u is the slope times |P_u| (the sign
         // of -s mirrors it).
@@ -171,7 +210,7 @@ void apply_maps(uint t, uint mi, uvec3 i, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec
             if (len > 0.0) N = bumped / len;
         }
     }
-    if ((used & (1u << MAP_NORMAL)) != 0u) {
+    if (normal_map) {
         uint slot = base + MAP_NORMAL;
         vec4 tr = maps[slot].transform;
         vec3 c = sample_map(slot, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy).rgb * 2.0 - 1.0;

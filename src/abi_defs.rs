@@ -113,8 +113,20 @@ macro_rules! with_abi {
                 SPEC_LIGHTS_SSBO: u32 = 11;
                 /// Some material has a texture map on a mesh with texture coordinates.
                 SPEC_TEXTURES: u32 = 12;
-                /// Number of specialization constants.
-                SPEC_COUNT: u32 = 13;
+                /// Texture maps are sampled with the nearest filter (each SPEC_FILTER_* is
+                /// set for the frame's filter only; the general variant has all four and reads
+                /// FrameUniforms.texture_filter).
+                SPEC_FILTER_NEAREST: u32 = 13;
+                /// ... with the bilinear filter.
+                SPEC_FILTER_BILINEAR: u32 = 14;
+                /// ... with the trilinear filter.
+                SPEC_FILTER_TRILINEAR: u32 = 15;
+                /// ... with the anisotropic filter.
+                SPEC_FILTER_ANISOTROPIC: u32 = 16;
+                /// Some textured material has a map in slot MAP_k: constant SPEC_MAP_FIRST + k.
+                SPEC_MAP_FIRST: u32 = 17;
+                /// Number of specialization constants (SPEC_MAP_FIRST + MAP_KINDS).
+                SPEC_COUNT: u32 = 23;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -419,8 +431,16 @@ macro_rules! with_abi {
                     levels: uint,
                     /// MAP_CLAMP.
                     flags: uint,
-                    /// Bump maps: the height of texel value 1 (MTL -bm).
+                    /// Bump maps: the slope of a height step of 1 per texel (MTL -bm).
                     strength: float,
+                    /// Width of level 0 in texels; level k is max(1, width >> k) wide.
+                    width: uint,
+                    /// Height of level 0 in texels; level k is max(1, height >> k) high.
+                    height: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
                 }
                 /// One mip level of a texture in texels[].
                 struct TexLevelGpu {

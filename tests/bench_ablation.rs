@@ -65,3 +65,18 @@ fn away_scene_ablation_is_identical_and_culls() {
         );
     }
 }
+
+#[test]
+fn textured_ablation_is_identical() {
+    // Every skip off (the general shader variant among them) leaves the textured image alone.
+    let mut gpu = common::gpu();
+    let scene = fiatlux::bench::checker_floor_scene();
+    let records = ablate(&mut gpu, "textured floor", &scene, (64, 48), 1, 1).unwrap();
+    for r in &records {
+        assert!(
+            r.identical,
+            "the textured image changes with {} off",
+            r.skip
+        );
+    }
+}

@@ -269,3 +269,44 @@ fn textured_obj_with_diffuse_specular_and_normal_maps() {
         check_textured(&format!("tex_head_{}", filter.name()), &scene, 400, 400);
     }
 }
+
+#[test]
+fn texels_beyond_one_binding_are_reached_by_address() {
+    // 6000 x 6000 texels and their pyramid are 192 MB: more than lavapipe's 128 MiB binding.
+    let side = 6000;
+    let mut renderer = gpu();
+    let binding = renderer.device().max_storage_buffer_range;
+    if (side * side * 4) as u64 <= binding {
+        eprintln!("skipping: this device's bindings hold the texture");
+        return;
+    }
+    let texels = (0..side * side)
+        .map(|i| {
+            let (x, y) = (i % side, i / side);
+            if (x / 500 + y / 500) % 2 == 0 {
+                [220, 60, 40, 255]
+            } else {
+                [240, 240, 220, 255]
+            }
+        })
+        .collect();
+    let tex = Arc::new(Texture::from_rgba("large", side, side, texels).unwrap().0);
+    let mut m = Material::plastic(Vec3::ONE);
+    m.maps.set(MapKind::Diffuse, Some(map(&tex, 1.0)));
+    let scene = floor_and_sphere(m, TextureFilter::Trilinear);
+    let both = render_both(&mut renderer, "tex_large", &scene, 160, 120);
+    assert!(
+        renderer.last_frame_addressed(),
+        "the large texture ran bound"
+    );
+    let off = both.want.colour_differences(&both.got, 2);
+    assert!(
+        both.agreement.coverage_px == 0 && off * 500 <= both.want.covered_pixels(),
+        "{}: {off} px beyond 2/255",
+        both.agreement
+    );
+    // With a budget below the texels, the scene is refused before anything is allocated.
+    renderer.set_memory_budget(Some(64 << 20));
+    let e = renderer.render(&scene, 160, 120).unwrap_err().to_string();
+    assert!(e.contains("MiB"), "{e}");
+}

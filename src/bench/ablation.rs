@@ -1,5 +1,6 @@
-//! The ablation: the compute path's skips turned off one at a time, on the Stanford bunny
-//! and [`away_scene`], with the time each one saves and a check that no pixel changes.
+//! The ablation: the compute path's skips turned off one at a time, on the Stanford bunny,
+//! [`away_scene`] and a textured checkerboard floor, with the time each one saves and a check
+//! that no pixel changes.
 
 use super::records::stage_medians;
 use super::report::{opt, threads_label, write_json, Sections};
@@ -352,7 +353,8 @@ pub fn ablation_table(records: &[AblationRecord]) -> String {
 }
 
 /// Runs the ablation (`fiatlux bench --ablation`): for the Stanford bunny of the default set
-/// (skipped with a warning when the shared meshes are absent) and [`away_scene`], one
+/// (skipped with a warning when the shared meshes are absent), [`away_scene`] and the textured
+/// floor of [`super::checker_floor_scene`], one
 /// renderer each runs [`ablate`]; prints a header line and a markdown table per scene to
 /// stdout and writes the records to the JSON file if asked (the `ablation` array beside an
 /// empty `records`).  Of `options` it uses `width` and `height` (default 1920x1080),
@@ -390,6 +392,11 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
         }
     }
     scenes.push(("away".into(), away_scene()));
+    // Textured: the specialization skip then also compiles the filter and the map kinds in.
+    scenes.push((
+        "textured floor".into(),
+        super::textures::checker_floor(crate::scene::TextureFilter::Trilinear, true),
+    ));
     if let Some(n) = options.lights {
         for (_, scene) in &mut scenes {
             scene.lights = ring_lights(scene, n);

@@ -39,6 +39,11 @@
 //! input triangle and per pixel, the ratio of the two backends and the device memory; a
 //! scene a backend refuses (too large for the device) is a record that says why.
 //!
+//! The **texture filters** ([`run_textures`], `fiatlux bench --textures`) render a checkerboard
+//! plane receding to the horizon and a textured sphere with each filter, time them against the
+//! same scenes untextured, and measure each filter's error against the CPU reference rendered
+//! with 16x16 samples a pixel.
+//!
 //! The scenes are plain descriptions in [`crate::scene::presets`] ([`default_set`], [`load`],
 //! [`sweep_scene`], [`away_scene`], [`ring_lights`]), there without the benchmark.  This
 //! module holds the rest, one part per file: the records and the statistics over their frames,
@@ -68,6 +73,7 @@ mod records;
 mod report;
 mod scaling;
 mod sweep;
+mod textures;
 mod timing;
 
 pub use ablation::{ablate, ablation_configs, ablation_table, run_ablation, AblationRecord};
@@ -76,6 +82,13 @@ pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures};
 pub use report::table;
 pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
+pub use textures::{run_textures, TextureRecord, SUPERSAMPLE, TEXTURE_BENCH_SIZE};
+
+/// The textured scene of the ablation and of [`run_textures`]: a checkerboard plane receding to
+/// the horizon, trilinear.
+pub fn checker_floor_scene() -> crate::scene::Scene {
+    textures::checker_floor(crate::scene::TextureFilter::Trilinear, true)
+}
 
 pub use crate::stats::{median, Summary};
 

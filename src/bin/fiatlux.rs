@@ -82,6 +82,11 @@ struct BenchArgs {
     /// triangles and against pixels, log-log.
     #[arg(long, conflicts_with_all = ["meshes", "ablation", "models"])]
     scaling: bool,
+    /// Run only the texture-filter comparison: a checkerboard plane receding to the horizon
+    /// and a textured sphere with each filter and untextured, each filter's shade time and
+    /// its error against a 16x16 supersampled CPU reference (default 240x136).
+    #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "backends", "plot"])]
+    textures: bool,
 }
 
 #[cfg(feature = "bench")]
@@ -109,7 +114,9 @@ fn run(cli: Cli) -> Result<()> {
         #[cfg(feature = "bench")]
         Command::Bench(args) => {
             let options = args.options();
-            if args.scaling {
+            if args.textures {
+                fiatlux::bench::run_textures(&options)?;
+            } else if args.scaling {
                 fiatlux::bench::run_scaling(&options)?;
             } else if args.models {
                 fiatlux::bench::run_models(&options)?;

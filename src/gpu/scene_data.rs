@@ -207,6 +207,7 @@ pub(super) fn sphere_outside(
 
 /// The specialization key of `scene`: which light kinds, terms and models it uses.
 pub(super) fn spec_key(scene: &Scene) -> SpecKey {
+    let textured = super::textures::scene_textured(scene);
     let lights = |f: fn(&Light) -> bool| scene.lights.iter().any(f);
     let materials = |f: &dyn Fn(&crate::scene::Material) -> bool| scene.materials.iter().any(f);
     let bits = [
@@ -243,11 +244,28 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
         (SPEC_BLINN, materials(&|m| m.blinn)),
         (SPEC_TEXTURES, super::textures::scene_textured(scene)),
         (
+            SPEC_FILTER_NEAREST,
+            textured && scene.texture_filter == TextureFilter::Nearest,
+        ),
+        (
+            SPEC_FILTER_BILINEAR,
+            textured && scene.texture_filter == TextureFilter::Bilinear,
+        ),
+        (
+            SPEC_FILTER_TRILINEAR,
+            textured && scene.texture_filter == TextureFilter::Trilinear,
+        ),
+        (
+            SPEC_FILTER_ANISOTROPIC,
+            textured && scene.texture_filter == TextureFilter::Anisotropic,
+        ),
+        (
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
     ];
-    mask(bits.map(|(id, on)| (on, 1 << id)))
+    let kinds = super::textures::map_kinds_applied(scene);
+    mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
 }
 
 /// The union of the masks whose flag is set.

@@ -29,6 +29,15 @@ pub(super) fn scene_textured(scene: &Scene) -> bool {
     })
 }
 
+/// Bit MAP_* set for each map kind that some object is drawn with.
+pub(super) fn map_kinds_applied(scene: &Scene) -> u32 {
+    scene
+        .objects
+        .iter()
+        .filter_map(|o| scene.materials.get(o.material).filter(|m| maps_apply(o, m)))
+        .fold(0, |bits, m| bits | map_bits(m))
+}
+
 /// MaterialGpu.mode.w of `material`: bit MAP_* per map it has.
 pub(super) fn map_bits(material: &Material) -> u32 {
     MapKind::ALL
@@ -116,6 +125,10 @@ impl TextureData {
                             levels: map.texture.levels.len() as u32,
                             flags: if map.clamp { MAP_CLAMP } else { 0 },
                             strength: map.strength,
+                            width: map.texture.size().0,
+                            height: map.texture.size().1,
+                            pad0: 0,
+                            pad1: 0,
                         }
                     }
                 });

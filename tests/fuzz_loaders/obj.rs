@@ -8,8 +8,9 @@ use fiatlux::scene::obj::{LoadOptions, ObjModel};
 use fiatlux::scene::procedural::SplitMix64;
 use std::path::Path;
 
-/// The MTL library the OBJ corpus refers to: every property the loader maps (Ka, Kd, Ks, Ns),
-/// the one-value grey form, and some it only warns about.
+/// The MTL library the OBJ corpus refers to: every property the loader maps (Ka, Kd, Ks, Ns,
+/// the texture maps with their options, naming a good, a corrupt and a missing image), the
+/// one-value grey form, and some it only warns about.
 const MTL: &str = "\
 # materials for the fuzz corpus
 newmtl red
@@ -17,6 +18,10 @@ Ka 0.1 0 0
 Kd 0.9 0.1 0.1
 Ks 0.5 0.5 0.5
 Ns 32
+map_Ka tex.png
+map_Bump -bm nan tex.png
+map_Kn -t 1 1 1 -imfchan r tex.png
+Tr 0
 
 newmtl blue
 Ka 0 0 0.1
@@ -25,7 +30,12 @@ Ks 1 1 1
 Ns 200
 d 0.5
 illum 2
-map_Kd blue.png
+map_Kd -s 2 2 -o 0.5 0.5 -clamp on tex.png
+bump -bm 0.3 tex.png
+map_Ks -blendu off -mm 0 1 tex.png
+norm bad.png
+map_Ns missing.png
+map_d tex.png
 
 newmtl grey
 Kd 0.5
@@ -38,7 +48,7 @@ const MTL2: &str = "newmtl green\nKa 0 0.1 0\nKd 0.1 0.9 0.1\nKs 0 0 0\nNs 1\n";
 /// negative (relative) indices, quads, n-gons, objects and groups, materials, comments,
 /// vertex colours and w, ignored elements, CRLF, a byte-order mark and a missing final line
 /// break.
-const OBJS: [&str; 8] = [
+const OBJS: [&str; 9] = [
     // A triangle with texture coordinates and one shared normal.
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nf 1/1/1 2/2/1 3/3/1\n",
     // A quad given with negative indices, followed by more vertices and relative faces.
@@ -60,6 +70,10 @@ const OBJS: [&str; 8] = [
     // Two libraries on one mtllib line, materials switching inside one object.
     "mtllib m.mtl m2.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nusemtl green\n\
      f 1 2 3\nusemtl red\nf 1 3 4\nusemtl green\nf 1 4 5\n",
+    // Texture coordinates in every form: `vt u`, `vt u v w`, relative indices, a position
+    // with two texture coordinates, a face without them, under textured materials.
+    "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0\nvt 1 0 0\nvt 1 1\nvt 0.25 0.75\n\
+     usemtl blue\nf 1/1 2/2 3/3\nf 1/-1 3/-2 4/-4\nusemtl red\nf 1/2 2/3 4/4\nusemtl grey\nf 2 3 4\n",
     // Normals that need repairing (zero, unnormalised), a missing library, vn before v.
     "mtllib missing.mtl\nvn 0 0 0\nvn 0 0 5\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\n\
      f 1//1 2//2 3//2\nf 2//2 4//1 3//2\n",
@@ -73,9 +87,22 @@ pub fn corpus() -> Vec<Case> {
                 ("model.obj", obj.as_bytes().to_vec()),
                 ("m.mtl", MTL.as_bytes().to_vec()),
                 ("m2.mtl", MTL2.as_bytes().to_vec()),
+                ("tex.png", texture_png()),
+                ("bad.png", b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR broken".to_vec()),
             ],
         })
         .collect()
+}
+
+/// A small odd-sized PNG for the texture maps (mutants corrupt it too).
+fn texture_png() -> Vec<u8> {
+    let img = image::RgbaImage::from_fn(5, 3, |x, y| {
+        image::Rgba([x as u8 * 50, y as u8 * 80, 128, 255])
+    });
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .expect("encode the corpus texture");
+    bytes.into_inner()
 }
 
 /// Checks what `load_obj` returned for `path`: every mesh valid (the loader promises it), its
@@ -108,6 +135,18 @@ pub fn check(path: &Path, result: fiatlux::Result<ObjModel>) -> Verdict {
             && m.shininess >= 0.0;
         if !finite {
             return Verdict::Violation(format!("material with unusable coefficients: {m:?}"));
+        }
+        for map in m.maps.maps.iter().flatten() {
+            let usable = map.scale.is_finite()
+                && map.offset.is_finite()
+                && map.strength.is_finite()
+                && !map.texture.levels.is_empty()
+                && map.texture.levels.iter().all(|l| {
+                    l.width >= 1 && l.height >= 1 && l.texels.len() == (l.width * l.height) as usize
+                });
+            if !usable {
+                return Verdict::Violation(format!("material `{}` with an unusable map", m.name));
+            }
         }
     }
     let prefix = format!("{}: ", path.display());

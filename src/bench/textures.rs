@@ -1,0 +1,263 @@
+//! The texture-filter comparison (`fiatlux bench --textures`): each filter's cost and its
+//! error against a 16x16 supersampled image of the same scene, on a checkerboard plane
+//! receding to the horizon and a textured sphere, and the cost of a textured shade against the
+//! same scene untextured.
+
+use super::report::{opt, threads_label};
+use super::timing::ms_since;
+use super::{median, progress_bar, BenchOptions};
+use crate::gpu::GpuRenderer;
+use crate::reference::Reference;
+use crate::scene::texture::Texture;
+use crate::scene::{
+    procedural, Camera, Light, MapKind, Material, Scene, TextureFilter, TextureMap,
+};
+use crate::Result;
+use glam::{Mat4, Vec2, Vec3};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Supersampling of the ground truth, per axis: 16x16 reference samples per pixel.
+pub const SUPERSAMPLE: u32 = 16;
+
+/// Default size of the filter comparison (the ground truth is 16 times as large per axis).
+pub const TEXTURE_BENCH_SIZE: (u32, u32) = (240, 136);
+
+/// One row of [`run_textures`].
+#[derive(Clone, Debug)]
+pub struct TextureRecord {
+    /// "checkerboard floor" or "textured sphere".
+    pub scene: String,
+    /// The filter, or "untextured" for the same scene without its map.
+    pub filter: String,
+    /// Median GPU time per frame, the sum of the stage timestamps (ms).
+    pub gpu_ms: Option<f64>,
+    /// Median shade stage time (ms).
+    pub shade_ms: Option<f64>,
+    /// Root mean square difference from the supersampled image, in 1/255 steps over every
+    /// pixel and channel (`None` for the untextured row).
+    pub rmse: Option<f64>,
+    /// The same as a PSNR in dB.
+    pub psnr: Option<f64>,
+}
+
+/// A checkerboard of `cells` x `cells` squares, `side` texels a side.
+pub fn checker_texture(side: u32, cells: u32) -> Arc<Texture> {
+    let mut texels = Vec::with_capacity((side * side) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            let dark = (x * cells / side + y * cells / side) % 2 == 1;
+            texels.push(if dark {
+                [30, 30, 40, 255]
+            } else {
+                [235, 235, 225, 255]
+            });
+        }
+    }
+    Arc::new(
+        Texture::from_rgba("checker", side, side, texels)
+            .expect("a well-formed texture")
+            .0,
+    )
+}
+
+fn lit(camera: Camera) -> Scene {
+    let mut s = Scene::new(camera);
+    s.ambient = Vec3::splat(0.3);
+    s.lights = vec![
+        Light::point(Vec3::new(-4.0, 6.0, 6.0), Vec3::splat(0.9), Vec3::X),
+        Light::directional(Vec3::new(0.3, -1.0, -0.4), Vec3::splat(0.4)),
+    ];
+    s
+}
+
+/// The checkerboard plane receding to the horizon, `filter`ed; without `textured` the same
+/// plane in one colour.
+pub fn checker_floor(filter: TextureFilter, textured: bool) -> Scene {
+    let mut s = lit(Camera {
+        eye: Vec3::new(0.0, 0.6, 3.0),
+        target: Vec3::new(0.0, 0.3, -4.0),
+        far: 300.0,
+        ..Camera::default()
+    });
+    s.texture_filter = filter;
+    let mut m = Material::matte(Vec3::ONE);
+    if textured {
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap {
+                scale: Vec2::splat(25.0),
+                ..TextureMap::new(checker_texture(256, 8))
+            }),
+        );
+    }
+    let m = s.add_material(m);
+    s.add_object(
+        procedural::plane(200.0, 200.0, 16),
+        Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)),
+        m,
+    );
+    s
+}
+
+/// A sphere with a fine checkerboard, `filter`ed; without `textured` in one colour.
+pub fn textured_sphere(filter: TextureFilter, textured: bool) -> Scene {
+    let mut s = lit(Camera::default());
+    s.texture_filter = filter;
+    let mut m = Material::plastic(Vec3::ONE);
+    if textured {
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap::new(checker_texture(512, 48))),
+        );
+    }
+    let m = s.add_material(m);
+    s.add_object(
+        procedural::uv_sphere(1.6, 96, 48),
+        Mat4::from_rotation_x(0.4),
+        m,
+    );
+    s
+}
+
+/// The scene rendered by the reference at [`SUPERSAMPLE`] times the size per axis, averaged
+/// back to `w` x `h`: RGB in 0..255, row-major.
+fn supersampled(scene: &Scene, w: u32, h: u32) -> Result<Vec<[f64; 3]>> {
+    let s = SUPERSAMPLE;
+    let big = Reference::new(scene, w * s, h * s)?.render();
+    let mut out = vec![[0.0; 3]; (w * h) as usize];
+    for (x, y, p) in big.color.enumerate_pixels() {
+        let o = &mut out[((y / s) * w + x / s) as usize];
+        for c in 0..3 {
+            o[c] += p.0[c] as f64;
+        }
+    }
+    let n = (s * s) as f64;
+    for o in &mut out {
+        for c in o.iter_mut() {
+            *c /= n;
+        }
+    }
+    Ok(out)
+}
+
+/// RMSE (1/255 steps) of `image` against `truth`, over every pixel and channel.
+fn rmse(image: &image::RgbaImage, truth: &[[f64; 3]]) -> f64 {
+    let mut sum = 0.0;
+    for (p, t) in image.pixels().zip(truth) {
+        for c in 0..3 {
+            sum += (p.0[c] as f64 - t[c]).powi(2);
+        }
+    }
+    (sum / (3 * truth.len().max(1)) as f64).sqrt()
+}
+
+/// Renders [`checker_floor`] and [`textured_sphere`] with each filter and untextured on the
+/// compute path, timing frames round by round (one of each configuration per round, after a
+/// warm-up), and measures each filter's error against the supersampled reference image.
+/// Prints a table and returns the rows.
+pub fn run_textures(options: &BenchOptions) -> Result<Vec<TextureRecord>> {
+    let (w, h) = (
+        options.width.unwrap_or(TEXTURE_BENCH_SIZE.0),
+        options.height.unwrap_or(TEXTURE_BENCH_SIZE.1),
+    );
+    type Make = fn(TextureFilter, bool) -> Scene;
+    let scenes: [(&str, Make); 2] = [
+        ("checkerboard floor", checker_floor),
+        ("textured sphere", textured_sphere),
+    ];
+    let mut configs: Vec<(String, String, Scene)> = Vec::new();
+    for (name, make) in scenes {
+        for f in TextureFilter::ALL {
+            configs.push((name.into(), f.name().into(), make(f, true)));
+        }
+        configs.push((
+            name.into(),
+            "untextured".into(),
+            make(TextureFilter::default(), false),
+        ));
+    }
+    let bar = progress_bar(options.progress, configs.len() as u64 + 2);
+    let mut truth = Vec::new();
+    for (name, make) in scenes {
+        bar.set_message(format!("{SUPERSAMPLE}x{SUPERSAMPLE} reference: {name}"));
+        truth.push(supersampled(&make(TextureFilter::Trilinear, true), w, h)?);
+        bar.inc(1);
+    }
+    let mut gpu = GpuRenderer::new()?;
+    let device = format!("{} ({})", gpu.device().name, gpu.device().device_type);
+    let mut images = Vec::new();
+    for (_, _, scene) in &configs {
+        let mut frame = gpu.render(scene, w, h)?;
+        for _ in 1..options.warmup.max(1) {
+            frame = gpu.render(scene, w, h)?;
+        }
+        images.push(frame.color);
+        bar.inc(1);
+    }
+    let rounds = options.frames.max(1);
+    let mut totals = vec![Vec::new(); configs.len()];
+    let mut shades = vec![Vec::new(); configs.len()];
+    for _ in 0..rounds {
+        for (k, (_, _, scene)) in configs.iter().enumerate() {
+            let t = Instant::now();
+            let frame = gpu.render(scene, w, h)?;
+            let wall = ms_since(t);
+            match &frame.stats.stage_ms {
+                Some(st) => {
+                    totals[k].push(st.total());
+                    shades[k].push(st.shade);
+                }
+                None => totals[k].push(wall),
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let records: Vec<TextureRecord> = configs
+        .iter()
+        .enumerate()
+        .map(|(k, (scene, filter, _))| {
+            let error = (filter != "untextured").then(|| {
+                let t = &truth[usize::from(scene != "checkerboard floor")];
+                rmse(&images[k], t)
+            });
+            TextureRecord {
+                scene: scene.clone(),
+                filter: filter.clone(),
+                gpu_ms: median(&totals[k]),
+                shade_ms: median(&shades[k]),
+                rmse: error,
+                psnr: error.map(|e| 20.0 * (255.0 / e).log10()),
+            }
+        })
+        .collect();
+    println!(
+        "texture filters: device {device}; {w}x{h}; {}{rounds} timed frames each, round by \
+         round, after a warm-up (medians); error against the CPU reference rendered at \
+         {SUPERSAMPLE}x{SUPERSAMPLE} samples a pixel (trilinear) and box-filtered, in 1/255 \
+         steps over every pixel\n",
+        threads_label()
+    );
+    println!("| scene | filter | GPU ms | shade ms | shade vs untextured | rmse | PSNR dB |");
+    println!("|---|---|---:|---:|---:|---:|---:|");
+    for r in &records {
+        let base = records
+            .iter()
+            .find(|b| b.scene == r.scene && b.filter == "untextured")
+            .and_then(|b| b.shade_ms);
+        let ratio = match (r.shade_ms, base) {
+            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}x", a / b),
+            _ => "-".into(),
+        };
+        println!(
+            "| {} | {} | {} | {} | {ratio} | {} | {} |",
+            r.scene,
+            r.filter,
+            opt(r.gpu_ms, 1),
+            opt(r.shade_ms, 1),
+            r.rmse.map_or("-".into(), |e| format!("{e:.2}")),
+            r.psnr.map_or("-".into(), |p| format!("{p:.1}")),
+        );
+    }
+    Ok(records)
+}
