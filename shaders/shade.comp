@@ -2,21 +2,27 @@
 // shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
 // Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
-// (from vertex), materials, lights.  Produces: color[] (RGBA8, packUnorm4x8).
+// (from vertex), materials, lights; for textured materials the texture coordinates the vertex
+// stage put in world[], maps[], tex_levels[] and texels[] (texture.glsl).  Produces: color[]
+// (RGBA8, packUnorm4x8).
 // The material's model picks where the equation (lighting.glsl) is evaluated; a wireframe is
 // blended over the result (or over the background) near the triangle's polygon edges.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "lighting.glsl"
+#include "texture.glsl"
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
 
 #include "wide.glsl"
 
-// Position and normal (xyz) of world vertex i, in one load.
-void world_position_normal(uint i, out vec3 p, out vec3 n) {
+// Position and normal (xyz) of world vertex i, in one load, and the texture coordinates the
+// vertex stage put in their w.
+void world_position_normal(uint i, out vec3 p, out vec3 n, out vec2 uv) {
     u64vec4 w = world_wide[WORLD_WORDS * i];
-    p = as_vec4(w.xy).xyz;
-    n = as_vec4(w.zw).xyz;
+    vec4 pw = as_vec4(w.xy), nw = as_vec4(w.zw);
+    p = pw.xyz;
+    n = nw.xyz;
+    uv = vec2(pw.w, nw.w);
 }
 
 // Material mi, in two loads.
@@ -32,7 +38,7 @@ MaterialGpu material_at(uint mi) {
 
 void shade_pixel(uvec2 px, uint t);
 float wire_weight(uint t, vec3 l, uint flags);
-vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i);
+vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i);
 
 void main() {
     load_addresses();
@@ -71,7 +77,7 @@ void shade_pixel(uvec2 px, uint t) {
     vec3 l = vec3(dot(l0, d), dot(l1, d), dot(l2, d));
     vec3 b = l / (l.x + l.y + l.z);
     uint flags = material_flags.y;
-    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, flags, material_flags.x, verts);
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, l, flags, material_flags.x, verts);
     if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
     color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
 }
@@ -92,8 +98,8 @@ float wire_weight(uint t, vec3 l, uint flags) {
 }
 
 // The lit colour of the triangle in interp[t], with interpolation flags `flags`, material mi
-// and its vertices in world[] slots i, at perspective-correct barycentrics b.
-vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i) {
+// and its vertices in world[] slots i, at perspective-correct barycentrics b (plane values l).
+vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i) {
     uint i0 = i.x, i1 = i.y, i2 = i.z;
     // With one shading model in the scene the model is a constant and the others fold away.
     const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;
@@ -111,9 +117,10 @@ vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i) {
     } else {
         // Phong and toon: interpolated position and normal, the equation at the pixel.
         vec3 p0, p1, p2, n0, n1, n2;
-        world_position_normal(i0, p0, n0);
-        world_position_normal(i1, p1, n1);
-        world_position_normal(i2, p2, n2);
+        vec2 w0, w1, w2;
+        world_position_normal(i0, p0, n0, w0);
+        world_position_normal(i1, p1, n1, w1);
+        world_position_normal(i2, p2, n2, w2);
         vec3 P = b.x * p0 + b.y * p1 + b.z * p2;
         vec3 N = b.x * n0 + b.y * n1 + b.z * n2;
         float len = length(N);
@@ -122,7 +129,14 @@ vec3 shade_surface(uint t, vec3 b, uint flags, uint mi, uvec3 i) {
             N = cross(p1 - p0, p2 - p0);
             len = length(N);
         }
-        I = illuminate(material_at(mi), P, len > 0.0 ? side * N / len : vec3(0.0));
+        N = len > 0.0 ? side * N / len : vec3(0.0);
+        MaterialGpu m = material_at(mi);
+        if (HAS_TEXTURES && m.mode.w != 0u) {
+            // Texture maps (texture.glsl) change a copy of the coefficients and the normal; the
+            // texture coordinates ride in the w of the world position and normal.
+            apply_maps(t, mi, w0, w1, w2, p0, p1, p2, b, l, m, N);
+        }
+        I = illuminate(m, P, N);
     }
     return I;
 }

@@ -5,6 +5,7 @@
 // and normal per vertex, for shade; for Gouraud materials also the vertex's colour, both sides).
 #include "common.glsl"
 #include "lighting.glsl"
+#include "texture.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
@@ -30,8 +31,15 @@ void main() {
     vec4 wp = objects[object].model * vec4(v.px, v.py, v.pz, 1.0);
     mat3 nm = mat3(objects[object].normal0.xyz, objects[object].normal1.xyz, objects[object].normal2.xyz);
     vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
-    world[i].position = vec4(wp.xyz, 1.0);
-    world[i].normal = vec4(wn, 0.0);
+    // The texture coordinates ride in the w of position and normal, so that shade reads them
+    // with the vertex (it cannot index the stored uvs[]: world[] holds per-instance slots).
+    vec2 uv = vec2(0.0);
+    if (HAS_TEXTURES) {
+        load_texture_addresses();
+        uv = uvs[push.source + k];
+    }
+    world[i].position = vec4(wp.xyz, uv.x);
+    world[i].normal = vec4(wn, uv.y);
     uint material = objects[object].material;
     if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];

@@ -152,12 +152,26 @@ fn assert_same_frame(a: &fiatlux::Frame, b: &fiatlux::Frame, what: &str) {
 }
 
 /// A torus of 262,144 triangles (8 blocks of 32,768), an instance of it and a cube, streamed
-/// through chunks of two blocks: chunks split both tori (the last block of each closes the
-/// torus's seam, so it uses its first and last vertices), and the frame matches the reference
-/// and is bit for bit the frame rendered in one chunk.
+/// through chunks of two blocks: chunks split both tori, and the frame matches the reference
+/// and is bit for bit the frame rendered in one chunk.  The torus's vertices are renumbered
+/// from a third of the way round, so that one block uses the first and the last vertices (two
+/// vertex windows, as at a seam).
 #[test]
 fn a_chunked_frame_whose_chunks_split_objects_matches_the_reference() {
     let mut scene = torus(2048, 64, Vec3::new(0.8, 0.5, 0.2));
+    {
+        let m = Arc::make_mut(&mut scene.objects[0].mesh);
+        let n = m.positions.len();
+        let by = n / 3;
+        m.positions.rotate_left(by);
+        m.normals.rotate_left(by);
+        if !m.uvs.is_empty() {
+            m.uvs.rotate_left(by);
+        }
+        for t in &mut m.triangles {
+            *t = t.map(|i| ((i as usize + n - by) % n) as u32);
+        }
+    }
     let mesh = scene.objects[0].mesh.clone();
     let m = scene.add_material(Material::plastic(Vec3::new(0.2, 0.5, 0.8)));
     scene.add_instance(&mesh, Mat4::from_translation(Vec3::new(0.9, -0.3, -0.8)), m);

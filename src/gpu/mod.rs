@@ -28,6 +28,7 @@ mod recorder;
 mod scene_data;
 mod shaders;
 mod skips;
+mod textures;
 
 pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 pub use recorder::TIMEOUT_ENV;
@@ -73,6 +74,8 @@ pub struct GpuRenderer {
     skips: Skips,
     /// The geometry in the vertex, index and edge buffers.
     geometry: Option<Geometry>,
+    /// What the texture-coordinate and texel buffers hold.
+    textures: Option<textures::TextureData>,
     /// Device buffers created so far.
     allocations: u64,
     /// Device memory a frame may use, if lower than the device's (for tests).
@@ -110,6 +113,7 @@ impl GpuRenderer {
             band_rows: None,
             skips: Skips::DEFAULT,
             geometry: None,
+            textures: None,
             allocations: 0,
             memory_budget: None,
             max_chunk_triangles: None,
@@ -293,6 +297,7 @@ impl GpuRenderer {
         };
         self.last_chunks = chunks.len();
         self.upload_scene(&data)?;
+        self.sync_textures(scene)?;
         let pixels = width as usize * height as usize;
         let out = frame;
         let mut rgba = std::mem::replace(&mut out.color, image::RgbaImage::new(0, 0)).into_raw();
@@ -378,6 +383,8 @@ impl GpuRenderer {
             ("vertices", sv.saturating_mul(size_of::<VertexIn>() as u64)),
             ("indices", st.saturating_mul(12)),
             ("polygon edges", st.saturating_mul(4)),
+            ("texture coordinates", textures::uv_bytes(scene)),
+            ("texels", textures::texel_bytes(scene)),
         ];
         let max = self.ctx.info.max_allocation;
         let budget = self.memory_budget.unwrap_or(self.ctx.info.device_memory);
@@ -692,6 +699,8 @@ impl GpuRenderer {
             addr_large: addr(BIND_LARGE),
             addr_bins: addr(BIND_BINS),
             addr_small: addr(BIND_SMALL),
+            addr_uvs: addr(BIND_UVS),
+            addr_texels: addr(BIND_TEXELS),
             ..d.frame
         };
         self.buf(BIND_FRAME).write(&[uniforms])?;

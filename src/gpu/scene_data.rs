@@ -6,7 +6,7 @@ use super::pipeline::{SpecKey, GENERAL};
 use super::skips::Skips;
 use crate::abi::*;
 use crate::raster;
-use crate::scene::{Light, Mesh, Scene, Shading};
+use crate::scene::{Light, Mesh, Scene, Shading, TextureFilter};
 use std::sync::Arc;
 
 /// The scene's geometry as uploaded, kept while its meshes do not change
@@ -487,6 +487,7 @@ pub(super) fn sphere_outside(
 
 /// The specialization key of `scene`: which light kinds, terms and models it uses.
 pub(super) fn spec_key(scene: &Scene) -> SpecKey {
+    let textured = super::textures::scene_textured(scene);
     let lights = |f: fn(&Light) -> bool| scene.lights.iter().any(f);
     let materials = |f: &dyn Fn(&crate::scene::Material) -> bool| scene.materials.iter().any(f);
     let bits = [
@@ -521,12 +522,30 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
         ),
         (SPEC_WIRE, scene.wireframe.is_some()),
         (SPEC_BLINN, materials(&|m| m.blinn)),
+        (SPEC_TEXTURES, super::textures::scene_textured(scene)),
+        (
+            SPEC_FILTER_NEAREST,
+            textured && scene.texture_filter == TextureFilter::Nearest,
+        ),
+        (
+            SPEC_FILTER_BILINEAR,
+            textured && scene.texture_filter == TextureFilter::Bilinear,
+        ),
+        (
+            SPEC_FILTER_TRILINEAR,
+            textured && scene.texture_filter == TextureFilter::Trilinear,
+        ),
+        (
+            SPEC_FILTER_ANISOTROPIC,
+            textured && scene.texture_filter == TextureFilter::Anisotropic,
+        ),
         (
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
     ];
-    mask(bits.map(|(id, on)| (on, 1 << id)))
+    let kinds = super::textures::map_kinds_applied(scene);
+    mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
 }
 
 /// The union of the masks whose flag is set.
@@ -555,9 +574,25 @@ impl SceneData {
         } else {
             [ndc[2], ndc[3]]
         };
+        // Objects whose material has maps that do not apply to them (no texture coordinates)
+        // use a copy of the material without maps, appended after the scene's.
+        let mut untextured: Vec<(usize, u32)> = Vec::new();
         for (i, (o, range)) in scene.objects.iter().zip(&geometry.objects).enumerate() {
             let nm = o.normal_matrix();
             let material = &scene.materials[o.material];
+            let material_index = if material.maps.any() && !super::textures::maps_apply(o, material)
+            {
+                let next = (scene.materials.len() + untextured.len()) as u32;
+                match untextured.iter().find(|(m, _)| *m == o.material) {
+                    Some(&(_, copy)) => copy,
+                    None => {
+                        untextured.push((o.material, next));
+                        next
+                    }
+                }
+            } else {
+                o.material as u32
+            };
             let mvp = raster::object_clip_matrix(scene, i, width, height);
             objects.push(ObjectGpu {
                 mvp: mvp.to_cols_array_2d(),
@@ -565,7 +600,7 @@ impl SceneData {
                 normal0: v4(nm.x_axis, 0.0),
                 normal1: v4(nm.y_axis, 0.0),
                 normal2: v4(nm.z_axis, 0.0),
-                material: o.material as u32,
+                material: material_index,
                 flags: if material.two_sided {
                     0
                 } else {
@@ -584,7 +619,9 @@ impl SceneData {
         let materials = scene
             .materials
             .iter()
-            .map(|m| MaterialGpu {
+            .map(|m| (m, super::textures::map_bits(m)))
+            .chain(untextured.iter().map(|&(m, _)| (&scene.materials[m], 0)))
+            .map(|(m, map_bits)| MaterialGpu {
                 ka: v4(m.ambient, 0.0),
                 kd: v4(m.diffuse, 0.0),
                 ks: v4(m.specular, m.shininess),
@@ -600,7 +637,12 @@ impl SceneData {
                         Shading::Toon { bands } => bands,
                         _ => 0,
                     },
-                    0,
+                    // Only per-pixel shading applies maps.
+                    if matches!(m.shading, Shading::Phong | Shading::Toon { .. }) {
+                        map_bits
+                    } else {
+                        0
+                    },
                 ],
             })
             .collect();
@@ -624,6 +666,12 @@ impl SceneData {
                 Some(_) => WIRE_OVER,
             },
             wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
+            texture_filter: match scene.texture_filter {
+                TextureFilter::Nearest => FILTER_NEAREST,
+                TextureFilter::Bilinear => FILTER_BILINEAR,
+                TextureFilter::Trilinear => FILTER_TRILINEAR,
+                TextureFilter::Anisotropic => FILTER_ANISOTROPIC,
+            },
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
@@ -982,9 +1030,36 @@ mod tests {
                 }
             }
         }
-        // Each block of the torus uses a narrow window of its vertices, the seam's two.
+        // Each block of the torus uses a narrow window of its vertices.
         assert!(g.chunk_floor().vertices < 20_000, "{:?}", g.chunk_floor());
-        assert!(g.windows[0].last().unwrap().high.is_some());
+    }
+
+    #[test]
+    fn a_seam_block_gets_two_windows() {
+        // A strip closing a loop of 100000 vertices: the last triangles use both ends.
+        let n = 100_000u32;
+        let block: Vec<[u32; 3]> = (0..1000u32).map(|k| [n - 1 - k, k, (k + 1) % n]).collect();
+        let w = Window::of(&block);
+        let [a, b] = w.high.expect("split");
+        assert!(
+            w.low[0] == 0 && w.low[1] >= 1000 && w.low[1] < 2000,
+            "{w:?}"
+        );
+        assert!(a > n - 2000 && a <= n - 1000 && b == n - 1, "{w:?}");
+        // Every index lies in one of the two.
+        for &k in block.iter().flatten() {
+            assert!((w.low[0]..=w.low[1]).contains(&k) || (a..=b).contains(&k));
+        }
+        assert!(w.vertices() < 4000);
+        // A dense block keeps one window.
+        let dense: Vec<[u32; 3]> = (0..1000u32).map(|k| [k, k + 1, k + 2]).collect();
+        assert_eq!(
+            Window::of(&dense),
+            Window {
+                low: [0, 1001],
+                high: None
+            }
+        );
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! file first goes through an own line-by-line scan that checks every `v`, `vn` and `f` line
 //! and reports the first bad one with its line number.
 //! The scan also hands tobj a normalized copy of the text: comments stripped, vertex colours
-//! and texture coordinates (not used by the renderer) removed, face indices made absolute.
+//! (not used by the renderer) removed, face indices made absolute.  Texture coordinates are
+//! kept; tobj splits a vertex where one position has several (as it does for normals).
 //! That way the known inputs on which tobj errors out without a reason (or panics, such as
 //! `Kd 0.5` in an MTL file) never reach it.
 //!
@@ -117,6 +118,8 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         warnings: RefCell::new(Vec::new()),
         reported: RefCell::new(HashSet::new()),
         failed: Cell::new(false),
+        textures: RefCell::new(super::texture::TextureCache::new()),
+        maps: RefCell::new(Default::default()),
     };
     // Polygons come back whole, so that `fan_triangulate` knows which triangle edges are
     // the polygon's.
@@ -140,7 +143,11 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     };
     // MTL failures were already reported, file by file, by the loader.
     let tobj_materials = tobj_materials.unwrap_or_default();
-    let materials: Vec<Material> = tobj_materials.iter().map(convert_material).collect();
+    let maps = libraries.maps.take();
+    let materials: Vec<Material> = tobj_materials
+        .iter()
+        .map(|m| convert_material(m, &maps))
+        .collect();
 
     if !libraries.failed.get() {
         let known: HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
@@ -170,15 +177,30 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
+        let positions_len = positions.len();
         let (triangles, polygon_edges) = fan_triangulate(&m.indices, &m.face_arities);
         let mut mesh = Mesh {
             positions,
             normals: Vec::new(),
             triangles,
             polygon_edges,
+            uvs: Vec::new(),
         };
+        // Texture coordinates are kept when every corner has one; tobj has split the
+        // vertices where a position has several.
+        if m.texcoords.len() == 2 * positions_len {
+            mesh.uvs = m
+                .texcoords
+                .chunks_exact(2)
+                .map(|t| glam::Vec2::new(t[0], t[1]))
+                .collect();
+        } else if !m.texcoords.is_empty() {
+            warnings.push(format!(
+                "object `{name}`: only some face corners have texture coordinates; it gets none"
+            ));
+        }
         if let Some(kind) = options.normals {
-            // Asked for explicitly: the file's normals, complete or not, are not used.
+            // Crease splitting copies texture coordinates with the vertices.
             mesh.compute_normals(kind);
         } else if m.normals.len() == m.positions.len() {
             mesh.normals = m
@@ -198,6 +220,14 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         mesh.validate()
             .map_err(|e| fail(format!("object `{name}`: {e}")))?;
         let material = m.material_id.filter(|&i| i < materials.len());
+        if let Some(mat) = material.map(|i| &materials[i]) {
+            if mat.maps.any() && mesh.uvs.is_empty() {
+                warnings.push(format!(
+                    "object `{name}` has no texture coordinates: the texture maps of material `{}` are not used on it",
+                    mat.name
+                ));
+            }
+        }
         meshes.push((mesh, material));
     }
     if meshes.is_empty() {
