@@ -21,7 +21,7 @@
 
 use super::mesh::NormalKind;
 use super::mtl::{convert_material, MtlLibraries};
-use super::obj_scan::{decode_text, prepare_obj};
+use super::obj_scan::ScanReader;
 use super::{Material, Mesh};
 use crate::{Error, Result};
 use glam::Vec3;
@@ -108,10 +108,10 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         path: path.to_path_buf(),
         message,
     };
-    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
-    let text = decode_text(&bytes, "OBJ").map_err(fail)?;
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+    // Streamed through the scan to tobj: the file is never held whole in memory.
+    let mut reader = ScanReader::new(std::io::BufReader::with_capacity(1 << 20, file));
     let mut warnings = Vec::new();
-    let prepared = prepare_obj(text, &mut warnings).map_err(fail)?;
 
     let libraries = MtlLibraries {
         dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
@@ -132,9 +132,10 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     // The scan removes the inputs tobj is known to panic on; should another one turn up,
     // it becomes an error here instead of taking the caller down.
     let parsed = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        let mut reader = prepared.text.as_bytes();
         tobj::load_obj_buf(&mut reader, &tobj_options, |p| libraries.load(p))
     }));
+    // A bad line stopped the stream: its message, not tobj's read error.
+    let usemtl = reader.finish(&mut warnings).map_err(fail)?;
     warnings.append(&mut libraries.warnings.borrow_mut());
     let (models, tobj_materials) = match parsed {
         Ok(Ok(loaded)) => loaded,
@@ -151,7 +152,7 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
 
     if !libraries.failed.get() {
         let known: HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-        for (name, line) in &prepared.usemtl {
+        for (name, line) in &usemtl {
             if !known.contains(name.as_str()) {
                 warnings.push(format!(
                     "line {line}: `usemtl {name}`: no such material in the MTL libraries; the default material is used"
@@ -415,7 +416,7 @@ mod tests {
                     o a\nf 1 2 3 4 5 6\nf 6 5 4//1\nf 2//2 3//1 4//2 5//1\nf 1 1 2 3\n\
                     o b\nf 3 4 5\nf 1 2 3 4 5\no c\nf 6 5 4\n";
         let mut warnings = Vec::new();
-        let prepared = prepare_obj(text, &mut warnings).unwrap();
+        let (prepared, _) = super::super::obj_scan::prepare_obj(text, &mut warnings).unwrap();
         let load = |triangulate: bool| {
             let options = tobj::LoadOptions {
                 triangulate,
@@ -423,7 +424,7 @@ mod tests {
                 ignore_points: true,
                 ignore_lines: true,
             };
-            tobj::load_obj_buf(&mut prepared.text.as_bytes(), &options, |_| {
+            tobj::load_obj_buf(&mut prepared.as_bytes(), &options, |_| {
                 Err(tobj::LoadError::OpenFileFailed)
             })
             .unwrap()

@@ -1,7 +1,9 @@
-//! The line-by-line scan that an OBJ file goes through before tobj parses it: every `v`,
+//! The line-by-line scan that an OBJ file goes through on its way to tobj: every `v`,
 //! `vn` and `f` line is checked and the first bad one reported with its line number, and
-//! tobj gets a normalized copy of the text (see the `obj` module for why).  Also the text
-//! decoding and the number parsing that the MTL check shares.
+//! tobj reads a normalized form of each line (see the `obj` module for why).  The scan is a
+//! reader ([`ScanReader`]) between the file and tobj, so the file is streamed: neither the
+//! file nor its normalized copy is ever held whole in memory.  Also the text decoding and the
+//! number parsing that the MTL check shares.
 
 use std::collections::HashSet;
 use std::fmt::Write as _;
@@ -28,13 +30,6 @@ pub(super) fn decode_text<'a>(bytes: &'a [u8], kind: &str) -> std::result::Resul
     })
 }
 
-/// The normalized OBJ text for tobj, and what the scan learned on the way.
-pub(super) struct PreparedObj {
-    pub(super) text: String,
-    /// Material names used, each with the first line that uses it.
-    pub(super) usemtl: Vec<(String, usize)>,
-}
-
 /// Running state of the line scan.
 #[derive(Default)]
 struct ObjScan {
@@ -58,54 +53,166 @@ fn count(c: &mut (usize, usize), line: usize) {
     c.0 += 1;
 }
 
+/// Reads an OBJ file line by line and hands tobj the normalized lines ([`BufRead`]): the
+/// first bad line stops the stream with an I/O error, and [`ScanReader::finish`] then gives
+/// its message, with the line number.
+pub(super) struct ScanReader<R> {
+    src: R,
+    scan: ObjScan,
+    /// The current raw line.
+    raw: Vec<u8>,
+    /// Read position in `scan.out`, the current normalized line.
+    pos: usize,
+    number: usize,
+    error: Option<String>,
+    warnings: Vec<String>,
+}
+
+impl<R: std::io::BufRead> ScanReader<R> {
+    pub(super) fn new(src: R) -> Self {
+        ScanReader {
+            src,
+            scan: ObjScan::default(),
+            raw: Vec::new(),
+            pos: 0,
+            number: 0,
+            error: None,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Reads and scans the next line into the normalized output; false at the end of the file
+    /// (or at a cut-off last line, which is dropped with a warning).
+    fn next_line(&mut self) -> std::result::Result<bool, String> {
+        self.raw.clear();
+        let n = self
+            .src
+            .read_until(b'\n', &mut self.raw)
+            .map_err(|e| format!("cannot read the file: {e}"))?;
+        if n == 0 {
+            return Ok(false);
+        }
+        self.number += 1;
+        let number = self.number;
+        let unterminated = !self.raw.ends_with(b"\n");
+        let mut bytes = &self.raw[..];
+        if number == 1 {
+            // A byte-order mark is dropped (tobj would read it as part of the first keyword).
+            bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        }
+        let binary =
+            |b: u8| (b < 0x20 && !matches!(b, b'\t' | b'\n' | b'\r' | 0x0b | 0x0c)) || b == 0x7f;
+        // A fold without an early exit, which the compiler vectorises; the byte is looked up
+        // only for the message.
+        if bytes.iter().fold(false, |bad, &b| bad | binary(b)) {
+            let b = bytes.iter().copied().find(|&b| binary(b)).unwrap_or(0);
+            return Err(format!(
+                "not a text OBJ file (byte 0x{b:02x} on line {number})"
+            ));
+        }
+        let text = std::str::from_utf8(bytes)
+            .map_err(|_| format!("line {number}: not valid UTF-8 text (not a text OBJ file?)"))?;
+        // As str::lines: without the line break and a carriage return before it.
+        let line = text.strip_suffix('\n').unwrap_or(text);
+        let line = line.strip_suffix('\r').unwrap_or(line);
+        self.scan.out.clear();
+        self.pos = 0;
+        if let Err(message) = self.scan.line(line, number) {
+            if unterminated {
+                self.warnings.push(format!(
+                    "line {number}: {message}; it is the last line and has no line break, so the file looks cut off: the line was ignored"
+                ));
+                return Ok(false);
+            }
+            return Err(format!("line {number}: {message}"));
+        }
+        self.scan.out.push('\n');
+        Ok(true)
+    }
+
+    /// Ends the scan: the error that stopped it, else the warnings gathered on the way and
+    /// the material names used (each with the first line that uses it).
+    pub(super) fn finish(
+        mut self,
+        warnings: &mut Vec<String>,
+    ) -> std::result::Result<Vec<(String, usize)>, String> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        warnings.append(&mut self.warnings);
+        let (n, first) = self.scan.polylines;
+        if n > 0 {
+            warnings.push(format!(
+                "{n} line element(s) (`l`) ignored, first on line {first}: only faces are drawn"
+            ));
+        }
+        let (n, first) = self.scan.short_faces;
+        if n > 0 {
+            warnings.push(format!(
+                "{n} face(s) with fewer than 3 vertices ignored, first on line {first}"
+            ));
+        }
+        let (n, first) = self.scan.dangling_normals;
+        if n > 0 {
+            warnings.push(format!(
+                "{n} face(s) refer to normals but no normal was defined before them (first on line {first}); those normals are computed"
+            ));
+        }
+        Ok(self.scan.usemtl)
+    }
+}
+
+impl<R: std::io::BufRead> std::io::Read for ScanReader<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let available = std::io::BufRead::fill_buf(self)?;
+        let n = available.len().min(buf.len());
+        buf[..n].copy_from_slice(&available[..n]);
+        std::io::BufRead::consume(self, n);
+        Ok(n)
+    }
+}
+
+impl<R: std::io::BufRead> std::io::BufRead for ScanReader<R> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        if self.pos >= self.scan.out.len() && self.error.is_none() {
+            match self.next_line() {
+                Ok(true) => {}
+                Ok(false) => {
+                    self.scan.out.clear();
+                    self.pos = 0;
+                }
+                Err(e) => {
+                    self.error = Some(e);
+                    self.scan.out.clear();
+                    self.pos = 0;
+                }
+            }
+        }
+        if self.error.is_some() {
+            // tobj stops at the error; `finish` reports the message.
+            return Err(std::io::Error::other("the OBJ scan stopped"));
+        }
+        Ok(&self.scan.out.as_bytes()[self.pos..])
+    }
+
+    fn consume(&mut self, amount: usize) {
+        self.pos += amount;
+    }
+}
+
+/// The normalized text of a whole OBJ file (for tests), with the scan's warnings and the
+/// material names used.
+#[cfg(test)]
 pub(super) fn prepare_obj(
     text: &str,
     warnings: &mut Vec<String>,
-) -> std::result::Result<PreparedObj, String> {
-    let mut scan = ObjScan {
-        out: String::with_capacity(text.len()),
-        ..Default::default()
-    };
-    let unterminated = !text.is_empty() && !text.ends_with('\n');
-    let mut lines = text.lines().enumerate().peekable();
-    while let Some((i, line)) = lines.next() {
-        let number = i + 1;
-        let last = lines.peek().is_none();
-        let start = scan.out.len();
-        if let Err(message) = scan.line(line, number) {
-            if last && unterminated {
-                scan.out.truncate(start);
-                warnings.push(format!(
-                    "line {number}: {message}; it is the last line and has no line break, so the file looks cut off: the line was ignored"
-                ));
-            } else {
-                return Err(format!("line {number}: {message}"));
-            }
-        }
-        scan.out.push('\n');
-    }
-    let (n, first) = scan.polylines;
-    if n > 0 {
-        warnings.push(format!(
-            "{n} line element(s) (`l`) ignored, first on line {first}: only faces are drawn"
-        ));
-    }
-    let (n, first) = scan.short_faces;
-    if n > 0 {
-        warnings.push(format!(
-            "{n} face(s) with fewer than 3 vertices ignored, first on line {first}"
-        ));
-    }
-    let (n, first) = scan.dangling_normals;
-    if n > 0 {
-        warnings.push(format!(
-            "{n} face(s) refer to normals but no normal was defined before them (first on line {first}); those normals are computed"
-        ));
-    }
-    Ok(PreparedObj {
-        text: scan.out,
-        usemtl: scan.usemtl,
-    })
+) -> std::result::Result<(String, Vec<(String, usize)>), String> {
+    use std::io::Read as _;
+    let mut reader = ScanReader::new(text.as_bytes());
+    let mut out = String::new();
+    let _ = reader.read_to_string(&mut out);
+    let usemtl = reader.finish(warnings)?;
+    Ok((out, usemtl))
 }
 
 /// `s` as a number, the way tobj parses it (so "nan" and "inf" are numbers here).
@@ -122,12 +229,27 @@ impl ObjScan {
         let Some(keyword) = words.next() else {
             return Ok(());
         };
-        let values: Vec<&str> = words.collect();
+        // Most lines have a few values: no allocation for up to 16.
+        let mut few: [&str; 16] = [""; 16];
+        let mut many: Vec<&str> = Vec::new();
+        let mut n = 0;
+        for w in words {
+            if n < few.len() {
+                few[n] = w;
+            } else {
+                if many.is_empty() {
+                    many.extend_from_slice(&few);
+                }
+                many.push(w);
+            }
+            n += 1;
+        }
+        let values: &[&str] = if n <= few.len() { &few[..n] } else { &many };
         match keyword {
-            "v" => self.vertex(&values),
-            "vn" => self.normal(&values),
-            "f" => self.face(&values, number),
-            "vt" => self.texcoord(&values),
+            "v" => self.vertex(values),
+            "vn" => self.normal(values),
+            "f" => self.face(values, number),
+            "vt" => self.texcoord(values),
             // tobj turns `l` elements of three or more points into polygons; they are curves.
             "l" => {
                 count(&mut self.polylines, number);
@@ -185,9 +307,11 @@ impl ObjScan {
             ));
         }
         // Colours (6 values) are dropped: tobj fails on files where only some vertices have one.
-        let _ = write!(self.out, "v {} {} {}", values[0], values[1], values[2]);
-        if values.len() == 4 {
-            let _ = write!(self.out, " {}", values[3]);
+        let n = if values.len() == 4 { 4 } else { 3 };
+        self.out.push('v');
+        for v in &values[..n] {
+            self.out.push(' ');
+            self.out.push_str(v);
         }
         self.vertices += 1;
         Ok(())
@@ -204,7 +328,11 @@ impl ObjScan {
             return Err(format!("bad normal: `{s}` is not a number"));
         }
         // Non-finite or zero normals are allowed here: `Mesh::repair_normals` replaces them.
-        let _ = write!(self.out, "vn {} {} {}", values[0], values[1], values[2]);
+        self.out.push_str("vn");
+        for v in &values[..3] {
+            self.out.push(' ');
+            self.out.push_str(v);
+        }
         self.normals += 1;
         Ok(())
     }
@@ -229,7 +357,38 @@ impl ObjScan {
     }
 
     fn face(&mut self, corners: &[&str], number: usize) -> std::result::Result<(), String> {
-        let mut out = String::from("f");
+        // Written straight into the line's output, which is cut back if the face is dropped.
+        let start = self.out.len();
+        let mut out = std::mem::take(&mut self.out);
+        out.push('f');
+        let result = self.face_corners(corners, &mut out);
+        self.out = out;
+        let dangling = match result {
+            Ok(dangling) => dangling,
+            Err(e) => {
+                self.out.truncate(start);
+                return Err(e);
+            }
+        };
+        if corners.len() < 3 {
+            // tobj would drop these as points and lines anyway.
+            self.out.truncate(start);
+            count(&mut self.short_faces, number);
+            return Ok(());
+        }
+        if dangling {
+            count(&mut self.dangling_normals, number);
+        }
+        Ok(())
+    }
+
+    /// Checks the corners of a face and appends their normalized form to `out`; returns
+    /// whether some corner names a normal while none is defined.
+    fn face_corners(
+        &self,
+        corners: &[&str],
+        out: &mut String,
+    ) -> std::result::Result<bool, String> {
         let mut dangling = false;
         for corner in corners {
             let mut parts = corner.split('/');
@@ -241,15 +400,18 @@ impl ObjScan {
                     "bad face: `{corner}` has more than three `/`-separated parts"
                 ));
             }
+            let v_text = v;
             let v = resolve(v, self.vertices, "vertex", "vertices", corner)?;
             if !vt.is_empty() && vt.parse::<i64>().is_err() {
                 return Err(format!(
                     "bad face: `{vt}` in `{corner}` is not a texture coordinate index"
                 ));
             }
-            let _ = write!(out, " {v}");
+            out.push(' ');
+            push_index(out, v_text, v);
             // Texture coordinates that were never defined are dropped (the mesh then has
             // none); defined ones must be in range.
+            let vt_text = vt;
             let vt = if vt.is_empty() || self.texcoords == 0 {
                 None
             } else {
@@ -262,7 +424,8 @@ impl ObjScan {
                 )?)
             };
             if let Some(t) = vt {
-                let _ = write!(out, "/{t}");
+                out.push('/');
+                push_index(out, vt_text, t);
             }
             if !vn.is_empty() {
                 if self.normals == 0 {
@@ -274,20 +437,22 @@ impl ObjScan {
                     dangling = true;
                 } else {
                     let n = resolve(vn, self.normals, "normal", "normals", corner)?;
-                    let _ = write!(out, "{}/{n}", if vt.is_some() { "" } else { "/" });
+                    out.push_str(if vt.is_some() { "/" } else { "//" });
+                    push_index(out, vn, n);
                 }
             }
         }
-        if corners.len() < 3 {
-            // tobj would drop these as points and lines anyway.
-            count(&mut self.short_faces, number);
-            return Ok(());
-        }
-        if dangling {
-            count(&mut self.dangling_normals, number);
-        }
-        self.out.push_str(&out);
-        Ok(())
+        Ok(dangling)
+    }
+}
+
+/// Appends absolute index `i`, written as `s` in the file: `s` itself when it is already the
+/// absolute index in digits (the common case, without formatting a number), else `i`.
+fn push_index(out: &mut String, s: &str, i: usize) {
+    if s.bytes().all(|b| b.is_ascii_digit()) {
+        out.push_str(s);
+    } else {
+        let _ = write!(out, "{i}");
     }
 }
 
@@ -305,19 +470,24 @@ fn resolve(
     let i: i64 = s
         .parse()
         .map_err(|_| format!("bad face: `{s}` is not a {what} index"))?;
-    let before = format!(
-        "{defined} {} defined before this line",
-        if defined == 1 { what } else { plural }
-    );
+    // Formatted only for an error: this runs for every corner of every face.
+    let before = || {
+        format!(
+            "{defined} {} defined before this line",
+            if defined == 1 { what } else { plural }
+        )
+    };
     if i == 0 {
         Err(format!("bad face: {what} index 0 (OBJ indices start at 1)"))
     } else if i > 0 && i as u64 > defined as u64 {
         Err(format!(
-            "bad face: {what} index {i} is out of range: {before}"
+            "bad face: {what} index {i} is out of range: {}",
+            before()
         ))
     } else if i < 0 && i.unsigned_abs() > defined as u64 {
         Err(format!(
-            "bad face: relative {what} index {i} is out of range: {before}"
+            "bad face: relative {what} index {i} is out of range: {}",
+            before()
         ))
     } else if i > 0 {
         Ok(i as usize)
