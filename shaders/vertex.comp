@@ -5,6 +5,7 @@
 // and normal per vertex, for shade; for Gouraud materials also the vertex's colour, both sides).
 #include "common.glsl"
 #include "lighting.glsl"
+#include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
@@ -12,8 +13,19 @@ void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (k >= push.count) return;
     uint i = push.first + k;  // vertices of one run of objects the host did not cull
-    VertexIn v = vertices[i];
-    mat4 m = objects[v.object].mvp;
+    // The vertex in one load and the object's matrices in six (wide.glsl): lavapipe pays per
+    // load instruction, whatever its width.  The bits are the std430 structs'.
+    u64vec4 vw = vertices_wide[i];
+    VertexIn v;
+    v.px = as_vec4(vw.xy).x;
+    v.py = as_vec4(vw.xy).y;
+    v.pz = as_vec4(vw.xy).z;
+    v.object = as_uvec4(vw.xy).w;
+    v.nx = as_vec4(vw.zw).x;
+    v.ny = as_vec4(vw.zw).y;
+    v.nz = as_vec4(vw.zw).z;
+    u64vec4 m01 = objects_wide[v.object].mvp01, m23 = objects_wide[v.object].mvp23;
+    mat4 m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
     // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
     // coverage, decided by these values alone, matches exactly.
@@ -23,13 +35,15 @@ void main() {
     precise float cw = ((m[0][3] * v.px + m[1][3] * v.py) + m[2][3] * v.pz) + m[3][3];
     clip[i] = vec4(cx, cy, cz, cw);
 
-    // Members one by one: each load costs per lane on lavapipe, and the mvp is already read.
-    vec4 wp = objects[v.object].model * vec4(v.px, v.py, v.pz, 1.0);
-    mat3 nm = mat3(objects[v.object].normal0.xyz, objects[v.object].normal1.xyz, objects[v.object].normal2.xyz);
+    u64vec4 w01 = objects_wide[v.object].model01, w23 = objects_wide[v.object].model23;
+    mat4 model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
+    vec4 wp = model * vec4(v.px, v.py, v.pz, 1.0);
+    u64vec4 n01 = objects_wide[v.object].normal01, n2m = objects_wide[v.object].normal2_material;
+    mat3 nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2m.xy).xyz);
     vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
-    world[i].position = vec4(wp.xyz, 1.0);
-    world[i].normal = vec4(wn, 0.0);
-    uint material = objects[v.object].material;
+    // Position and normal in one store (VertexOut's first 32 bytes).
+    world_wide[WORLD_WORDS * i] = u64vec4(as_words(vec4(wp.xyz, 1.0)), as_words(vec4(wn, 0.0)));
+    uint material = as_uvec4(n2m.zw).x;
     if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.

@@ -19,6 +19,16 @@ struct RasterWide {
     u64vec4 coords_tri_flags;
     u64vec2 bbox;
 };
+// ObjectGpu (192 bytes): the mvp's columns 0 | 1, 2 | 3, the model's likewise, normal0 |
+// normal1, normal2 | (material, flags, pads).
+struct ObjectWide {
+    u64vec4 mvp01;
+    u64vec4 mvp23;
+    u64vec4 model01;
+    u64vec4 model23;
+    u64vec4 normal01;
+    u64vec4 normal2_material;
+};
 // MaterialGpu (64 bytes): ka | kd, ks | mode.
 struct MaterialWide {
     u64vec4 ka_kd;
@@ -27,28 +37,37 @@ struct MaterialWide {
 #ifdef ADDRESSES
 layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer InterpWideRef { InterpWide v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
-layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer WorldWideRef { u64vec4 v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) buffer WorldWideRef { u64vec4 v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer VerticesWideRef { u64vec4 v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer RasterWideRef { RasterWide v[]; };
 #define interp_wide (InterpWideRef(frame.addr_interp).v)
 #define tri_indices (IndicesWideRef(frame.addr_indices).v)
 #define world_wide (WorldWideRef(frame.addr_world).v)
+#define vertices_wide (VerticesWideRef(frame.addr_vertices).v)
 #define raster_wide (RasterWideRef(frame.addr_raster).v)
 #else
 layout(scalar, set = 0, binding = BIND_INTERP) readonly buffer InterpWideBlock { InterpWide interp_wide[]; };
 layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
-layout(scalar, set = 0, binding = BIND_WORLD) readonly buffer WorldWideBlock { u64vec4 world_wide[]; };
+layout(scalar, set = 0, binding = BIND_WORLD) buffer WorldWideBlock { u64vec4 world_wide[]; };
+// VertexIn (32 bytes): position | object, normal | pad.
+layout(scalar, set = 0, binding = BIND_VERTICES) readonly buffer VerticesWideBlock { u64vec4 vertices_wide[]; };
 layout(scalar, set = 0, binding = BIND_RASTER) readonly buffer RasterWideBlock { RasterWide raster_wide[]; };
 #endif
 layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
+layout(scalar, set = 0, binding = BIND_OBJECTS) readonly buffer ObjectsWideBlock { ObjectWide objects_wide[]; };
 // VertexOut is 64 bytes: two 32-byte words, position | normal first.
 const uint WORLD_WORDS = 2u;
 
-// The 32-bit words of w as floats and as unsigned integers.
+// The 32-bit words of w as floats and as unsigned integers, and back.
 vec4 as_vec4(u64vec2 w) {
     return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
 }
 uvec4 as_uvec4(u64vec2 w) {
     return uvec4(unpackUint2x32(w.x), unpackUint2x32(w.y));
+}
+u64vec2 as_words(vec4 v) {
+    uvec4 u = floatBitsToUint(v);
+    return u64vec2(packUint2x32(u.xy), packUint2x32(u.zw));
 }
 
 // Raster triangle r, in two loads instead of one per member.

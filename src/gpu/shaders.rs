@@ -21,8 +21,11 @@ mod tests {
     /// change those views.
     #[test]
     fn wide_views_match_the_structs() {
-        use crate::abi::{MaterialGpu, RasterTri, TriInterp, VertexOut};
+        use crate::abi::{MaterialGpu, ObjectGpu, RasterTri, TriInterp, VertexIn, VertexOut};
         use std::mem::size_of;
+        assert_eq!(size_of::<VertexIn>(), 32, "vertices_wide in wide.glsl");
+        assert_eq!(size_of::<ObjectGpu>(), 192, "ObjectWide in wide.glsl");
+        assert_eq!(std::mem::offset_of!(ObjectGpu, material), 176);
         assert_eq!(size_of::<RasterTri>(), 48, "RasterWide in wide.glsl");
         assert_eq!(std::mem::offset_of!(RasterTri, bbox), 32);
         assert_eq!(size_of::<TriInterp>(), 112, "InterpWide in wide.glsl");
