@@ -19,8 +19,11 @@ void world_position_normal(uint i, out vec3 p, out vec3 n) {
     n = as_vec4(w.zw).xyz;
 }
 
-// Material mi, in two loads.
+// Material mi, in two loads; with one material in the scene, from the frame's uniforms.
 MaterialGpu material_at(uint mi) {
+    if (!MATERIALS_VARY) {
+        return MaterialGpu(frame.material_ka, frame.material_kd, frame.material_ks, frame.material_mode);
+    }
     u64vec4 a = materials_wide[mi].ka_kd, b = materials_wide[mi].ks_mode;
     MaterialGpu m;
     m.ka = as_vec4(a.xy);

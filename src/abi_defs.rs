@@ -111,8 +111,12 @@ macro_rules! with_abi {
                 /// Lights are read from the storage buffer (more than MAX_UBO_LIGHTS, or the
                 /// general variant); else from the uniform buffer.
                 SPEC_LIGHTS_SSBO: u32 = 11;
+                /// The objects use more than one material (or the general variant); else
+                /// shade reads the one material from FrameUniforms.material_*, a uniform read,
+                /// instead of from the storage buffer, which lavapipe reads lane by lane.
+                SPEC_MATERIALS_VARY: u32 = 12;
                 /// Number of specialization constants.
-                SPEC_COUNT: u32 = 12;
+                SPEC_COUNT: u32 = 13;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -264,6 +268,15 @@ macro_rules! with_abi {
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,
+                    /// The material every object uses, when they use one (MaterialGpu's
+                    /// members; read by shade without SPEC_MATERIALS_VARY): k_a.
+                    material_ka: vec4,
+                    /// Its k_d.
+                    material_kd: vec4,
+                    /// Its k_s and shininess.
+                    material_ks: vec4,
+                    /// Its mode.
+                    material_mode: uvec4,
                     /// Device addresses (bufferDeviceAddress) of the buffers whose size grows
                     /// with the scene, which the shaders reach through buffer references
                     /// rather than bindings, so that no maxStorageBufferRange (128 MiB on

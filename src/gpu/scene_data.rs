@@ -245,8 +245,19 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
+        (SPEC_MATERIALS_VARY, one_material(scene).is_none()),
     ];
     mask(bits.map(|(id, on)| (on, 1 << id)))
+}
+
+/// The material index every object uses, if there are objects and they all use one.
+pub(super) fn one_material(scene: &Scene) -> Option<usize> {
+    let first = scene.objects.first()?.material;
+    scene
+        .objects
+        .iter()
+        .all(|o| o.material == first)
+        .then_some(first)
 }
 
 /// The union of the masks whose flag is set.
@@ -315,7 +326,7 @@ impl SceneData {
             }
             extend_run = true;
         }
-        let materials = scene
+        let materials: Vec<MaterialGpu> = scene
             .materials
             .iter()
             .map(|m| MaterialGpu {
@@ -340,6 +351,9 @@ impl SceneData {
             .collect();
         let lights = scene.lights.iter().map(light_gpu).collect();
         let (tiles_x, tiles_y) = raster::tile_grid(width, height);
+        let only: MaterialGpu = one_material(scene)
+            .and_then(|k| materials.get(k).copied())
+            .unwrap_or_default();
         let frame = FrameUniforms {
             width,
             height,
@@ -358,6 +372,10 @@ impl SceneData {
                 Some(_) => WIRE_OVER,
             },
             wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
+            material_ka: only.ka,
+            material_kd: only.kd,
+            material_ks: only.ks,
+            material_mode: only.mode,
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
@@ -521,6 +539,29 @@ mod tests {
                 .push(Light::directional(Vec3::NEG_Y, Vec3::ONE));
         }
         assert_ne!(spec_key(&scene) & (1 << SPEC_LIGHTS_SSBO), 0);
+    }
+
+    #[test]
+    fn one_material_is_read_from_the_uniforms() {
+        let mut scene = Scene::new(Camera::default());
+        assert_eq!(
+            one_material(&scene),
+            None,
+            "no objects: the general variant"
+        );
+        let red = scene.add_material(Material::plastic(Vec3::X));
+        let blue = scene.add_material(Material::plastic(Vec3::Z));
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
+        assert_eq!(one_material(&scene), Some(blue));
+        assert_eq!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
+        let (geometry, ..) = Geometry::build(&scene, false);
+        let d = SceneData::new(&scene, &geometry, Skips::DEFAULT, 64, 48);
+        assert_eq!(d.frame.material_kd, d.materials[blue].kd);
+        assert_eq!(d.frame.material_mode, d.materials[blue].mode);
+        scene.objects[0].material = red;
+        assert_eq!(one_material(&scene), None);
+        assert_ne!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
     }
 
     #[test]
