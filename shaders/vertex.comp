@@ -24,8 +24,22 @@ void main() {
     v.nx = as_vec4(vw.zw).x;
     v.ny = as_vec4(vw.zw).y;
     v.nz = as_vec4(vw.zw).z;
-    u64vec4 m01 = objects_wide[v.object].mvp01, m23 = objects_wide[v.object].mvp23;
-    mat4 m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
+    // With one object in the scene its matrices are uniforms (OBJECTS_VARY off): read once
+    // per subgroup, not lane by lane.
+    mat4 m, model;
+    mat3 nm;
+    if (!OBJECTS_VARY) {
+        m = frame.object_mvp;
+        model = frame.object_model;
+        nm = mat3(frame.object_normal0.xyz, frame.object_normal1.xyz, frame.object_normal2.xyz);
+    } else {
+        u64vec4 m01 = objects_wide[v.object].mvp01, m23 = objects_wide[v.object].mvp23;
+        m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
+        u64vec4 w01 = objects_wide[v.object].model01, w23 = objects_wide[v.object].model23;
+        model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
+        u64vec4 n01 = objects_wide[v.object].normal01, n2 = objects_wide[v.object].normal2_material;
+        nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2.xy).xyz);
+    }
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
     // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
     // coverage, decided by these values alone, matches exactly.
@@ -35,15 +49,11 @@ void main() {
     precise float cw = ((m[0][3] * v.px + m[1][3] * v.py) + m[2][3] * v.pz) + m[3][3];
     clip[i] = vec4(cx, cy, cz, cw);
 
-    u64vec4 w01 = objects_wide[v.object].model01, w23 = objects_wide[v.object].model23;
-    mat4 model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
     vec4 wp = model * vec4(v.px, v.py, v.pz, 1.0);
-    u64vec4 n01 = objects_wide[v.object].normal01, n2m = objects_wide[v.object].normal2_material;
-    mat3 nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2m.xy).xyz);
     vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
     // Position and normal in one store (VertexOut's first 32 bytes).
     world_wide[WORLD_WORDS * i] = u64vec4(as_words(vec4(wp.xyz, 1.0)), as_words(vec4(wn, 0.0)));
-    uint material = as_uvec4(n2m.zw).x;
+    uint material = objects[v.object].material;
     if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.

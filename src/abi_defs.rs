@@ -115,8 +115,11 @@ macro_rules! with_abi {
                 /// shade reads the one material from FrameUniforms.material_*, a uniform read,
                 /// instead of from the storage buffer, which lavapipe reads lane by lane.
                 SPEC_MATERIALS_VARY: u32 = 12;
+                /// The scene has more than one object (or the general variant); else vertex
+                /// reads the object's matrices from FrameUniforms.object_*, a uniform read.
+                SPEC_OBJECTS_VARY: u32 = 13;
                 /// Number of specialization constants.
-                SPEC_COUNT: u32 = 13;
+                SPEC_COUNT: u32 = 14;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -277,6 +280,17 @@ macro_rules! with_abi {
                     material_ks: vec4,
                     /// Its mode.
                     material_mode: uvec4,
+                    /// The scene's object, when it has one (read by vertex without
+                    /// SPEC_OBJECTS_VARY): ObjectGpu.mvp.
+                    object_mvp: mat4,
+                    /// Its model matrix.
+                    object_model: mat4,
+                    /// Its normal matrix, column 0.
+                    object_normal0: vec4,
+                    /// Column 1.
+                    object_normal1: vec4,
+                    /// Column 2.
+                    object_normal2: vec4,
                     /// Device addresses (bufferDeviceAddress) of the buffers whose size grows
                     /// with the scene, which the shaders reach through buffer references
                     /// rather than bindings, so that no maxStorageBufferRange (128 MiB on

@@ -246,6 +246,7 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
         (SPEC_MATERIALS_VARY, one_material(scene).is_none()),
+        (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
     ];
     mask(bits.map(|(id, on)| (on, 1 << id)))
 }
@@ -376,6 +377,11 @@ impl SceneData {
             material_kd: only.kd,
             material_ks: only.ks,
             material_mode: only.mode,
+            object_mvp: objects.first().map_or([[0.0; 4]; 4], |o| o.mvp),
+            object_model: objects.first().map_or([[0.0; 4]; 4], |o| o.model),
+            object_normal0: objects.first().map_or([0.0; 4], |o| o.normal0),
+            object_normal1: objects.first().map_or([0.0; 4], |o| o.normal1),
+            object_normal2: objects.first().map_or([0.0; 4], |o| o.normal2),
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
@@ -542,7 +548,7 @@ mod tests {
     }
 
     #[test]
-    fn one_material_is_read_from_the_uniforms() {
+    fn one_material_and_one_object_are_read_from_the_uniforms() {
         let mut scene = Scene::new(Camera::default());
         assert_eq!(
             one_material(&scene),
@@ -562,6 +568,14 @@ mod tests {
         scene.objects[0].material = red;
         assert_eq!(one_material(&scene), None);
         assert_ne!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
+        // One object: its matrices are uniforms too.
+        assert_ne!(spec_key(&scene) & (1 << SPEC_OBJECTS_VARY), 0);
+        scene.objects.truncate(1);
+        assert_eq!(spec_key(&scene) & (1 << SPEC_OBJECTS_VARY), 0);
+        let (geometry, ..) = Geometry::build(&scene, false);
+        let d = SceneData::new(&scene, &geometry, Skips::DEFAULT, 64, 48);
+        assert_eq!(d.frame.object_mvp, d.objects[0].mvp);
+        assert_eq!(d.frame.object_normal2, d.objects[0].normal2);
     }
 
     #[test]
