@@ -14,7 +14,7 @@ use crate::gpu::native::NativeRenderer;
 use crate::gpu::{Context, GpuRenderer};
 use crate::scene::presets::{default_set, load, ring_lights, scaling_torus};
 use crate::scene::Scene;
-use crate::{FrameStats, Result, Stage, StageTimes};
+use crate::{FrameStats, Outputs, Result, Stage, StageTimes};
 use indicatif::ProgressBar;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -176,14 +176,15 @@ fn time_runs(
         if let (Some(g), Some(run)) = (r.gpu.as_mut(), gpu_run.as_mut()) {
             if run.refused.is_none() {
                 let t = Instant::now();
-                let outcome = g.render(scene, w, h).map(|f| f.stats);
+                // Colour only, as the main benchmark times it (native: its plain pass).
+                let outcome = g.render_with(scene, w, h, Outputs::COLOR).map(|f| f.stats);
                 run.push(outcome, ms_since(t), timed);
             }
         }
         if let (Some(n), Some(run)) = (r.native.as_mut(), native_run.as_mut()) {
             if run.refused.is_none() {
                 let t = Instant::now();
-                let outcome = n.render(scene, w, h).map(|f| f.stats);
+                let outcome = n.render_with(scene, w, h, Outputs::COLOR).map(|f| f.stats);
                 run.push(outcome, ms_since(t), timed);
             }
         }
