@@ -6,6 +6,7 @@
 #include "common.glsl"
 #include "lighting.glsl"
 #include "texture.glsl"
+#include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
@@ -15,9 +16,34 @@ void main() {
     // A segment of the scene (see StagePush): stored vertex push.source + k goes to the
     // chunk's slot push.first + k, transformed by the segment's object.
     uint i = push.first + k;
-    VertexIn v = vertices[push.source + k];
+    // The vertex in one load and the object's matrices in six (wide.glsl): lavapipe pays per
+    // load instruction, whatever its width.  The bits are the std430 structs'.
+    u64vec4 vw = vertices_wide[push.source + k];
+    VertexIn v;
+    v.px = as_vec4(vw.xy).x;
+    v.py = as_vec4(vw.xy).y;
+    v.pz = as_vec4(vw.xy).z;
+    v.object = as_uvec4(vw.xy).w;
+    v.nx = as_vec4(vw.zw).x;
+    v.ny = as_vec4(vw.zw).y;
+    v.nz = as_vec4(vw.zw).z;
     uint object = push.object == OBJECT_OF_VERTEX ? v.object : push.object;
-    mat4 m = objects[object].mvp;
+    // With one object in the scene its matrices are uniforms (OBJECTS_VARY off): read once
+    // per subgroup, not lane by lane.
+    mat4 m, model;
+    mat3 nm;
+    if (!OBJECTS_VARY) {
+        m = frame.object_mvp;
+        model = frame.object_model;
+        nm = mat3(frame.object_normal0.xyz, frame.object_normal1.xyz, frame.object_normal2.xyz);
+    } else {
+        u64vec4 m01 = objects_wide[object].mvp01, m23 = objects_wide[object].mvp23;
+        m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
+        u64vec4 w01 = objects_wide[object].model01, w23 = objects_wide[object].model23;
+        model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
+        u64vec4 n01 = objects_wide[object].normal01, n2 = objects_wide[object].normal2_material;
+        nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2.xy).xyz);
+    }
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
     // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
     // coverage, decided by these values alone, matches exactly.
@@ -27,9 +53,7 @@ void main() {
     precise float cw = ((m[0][3] * v.px + m[1][3] * v.py) + m[2][3] * v.pz) + m[3][3];
     clip[i] = vec4(cx, cy, cz, cw);
 
-    // Members one by one: each load costs per lane on lavapipe, and the mvp is already read.
-    vec4 wp = objects[object].model * vec4(v.px, v.py, v.pz, 1.0);
-    mat3 nm = mat3(objects[object].normal0.xyz, objects[object].normal1.xyz, objects[object].normal2.xyz);
+    vec4 wp = model * vec4(v.px, v.py, v.pz, 1.0);
     vec3 wn = nm * vec3(v.nx, v.ny, v.nz);
     // The texture coordinates ride in the w of position and normal, so that shade reads them
     // with the vertex (it cannot index the stored uvs[]: world[] holds per-instance slots).
@@ -38,8 +62,8 @@ void main() {
         load_texture_addresses();
         uv = uvs[push.source + k];
     }
-    world[i].position = vec4(wp.xyz, uv.x);
-    world[i].normal = vec4(wn, uv.y);
+    // Position and normal in one store (VertexOut's first 32 bytes).
+    world_wide[WORLD_WORDS * i] = u64vec4(as_words(vec4(wp.xyz, uv.x)), as_words(vec4(wn, uv.y)));
     uint material = objects[object].material;
     if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];

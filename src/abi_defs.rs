@@ -114,22 +114,29 @@ macro_rules! with_abi {
                 /// Lights are read from the storage buffer (more than MAX_UBO_LIGHTS, or the
                 /// general variant); else from the uniform buffer.
                 SPEC_LIGHTS_SSBO: u32 = 11;
+                /// The objects use more than one material (or the general variant); else
+                /// shade reads the one material from FrameUniforms.material_*, a uniform read,
+                /// instead of from the storage buffer, which lavapipe reads lane by lane.
+                SPEC_MATERIALS_VARY: u32 = 12;
+                /// The scene has more than one object (or the general variant); else vertex
+                /// reads the object's matrices from FrameUniforms.object_*, a uniform read.
+                SPEC_OBJECTS_VARY: u32 = 13;
                 /// Some material has a texture map on a mesh with texture coordinates.
-                SPEC_TEXTURES: u32 = 12;
+                SPEC_TEXTURES: u32 = 14;
                 /// Texture maps are sampled with the nearest filter (each SPEC_FILTER_* is
                 /// set for the frame's filter only; the general variant has all four and reads
                 /// FrameUniforms.texture_filter).
-                SPEC_FILTER_NEAREST: u32 = 13;
+                SPEC_FILTER_NEAREST: u32 = 15;
                 /// ... with the bilinear filter.
-                SPEC_FILTER_BILINEAR: u32 = 14;
+                SPEC_FILTER_BILINEAR: u32 = 16;
                 /// ... with the trilinear filter.
-                SPEC_FILTER_TRILINEAR: u32 = 15;
+                SPEC_FILTER_TRILINEAR: u32 = 17;
                 /// ... with the anisotropic filter.
-                SPEC_FILTER_ANISOTROPIC: u32 = 16;
+                SPEC_FILTER_ANISOTROPIC: u32 = 18;
                 /// Some textured material has a map in slot MAP_k: constant SPEC_MAP_FIRST + k.
-                SPEC_MAP_FIRST: u32 = 17;
+                SPEC_MAP_FIRST: u32 = 19;
                 /// Number of specialization constants (SPEC_MAP_FIRST + MAP_KINDS).
-                SPEC_COUNT: u32 = 23;
+                SPEC_COUNT: u32 = 25;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -321,6 +328,26 @@ macro_rules! with_abi {
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,
+                    /// The material every object uses, when they use one (MaterialGpu's
+                    /// members; read by shade without SPEC_MATERIALS_VARY): k_a.
+                    material_ka: vec4,
+                    /// Its k_d.
+                    material_kd: vec4,
+                    /// Its k_s and shininess.
+                    material_ks: vec4,
+                    /// Its mode.
+                    material_mode: uvec4,
+                    /// The scene's object, when it has one (read by vertex without
+                    /// SPEC_OBJECTS_VARY): ObjectGpu.mvp.
+                    object_mvp: mat4,
+                    /// Its model matrix.
+                    object_model: mat4,
+                    /// Its normal matrix, column 0.
+                    object_normal0: vec4,
+                    /// Column 1.
+                    object_normal1: vec4,
+                    /// Column 2.
+                    object_normal2: vec4,
                     /// Device addresses (bufferDeviceAddress) of the buffers whose size grows
                     /// with the scene, which the shaders reach through buffer references
                     /// rather than bindings, so that no maxStorageBufferRange (128 MiB on

@@ -543,9 +543,30 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
+        (SPEC_MATERIALS_VARY, one_material(scene).is_none()),
+        (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
     ];
     let kinds = super::textures::map_kinds_applied(scene);
     mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
+}
+
+/// The material index every object uses, if there are objects and they all use one.
+pub(super) fn one_material(scene: &Scene) -> Option<usize> {
+    let first = scene.objects.first()?.material;
+    // An object whose material's maps do not apply (no texture coordinates) draws with an
+    // untextured copy of it (SceneData::new): then the objects' materials differ.
+    if scene
+        .objects
+        .iter()
+        .any(|o| scene.materials[o.material].maps.any() && o.mesh.uvs.is_empty())
+    {
+        return None;
+    }
+    scene
+        .objects
+        .iter()
+        .all(|o| o.material == first)
+        .then_some(first)
 }
 
 /// The union of the masks whose flag is set.
@@ -616,7 +637,7 @@ impl SceneData {
             }
             visible.push(i);
         }
-        let materials = scene
+        let materials: Vec<MaterialGpu> = scene
             .materials
             .iter()
             .map(|m| (m, super::textures::map_bits(m)))
@@ -648,6 +669,9 @@ impl SceneData {
             .collect();
         let lights = scene.lights.iter().map(light_gpu).collect();
         let (tiles_x, tiles_y) = raster::tile_grid(width, height);
+        let only: MaterialGpu = one_material(scene)
+            .and_then(|k| materials.get(k).copied())
+            .unwrap_or_default();
         let frame = FrameUniforms {
             width,
             height,
@@ -672,6 +696,15 @@ impl SceneData {
                 TextureFilter::Trilinear => FILTER_TRILINEAR,
                 TextureFilter::Anisotropic => FILTER_ANISOTROPIC,
             },
+            material_ka: only.ka,
+            material_kd: only.kd,
+            material_ks: only.ks,
+            material_mode: only.mode,
+            object_mvp: objects.first().map_or([[0.0; 4]; 4], |o| o.mvp),
+            object_model: objects.first().map_or([[0.0; 4]; 4], |o| o.model),
+            object_normal0: objects.first().map_or([0.0; 4], |o| o.normal0),
+            object_normal1: objects.first().map_or([0.0; 4], |o| o.normal1),
+            object_normal2: objects.first().map_or([0.0; 4], |o| o.normal2),
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
@@ -835,6 +868,37 @@ mod tests {
                 .push(Light::directional(Vec3::NEG_Y, Vec3::ONE));
         }
         assert_ne!(spec_key(&scene) & (1 << SPEC_LIGHTS_SSBO), 0);
+    }
+
+    #[test]
+    fn one_material_and_one_object_are_read_from_the_uniforms() {
+        let mut scene = Scene::new(Camera::default());
+        assert_eq!(
+            one_material(&scene),
+            None,
+            "no objects: the general variant"
+        );
+        let red = scene.add_material(Material::plastic(Vec3::X));
+        let blue = scene.add_material(Material::plastic(Vec3::Z));
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
+        scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
+        assert_eq!(one_material(&scene), Some(blue));
+        assert_eq!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
+        let (geometry, ..) = Geometry::build(&scene);
+        let d = SceneData::new(&scene, &geometry, Skips::DEFAULT, 64, 48);
+        assert_eq!(d.frame.material_kd, d.materials[blue].kd);
+        assert_eq!(d.frame.material_mode, d.materials[blue].mode);
+        scene.objects[0].material = red;
+        assert_eq!(one_material(&scene), None);
+        assert_ne!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
+        // One object: its matrices are uniforms too.
+        assert_ne!(spec_key(&scene) & (1 << SPEC_OBJECTS_VARY), 0);
+        scene.objects.truncate(1);
+        assert_eq!(spec_key(&scene) & (1 << SPEC_OBJECTS_VARY), 0);
+        let (geometry, ..) = Geometry::build(&scene);
+        let d = SceneData::new(&scene, &geometry, Skips::DEFAULT, 64, 48);
+        assert_eq!(d.frame.object_mvp, d.objects[0].mvp);
+        assert_eq!(d.frame.object_normal2, d.objects[0].normal2);
     }
 
     #[test]
