@@ -82,7 +82,9 @@ pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures};
 pub use report::table;
 pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
-pub use textures::{run_textures, TextureRecord, SUPERSAMPLE, TEXTURE_BENCH_SIZE};
+pub use textures::{
+    run_textures, TextureRecord, SUPERSAMPLE, TEXTURE_BENCH_SIZE, TEXTURE_ERROR_SIZE,
+};
 
 /// The textured scene of the ablation and of [`run_textures`]: a checkerboard plane receding to
 /// the horizon, trilinear.

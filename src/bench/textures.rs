@@ -20,8 +20,12 @@ use std::time::Instant;
 /// Supersampling of the ground truth, per axis: 16x16 reference samples per pixel.
 pub const SUPERSAMPLE: u32 = 16;
 
-/// Default size of the filter comparison (the ground truth is 16 times as large per axis).
-pub const TEXTURE_BENCH_SIZE: (u32, u32) = (240, 136);
+/// Size at which the filters' error is measured (the ground truth is 16 times as large per
+/// axis, 3840x2176).
+pub const TEXTURE_ERROR_SIZE: (u32, u32) = (240, 136);
+
+/// Default size of the timed frames.
+pub const TEXTURE_BENCH_SIZE: (u32, u32) = (1920, 1080);
 
 /// One row of [`run_textures`].
 #[derive(Clone, Debug)]
@@ -34,8 +38,8 @@ pub struct TextureRecord {
     pub gpu_ms: Option<f64>,
     /// Median shade stage time (ms).
     pub shade_ms: Option<f64>,
-    /// Root mean square difference from the supersampled image, in 1/255 steps over every
-    /// pixel and channel (`None` for the untextured row).
+    /// Root mean square difference from the supersampled image at [`TEXTURE_ERROR_SIZE`], in
+    /// 1/255 steps over every pixel and channel (`None` for the untextured row).
     pub rmse: Option<f64>,
     /// The same as a PSNR in dB.
     pub psnr: Option<f64>,
@@ -128,8 +132,8 @@ fn supersampled(scene: &Scene, w: u32, h: u32) -> Result<Vec<[f64; 3]>> {
     let mut out = vec![[0.0; 3]; (w * h) as usize];
     for (x, y, p) in big.color.enumerate_pixels() {
         let o = &mut out[((y / s) * w + x / s) as usize];
-        for c in 0..3 {
-            o[c] += p.0[c] as f64;
+        for (sum, &v) in o.iter_mut().zip(&p.0[..3]) {
+            *sum += v as f64;
         }
     }
     let n = (s * s) as f64;
@@ -145,17 +149,18 @@ fn supersampled(scene: &Scene, w: u32, h: u32) -> Result<Vec<[f64; 3]>> {
 fn rmse(image: &image::RgbaImage, truth: &[[f64; 3]]) -> f64 {
     let mut sum = 0.0;
     for (p, t) in image.pixels().zip(truth) {
-        for c in 0..3 {
-            sum += (p.0[c] as f64 - t[c]).powi(2);
+        for (&v, want) in p.0[..3].iter().zip(t) {
+            sum += (v as f64 - want).powi(2);
         }
     }
     (sum / (3 * truth.len().max(1)) as f64).sqrt()
 }
 
 /// Renders [`checker_floor`] and [`textured_sphere`] with each filter and untextured on the
-/// compute path, timing frames round by round (one of each configuration per round, after a
-/// warm-up), and measures each filter's error against the supersampled reference image.
-/// Prints a table and returns the rows.
+/// compute path, timing frames at `options.width` x `options.height` (default 1920x1080)
+/// round by round (one of each configuration per round, after a warm-up), and measures each
+/// filter's error at [`TEXTURE_ERROR_SIZE`] against the supersampled reference image.  Prints
+/// a table and returns the rows.
 pub fn run_textures(options: &BenchOptions) -> Result<Vec<TextureRecord>> {
     let (w, h) = (
         options.width.unwrap_or(TEXTURE_BENCH_SIZE.0),
@@ -178,21 +183,21 @@ pub fn run_textures(options: &BenchOptions) -> Result<Vec<TextureRecord>> {
         ));
     }
     let bar = progress_bar(options.progress, configs.len() as u64 + 2);
+    let (ew, eh) = TEXTURE_ERROR_SIZE;
     let mut truth = Vec::new();
     for (name, make) in scenes {
         bar.set_message(format!("{SUPERSAMPLE}x{SUPERSAMPLE} reference: {name}"));
-        truth.push(supersampled(&make(TextureFilter::Trilinear, true), w, h)?);
+        truth.push(supersampled(&make(TextureFilter::Trilinear, true), ew, eh)?);
         bar.inc(1);
     }
     let mut gpu = GpuRenderer::new()?;
     let device = format!("{} ({})", gpu.device().name, gpu.device().device_type);
     let mut images = Vec::new();
     for (_, _, scene) in &configs {
-        let mut frame = gpu.render(scene, w, h)?;
-        for _ in 1..options.warmup.max(1) {
-            frame = gpu.render(scene, w, h)?;
+        images.push(gpu.render(scene, ew, eh)?.color);
+        for _ in 0..options.warmup.max(1) {
+            gpu.render(scene, w, h)?;
         }
-        images.push(frame.color);
         bar.inc(1);
     }
     let rounds = options.frames.max(1);
@@ -232,10 +237,10 @@ pub fn run_textures(options: &BenchOptions) -> Result<Vec<TextureRecord>> {
         })
         .collect();
     println!(
-        "texture filters: device {device}; {w}x{h}; {}{rounds} timed frames each, round by \
-         round, after a warm-up (medians); error against the CPU reference rendered at \
-         {SUPERSAMPLE}x{SUPERSAMPLE} samples a pixel (trilinear) and box-filtered, in 1/255 \
-         steps over every pixel\n",
+        "texture filters: device {device}; timed at {w}x{h}; {}{rounds} timed frames each, \
+         round by round, after a warm-up (medians); error at {ew}x{eh} against the CPU \
+         reference rendered at {SUPERSAMPLE}x{SUPERSAMPLE} samples a pixel (trilinear) and \
+         box-filtered, in 1/255 steps over every pixel\n",
         threads_label()
     );
     println!("| scene | filter | GPU ms | shade ms | shade vs untextured | rmse | PSNR dB |");

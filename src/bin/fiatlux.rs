@@ -84,7 +84,8 @@ struct BenchArgs {
     scaling: bool,
     /// Run only the texture-filter comparison: a checkerboard plane receding to the horizon
     /// and a textured sphere with each filter and untextured, each filter's shade time and
-    /// its error against a 16x16 supersampled CPU reference (default 240x136).
+    /// its error at 240x136 against a 16x16 supersampled CPU reference (timed at 1920x1080 by
+    /// default).
     #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "backends", "plot"])]
     textures: bool,
 }

@@ -129,7 +129,7 @@ impl Material {
             && self.shininess.is_finite()
             && self.shininess >= 0.0;
         if usable {
-            Ok(())
+            self.maps.check()
         } else {
             Err("has a non-finite or negative coefficient".into())
         }

@@ -84,6 +84,45 @@ impl Texture {
         ))
     }
 
+    /// Checks what the renderers rely on: at least one level, level k of
+    /// max(1, side >> k) texels a side (the halving of [`Texture::from_rgba`]) with one texel
+    /// each, sides at most [`MAX_TEXTURE_SIZE`], and the pyramid no longer than down to 1 x 1.
+    pub fn check(&self) -> Result<(), String> {
+        let Some(base) = self.levels.first() else {
+            return Err(format!("texture {} has no level", self.name));
+        };
+        let (w, h) = (base.width, base.height);
+        if w == 0 || h == 0 || w.max(h) > MAX_TEXTURE_SIZE {
+            return Err(format!(
+                "texture {} is {w} x {h}: sides must be 1..={MAX_TEXTURE_SIZE}",
+                self.name
+            ));
+        }
+        let full = 32 - w.max(h).leading_zeros();
+        if self.levels.len() as u32 > full {
+            return Err(format!(
+                "texture {} has more levels than down to 1 x 1",
+                self.name
+            ));
+        }
+        for (k, l) in self.levels.iter().enumerate() {
+            let want = ((w >> k).max(1), (h >> k).max(1));
+            if (l.width, l.height) != want || l.texels.len() != l.width as usize * l.height as usize
+            {
+                return Err(format!(
+                    "texture {} level {k} is {} x {} with {} texels, not {} x {}",
+                    self.name,
+                    l.width,
+                    l.height,
+                    l.texels.len(),
+                    want.0,
+                    want.1
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Side lengths of level 0.
     pub fn size(&self) -> (u32, u32) {
         (self.levels[0].width, self.levels[0].height)
@@ -287,6 +326,24 @@ impl MaterialMaps {
     pub fn any(&self) -> bool {
         self.maps.iter().any(Option::is_some)
     }
+
+    /// Checks every map: finite scale, offset and strength, and a well-formed texture
+    /// ([`Texture::check`]).
+    pub fn check(&self) -> Result<(), String> {
+        for (kind, map) in MapKind::ALL.iter().zip(&self.maps) {
+            let Some(map) = map else { continue };
+            if !(map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite()) {
+                return Err(format!(
+                    "has a {} with a non-finite scale, offset or strength",
+                    kind.scene_key()
+                ));
+            }
+            map.texture
+                .check()
+                .map_err(|e| format!("has a {}: {e}", kind.scene_key()))?;
+        }
+        Ok(())
+    }
 }
 
 /// Textures read so far, by file, so that each file is decoded once and shared.
@@ -369,6 +426,21 @@ mod tests {
             .levels
             .iter()
             .all(|l| l.texels.iter().all(|&x| x == [10, 20, 30, 40])));
+    }
+
+    #[test]
+    fn malformed_textures_are_refused() {
+        let (good, _) = Texture::from_rgba("t", 5, 3, vec![[1; 4]; 15]).unwrap();
+        assert!(good.check().is_ok());
+        let mut bad = good.clone();
+        bad.levels[1].width = 3;
+        assert!(bad.check().unwrap_err().contains("level 1"));
+        let mut bad = good.clone();
+        bad.levels[0].texels.pop();
+        assert!(bad.check().is_err());
+        let mut bad = good;
+        bad.levels.clear();
+        assert!(bad.check().is_err());
     }
 
     #[test]
