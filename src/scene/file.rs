@@ -788,4 +788,63 @@ mod tests {
             assert!(e.contains(expected), "{cameras}: {e}");
         }
     }
+
+    #[test]
+    fn texture_maps_from_the_scene_file() {
+        let dir = TempDir::new("maps");
+        image::RgbImage::from_pixel(3, 2, image::Rgb([10, 20, 30]))
+            .save(dir.0.join("t.png"))
+            .unwrap();
+        dir.write(
+            "scene.json",
+            r#"{
+  "texture_filter": "nearest",
+  "materials": {
+    "a": { "diffuse_map": "t.png", "bump_map": { "file": "t.png", "scale": [2, 3], "offset": [0.5, 0], "clamp": true, "strength": 0.25 } },
+    "b": { "normal_map": "nowhere.png" }
+  },
+  "objects": [
+    { "mesh": { "plane": { "width": 1, "depth": 1 } }, "material": "a" },
+    { "mesh": { "icosphere": { "radius": 1 } }, "material": "a" },
+    { "mesh": { "cube": { "size": 1 } }, "material": "b" }
+  ]
+}"#,
+        );
+        let loaded = load_scene_views(&dir.0.join("scene.json")).unwrap();
+        let s = &loaded.scene;
+        assert_eq!(s.texture_filter, TextureFilter::Nearest);
+        let a = s.materials.iter().find(|m| m.name == "a").unwrap();
+        let kd = a.maps.get(MapKind::Diffuse).unwrap();
+        let bump = a.maps.get(MapKind::Bump).unwrap();
+        assert!(
+            std::sync::Arc::ptr_eq(&kd.texture, &bump.texture),
+            "one file, one texture"
+        );
+        assert_eq!((kd.scale, kd.clamp), (glam::Vec2::ONE, false));
+        assert_eq!(
+            (bump.scale, bump.offset, bump.clamp, bump.strength),
+            (
+                glam::Vec2::new(2.0, 3.0),
+                glam::Vec2::new(0.5, 0.0),
+                true,
+                0.25
+            )
+        );
+        let b = s.materials.iter().find(|m| m.name == "b").unwrap();
+        assert!(!b.maps.any());
+        let w = loaded.warnings.join("\n");
+        assert!(
+            w.contains("material `b`") && w.contains("nowhere.png"),
+            "{w}"
+        );
+        assert!(w.contains("object 1 has no texture coordinates"), "{w}");
+        // A filter that does not exist is an error naming the key.
+        let e = load(&[(
+            "scene.json",
+            r#"{ "texture_filter": "cubic", "objects": [] }"#,
+        )])
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("texture_filter"), "{e}");
+    }
 }

@@ -14,7 +14,7 @@ const SCENE_MTL: &str = "newmtl gold\nKa 0.2 0.15 0\nKd 0.8 0.6 0.1\nKs 1 0.9 0.
 
 /// Hand-written scenes that together use every mesh kind, light kind, normals option and
 /// material field of the format, next to the lecture scenes of the repository.
-pub const SCENES: [&str; 4] = [
+pub const SCENES: [&str; 5] = [
     // Everything at once.
     r#"// every field of the format
 {
@@ -72,7 +72,29 @@ pub const SCENES: [&str; 4] = [
   ],
   "objects": [ { "mesh": { "obj": "mesh.obj" }, "scale": 2 } ]
 }"#,
+    // Texture maps in both forms, a missing and an undecodable image, a mesh without texture
+    // coordinates under a textured material, and a filter.
+    r#"{
+  "texture_filter": "anisotropic",
+  "materials": {
+    "tex": { "diffuse_map": "tex.bmp", "normal_map": { "file": "tex.bmp", "scale": [2, 2], "offset": [0.5, 0], "clamp": true }, "bump_map": { "file": "missing.png", "strength": 2 }, "specular_map": "mesh.mtl" }
+  },
+  "objects": [
+    { "mesh": { "plane": { "width": 2, "depth": 2 } }, "material": "tex" },
+    { "mesh": { "icosphere": { "radius": 0.3, "subdivisions": 1 } }, "material": "tex", "translate": [1, 1, 1] },
+    { "mesh": { "obj": "mesh.obj" }, "material": "tex" }
+  ]
+}"#,
 ];
+
+/// A small odd-sized BMP for the scene corpus's texture maps (mutants corrupt it too).
+fn texture_bmp() -> Vec<u8> {
+    let img = image::RgbImage::from_fn(3, 5, |x, y| image::Rgb([x as u8 * 80, y as u8 * 50, 200]));
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Bmp)
+        .expect("encode the corpus texture");
+    bytes.into_inner()
+}
 
 /// The scene corpus: the repository's lecture scenes and the hand-written ones, each with the
 /// OBJ and MTL file the hand-written ones refer to.
@@ -91,6 +113,7 @@ pub fn corpus() -> Vec<Case> {
                 ("scene.json", scene.to_vec()),
                 ("mesh.obj", SCENE_OBJ.as_bytes().to_vec()),
                 ("mesh.mtl", SCENE_MTL.as_bytes().to_vec()),
+                ("tex.bmp", texture_bmp()),
             ],
         })
         .collect()
