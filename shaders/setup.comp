@@ -14,6 +14,7 @@
 #include "common.glsl"
 #include "raster.glsl"
 #include "lighting.glsl"
+#include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 // Signed distance to clip plane p, in the contract's order: near, far, left, right, top, bottom.
@@ -79,7 +80,11 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, i
         flags = RASTER_DISCARD;
     }
     uint slot = append_raster();
-    if (slot < frame.raster_capacity) raster[slot] = RasterTri(a.x, a.y, b.x, b.y, c.x, c.y, t, flags, bb);
+    // Two stores through the wide view (wide.glsl) instead of one per member.
+    if (slot < frame.raster_capacity) {
+        raster_wide[slot].coords_tri_flags = u64vec4(as_words(uvec4(ivec4(a, b))), as_words(uvec4(uvec2(ivec2(c)), t, flags)));
+        raster_wide[slot].bbox = as_words(uvec4(bb));
+    }
     return flags == 0u ? bb : culled;
 }
 
@@ -120,19 +125,16 @@ void write_interp(uint t, uint s, uvec3 slot, vec4 pa, vec3 ba, vec4 pb, vec3 bb
     vec4 ddy = ((fc - fa) * e1.x - (fb - fa) * e2.x) * inv_area;
     vec4 at_o = fa + ddx * (o.x - q0.x) + ddy * (o.y - q0.y);
     t -= push.triangle_base;
-    interp[t].origin = vec4(o, 0.0, 0.0);
-    interp[t].material = material;
-    interp[t].v0 = slot.x;
-    interp[t].v1 = slot.y;
-    interp[t].v2 = slot.z;
     uint edge_bits = HAS_WIRE && frame.wire_mode != WIRE_OFF ? edges[s] << INTERP_EDGE_SHIFT : 0u;
-    interp[t].flags = (back ? INTERP_BACK : 0u) | edge_bits;
-    interp[t].depth = vec4(ddx.x, ddy.x, at_o.x, 0.0);
-    interp[t].l0 = vec4(ddx.y, ddy.y, at_o.y, 0.0);
-    interp[t].l1 = vec4(ddx.z, ddy.z, at_o.z, 0.0);
-    interp[t].l2 = vec4(ddx.w, ddy.w, at_o.w, 0.0);
-    MaterialGpu m = materials[material];
-    if (HAS_FLAT && m.mode.x == SHADING_FLAT) {
+    uint flags = (back ? INTERP_BACK : 0u) | edge_bits;
+    // Four 32-byte stores through the wide view (wide.glsl) instead of ten, one per member:
+    // lavapipe pays per store instruction.  The flat colour is written below when used.
+    interp_wide[t].origin_depth = u64vec4(as_words(vec4(o, 0.0, 0.0)), as_words(vec4(ddx.x, ddy.x, at_o.x, 0.0)));
+    interp_wide[t].l0_l1 = u64vec4(as_words(vec4(ddx.y, ddy.y, at_o.y, 0.0)), as_words(vec4(ddx.z, ddy.z, at_o.z, 0.0)));
+    interp_wide[t].l2_flat.xy = as_words(vec4(ddx.w, ddy.w, at_o.w, 0.0));
+    interp_wide[t].tail = u64vec4(as_words(uvec4(material, flags, slot.x, slot.y)), as_words(uvec4(slot.z, 0u, 0u, 0u)));
+    if (HAS_FLAT && materials[material].mode.x == SHADING_FLAT) {
+        MaterialGpu m = materials[material];
         // One colour per triangle, evaluated here once instead of at every pixel: the equation
         // at the centroid with the face normal (counter-clockwise front; negated for back faces).
         vec3 p0 = world[slot.x].position.xyz, p1 = world[slot.y].position.xyz, p2 = world[slot.z].position.xyz;
@@ -147,9 +149,8 @@ void write_interp(uint t, uint s, uvec3 slot, vec4 pa, vec3 ba, vec4 pb, vec3 bb
 // whether it needed clipping.
 uint setup_triangle(uint t, uint s, out bool clipped) {
     clipped = false;
-    uint i0 = indices[3u * s];
-    uint i1 = indices[3u * s + 1u];
-    uint i2 = indices[3u * s + 2u];
+    uvec3 corners = tri_indices[s];  // one load (wide.glsl)
+    uint i0 = corners.x, i1 = corners.y, i2 = corners.z;
     // Stored vertex index -> the chunk slot where the vertex stage put this instance's copy.
     // Indices from push.vertex_split on lie beyond a seam, in the segment's second range.
     uvec3 i = uvec3(i0, i1, i2);
@@ -166,9 +167,18 @@ uint setup_triangle(uint t, uint s, out bool clipped) {
         (c0.y > c0.w && c1.y > c1.w && c2.y > c2.w) || (c0.y < -c0.w && c1.y < -c1.w && c2.y < -c2.w))) {
         return OUTCOME_FRUSTUM;
     }
-    uint object = push.object == OBJECT_OF_VERTEX ? vertices[i0].object : push.object;
-    bool cull_back = (objects[object].flags & OBJECT_CULL_BACK) != 0u;
-    uint material = objects[object].material;
+    // With one object in the scene, its material and flags are uniforms (OBJECTS_VARY off);
+    // else per-lane loads.
+    uint object_flags, material;
+    if (!OBJECTS_VARY) {
+        material = frame.object_info.x;
+        object_flags = frame.object_info.y;
+    } else {
+        uint object = push.object == OBJECT_OF_VERTEX ? vertices[i0].object : push.object;
+        object_flags = objects[object].flags;
+        material = objects[object].material;
+    }
+    bool cull_back = (object_flags & OBJECT_CULL_BACK) != 0u;
 
     uint outside_any = 0u;
     for (uint p = 0u; p < 6u; ++p) {

@@ -36,20 +36,24 @@ struct MaterialWide {
     u64vec4 ks_mode;
 };
 #ifdef ADDRESSES
-layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer InterpWideRef { InterpWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) buffer InterpWideRef { InterpWide v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) buffer WorldWideRef { u64vec4 v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer VerticesWideRef { u64vec4 v[]; };
-layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer RasterWideRef { RasterWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) buffer RasterWideRef { RasterWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
 #define interp_wide (InterpWideRef(frame.addr_interp).v)
 #define world_wide (WorldWideRef(frame.addr_world).v)
 #define vertices_wide (VerticesWideRef(frame.addr_vertices).v)
 #define raster_wide (RasterWideRef(frame.addr_raster).v)
+#define tri_indices (IndicesWideRef(frame.addr_indices).v)
 #else
-layout(scalar, set = 0, binding = BIND_INTERP) readonly buffer InterpWideBlock { InterpWide interp_wide[]; };
+layout(scalar, set = 0, binding = BIND_INTERP) buffer InterpWideBlock { InterpWide interp_wide[]; };
 layout(scalar, set = 0, binding = BIND_WORLD) buffer WorldWideBlock { u64vec4 world_wide[]; };
 // VertexIn (32 bytes): position | object, normal | pad.
 layout(scalar, set = 0, binding = BIND_VERTICES) readonly buffer VerticesWideBlock { u64vec4 vertices_wide[]; };
-layout(scalar, set = 0, binding = BIND_RASTER) readonly buffer RasterWideBlock { RasterWide raster_wide[]; };
+layout(scalar, set = 0, binding = BIND_RASTER) buffer RasterWideBlock { RasterWide raster_wide[]; };
+// Input triangles: three indices each.
+layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
 #endif
 layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
 layout(scalar, set = 0, binding = BIND_OBJECTS) readonly buffer ObjectsWideBlock { ObjectWide objects_wide[]; };
@@ -65,6 +69,9 @@ uvec4 as_uvec4(u64vec2 w) {
 }
 u64vec2 as_words(vec4 v) {
     uvec4 u = floatBitsToUint(v);
+    return u64vec2(packUint2x32(u.xy), packUint2x32(u.zw));
+}
+u64vec2 as_words(uvec4 u) {
     return u64vec2(packUint2x32(u.xy), packUint2x32(u.zw));
 }
 

@@ -348,6 +348,9 @@ macro_rules! with_abi {
                     object_normal1: vec4,
                     /// Column 2.
                     object_normal2: vec4,
+                    /// Its material and OBJECT_* flags (read by setup without
+                    /// SPEC_OBJECTS_VARY); z, w unused.
+                    object_info: uvec4,
                     /// Device addresses (bufferDeviceAddress) of the buffers whose size grows
                     /// with the scene, which the shaders reach through buffer references
                     /// rather than bindings, so that no maxStorageBufferRange (128 MiB on

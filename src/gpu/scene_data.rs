@@ -705,6 +705,9 @@ impl SceneData {
             object_normal0: objects.first().map_or([0.0; 4], |o| o.normal0),
             object_normal1: objects.first().map_or([0.0; 4], |o| o.normal1),
             object_normal2: objects.first().map_or([0.0; 4], |o| o.normal2),
+            object_info: objects
+                .first()
+                .map_or([0; 4], |o| [o.material, o.flags, 0, 0]),
             skips: mask([
                 (skips.backface, SKIP_BACKFACE),
                 (skips.triangle_frustum, SKIP_TRI_FRUSTUM),
