@@ -543,30 +543,18 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             SPEC_LIGHTS_SSBO,
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
-        (SPEC_MATERIALS_VARY, one_material(scene).is_none()),
         (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
     ];
     let kinds = super::textures::map_kinds_applied(scene);
     mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
 }
 
-/// The material index every object uses, if there are objects and they all use one.
-pub(super) fn one_material(scene: &Scene) -> Option<usize> {
-    let first = scene.objects.first()?.material;
-    // An object whose material's maps do not apply (no texture coordinates) draws with an
-    // untextured copy of it (SceneData::new): then the objects' materials differ.
-    if scene
-        .objects
-        .iter()
-        .any(|o| scene.materials[o.material].maps.any() && o.mesh.uvs.is_empty())
-    {
-        return None;
-    }
-    scene
-        .objects
-        .iter()
-        .all(|o| o.material == first)
-        .then_some(first)
+/// The material every object draws with (ObjectGpu.material, which names an untextured copy
+/// where a material's maps do not apply), if there are objects and they all draw with one:
+/// then shade reads it from the uniforms (SPEC_MATERIALS_VARY off).
+pub(super) fn one_material(objects: &[ObjectGpu]) -> Option<u32> {
+    let first = objects.first()?.material;
+    objects.iter().all(|o| o.material == first).then_some(first)
 }
 
 /// The union of the masks whose flag is set.
@@ -669,8 +657,9 @@ impl SceneData {
             .collect();
         let lights = scene.lights.iter().map(light_gpu).collect();
         let (tiles_x, tiles_y) = raster::tile_grid(width, height);
-        let only: MaterialGpu = one_material(scene)
-            .and_then(|k| materials.get(k).copied())
+        let one = one_material(&objects);
+        let only: MaterialGpu = one
+            .and_then(|k| materials.get(k as usize).copied())
             .unwrap_or_default();
         let frame = FrameUniforms {
             width,
@@ -730,7 +719,7 @@ impl SceneData {
             culled_triangles,
             culled_objects,
             spec: if skips.specialization {
-                spec_key(scene)
+                spec_key(scene) | mask([(one.is_none(), 1 << SPEC_MATERIALS_VARY)])
             } else {
                 GENERAL
             },
@@ -876,24 +865,24 @@ mod tests {
     #[test]
     fn one_material_and_one_object_are_read_from_the_uniforms() {
         let mut scene = Scene::new(Camera::default());
-        assert_eq!(
-            one_material(&scene),
-            None,
-            "no objects: the general variant"
-        );
+        let data = |scene: &Scene| {
+            let (geometry, ..) = Geometry::build(scene);
+            SceneData::new(scene, &geometry, Skips::DEFAULT, 64, 48)
+        };
+        assert_eq!(one_material(&[]), None, "no objects: the general variant");
         let red = scene.add_material(Material::plastic(Vec3::X));
         let blue = scene.add_material(Material::plastic(Vec3::Z));
         scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
         scene.add_object(procedural::cube(1.0), Mat4::IDENTITY, blue);
-        assert_eq!(one_material(&scene), Some(blue));
-        assert_eq!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
-        let (geometry, ..) = Geometry::build(&scene);
-        let d = SceneData::new(&scene, &geometry, Skips::DEFAULT, 64, 48);
+        let d = data(&scene);
+        assert_eq!(one_material(&d.objects), Some(blue as u32));
+        assert_eq!(d.spec & (1 << SPEC_MATERIALS_VARY), 0);
         assert_eq!(d.frame.material_kd, d.materials[blue].kd);
         assert_eq!(d.frame.material_mode, d.materials[blue].mode);
         scene.objects[0].material = red;
-        assert_eq!(one_material(&scene), None);
-        assert_ne!(spec_key(&scene) & (1 << SPEC_MATERIALS_VARY), 0);
+        let d = data(&scene);
+        assert_eq!(one_material(&d.objects), None);
+        assert_ne!(d.spec & (1 << SPEC_MATERIALS_VARY), 0);
         // One object: its matrices are uniforms too.
         assert_ne!(spec_key(&scene) & (1 << SPEC_OBJECTS_VARY), 0);
         scene.objects.truncate(1);

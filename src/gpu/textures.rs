@@ -6,7 +6,7 @@
 use super::GpuRenderer;
 use crate::abi::*;
 use crate::scene::texture::{MapKind, Texture};
-use crate::scene::{Material, Object, Scene, Shading};
+use crate::scene::{Material, Mesh, Object, Scene, Shading};
 use crate::Result;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
@@ -79,14 +79,14 @@ pub(super) fn texel_bytes(scene: &Scene) -> u64 {
         .max(16)
 }
 
-/// The texture data of a scene, ready to upload.
+/// The texture data of a scene: the small per-frame parts (levels, maps) and the key of the
+/// large ones (texels, texture coordinates), which are packed only when the key changes.
 pub(super) struct TextureData {
-    /// The textures packed, by identity: with `uvs`, the upload's cache key.
+    /// The textures packed, by identity: with `meshes`, the upload's cache key.
     textures: Vec<Arc<Texture>>,
-    /// Texture coordinates of every vertex, object by object (zero for meshes without);
-    /// empty when no map applies.
-    uvs: Vec<[f32; 2]>,
-    texels: Vec<u32>,
+    /// The distinct meshes in the order of the stored vertices, by identity, when some map
+    /// applies (their texture coordinates are uploaded); empty otherwise.
+    meshes: Vec<Arc<Mesh>>,
     levels: Vec<TexLevelGpu>,
     maps: Vec<MapGpu>,
 }
@@ -95,19 +95,19 @@ impl TextureData {
     /// Packs the textures and maps of `scene`.
     pub(super) fn new(scene: &Scene) -> TextureData {
         let textures = textures(scene);
-        let mut texels = Vec::new();
+        let mut offset = 0;
         let mut levels = Vec::new();
         let mut first_level = Vec::with_capacity(textures.len());
         for t in &textures {
             first_level.push(levels.len() as u32);
             for level in &t.levels {
                 levels.push(TexLevelGpu {
-                    offset: texels.len() as u32,
+                    offset,
                     width: level.width,
                     height: level.height,
                     pad: 0,
                 });
-                texels.extend(level.texels.iter().map(|&c| u32::from_le_bytes(c)));
+                offset += level.texels.len() as u32;
             }
         }
         let mut maps = Vec::with_capacity(scene.materials.len() * MAP_KINDS as usize);
@@ -135,7 +135,7 @@ impl TextureData {
                 });
             }
         }
-        let uvs = if scene_textured(scene) {
+        let meshes = if scene_textured(scene) {
             // In the order of the stored vertices: each distinct mesh once, in order of first
             // use (scene_data's Geometry::build).
             let mut seen = std::collections::HashSet::new();
@@ -143,32 +143,45 @@ impl TextureData {
                 .objects
                 .iter()
                 .filter(|o| seen.insert(Arc::as_ptr(&o.mesh)))
-                .flat_map(|o| {
-                    let n = o.mesh.positions.len();
-                    (0..n).map(|i| o.mesh.uvs.get(i).map_or([0.0; 2], |uv| uv.to_array()))
-                })
+                .map(|o| o.mesh.clone())
                 .collect()
         } else {
             Vec::new()
         };
         TextureData {
             textures,
-            uvs,
-            texels,
+            meshes,
             levels,
             maps,
         }
     }
 
-    /// Whether `self` holds the same textures and texture coordinates as `other`.
+    /// Every texture's pyramid, level by level, in the order of `levels`.
+    fn texels(&self) -> Vec<u32> {
+        self.textures
+            .iter()
+            .flat_map(|t| &t.levels)
+            .flat_map(|level| level.texels.iter().map(|&c| u32::from_le_bytes(c)))
+            .collect()
+    }
+
+    /// Texture coordinates of every stored vertex (zero for meshes without).
+    fn uvs(&self) -> Vec<[f32; 2]> {
+        self.meshes
+            .iter()
+            .flat_map(|m| {
+                (0..m.positions.len()).map(|i| m.uvs.get(i).map_or([0.0; 2], |uv| uv.to_array()))
+            })
+            .collect()
+    }
+
+    /// Whether `self` holds the same textures and meshes as `other`, by identity: O(objects),
+    /// like the geometry cache (the meshes and textures are shared, never changed in place).
     fn same_upload(&self, other: &TextureData) -> bool {
-        self.textures.len() == other.textures.len()
-            && self
-                .textures
-                .iter()
-                .zip(&other.textures)
-                .all(|(a, b)| Arc::ptr_eq(a, b))
-            && self.uvs == other.uvs
+        fn same<T>(a: &[Arc<T>], b: &[Arc<T>]) -> bool {
+            a.len() == b.len() && a.iter().zip(b).all(|(a, b)| Arc::ptr_eq(a, b))
+        }
+        same(&self.textures, &other.textures) && same(&self.meshes, &other.meshes)
     }
 }
 
@@ -214,27 +227,22 @@ impl GpuRenderer {
             return Ok(());
         }
         self.textures = None;
+        let (uvs, texels) = (data.uvs(), data.texels());
         self.ensure(
             BIND_UVS,
             "texture coordinates",
-            at_least_16(data.uvs.len() * 8),
+            at_least_16(uvs.len() * 8),
             up,
         )?;
-        self.ensure(
-            BIND_TEXELS,
-            "texels",
-            at_least_16(data.texels.len() * 4),
-            up,
-        )?;
-        if !data.uvs.is_empty() {
-            self.buf(BIND_UVS).write(&data.uvs)?;
+        self.ensure(BIND_TEXELS, "texels", at_least_16(texels.len() * 4), up)?;
+        if !uvs.is_empty() {
+            self.buf(BIND_UVS).write(&uvs)?;
         }
-        if !data.texels.is_empty() {
-            self.buf(BIND_TEXELS).write(&data.texels)?;
+        if !texels.is_empty() {
+            self.buf(BIND_TEXELS).write(&texels)?;
         }
         // The key only: the texels are on the device now.
         self.textures = Some(TextureData {
-            texels: Vec::new(),
             levels: Vec::new(),
             maps: Vec::new(),
             ..data
