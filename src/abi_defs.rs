@@ -135,8 +135,21 @@ macro_rules! with_abi {
                 SPEC_FILTER_ANISOTROPIC: u32 = 18;
                 /// Some textured material has a map in slot MAP_k: constant SPEC_MAP_FIRST + k.
                 SPEC_MAP_FIRST: u32 = 19;
-                /// Number of specialization constants (SPEC_MAP_FIRST + MAP_KINDS).
-                SPEC_COUNT: u32 = 25;
+                /// The frame has several samples per pixel (FrameUniforms.samples > 1): fill
+                /// tests every sample, shade resolves them.  Off, both take the one-sample path.
+                SPEC_MULTISAMPLE: u32 = 25;
+                /// Number of specialization constants.
+                SPEC_COUNT: u32 = 26;
+                /// Most samples per pixel (FrameUniforms.samples); the counts offered are the
+                /// powers of two up to it, at Vulkan's standard sample positions.
+                MAX_SAMPLES: u32 = 16;
+                /// Sample positions are multiples of 1 / SAMPLE_GRID of a pixel (Vulkan's
+                /// standard positions are on a 16 x 16 grid), exact in the 8 sub-pixel bits:
+                /// position k is k * (SUBPIXEL_ONE / SAMPLE_GRID) sub-pixel steps.
+                SAMPLE_GRID: u32 = 16;
+                /// FrameUniforms.sample_mode.x bit: shade at every sample (supersampling), not
+                /// once per pixel and visible triangle.
+                SAMPLE_SHADE_EACH: u32 = 1;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -315,8 +328,9 @@ macro_rules! with_abi {
                     skips: uint,
                     /// FILTER_* of the texture maps.
                     texture_filter: uint,
-                    /// Unused.
-                    pad2: uint,
+                    /// Samples per pixel, 1 to MAX_SAMPLES; the per-pixel depth buffer holds
+                    /// that many planes, sample s of pixel p at s * width * band_rows + p.
+                    samples: uint,
                     /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
                     /// where the guard band is |x_ndc| <= guard x.
                     ndc_scale: vec4,
@@ -328,6 +342,17 @@ macro_rules! with_abi {
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,
+                    /// Sample positions, one byte per sample (sample s in byte s % 4 of word
+                    /// s / 4): x in the low nibble, y in the high one, in 1 / SAMPLE_GRID px
+                    /// from the pixel's top-left corner.
+                    sample_positions: uvec4,
+                    /// The smallest and largest sample offsets in sub-pixel steps, (min x,
+                    /// min y, max x, max y): (128, 128, 128, 128) for one sample at the centre.
+                    /// Bounding boxes and tile tests use them.
+                    sample_box: ivec4,
+                    /// Flags of the resolve: bit 0, shade every sample (else once per
+                    /// pixel and visible triangle).
+                    sample_mode: uvec4,
                     /// The material every object uses, when they use one (MaterialGpu's
                     /// members; read by shade without SPEC_MATERIALS_VARY): k_a.
                     material_ka: vec4,

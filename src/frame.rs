@@ -207,15 +207,22 @@ impl Default for Outputs {
 }
 
 /// One rendered image with its visibility buffers.
+///
+/// The visibility buffers hold one entry per *sample*: [`Frame::samples`] per pixel, pixel by
+/// pixel in row-major order, so sample `s` of pixel (x, y) is at `(y * width + x) * samples +
+/// s`.  With one sample per pixel (the default) that is one entry per pixel; the comparisons
+/// below then count pixels, and with several they count samples.
 #[derive(Clone, Debug)]
 pub struct Frame {
-    /// The shaded image.
+    /// The shaded image (resolved: the mean of each pixel's samples).
     pub color: RgbaImage,
-    /// Depth z/w of the visible surface per pixel, row-major; `f32::INFINITY` where nothing
-    /// is drawn.  Empty when the render was not asked for it ([`Outputs`]).
-    pub depth: Vec<f32>,
-    /// Id of the visible triangle per pixel, row-major; [`crate::NO_TRIANGLE`] where none.
+    /// Samples per pixel of the visibility buffers.
+    pub samples: u32,
+    /// Depth z/w of the visible surface per sample; `f32::INFINITY` where nothing is drawn.
     /// Empty when the render was not asked for it ([`Outputs`]).
+    pub depth: Vec<f32>,
+    /// Id of the visible triangle per sample; [`crate::NO_TRIANGLE`] where none.  Empty when
+    /// the render was not asked for it ([`Outputs`]).
     pub triangle: Vec<u32>,
     /// Counts and timings.
     pub stats: FrameStats,
@@ -223,7 +230,8 @@ pub struct Frame {
 
 /// Pixel counts of one frame and comparisons of two frames of the same size.
 impl Frame {
-    /// Pixels that show a triangle (not [`crate::NO_TRIANGLE`]).
+    /// Samples (pixels, with one sample per pixel) that show a triangle (not
+    /// [`crate::NO_TRIANGLE`]).
     ///
     /// ```
     /// let frame = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
@@ -238,7 +246,7 @@ impl Frame {
             .count()
     }
 
-    /// Pixels whose visible triangle differs from `other`'s, a pixel covered in one frame and
+    /// Samples whose visible triangle differs from `other`'s, a sample covered in one frame and
     /// not in the other included.
     ///
     /// ```
@@ -256,7 +264,8 @@ impl Frame {
             .count()
     }
 
-    /// Pixels covered in one frame and not in the other.
+    /// Samples covered in one frame and not in the other: with several samples per pixel, a
+    /// comparison of the sample masks.
     ///
     /// ```
     /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
@@ -294,8 +303,8 @@ impl Frame {
             .count()
     }
 
-    /// Pixels whose colour or visible triangle differs from `other`'s; frames of different
-    /// sizes differ at every pixel of the larger.
+    /// Pixels whose colour or visible triangles (any sample's) differ from `other`'s; frames of
+    /// different sizes or sample counts differ at every pixel of the larger.
     ///
     /// ```
     /// let a = fiatlux::reference::render(&fiatlux::scene::Scene::default_scene(), 32, 24)?;
@@ -307,15 +316,18 @@ impl Frame {
     /// # Ok::<(), fiatlux::Error>(())
     /// ```
     pub fn differing_pixels(&self, other: &Frame) -> usize {
+        let n = self.samples.max(1) as usize;
         if self.color.dimensions() != other.color.dimensions()
             || self.triangle.len() != other.triangle.len()
+            || self.samples != other.samples
         {
-            return self.triangle.len().max(other.triangle.len()).max(1);
+            let pixels = |f: &Frame| f.triangle.len() / f.samples.max(1) as usize;
+            return pixels(self).max(pixels(other)).max(1);
         }
         self.color
             .pixels()
             .zip(other.color.pixels())
-            .zip(self.triangle.iter().zip(&other.triangle))
+            .zip(self.triangle.chunks(n).zip(other.triangle.chunks(n)))
             .filter(|((p, q), (s, t))| p != q || s != t)
             .count()
     }
@@ -334,6 +346,7 @@ impl Frame {
     /// ```
     pub fn identical(&self, other: &Frame) -> bool {
         self.color.dimensions() == other.color.dimensions()
+            && self.samples == other.samples
             && self.color.as_raw() == other.color.as_raw()
             && self.triangle == other.triangle
             && self.depth.len() == other.depth.len()

@@ -26,18 +26,30 @@
 //!    front-facing (counter-clockwise as the viewer sees it, the OBJ convention); `A > 0` is
 //!    back-facing and culled when the object's material is one-sided.  A triangle whose
 //!    bounding box holds no pixel centre of the viewport covers nothing and is culled too.
-//! 6. **Coverage.** Pixel (x, y) has its centre at `(256x + 128, 256y + 128)`.  It is covered
-//!    when the centre is strictly inside each edge, or exactly on an edge that is a *top* edge
-//!    (horizontal, with the third vertex below it) or a *left* edge (not horizontal, with the
-//!    triangle's interior to its right), as in Vulkan's rasterization rules.
-//! 7. **Visibility.** Of the triangles covering a pixel, the one with the smallest depth z/w at
-//!    the pixel centre wins; equal depths go to the smaller triangle id.  Triangle ids number
-//!    the scene's triangles object by object, in order.
+//! 6. **Coverage.** A frame has `n` samples per pixel ([`SAMPLE_COUNTS`]); sample `s` of pixel
+//!    (x, y) lies at `(256x + 16 px_s, 256y + 16 py_s)`, where `(px_s, py_s)` is Vulkan's
+//!    standard position in sixteenths of a pixel ([`sample_positions`]): with one sample, the
+//!    pixel centre `(256x + 128, 256y + 128)`.  A sample is covered when it is strictly inside
+//!    each edge, or exactly on an edge that is a *top* edge (horizontal, with the third vertex
+//!    below it) or a *left* edge (not horizontal, with the triangle's interior to its right), as
+//!    in Vulkan's rasterization rules.  The "no pixel centre" cull of step 5 reads "no sample
+//!    point": the box of pixels a triangle can touch is bounded by [`sample_box`].
+//! 7. **Visibility**, per sample.  Of the triangles covering a sample, the one with the smallest
+//!    depth z/w at the sample wins; equal depths go to the smaller triangle id.  Triangle ids
+//!    number the scene's triangles object by object, in order.
 //! 8. **Shading** (f32 on the GPU, f64 in the reference): perspective-correct interpolation of
 //!    the world position and of the world normal, then the Phong equation of
 //!    [`crate::reference`]'s docs.  Back faces of two-sided materials use the negated normal.
+//!    With several samples, each triangle visible in a pixel is shaded once: at the pixel
+//!    centre when it covers all the pixel's samples, else at the centroid of the samples it
+//!    covers (which lies inside the triangle, so no attribute is extrapolated beyond it).  With
+//!    per-sample shading every sample is shaded at its own position.  The pixel's colour is
+//!    the mean of its samples' colours (each clamped to [0, 1]; uncovered samples take the
+//!    background): a box filter.
 
-use crate::abi::{GUARD_BAND_PX, MAX_VIEWPORT, SUBPIXEL_HALF, TILE_SIZE};
+use crate::abi::{
+    GUARD_BAND_PX, MAX_SAMPLES, MAX_VIEWPORT, SAMPLE_GRID, SUBPIXEL_HALF, SUBPIXEL_ONE, TILE_SIZE,
+};
 use crate::scene::Scene;
 use crate::{Error, Result};
 use glam::Mat4;
@@ -66,6 +78,108 @@ pub fn ndc_scale(width: u32, height: u32) -> [f32; 4] {
         GUARD_BAND_PX / (h * 0.5),
     ]
 }
+
+/// The sample counts a frame may have: the powers of two up to [`MAX_SAMPLES`].
+pub const SAMPLE_COUNTS: [u32; 5] = [1, 2, 4, 8, 16];
+
+/// Vulkan's standard sample positions (the `standardSampleLocations` table of the
+/// specification), in 1/16 pixel from the pixel's top-left corner, x then y.
+const POSITIONS_1: [[u8; 2]; 1] = [[8, 8]];
+const POSITIONS_2: [[u8; 2]; 2] = [[12, 12], [4, 4]];
+const POSITIONS_4: [[u8; 2]; 4] = [[6, 2], [14, 6], [2, 10], [10, 14]];
+const POSITIONS_8: [[u8; 2]; 8] = [
+    [9, 5],
+    [7, 11],
+    [13, 9],
+    [5, 3],
+    [3, 13],
+    [1, 7],
+    [11, 15],
+    [15, 1],
+];
+const POSITIONS_16: [[u8; 2]; 16] = [
+    [9, 9],
+    [7, 5],
+    [5, 10],
+    [12, 7],
+    [3, 6],
+    [10, 13],
+    [13, 11],
+    [11, 3],
+    [6, 14],
+    [8, 1],
+    [4, 2],
+    [2, 12],
+    [0, 8],
+    [15, 4],
+    [14, 15],
+    [1, 0],
+];
+
+/// The sample positions of a frame of `samples` samples per pixel, in 1/[`SAMPLE_GRID`] pixel
+/// from the pixel's top-left corner; `None` for a count not in [`SAMPLE_COUNTS`].
+///
+/// ```
+/// let four = fiatlux::raster::sample_positions(4).unwrap();
+/// assert_eq!(four[0], [6, 2]); // (0.375, 0.125) px
+/// assert_eq!(fiatlux::raster::sample_positions(1).unwrap(), &[[8, 8]]); // the centre
+/// assert!(fiatlux::raster::sample_positions(3).is_none());
+/// ```
+pub fn sample_positions(samples: u32) -> Option<&'static [[u8; 2]]> {
+    Some(match samples {
+        1 => &POSITIONS_1,
+        2 => &POSITIONS_2,
+        4 => &POSITIONS_4,
+        8 => &POSITIONS_8,
+        16 => &POSITIONS_16,
+        _ => return None,
+    })
+}
+
+/// Sub-pixel steps per 1/[`SAMPLE_GRID`] pixel.
+pub const SAMPLE_STEP: i32 = SUBPIXEL_ONE / SAMPLE_GRID as i32;
+
+/// Refuses a sample count that is not offered, naming those that are.
+pub fn check_samples(samples: u32) -> Result<()> {
+    if sample_positions(samples).is_some() {
+        return Ok(());
+    }
+    let offered: Vec<String> = SAMPLE_COUNTS.iter().map(|n| n.to_string()).collect();
+    Err(Error::InvalidScene(format!(
+        "{samples} samples per pixel is not offered: use one of {}",
+        offered.join(", ")
+    )))
+}
+
+/// The smallest and largest sample offsets within a pixel, in sub-pixel steps:
+/// `(min x, min y, max x, max y)`.  A triangle can cover a sample of pixel x only when
+/// `256x + min x <= its largest X` and `256x + max x >= its smallest X` (and so for y).
+pub fn sample_box(samples: u32) -> [i32; 4] {
+    let p = sample_positions(samples).unwrap_or(&POSITIONS_1);
+    let axis = |k: usize| {
+        let lo = p.iter().map(|q| q[k]).min().unwrap_or(8) as i32;
+        let hi = p.iter().map(|q| q[k]).max().unwrap_or(8) as i32;
+        (lo * SAMPLE_STEP, hi * SAMPLE_STEP)
+    };
+    let ((x0, x1), (y0, y1)) = (axis(0), axis(1));
+    [x0, y0, x1, y1]
+}
+
+/// The positions of `samples` packed for the shaders (FrameUniforms.sample_positions).
+#[allow(dead_code)]
+pub(crate) fn packed_sample_positions(samples: u32) -> [u32; 4] {
+    let mut words = [0u32; 4];
+    for (s, p) in sample_positions(samples)
+        .unwrap_or(&POSITIONS_1)
+        .iter()
+        .enumerate()
+    {
+        words[s / 4] |= (p[0] as u32 | (p[1] as u32) << 4) << (8 * (s % 4));
+    }
+    words
+}
+
+const _: () = assert!(POSITIONS_16.len() == MAX_SAMPLES as usize);
 
 /// Number of tiles (columns, rows) covering the viewport.
 pub(crate) fn tile_grid(width: u32, height: u32) -> (u32, u32) {

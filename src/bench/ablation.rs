@@ -497,6 +497,7 @@ mod tests {
         let frame = |id: u32, red: u8| {
             let mut f = Frame {
                 color: image::RgbaImage::new(2, 1),
+                samples: 1,
                 depth: vec![f32::INFINITY; 2],
                 triangle: vec![NO_TRIANGLE, id],
                 stats: Default::default(),

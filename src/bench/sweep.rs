@@ -180,6 +180,7 @@ mod tests {
         let truth = vec![None, Some([10, 20, 30]), Some([0, 0, 0]), None];
         let mut frame = Frame {
             color: image::RgbaImage::new(w, h),
+            samples: 1,
             depth: vec![f32::INFINITY; 4],
             triangle: vec![NO_TRIANGLE, 0, NO_TRIANGLE, 1],
             stats: Default::default(),

@@ -236,6 +236,7 @@ impl GpuRenderer {
     ) -> Result<Frame> {
         let mut frame = Frame {
             color: image::RgbaImage::new(0, 0),
+            samples: 1,
             depth: Vec::new(),
             triangle: Vec::new(),
             stats: FrameStats::default(),
@@ -268,6 +269,11 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        if scene.antialias.samples > 1 {
+            return Err(Error::InvalidScene(
+                "the compute path renders one sample per pixel".into(),
+            ));
+        }
         let band = self.band_height(width, height);
         let limits = self.plan_memory(scene, width, band)?;
         self.sync_geometry(scene)?;

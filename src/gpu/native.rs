@@ -411,6 +411,11 @@ impl NativeRenderer {
         let ids = outputs != Outputs::COLOR;
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        if scene.antialias.samples > 1 {
+            return Err(Error::InvalidScene(
+                "the native baseline renders one sample per pixel".into(),
+            ));
+        }
         if scene.wireframe.is_some() {
             return Err(Error::InvalidScene(
                 "the native baseline draws no wireframe; render this scene with the compute path"
@@ -771,6 +776,7 @@ impl NativeRenderer {
         })?;
         Ok(Frame {
             color,
+            samples: 1,
             depth,
             triangle: ids,
             stats: FrameStats {

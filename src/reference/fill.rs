@@ -15,24 +15,70 @@ use glam::{DMat4, DVec3, DVec4};
 const ONE: i64 = SUBPIXEL_ONE as i64;
 const HALF: i64 = SUBPIXEL_HALF as i64;
 
-/// Centre of pixel `i` in sub-pixel units: `ONE i + HALF` (256 i + 128 with 8 bits).
-fn centre(i: u32) -> i64 {
-    ONE * i as i64 + HALF
+/// The sample points of a pixel (contract step 6): sub-pixel offsets from its top-left
+/// corner, and their bounds ([`crate::raster::sample_box`]).
+#[derive(Clone, Debug)]
+pub(super) struct Pattern {
+    /// Offsets (x, y) of the samples, in sub-pixel steps.
+    pub offsets: Vec<[i64; 2]>,
+    /// (min x, min y, max x, max y) of the offsets.
+    pub bounds: [i64; 4],
 }
 
-/// The pixels whose centres lie inside the integer bounding box of `t`, clamped to the
-/// viewport, as inclusive ranges `(x0, x1, y0, y1)`; `None` when there are none.
-pub(super) fn pixel_box(t: &FanTri, width: u32, height: u32) -> Option<(u32, u32, u32, u32)> {
+impl Pattern {
+    /// The standard pattern of `samples` samples (one of [`crate::raster::SAMPLE_COUNTS`]; the
+    /// scene was validated).
+    pub(super) fn new(samples: u32) -> Self {
+        let step = crate::raster::SAMPLE_STEP as i64;
+        let positions = crate::raster::sample_positions(samples).unwrap_or(&[[8, 8]]);
+        Pattern {
+            offsets: positions
+                .iter()
+                .map(|p| [p[0] as i64 * step, p[1] as i64 * step])
+                .collect(),
+            bounds: crate::raster::sample_box(samples).map(|b| b as i64),
+        }
+    }
+
+    /// Samples per pixel.
+    pub(super) fn len(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Sample `s` of pixel (x, y) in sub-pixel units.
+    pub(super) fn point(&self, s: usize, x: u32, y: u32) -> [i64; 2] {
+        let o = self.offsets[s];
+        [ONE * x as i64 + o[0], ONE * y as i64 + o[1]]
+    }
+
+    /// Sample `s` of pixel (x, y) in pixels from the image's top-left corner (exact: the
+    /// offsets are multiples of 1/16).
+    pub(super) fn image_point(&self, s: usize, x: u32, y: u32) -> (f64, f64) {
+        let p = self.point(s, x, y);
+        (p[0] as f64 / ONE as f64, p[1] as f64 / ONE as f64)
+    }
+}
+
+/// The pixels that can hold a sample of `pattern` inside the integer bounding box of `t`,
+/// clamped to the viewport, as inclusive ranges `(x0, x1, y0, y1)`; `None` when there are
+/// none.  With one sample: the pixels whose centres lie inside the box.
+pub(super) fn pixel_box(
+    t: &FanTri,
+    width: u32,
+    height: u32,
+    pattern: &Pattern,
+) -> Option<(u32, u32, u32, u32)> {
     let xs = t.v.map(|p| p[0] as i64);
     let ys = t.v.map(|p| p[1] as i64);
-    let range = |lo: i64, hi: i64, size: u32| {
-        // Smallest i with ONE i + HALF >= lo, largest with ONE i + HALF <= hi.
-        let first = (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
-        let last = (hi - HALF).div_euclid(ONE).min(size as i64 - 1);
+    let b = pattern.bounds;
+    let range = |lo: i64, hi: i64, size: u32, omin: i64, omax: i64| {
+        // Smallest i with ONE i + omax >= lo, largest with ONE i + omin <= hi.
+        let first = (lo - omax + ONE - 1).div_euclid(ONE).max(0);
+        let last = (hi - omin).div_euclid(ONE).min(size as i64 - 1);
         (first <= last).then_some((first as u32, last as u32))
     };
-    let (x0, x1) = range(*xs.iter().min()?, *xs.iter().max()?, width)?;
-    let (y0, y1) = range(*ys.iter().min()?, *ys.iter().max()?, height)?;
+    let (x0, x1) = range(*xs.iter().min()?, *xs.iter().max()?, width, b[0], b[2])?;
+    let (y0, y1) = range(*ys.iter().min()?, *ys.iter().max()?, height, b[1], b[3])?;
     Some((x0, x1, y0, y1))
 }
 
@@ -69,8 +115,12 @@ fn edge_covers(a: [i64; 2], b: [i64; 2], c: [i64; 2], p: [i64; 2]) -> bool {
 
 /// Contract step 6: whether `t` covers the centre of pixel (x, y).
 pub(super) fn covers(t: &FanTri, x: u32, y: u32) -> bool {
+    covers_point(t, [ONE * x as i64 + HALF, ONE * y as i64 + HALF])
+}
+
+/// Contract step 6: whether `t` covers the point `p` (sub-pixel units).
+pub(super) fn covers_point(t: &FanTri, p: [i64; 2]) -> bool {
     let v = t.v.map(|p| [p[0] as i64, p[1] as i64]);
-    let p = [centre(x), centre(y)];
     edge_covers(v[0], v[1], v[2], p)
         && edge_covers(v[1], v[2], v[0], p)
         && edge_covers(v[2], v[0], v[1], p)
@@ -164,7 +214,8 @@ impl Rays {
     }
 }
 
-/// The visible surface of every pixel, row-major.
+/// The visible surface of every sample: pixel by pixel, row-major, the pattern's samples of
+/// each pixel in order.
 #[derive(Debug, PartialEq)]
 pub(super) struct Visibility {
     /// Depth of the visible surface; `f64::INFINITY` where nothing is drawn.
@@ -186,16 +237,22 @@ pub(super) fn band_rows(rows: u32, threads: usize) -> usize {
     (rows as usize).div_ceil(threads.max(1)).max(1)
 }
 
+/// What every fill of one frame shares: the camera rays, the size and the sample pattern.
+pub(super) struct Target<'a> {
+    pub rays: &'a Rays,
+    pub width: u32,
+    pub height: u32,
+    pub pattern: &'a Pattern,
+}
+
 /// Runs coverage and visibility for all fan triangles.  `world(t)` gives the world-space
 /// vertices of input triangle `t`.
 pub(super) fn run(
     fans: &[FanTri],
     world: &(impl Fn(u32) -> [DVec3; 3] + Sync),
-    rays: &Rays,
-    width: u32,
-    height: u32,
+    target: &Target<'_>,
 ) -> Visibility {
-    run_banded(fans, world, rays, width, height, threads(height))
+    run_banded(fans, world, target, threads(target.height))
 }
 
 /// [`run`] with the image split into `threads` horizontal bands, one thread each.
@@ -207,19 +264,18 @@ pub(super) fn run(
 pub(super) fn run_banded(
     fans: &[FanTri],
     world: &(impl Fn(u32) -> [DVec3; 3] + Sync),
-    rays: &Rays,
-    width: u32,
-    height: u32,
+    target: &Target<'_>,
     threads: usize,
 ) -> Visibility {
-    let n = width as usize * height as usize;
+    let (width, height) = (target.width, target.height);
+    let n = width as usize * height as usize * target.pattern.len();
     let mut vis = Visibility {
         depth: vec![f64::INFINITY; n],
         tri: vec![crate::abi::NO_TRIANGLE; n],
         back: vec![false; n],
     };
     let rows = band_rows(height, threads);
-    let chunk = rows * width as usize;
+    let chunk = rows * width as usize * target.pattern.len();
     std::thread::scope(|scope| {
         let bands = vis
             .depth
@@ -230,22 +286,21 @@ pub(super) fn run_banded(
             let first_row = (b * rows) as u32;
             scope.spawn(move || {
                 let band = Band {
-                    width,
                     first_row,
                     depth,
                     tri,
                     back,
                 };
-                fill_band(fans, world, rays, height, band);
+                fill_band(fans, world, target, band);
             });
         }
     });
     vis
 }
 
-/// The rows `first_row..first_row + depth.len() / width` of the visibility buffers.
+/// The rows `first_row..first_row + depth.len() / (width * samples)` of the visibility
+/// buffers.
 struct Band<'a> {
-    width: u32,
     first_row: u32,
     depth: &'a mut [f64],
     tri: &'a mut [u32],
@@ -256,14 +311,14 @@ struct Band<'a> {
 fn fill_band(
     fans: &[FanTri],
     world: &impl Fn(u32) -> [DVec3; 3],
-    rays: &Rays,
-    height: u32,
+    target: &Target<'_>,
     band: Band<'_>,
 ) {
-    let width = band.width;
-    let band_end = band.first_row + (band.depth.len() / width as usize) as u32;
+    let (width, pattern) = (target.width, target.pattern);
+    let n = pattern.len();
+    let band_end = band.first_row + (band.depth.len() / (width as usize * n)) as u32;
     for fan in fans {
-        let Some((x0, x1, y0, y1)) = pixel_box(fan, width, height) else {
+        let Some((x0, x1, y0, y1)) = pixel_box(fan, width, target.height, pattern) else {
             continue;
         };
         let (y0, y1) = (y0.max(band.first_row), y1.min(band_end - 1));
@@ -273,22 +328,25 @@ fn fill_band(
         let p = world(fan.tri);
         for y in y0..=y1 {
             for x in x0..=x1 {
-                if !covers(fan, x, y) {
-                    continue;
-                }
-                // A pixel whose ray misses the plane has no depth to compare; it can only
-                // happen for a triangle seen exactly edge-on, which snapping almost surely
-                // culls already.  Such a pixel is left to the other triangles.
-                let Some(hit) = rays.cast(&p, x, y) else {
-                    continue;
-                };
-                let i = (y - band.first_row) as usize * width as usize + x as usize;
-                let (d, id) = (band.depth[i], band.tri[i]);
-                // Smallest depth wins; exactly equal depths go to the smaller id.
-                if hit.depth < d || (hit.depth == d && fan.tri < id) {
-                    band.depth[i] = hit.depth;
-                    band.tri[i] = fan.tri;
-                    band.back[i] = fan.back;
+                for s in 0..n {
+                    if !covers_point(fan, pattern.point(s, x, y)) {
+                        continue;
+                    }
+                    // A sample whose ray misses the plane has no depth to compare; it can only
+                    // happen for a triangle seen exactly edge-on, which snapping almost surely
+                    // culls already.  Such a sample is left to the other triangles.
+                    let (sx, sy) = pattern.image_point(s, x, y);
+                    let Some(hit) = target.rays.cast_at(&p, sx, sy) else {
+                        continue;
+                    };
+                    let i = ((y - band.first_row) as usize * width as usize + x as usize) * n + s;
+                    let (d, id) = (band.depth[i], band.tri[i]);
+                    // Smallest depth wins; exactly equal depths go to the smaller id.
+                    if hit.depth < d || (hit.depth == d && fan.tri < id) {
+                        band.depth[i] = hit.depth;
+                        band.tri[i] = fan.tri;
+                        band.back[i] = fan.back;
+                    }
                 }
             }
         }
@@ -312,7 +370,7 @@ mod tests {
     fn hits(tris: &[FanTri], w: u32, h: u32) -> Vec<u32> {
         let mut count = vec![0; (w * h) as usize];
         for t in tris {
-            if let Some((x0, x1, y0, y1)) = pixel_box(t, w, h) {
+            if let Some((x0, x1, y0, y1)) = pixel_box(t, w, h, &Pattern::new(1)) {
                 for y in y0..=y1 {
                     for x in x0..=x1 {
                         if covers(t, x, y) {
@@ -438,10 +496,11 @@ mod tests {
     #[test]
     fn pixel_box_clamps_and_rounds_towards_centres() {
         let t = tri([[0.5, 0.5], [2.49, 0.5], [0.5, 3.6]]);
-        assert_eq!(pixel_box(&t, 10, 10), Some((0, 1, 0, 3)));
+        let one = Pattern::new(1);
+        assert_eq!(pixel_box(&t, 10, 10, &one), Some((0, 1, 0, 3)));
         let big = tri([[-100.0, -100.0], [100.0, -100.0], [0.0, 100.0]]);
-        assert_eq!(pixel_box(&big, 10, 8), Some((0, 9, 0, 7)));
+        assert_eq!(pixel_box(&big, 10, 8, &one), Some((0, 9, 0, 7)));
         let off = tri([[20.0, 0.0], [30.0, 0.0], [25.0, 5.0]]);
-        assert_eq!(pixel_box(&off, 10, 10), None);
+        assert_eq!(pixel_box(&off, 10, 10, &one), None);
     }
 }

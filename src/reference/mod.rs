@@ -95,6 +95,11 @@ pub struct Reference {
     /// Per vertex: its texture coordinates, `None` where its mesh has none.
     uvs: Vec<Option<DVec2>>,
     filter: crate::scene::TextureFilter,
+    /// The sample points of a pixel and whether each is shaded on its own.
+    pattern: fill::Pattern,
+    per_sample: bool,
+    /// The background's rgb, which uncovered samples contribute to a resolved pixel.
+    background_rgb: [f64; 3],
 }
 
 impl Reference {
@@ -125,6 +130,9 @@ impl Reference {
                 })
                 .collect(),
             filter: scene.texture_filter,
+            pattern: fill::Pattern::new(scene.antialias.samples),
+            per_sample: scene.antialias.per_sample,
+            background_rgb: scene.background.truncate().as_dvec3().to_array(),
         })
     }
 
@@ -134,13 +142,12 @@ impl Reference {
         Some([self.uvs[v[0]]?, self.uvs[v[1]]?, self.uvs[v[2]]?])
     }
 
-    /// The lit colour of input triangle `t` at pixel (x, y) with its texture maps, if it has
-    /// maps that apply.
+    /// The lit colour of input triangle `t` at the image point (sx, sy) with its texture maps,
+    /// if it has maps that apply.
     fn shade_textured(
         &self,
         t: u32,
-        x: u32,
-        y: u32,
+        (sx, sy): (f64, f64),
         bary: [f64; 3],
         back: bool,
     ) -> Option<[f64; 3]> {
@@ -151,7 +158,7 @@ impl Reference {
         let side = if back { -1.0 } else { 1.0 };
         let mut n = shade::interpolated_normal(&p, &self.normals(t), bary) * side;
         let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
-        let tc = texture::TexCoords::at(&self.rays, &p, &uv, bary, x, y);
+        let tc = texture::TexCoords::at(&self.rays, &p, &uv, bary, sx, sy);
         let mut surface = self.surfaces[material];
         texture::apply(maps, self.filter, &tc, &p, &uv, &mut surface, &mut n);
         Some(shade::illuminate(&self.lighting, &surface, pos, n))
@@ -174,11 +181,17 @@ impl Reference {
     /// The colour of input triangle `t` at pixel (x, y) seen from the `back` side: shaded
     /// (or the background, for a wireframe alone), with the wireframe blended in.
     fn shade_pixel(&self, t: u32, x: u32, y: u32, back: bool) -> Option<[f64; 3]> {
+        self.shade_point(t, (x as f64 + 0.5, y as f64 + 0.5), back)
+    }
+
+    /// [`Reference::shade_pixel`] at the image point (sx, sy) (a pixel centre is at
+    /// (x + 0.5, y + 0.5)), each channel clamped to [0, 1].
+    fn shade_point(&self, t: u32, (sx, sy): (f64, f64), back: bool) -> Option<[f64; 3]> {
         let p = self.world(t);
-        let hit = self.rays.cast(&p, x, y)?;
+        let hit = self.rays.cast_at(&p, sx, sy)?;
         let surface = &self.surfaces[self.setup.tris[t as usize].material];
         let lit = || {
-            if let Some(c) = self.shade_textured(t, x, y, hit.bary, back) {
+            if let Some(c) = self.shade_textured(t, (sx, sy), hit.bary, back) {
                 return c;
             }
             shade::shade(
@@ -195,13 +208,20 @@ impl Reference {
         };
         let base = if wire.alone { wire.background } else { lit() };
         let clip = self.setup.tris[t as usize].v.map(|i| self.vertices.clip[i]);
-        Some(wire.blend(base, wire.distance(t, clip, x, y)))
+        Some(wire.blend(base, wire.distance(t, clip, sx, sy)))
     }
 
     /// Renders the prepared scene: fill (coverage, depth, visibility), then shade.
     pub fn render(&self) -> Frame {
         let (w, h) = (self.width, self.height);
-        let vis = fill::run(&self.setup.fans, &|t| self.world(t), &self.rays, w, h);
+        let n = self.pattern.len();
+        let target = fill::Target {
+            rays: &self.rays,
+            width: w,
+            height: h,
+            pattern: &self.pattern,
+        };
+        let vis = fill::run(&self.setup.fans, &|t| self.world(t), &target);
         // The f64 buffer is the largest one; convert it first so it can be freed before the
         // colour image is allocated (at 16384 x 16384 every buffer is gigabytes).
         let depth: Vec<f32> = vis.depth.iter().map(|&d| d as f32).collect();
@@ -210,28 +230,34 @@ impl Reference {
         // Shading is independent per pixel: bands of rows go to separate threads.
         let rows = fill::band_rows(h, fill::threads(h));
         let (tri, back) = (&vis.tri, &vis.back);
-        std::thread::scope(|scope| {
-            for (band, out) in color.chunks_mut(rows * w as usize * 4).enumerate() {
-                scope.spawn(move || {
-                    for (j, px) in out.chunks_exact_mut(4).enumerate() {
-                        let i = band * rows * w as usize + j;
-                        let t = tri[i];
-                        if t == NO_TRIANGLE {
-                            continue;
+        let shaded: u64 = std::thread::scope(|scope| {
+            let bands: Vec<_> = color
+                .chunks_mut(rows * w as usize * 4)
+                .enumerate()
+                .map(|(band, out)| {
+                    scope.spawn(move || {
+                        let mut shaded = 0;
+                        for (j, px) in out.chunks_exact_mut(4).enumerate() {
+                            let i = band * rows * w as usize + j;
+                            let ids = &tri[i * n..(i + 1) * n];
+                            if ids.iter().all(|&t| t == NO_TRIANGLE) {
+                                continue;
+                            }
+                            let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
+                            let (rgb, points) = self.resolve(x, y, ids, &back[i * n..(i + 1) * n]);
+                            shaded += points;
+                            let [r, g, b] = rgb.map(to_unorm8);
+                            px.copy_from_slice(&[r, g, b, 255]);
                         }
-                        let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
-                        // fill::run cast this very ray successfully, so the hit exists; the
-                        // fallback to black only keeps the function total.
-                        let rgb = self.shade_pixel(t, x, y, back[i]).unwrap_or([0.0; 3]);
-                        let [r, g, b] = rgb.map(to_unorm8);
-                        px.copy_from_slice(&[r, g, b, 255]);
-                    }
-                });
-            }
+                        shaded
+                    })
+                })
+                .collect();
+            bands.into_iter().map(|b| b.join().unwrap_or(0)).sum()
         });
-        let covered = vis.tri.iter().filter(|&&t| t != NO_TRIANGLE).count() as u64;
         Frame {
             color,
+            samples: n as u32,
             depth,
             triangle: vis.tri,
             stats: FrameStats {
@@ -241,10 +267,68 @@ impl Reference {
                 culled_frustum: self.setup.counts.frustum,
                 culled_degenerate: self.setup.counts.degenerate,
                 clipped: self.setup.counts.clipped,
-                pixels_shaded: covered,
+                pixels_shaded: shaded,
                 ..Default::default()
             },
         }
+    }
+
+    /// The colour of pixel (x, y) whose samples show triangles `ids` (seen from the sides
+    /// `back`), and the number of points shaded for it (contract step 8): each triangle once,
+    /// at the pixel centre when it covers every sample, else at the centroid of the samples
+    /// it covers; with per-sample shading, each covered sample at its own position.  The mean
+    /// of the samples' colours, uncovered samples taking the background.
+    fn resolve(&self, x: u32, y: u32, ids: &[u32], back: &[bool]) -> ([f64; 3], u64) {
+        let n = ids.len();
+        let centre = (x as f64 + 0.5, y as f64 + 0.5);
+        // fill::run cast the rays of these samples successfully, so the hits exist; the
+        // fallback to black only keeps the function total.
+        let shade =
+            |t: u32, at: (f64, f64), back: bool| self.shade_point(t, at, back).unwrap_or([0.0; 3]);
+        if n == 1 {
+            return (shade(ids[0], centre, back[0]), 1);
+        }
+        let mut sum = [0.0f64; 3];
+        let mut add = |c: [f64; 3], weight: f64| {
+            for k in 0..3 {
+                sum[k] += c[k] * weight;
+            }
+        };
+        let mut points = 0;
+        let mut done = vec![false; n];
+        for s in 0..n {
+            if done[s] {
+                continue;
+            }
+            let t = ids[s];
+            if t == NO_TRIANGLE {
+                add(self.background_rgb, 1.0);
+                continue;
+            }
+            if self.per_sample {
+                add(shade(t, self.pattern.image_point(s, x, y), back[s]), 1.0);
+                points += 1;
+                continue;
+            }
+            let mut count = 0;
+            let mut at = (0.0, 0.0);
+            for k in s..n {
+                if ids[k] == t {
+                    done[k] = true;
+                    count += 1;
+                    let p = self.pattern.image_point(k, x, y);
+                    at = (at.0 + p.0, at.1 + p.1);
+                }
+            }
+            let at = if count == n {
+                centre
+            } else {
+                (at.0 / count as f64, at.1 / count as f64)
+            };
+            add(shade(t, at, back[s]), count as f64);
+            points += 1;
+        }
+        (sum.map(|c| c / n as f64), points)
     }
 
     /// f64 depth z/w of the plane of input triangle `triangle` at the centre of pixel (x, y),
@@ -281,7 +365,8 @@ impl Reference {
             if t == NO_TRIANGLE || t as usize >= self.setup.tris.len() {
                 continue;
             }
-            let (x, y) = (i as u32 % self.width, i as u32 / self.width);
+            let pixel = i as u32 / frame.samples.max(1);
+            let (x, y) = (pixel % self.width, pixel / self.width);
             let material = self.setup.tris[t as usize].material;
             let (Some(maps), Some(uv)) = (&self.maps[material], self.tri_uvs(t)) else {
                 continue;
@@ -290,7 +375,14 @@ impl Reference {
             let Some(hit) = self.rays.cast(&p, x, y) else {
                 continue;
             };
-            let tc = texture::TexCoords::at(&self.rays, &p, &uv, hit.bary, x, y);
+            let tc = texture::TexCoords::at(
+                &self.rays,
+                &p,
+                &uv,
+                hit.bary,
+                x as f64 + 0.5,
+                y as f64 + 0.5,
+            );
             let near_boundary = MapKind::ALL.iter().any(|&k| {
                 maps.lod(k, self.filter, &tc).is_some_and(|(lod, top)| {
                     lod > -1e-3 && lod < top + 1e-3 && (lod - lod.round()).abs() < 1e-3
@@ -698,13 +790,19 @@ mod tests {
         ];
         let r = Reference::new(&scene(&[t, u, t], true), 37, 23).unwrap();
         let world = |t| r.world(t);
-        let one = fill::run_banded(&r.setup.fans, &world, &r.rays, 37, 23, 1);
-        assert!(one.tri.contains(&0) && one.tri.contains(&1) && !one.tri.contains(&2));
-        for n in [2, 3, 7, 23, 40] {
-            assert_eq!(
-                one,
-                fill::run_banded(&r.setup.fans, &world, &r.rays, 37, 23, n)
-            );
+        for samples in [1, 4] {
+            let pattern = fill::Pattern::new(samples);
+            let target = fill::Target {
+                rays: &r.rays,
+                width: 37,
+                height: 23,
+                pattern: &pattern,
+            };
+            let one = fill::run_banded(&r.setup.fans, &world, &target, 1);
+            assert!(one.tri.contains(&0) && one.tri.contains(&1) && !one.tri.contains(&2));
+            for n in [2, 3, 7, 23, 40] {
+                assert_eq!(one, fill::run_banded(&r.setup.fans, &world, &target, n));
+            }
         }
     }
 

@@ -7,7 +7,7 @@
 
 use super::vertex::Vertices;
 use crate::abi::SUBPIXEL_ONE;
-use crate::raster::ndc_scale;
+use crate::raster::{ndc_scale, sample_box};
 use crate::scene::Scene;
 
 /// One input triangle of the scene, the unit that triangle ids number.
@@ -149,6 +149,7 @@ pub(super) fn setup_triangle(
     two_sided: bool,
     width: u32,
     height: u32,
+    sample_box: [i32; 4],
     out: &mut Vec<FanTri>,
 ) -> (Outcome, bool) {
     // Step 1's rule: any non-finite clip coordinate drops the triangle.
@@ -188,7 +189,7 @@ pub(super) fn setup_triangle(
             outcome = Outcome::Backface;
             continue;
         }
-        if area == 0 || !holds_pixel_centre(&v, width, height) {
+        if area == 0 || !holds_sample(&v, width, height, sample_box) {
             continue;
         }
         out.push(FanTri {
@@ -201,16 +202,19 @@ pub(super) fn setup_triangle(
     (if drawn { Outcome::Drawn } else { outcome }, !all_inside)
 }
 
-/// Whether the triangle's bounding box contains the centre of a pixel of the viewport: if not,
-/// it covers nothing and is culled (this only changes the count of drawn triangles).
-fn holds_pixel_centre(v: &[[i32; 2]; 3], width: u32, height: u32) -> bool {
+/// Whether the triangle's bounding box can hold a sample point of a pixel of the viewport
+/// (with one sample, a pixel centre): if not, it covers nothing and is culled (this only
+/// changes the count of drawn triangles).  `sample_box` is [`crate::raster::sample_box`].
+fn holds_sample(v: &[[i32; 2]; 3], width: u32, height: u32, sample_box: [i32; 4]) -> bool {
     let one = SUBPIXEL_ONE as i64;
     let axis = |k: usize, size: u32| {
         let lo = v.iter().map(|p| p[k] as i64).min().unwrap();
         let hi = v.iter().map(|p| p[k] as i64).max().unwrap();
-        // Pixel centres c*one + one/2 inside [lo, hi], clamped to 0..size.
-        let first = (lo - one / 2).div_euclid(one) + i64::from((lo - one / 2).rem_euclid(one) != 0);
-        let last = (hi - one / 2).div_euclid(one);
+        let (omin, omax) = (sample_box[k] as i64, sample_box[k + 2] as i64);
+        // Pixels c with a sample offset in [omin, omax] that can land in [lo, hi]:
+        // c*one + omax >= lo and c*one + omin <= hi, clamped to 0..size.
+        let first = (lo - omax).div_euclid(one) + i64::from((lo - omax).rem_euclid(one) != 0);
+        let last = (hi - omin).div_euclid(one);
         first.max(0) <= last.min(size as i64 - 1)
     };
     axis(0, width) && axis(1, height)
@@ -219,6 +223,7 @@ fn holds_pixel_centre(v: &[[i32; 2]; 3], width: u32, height: u32) -> bool {
 /// Runs the setup stage on every input triangle.
 pub(super) fn run(scene: &Scene, vertices: &Vertices, width: u32, height: u32) -> Setup {
     let n = scene.triangle_count();
+    let sample_box = sample_box(scene.antialias.samples);
     let mut s = Setup {
         counts: Counts::default(),
         tris: Vec::with_capacity(n),
@@ -239,7 +244,7 @@ pub(super) fn run(scene: &Scene, vertices: &Vertices, width: u32, height: u32) -
             s.first.push(s.fans.len());
             let clip = v.map(|i| vertices.clip[i]);
             let (outcome, clipped) =
-                setup_triangle(id, clip, two_sided, width, height, &mut s.fans);
+                setup_triangle(id, clip, two_sided, width, height, sample_box, &mut s.fans);
             let c = &mut s.counts;
             c.clipped += clipped as u64;
             match outcome {
@@ -301,13 +306,13 @@ mod tests {
         ];
         let mut bad = ok;
         bad[1][0] = f32::NAN;
-        setup_triangle(0, bad, true, 64, 64, &mut out);
+        setup_triangle(0, bad, true, 64, 64, sample_box(1), &mut out);
         assert!(out.is_empty());
         // Entirely behind the near plane.
         let behind = ok.map(|[x, y, _, w]| [x, y, -0.5, w]);
-        setup_triangle(0, behind, true, 64, 64, &mut out);
+        setup_triangle(0, behind, true, 64, 64, sample_box(1), &mut out);
         assert!(out.is_empty());
-        setup_triangle(7, ok, true, 64, 64, &mut out);
+        setup_triangle(7, ok, true, 64, 64, sample_box(1), &mut out);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].tri, 7);
     }

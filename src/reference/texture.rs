@@ -238,7 +238,7 @@ fn sign(x: f64) -> f64 {
 
 /// The texture coordinates of a triangle's pixel and their screen derivatives.
 pub(super) struct TexCoords {
-    /// At the pixel centre.
+    /// At the shaded point.
     pub uv: DVec2,
     /// Per pixel to the right.
     pub dx: DVec2,
@@ -247,16 +247,16 @@ pub(super) struct TexCoords {
 }
 
 impl TexCoords {
-    /// At pixel (x, y) of the triangle with world vertices `p` and texture coordinates `uv`.
+    /// At the image point (cx, cy) (a pixel centre, or a sample's centroid) of the triangle
+    /// with world vertices `p` and texture coordinates `uv`, where its barycentrics are `bary`.
     pub(super) fn at(
         rays: &Rays,
         p: &[DVec3; 3],
         uv: &[DVec2; 3],
         bary: [f64; 3],
-        x: u32,
-        y: u32,
+        cx: f64,
+        cy: f64,
     ) -> TexCoords {
-        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
         let interpolate = |b: [f64; 3]| uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2];
         let at = |sx: f64, sy: f64| rays.cast_at(p, sx, sy).map(|hit| interpolate(hit.bary));
         let centre = interpolate(bary);

@@ -45,14 +45,15 @@ impl Wire {
         })
     }
 
-    /// Distance in pixels from the centre of pixel (x, y) to the nearest polygon edge of input
-    /// triangle `t` with clip positions `clip`; infinite when it has none.
-    pub fn distance(&self, t: u32, clip: [[f32; 4]; 3], x: u32, y: u32) -> f64 {
+    /// Distance in pixels from the image point (sx, sy) (the centre of pixel (x, y) is
+    /// (x + 0.5, y + 0.5)) to the nearest polygon edge of input triangle `t` with clip
+    /// positions `clip`; infinite when it has none.
+    pub fn distance(&self, t: u32, clip: [[f32; 4]; 3], sx: f64, sy: f64) -> f64 {
         let h = clip.map(|[cx, cy, _, cw]| {
             let (cx, cy, cw) = (cx as f64, cy as f64, cw as f64);
             DVec3::new((cx + cw) * self.half[0], (cy + cw) * self.half[1], cw)
         });
-        let p = DVec3::new(x as f64 + 0.5, y as f64 + 0.5, 1.0);
+        let p = DVec3::new(sx, sy, 1.0);
         let bits = self.edges[t as usize];
         (0..3)
             .filter(|k| bits & (1 << k) != 0)

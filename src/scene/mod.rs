@@ -313,6 +313,41 @@ pub struct Scene {
     pub wireframe: Option<Wireframe>,
     /// How texture maps are filtered.
     pub texture_filter: TextureFilter,
+    /// Anti-aliasing: samples per pixel and where they are shaded.
+    pub antialias: Antialias,
+}
+
+/// Multi-sample anti-aliasing: coverage and depth at `samples` positions per pixel (Vulkan's
+/// standard positions, [`crate::raster::sample_positions`]), exact on both backends, and a box
+/// filter over them.
+///
+/// ```
+/// use fiatlux::scene::{Antialias, Scene};
+/// let mut scene = Scene::default_scene();
+/// scene.antialias = Antialias { samples: 4, per_sample: false };
+/// let frame = fiatlux::reference::render(&scene, 32, 24)?;
+/// assert_eq!(frame.samples, 4);
+/// assert_eq!(frame.triangle.len(), 32 * 24 * 4); // one id per sample
+/// scene.antialias.samples = 3;
+/// assert!(fiatlux::reference::render(&scene, 32, 24).is_err()); // not a count offered
+/// # Ok::<(), fiatlux::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Antialias {
+    /// Samples per pixel: one of [`crate::raster::SAMPLE_COUNTS`].
+    pub samples: u32,
+    /// Shade every sample at its own position (supersampling) instead of once per pixel and
+    /// visible triangle (multi-sampling).
+    pub per_sample: bool,
+}
+
+impl Default for Antialias {
+    fn default() -> Self {
+        Antialias {
+            samples: 1,
+            per_sample: false,
+        }
+    }
 }
 
 /// Largest wireframe line width accepted, in pixels.
@@ -378,6 +413,7 @@ impl Scene {
             background: Vec4::new(0.05, 0.05, 0.08, 1.0),
             wireframe: None,
             texture_filter: TextureFilter::default(),
+            antialias: Antialias::default(),
         }
     }
 
@@ -457,6 +493,7 @@ impl Scene {
     /// Checks everything a renderer relies on; both backends call it first.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidScene(m));
+        crate::raster::check_samples(self.antialias.samples)?;
         if self.lights.len() > crate::abi::MAX_LIGHTS as usize {
             return bad(format!(
                 "{} lights, at most {} are supported",
