@@ -2,22 +2,25 @@
 // fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair, then (mode
 // FILL_SMALL) one per raster triangle within one tile (small[], from binning).
 // Consumes: bins[] (from binning), raster[] (from setup), interp[] (depth planes, from setup).
-// Produces: depth_id[]: per pixel the atomicMin of (depth bits << 32 | triangle id).  Depth is
+// Produces: depth_id[]: per sample the atomicMin of (depth bits << 32 | triangle id).  Depth is
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
-// and equal depths go to the smaller id, whatever order the invocations run in.
+// and equal depths go to the smaller id, whatever order the invocations run in.  With several
+// samples per pixel (FrameUniforms.samples) each sample has its own plane of the buffer and is
+// tested like a pixel centre, at its own position.
 #include "common.glsl"
 #include "raster.glsl"
 #include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 // Narrows [x0, x1] to the pixels x of a row where the edge value e(x) = 256 A x + K >= 0, with
-// K = 128 A + R and R = B*Y + C the row's part of the edge function.  The crossing is estimated
+// K = ox A + R, ox the sample's x offset in the pixel (128: the centre) and R = B*Y + C the
+// row's part of the edge function.  The crossing is estimated
 // in f32, then settled with exact int64 edge values, so the span is exact; the estimate only
 // replaces the 64-bit divisions, which lavapipe runs one lane at a time.  The settling loops run
 // at most TILE_SIZE + 1 times (the range is one tile row), in practice once or twice.
-void span(int64_t A, int64_t R, inout int64_t x0, inout int64_t x1) {
+void span(int64_t A, int64_t R, int64_t ox, inout int64_t x0, inout int64_t x1) {
     if (x0 > x1) return;
-    int64_t K = A * SUB_HALF + R;
+    int64_t K = A * ox + R;
     int64_t step = A * SUB_ONE;
     if (A == 0l) {
         if (K < 0l) x1 = x0 - 1l;  // horizontal edge: the row is outside
@@ -61,7 +64,7 @@ void main() {
     fill(r, lo, hi);
 }
 
-// Writes the pixels of [lo, hi] (one tile at most) that r covers.
+// Writes the samples of the pixels of [lo, hi] (one tile at most) that r covers.
 void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
     // The chunk's depth plane and its origin in one load (wide.glsl).
@@ -71,34 +74,44 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
-    // minimum over the pixel rectangle [lo, hi] is at a corner.
+    // minimum over the rectangle of the samples of the pixels [lo, hi] is at a corner.
     bool covered = false;
     if ((frame.skips & SKIP_COVERED_TILES) != 0u) {
-        i64vec3 X0 = e.A * (int64_t(lo.x) * SUB_ONE + SUB_HALF), X1 = e.A * (int64_t(hi.x) * SUB_ONE + SUB_HALF);
-        i64vec3 Y0 = e.B * (int64_t(lo.y) * SUB_ONE + SUB_HALF) + e.C, Y1 = e.B * (int64_t(hi.y) * SUB_ONE + SUB_HALF) + e.C;
+        ivec4 sb = frame.sample_box;
+        i64vec3 X0 = e.A * (int64_t(lo.x) * SUB_ONE + sb.x), X1 = e.A * (int64_t(hi.x) * SUB_ONE + sb.z);
+        i64vec3 Y0 = e.B * (int64_t(lo.y) * SUB_ONE + sb.y) + e.C, Y1 = e.B * (int64_t(hi.y) * SUB_ONE + sb.w) + e.C;
         i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
         covered = all(greaterThanEqual(m, i64vec3(0l)));
     }
-
-    for (int y = lo.y; y <= hi.y; ++y) {
-        // The span of row y, exactly: for each edge, A*(256x + 128) + (B*Y + C) >= 0 solved
-        // for the integer x.
-        int64_t Y = int64_t(y) * SUB_ONE + SUB_HALF;
-        int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
-        if (!covered) {
-            i64vec3 R = e.B * Y + e.C;
-            span(e.A.x, R.x, x0, x1);
-            span(e.A.y, R.y, x0, x1);
-            span(e.A.z, R.z, x0, x1);
-        }
-        float row = dp.y * (float(y) + 0.5 - origin.y) + dp.z;
-        uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
-        for (int x = int(x0); x <= int(x1); ++x) {
-            float d = dp.x * (float(x) + 0.5 - origin.x) + row;
-            // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
-            d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
-            uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
-            if (write) atomicMin(depth_id[base + uint(x)], key);
+    uint plane = frame.width * frame.band_rows;  // one sample's plane of depth_id[]
+    for (uint s = 0u; s < frame.samples; ++s) {
+        // Sample s at (ox, oy) sub-pixel steps from the pixel's corner (128, 128: the centre).
+        uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
+        int ox = int(pos & 15u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
+        int oy = int(pos >> 4u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
+        // The offset in pixels, exact (multiples of 1/16); added before the origin is taken
+        // off, in the one-sample path's order of operations.
+        vec2 at = vec2(ox, oy) / float(SUBPIXEL_ONE);
+        for (int y = lo.y; y <= hi.y; ++y) {
+            // The span of row y, exactly: for each edge, A*(256x + ox) + (B*Y + C) >= 0 solved
+            // for the integer x.
+            int64_t Y = int64_t(y) * SUB_ONE + oy;
+            int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
+            if (!covered) {
+                i64vec3 R = e.B * Y + e.C;
+                span(e.A.x, R.x, ox, x0, x1);
+                span(e.A.y, R.y, ox, x0, x1);
+                span(e.A.z, R.z, ox, x0, x1);
+            }
+            float row = dp.y * (float(y) + at.y - origin.y) + dp.z;
+            uint base = s * plane + (uint(y) - frame.band_y0) * frame.width;  // the band only
+            for (int x = int(x0); x <= int(x1); ++x) {
+                float d = dp.x * (float(x) + at.x - origin.x) + row;
+                // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
+                d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
+                uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
+                if (write) atomicMin(depth_id[base + uint(x)], key);
+            }
         }
     }
 }

@@ -22,6 +22,7 @@ layout(constant_id = SPEC_BLINN) const bool HAS_BLINN = true;
 layout(constant_id = SPEC_LIGHTS_SSBO) const bool LIGHTS_SSBO = true;
 layout(constant_id = SPEC_MATERIALS_VARY) const bool MATERIALS_VARY = true;
 layout(constant_id = SPEC_OBJECTS_VARY) const bool OBJECTS_VARY = true;
+layout(constant_id = SPEC_MULTISAMPLE) const bool MULTISAMPLE = true;
 
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {

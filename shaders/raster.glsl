@@ -6,14 +6,15 @@
 const int64_t SUB_ONE = int64_t(SUBPIXEL_ONE);
 const int64_t SUB_HALF = int64_t(SUBPIXEL_HALF);
 
-// Pixel centres inside the bounding box of a, b, c, clamped to the viewport's current band:
-// (xmin, ymin, xmax, ymax), empty when min > max.  Centre of pixel x is x*ONE + HALF.
+// Pixels with a sample point inside the bounding box of a, b, c, clamped to the viewport's
+// current band: (xmin, ymin, xmax, ymax), empty when min > max.  The samples of pixel x lie
+// at x*ONE + [sample_box min, sample_box max] (with one sample, the centre x*ONE + HALF).
 ivec4 pixel_bbox(ivec2 a, ivec2 b, ivec2 c) {
     ivec2 lo = min(a, min(b, c));
     ivec2 hi = max(a, max(b, c));
-    // ceil((lo - HALF) / ONE) and floor((hi - HALF) / ONE); arithmetic shift floors.
-    ivec2 plo = (lo - SUBPIXEL_HALF + SUBPIXEL_ONE - 1) >> SUBPIXEL_BITS;
-    ivec2 phi = (hi - SUBPIXEL_HALF) >> SUBPIXEL_BITS;
+    // ceil((lo - max offset) / ONE) and floor((hi - min offset) / ONE); arithmetic shift floors.
+    ivec2 plo = (lo - frame.sample_box.zw + SUBPIXEL_ONE - 1) >> SUBPIXEL_BITS;
+    ivec2 phi = (hi - frame.sample_box.xy) >> SUBPIXEL_BITS;
     plo = max(plo, ivec2(0, int(frame.band_y0)));
     phi = min(phi, ivec2(int(frame.width) - 1, int(frame.band_y0 + frame.band_rows) - 1));
     return ivec4(plo, phi);
@@ -56,13 +57,14 @@ ivec2 tile_origin(int tx, int ty) {
     return ivec2(tx, ty) * int(TILE_SIZE) + ivec2(0, frame.band_y0);
 }
 
-// Whether any pixel centre of tile (tx, ty) inside the triangle's bounding box can be covered:
-// each edge is tested at the box corner where it is largest.  Conservative, never misses.
+// Whether any sample point of tile (tx, ty) inside the triangle's bounding box can be covered:
+// each edge is tested at the corner of the samples' box where it is largest.  Conservative,
+// never misses.
 bool tile_touched(RasterTri r, Edges e, int tx, int ty) {
     ivec2 p0 = max(tile_origin(tx, ty), r.bbox.xy);
     ivec2 p1 = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
-    int64_t X0 = int64_t(p0.x) * SUB_ONE + SUB_HALF, X1 = int64_t(p1.x) * SUB_ONE + SUB_HALF;
-    int64_t Y0 = int64_t(p0.y) * SUB_ONE + SUB_HALF, Y1 = int64_t(p1.y) * SUB_ONE + SUB_HALF;
+    int64_t X0 = int64_t(p0.x) * SUB_ONE + frame.sample_box.x, X1 = int64_t(p1.x) * SUB_ONE + frame.sample_box.z;
+    int64_t Y0 = int64_t(p0.y) * SUB_ONE + frame.sample_box.y, Y1 = int64_t(p1.y) * SUB_ONE + frame.sample_box.w;
     i64vec3 X = i64vec3(e.A.x > 0l ? X1 : X0, e.A.y > 0l ? X1 : X0, e.A.z > 0l ? X1 : X0);
     i64vec3 Y = i64vec3(e.B.x > 0l ? Y1 : Y0, e.B.y > 0l ? Y1 : Y0, e.B.z > 0l ? Y1 : Y0);
     return !any(lessThan(e.A * X + e.B * Y + e.C, i64vec3(0l)));

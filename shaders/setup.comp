@@ -69,7 +69,7 @@ ivec4 emit(uint t, ivec2 a, ivec2 b, ivec2 c, bool cull_back, inout bool back, i
         ivec2 tmp = b; b = c; c = tmp;              // orient: interior has positive edge functions
     }
     ivec4 bb = pixel_bbox(a, b, c);
-    if (area == 0l || bb.x > bb.z || bb.y > bb.w) { // zero area, or no pixel centre of the viewport
+    if (area == 0l || bb.x > bb.z || bb.y > bb.w) { // zero area, or no sample point of the viewport
         if ((frame.skips & SKIP_DEGENERATE) != 0u) return culled;
         // Measured only: the pixels whose squares the vertices span.
         ivec2 lo = max(min(a, min(b, c)) >> SUBPIXEL_BITS, ivec2(0, int(frame.band_y0)));

@@ -39,9 +39,10 @@ MaterialGpu material_at(uint mi) {
     return m;
 }
 
-void shade_pixel(uvec2 px, uint t);
+vec3 shade_point(vec2 at, uint t);
 float wire_weight(uint t, vec3 l, uint flags);
 vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i);
+void resolve_samples(uvec2 px, uint idx, bool inside);
 
 void main() {
     load_addresses();
@@ -50,22 +51,77 @@ void main() {
     // px: the pixel in the image; buffers hold the current band only.
     uvec2 px = uvec2(tile % frame.tiles_x, tile / frame.tiles_x) * TILE_SIZE + gl_LocalInvocationID.xy;
     px.y += frame.band_y0;
+    bool inside = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows;
+    uint idx = (px.y - frame.band_y0) * frame.width + px.x;
+    if (MULTISAMPLE) {
+        resolve_samples(px, idx, inside);
+        return;
+    }
     // The visible triangle, loaded once: every per-lane load counts on lavapipe.  Covered by a
     // triangle of this chunk: ids [push.first, push.first + push.count) (all of the frame's
     // triangles when it is one chunk; the background's NO_TRIANGLE never is).
-    bool inside = px.x < frame.width && px.y < frame.band_y0 + frame.band_rows;
-    uint id = inside ? uint(depth_id[(px.y - frame.band_y0) * frame.width + px.x] & 0xFFFFFFFFul) : NO_TRIANGLE;
+    uint id = inside ? uint(depth_id[idx] & 0xFFFFFFFFul) : NO_TRIANGLE;
     bool covered = id - push.first < push.count;
     uint t = id - push.first;  // the chunk's interp[] slot
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
-    if (covered) shade_pixel(px, t);
+    if (covered) color[idx] = packUnorm4x8(vec4(shade_point(vec2(px) + 0.5, t), 1.0));
 }
 
-// Shades the covered pixel px, where triangle t is visible.
-void shade_pixel(uvec2 px, uint t) {
-    uint idx = (px.y - frame.band_y0) * frame.width + px.x;
+// Sample s's offset from its pixel's top-left corner, in pixels (exact: multiples of 1/16).
+vec2 sample_offset(uint s) {
+    uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
+    return vec2(pos & 15u, pos >> 4u) / float(SAMPLE_GRID);
+}
+
+// The pixel px of a multi-sampled frame (contract step 8): each triangle visible at its
+// samples is shaded once, at the pixel centre when it covers every sample, else at the
+// centroid of the samples it covers, which lies inside the triangle, so no attribute is
+// extrapolated beyond it (or, with SAMPLE_SHADE_EACH, every covered sample at its position);
+// the pixel is the mean of its samples' colours, uncovered samples taking the background.
+void resolve_samples(uvec2 px, uint idx, bool inside) {
+    uint n = frame.samples;
+    uint plane = frame.width * frame.band_rows;  // one sample's plane of depth_id[]
+    uint ids[MAX_SAMPLES];
+    uint covered = 0u;  // bit s: sample s shows a triangle of this chunk
+    for (uint s = 0u; s < n; ++s) {
+        ids[s] = inside ? uint(depth_id[s * plane + idx] & 0xFFFFFFFFul) : NO_TRIANGLE;
+        if (ids[s] - push.first < push.count) covered |= 1u << s;
+    }
+    bool each = (frame.sample_mode.x & SAMPLE_SHADE_EACH) != 0u;
+    vec3 sum = float(n - uint(bitCount(covered))) * frame.background.rgb;
+    uint shaded = 0u;
+    // Each pass takes the lowest sample left and every sample of its triangle: at most n.
+    for (uint left = covered; left != 0u;) {
+        uint s = uint(findLSB(left));
+        uint group = 1u << s;
+        if (!each) {
+            for (uint k = s + 1u; k < n; ++k) {
+                if (ids[k] == ids[s]) group |= 1u << k;
+            }
+        }
+        left &= ~group;
+        uint count = uint(bitCount(group));
+        vec2 at = vec2(px) + 0.5;
+        if (count < n) {
+            vec2 c = vec2(0.0);
+            for (uint k = 0u; k < n; ++k) {
+                if ((group & (1u << k)) != 0u) c += sample_offset(k);
+            }
+            at = vec2(px) + c / float(count);
+        }
+        sum += float(count) * shade_point(at, ids[s] - push.first);
+        ++shaded;
+    }
+    uint total = subgroupAdd(shaded);
+    if (subgroupElect() && total > 0u) atomicAdd(counters.pixels_shaded, total);
+    if (covered != 0u) color[idx] = packUnorm4x8(vec4(sum / float(n), 1.0));
+}
+
+// The colour (clamped to [0, 1]) of triangle t (its interp[] slot) at the image point `at`
+// (pixel x's centre is x + 0.5).
+vec3 shade_point(vec2 at, uint t) {
     // The planes in three loads and (material, flags, vertex slots) in one: every load is paid
     // per lane on lavapipe, and loads, not the arithmetic, dominate this stage.
     vec2 origin = as_vec4(interp_wide[t].origin_depth.xy).xy;
@@ -75,14 +131,14 @@ void shade_pixel(uvec2 px, uint t) {
     u64vec4 tail = interp_wide[t].tail;
     uvec2 material_flags = unpackUint2x32(tail.x);
     uvec3 verts = uvec3(unpackUint2x32(tail.y), unpackUint2x32(tail.z).x);
-    vec3 d = vec3(vec2(px) + 0.5 - origin, 1.0);
-    // b_i / w at this pixel; normalising gives the perspective-correct barycentrics.
+    vec3 d = vec3(at - origin, 1.0);
+    // b_i / w at this point; normalising gives the perspective-correct barycentrics.
     vec3 l = vec3(dot(l0, d), dot(l1, d), dot(l2, d));
     vec3 b = l / (l.x + l.y + l.z);
     uint flags = material_flags.y;
     vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, l, flags, material_flags.x, verts);
     if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
-    color[idx] = packUnorm4x8(vec4(clamp(I, 0.0, 1.0), 1.0));
+    return clamp(I, 0.0, 1.0);
 }
 
 // Weight of the wireframe colour at a pixel where the planes of triangle t have the values l

@@ -10,14 +10,16 @@ use std::path::Path;
 /// How far a frame is from the reference frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Agreement {
-    /// Pixels covered in one frame and not in the other.
+    /// Pixels covered in one frame and not in the other (with several samples per pixel:
+    /// pixels whose sample masks differ).
     pub coverage_px: u64,
-    /// Pixels covered in both whose visible triangle differs by more than a depth tie.
+    /// Pixels covered in both whose visible triangle (at some sample) differs by more than a
+    /// depth tie.
     pub visibility_px: u64,
-    /// Pixels whose visible triangle differs, where the two surfaces' reference depths are
-    /// within [`DEPTH_TIE_EPSILON`]: real ties, reported, not errors.
+    /// Pixels whose visible triangle differs (at some sample), where the two surfaces'
+    /// reference depths are within [`DEPTH_TIE_EPSILON`]: real ties, reported, not errors.
     pub tie_px: u64,
-    /// Largest colour difference, in 1/255 steps, over pixels where the triangle agrees.
+    /// Largest colour difference, in 1/255 steps, over pixels where the triangles agree.
     pub max_abs: u8,
     /// Root mean square colour difference, in 1/255 steps, over the same pixels and channels.
     pub rmse: f64,
@@ -54,19 +56,33 @@ enum Pixel {
     Coverage,
 }
 
+/// A pixel of several samples is a coverage difference when any sample's coverage differs (the
+/// sample masks differ), else a visibility difference when a sample shows another triangle
+/// beyond a depth tie at that sample, else a tie when a sample differs only by a tie; only
+/// where every sample agrees is the resolved colour compared.
 fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) -> Pixel {
-    let i = (y * want.color.width() + x) as usize;
-    let (a, b) = (want.triangle[i], got.triangle[i]);
-    if (a == NO_TRIANGLE) != (b == NO_TRIANGLE) {
+    let n = want.samples.max(1) as usize;
+    let i = (y * want.color.width() + x) as usize * n;
+    let (a, b) = (&want.triangle[i..i + n], &got.triangle[i..i + n]);
+    if a.iter()
+        .zip(b)
+        .any(|(a, b)| (*a == NO_TRIANGLE) != (*b == NO_TRIANGLE))
+    {
         return Pixel::Coverage;
     }
-    if a != b {
-        let da = reference.depth_at(a, x, y);
-        let db = reference.depth_at(b, x, y);
-        return match (da, db) {
-            (Some(da), Some(db)) if (da - db).abs() <= DEPTH_TIE_EPSILON => Pixel::Tie,
-            _ => Pixel::Visibility,
-        };
+    let mut tie = false;
+    for (s, (&a, &b)) in a.iter().zip(b).enumerate() {
+        if a != b {
+            let da = reference.sample_depth_at(a, x, y, s);
+            let db = reference.sample_depth_at(b, x, y, s);
+            match (da, db) {
+                (Some(da), Some(db)) if (da - db).abs() <= DEPTH_TIE_EPSILON => tie = true,
+                _ => return Pixel::Visibility,
+            }
+        }
+    }
+    if tie {
+        return Pixel::Tie;
     }
     let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
     let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
@@ -81,6 +97,19 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
             "frames differ in size: {:?} vs {:?}",
             (w, h),
             got.color.dimensions()
+        )));
+    }
+    let entries = (w as usize * h as usize) * want.samples.max(1) as usize;
+    if got.samples != want.samples
+        || want.triangle.len() != entries
+        || got.triangle.len() != entries
+    {
+        return Err(Error::InvalidScene(format!(
+            "frames differ in samples or lack triangle ids: {} and {} samples, {} and {} ids",
+            want.samples,
+            got.samples,
+            want.triangle.len(),
+            got.triangle.len()
         )));
     }
     let mut r = Agreement::default();

@@ -166,7 +166,6 @@ pub fn sample_box(samples: u32) -> [i32; 4] {
 }
 
 /// The positions of `samples` packed for the shaders (FrameUniforms.sample_positions).
-#[allow(dead_code)]
 pub(crate) fn packed_sample_positions(samples: u32) -> [u32; 4] {
     let mut words = [0u32; 4];
     for (s, p) in sample_positions(samples)

@@ -269,12 +269,8 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        if scene.antialias.samples > 1 {
-            return Err(Error::InvalidScene(
-                "the compute path renders one sample per pixel".into(),
-            ));
-        }
-        let band = self.band_height(width, height);
+        let samples = scene.antialias.samples;
+        let band = self.band_height(width, height, samples);
         let limits = self.plan_memory(scene, width, band)?;
         self.sync_geometry(scene)?;
         let geometry = self
@@ -301,6 +297,15 @@ impl GpuRenderer {
         } else {
             chunks
         };
+        if samples > 1 && chunks.len() > 1 {
+            // A pixel's samples can show triangles of different chunks, and the resolve needs
+            // all of their planes at once.
+            return Err(Error::InvalidScene(format!(
+                "{samples} samples per pixel need the frame's geometry in one chunk, and this \
+                 scene streams through {} chunks: render it with 1 sample per pixel",
+                chunks.len()
+            )));
+        }
         self.last_chunks = chunks.len();
         self.upload_scene(&data)?;
         self.sync_textures(scene)?;
@@ -323,11 +328,13 @@ impl GpuRenderer {
             data.frame.band_rows = rows;
             data.frame.tiles_y = tiles_y;
             self.render_band(&data, &chunks, tiles_x * tiles_y, &mut out.stats)?;
-            self.read_band(out, &mut rgba, width as usize * rows as usize, outputs)?;
+            let pixels = width as usize * rows as usize;
+            self.read_band(out, &mut rgba, pixels, samples as usize, outputs)?;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += data.culled_triangles;
             y0 += rows;
         }
+        out.samples = samples;
         out.stats.meshes_culled = data.culled_objects;
         out.stats.device_bytes = self.buffers.iter().flatten().map(|b| b.size).sum();
         out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
@@ -336,12 +343,12 @@ impl GpuRenderer {
         Ok(())
     }
 
-    /// Rows per band.  The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a
-    /// frame whose buffer would not fit one storage-buffer binding is rendered in horizontal
+    /// Rows per band.  The depth/id buffer (8 bytes a sample) is the largest per-pixel buffer;
+    /// a frame whose buffer would not fit one storage-buffer binding is rendered in horizontal
     /// bands of whole tile rows, each a full pass over the scene.  Snapping and planes use the
     /// whole image's coordinates, so banding changes no pixel.
-    fn band_height(&self, width: u32, height: u32) -> u32 {
-        let max_pixels = self.binding_range() / 8;
+    fn band_height(&self, width: u32, height: u32, samples: u32) -> u32 {
+        let max_pixels = self.binding_range() / (8 * samples.max(1) as u64);
         let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
         if let Some(rows) = self.band_rows {
             rows_fit = rows_fit.min(rows);
@@ -361,6 +368,7 @@ impl GpuRenderer {
     /// (`width` x `rows`); a pass that needs more (bins grown after counting) can still fail
     /// later, with a clear allocation error.
     fn plan_memory(&self, scene: &Scene, width: u32, rows: u32) -> Result<Option<ChunkLimits>> {
+        let samples = scene.antialias.samples;
         let (v, t) = (scene.vertex_count() as u64, scene.triangle_count() as u64);
         // Each distinct mesh is stored once.
         let mut seen = std::collections::HashSet::new();
@@ -376,6 +384,7 @@ impl GpuRenderer {
             let frame = FrameUniforms {
                 width,
                 band_rows: rows,
+                samples,
                 tiles_x,
                 tiles_y,
                 vertex_count: vertices.min(u32::MAX as u64) as u32,
@@ -999,31 +1008,48 @@ impl GpuRenderer {
         Some(StageTimes::from_fn(|s| ms[s.index()]))
     }
 
-    /// Appends the band just rendered (`pixels` pixels) to `out` and `rgba`, the depth and
-    /// ids only where `outputs` asks for them.
+    /// Appends the band just rendered (`pixels` pixels of `samples` samples) to `out` and
+    /// `rgba`, the depth and ids only where `outputs` asks for them.
     fn read_band(
         &mut self,
         out: &mut Frame,
         rgba: &mut Vec<u8>,
         pixels: usize,
+        samples: usize,
         outputs: Outputs,
     ) -> Result<()> {
         // Decoded straight from the mapped buffer (8-byte aligned: mappings are), one output
         // at a time so that each loop is a plain, vectorisable map.
         if outputs.depth || outputs.triangle {
-            let keys: &[u64] = bytemuck::try_cast_slice(self.buf(BIND_DEPTH).bytes(pixels * 8)?)
+            let bytes = self.buf(BIND_DEPTH).bytes(pixels * samples * 8)?;
+            let keys: &[u64] = bytemuck::try_cast_slice(bytes)
                 .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
-            if outputs.triangle {
-                out.triangle.extend(keys.iter().map(|&k| k as u32));
-            }
-            if outputs.depth {
-                out.depth.extend(keys.iter().map(|&k| {
-                    if k as u32 == NO_TRIANGLE {
-                        f32::INFINITY
-                    } else {
-                        f32::from_bits((k >> 32) as u32)
-                    }
-                }));
+            let depth = |k: u64| {
+                if k as u32 == NO_TRIANGLE {
+                    f32::INFINITY
+                } else {
+                    f32::from_bits((k >> 32) as u32)
+                }
+            };
+            if samples == 1 {
+                if outputs.triangle {
+                    out.triangle.extend(keys.iter().map(|&k| k as u32));
+                }
+                if outputs.depth {
+                    out.depth.extend(keys.iter().map(|&k| depth(k)));
+                }
+            } else {
+                // The buffer holds one plane per sample; the frame, each pixel's samples
+                // together.
+                let key = |i: usize| keys[(i % samples) * pixels + i / samples];
+                if outputs.triangle {
+                    out.triangle
+                        .extend((0..pixels * samples).map(|i| key(i) as u32));
+                }
+                if outputs.depth {
+                    out.depth
+                        .extend((0..pixels * samples).map(|i| depth(key(i))));
+                }
             }
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
@@ -1066,6 +1092,7 @@ fn frame_buffers(
     caps: Capacities,
 ) -> [(u32, &'static str, u64, MemoryLocation); 13] {
     let pixels = f.width as u64 * f.band_rows as u64;
+    let samples = pixels.saturating_mul(f.samples.max(1) as u64);
     let tiles = (f.tiles_x * f.tiles_y) as u64;
     let v = f.vertex_count as u64;
     let t = f.triangle_count as u64;
@@ -1119,7 +1146,7 @@ fn frame_buffers(
             gpu,
         ),
         (BIND_BINS, "bins", bytes(caps.bins as u64, 8), gpu),
-        (BIND_DEPTH, "depth and id", bytes(pixels, 8), down),
+        (BIND_DEPTH, "depth and id", bytes(samples, 8), down),
         (BIND_COLOR, "colour", bytes(pixels, 4), down),
     ]
 }

@@ -544,6 +544,7 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
         (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
+        (SPEC_MULTISAMPLE, scene.antialias.samples > 1),
     ];
     let kinds = super::textures::map_kinds_applied(scene);
     mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
@@ -679,6 +680,19 @@ impl SceneData {
                 Some(_) => WIRE_OVER,
             },
             wire: scene.wireframe.map_or([0.0; 4], |w| v4(w.color, w.width)),
+            samples: scene.antialias.samples,
+            sample_positions: raster::packed_sample_positions(scene.antialias.samples),
+            sample_box: raster::sample_box(scene.antialias.samples),
+            sample_mode: [
+                if scene.antialias.per_sample {
+                    SAMPLE_SHADE_EACH
+                } else {
+                    0
+                },
+                0,
+                0,
+                0,
+            ],
             texture_filter: match scene.texture_filter {
                 TextureFilter::Nearest => FILTER_NEAREST,
                 TextureFilter::Bilinear => FILTER_BILINEAR,

@@ -341,6 +341,16 @@ impl Reference {
         Some(self.rays.cast(&self.world(triangle), x, y)?.depth)
     }
 
+    /// [`Reference::depth_at`] at sample `sample` of pixel (x, y), of the frame's sample
+    /// pattern ([`crate::raster::sample_positions`]); `None` also for a sample out of range.
+    pub fn sample_depth_at(&self, triangle: u32, x: u32, y: u32, sample: usize) -> Option<f64> {
+        if triangle as usize >= self.setup.tris.len() || sample >= self.pattern.len() {
+            return None;
+        }
+        let (sx, sy) = self.pattern.image_point(sample, x, y);
+        Some(self.rays.cast_at(&self.world(triangle), sx, sy)?.depth)
+    }
+
     /// The f64 shaded colour (rgb, each channel clamped to [0, 1]) of `triangle` at pixel
     /// (x, y), as [`Reference::render`] computes it when that triangle is visible there;
     /// `None` if the id is out of range or the ray misses the triangle's plane.
