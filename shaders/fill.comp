@@ -5,8 +5,8 @@
 // Produces: depth_id[]: per sample the atomicMin of (depth bits << 32 | triangle id).  Depth is
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
 // and equal depths go to the smaller id, whatever order the invocations run in.  With several
-// samples per pixel (FrameUniforms.samples) each sample has its own plane of the buffer and is
-// tested like a pixel centre, at its own position.
+// samples per pixel (FrameUniforms.samples) a pixel's samples are contiguous in the buffer,
+// and each is tested like a pixel centre, at its own position.
 #include "common.glsl"
 #include "raster.glsl"
 #include "wide.glsl"
@@ -83,8 +83,8 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
         i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
         covered = all(greaterThanEqual(m, i64vec3(0l)));
     }
-    uint plane = frame.width * frame.band_rows;  // one sample's plane of depth_id[]
-    for (uint s = 0u; s < frame.samples; ++s) {
+    uint n = frame.samples;
+    for (uint s = 0u; s < n; ++s) {
         // Sample s at (ox, oy) sub-pixel steps from the pixel's corner (128, 128: the centre).
         uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
         int ox = int(pos & 15u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
@@ -104,13 +104,13 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
                 span(e.A.z, R.z, ox, x0, x1);
             }
             float row = dp.y * (float(y) + at.y - origin.y) + dp.z;
-            uint base = s * plane + (uint(y) - frame.band_y0) * frame.width;  // the band only
+            uint base = (uint(y) - frame.band_y0) * frame.width;  // the band only
             for (int x = int(x0); x <= int(x1); ++x) {
                 float d = dp.x * (float(x) + at.x - origin.x) + row;
                 // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
                 d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
                 uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
-                if (write) atomicMin(depth_id[base + uint(x)], key);
+                if (write) atomicMin(depth_id[(base + uint(x)) * n + s], key);
             }
         }
     }

@@ -69,6 +69,20 @@ void main() {
     if (covered) color[idx] = packUnorm4x8(vec4(shade_point(vec2(px) + 0.5, t), 1.0));
 }
 
+// The world[] slots of the vertices of the triangle in interp[t].
+uvec3 vertex_slots(uint t) {
+    u64vec4 tail = interp_wide[t].tail;
+    return uvec3(unpackUint2x32(tail.y), unpackUint2x32(tail.z).x);
+}
+
+// Whether the triangle in interp[t] is flat-shaded.
+bool flat_shaded(uint t) {
+    if (!HAS_FLAT) return false;
+    if (!HAS_GOURAUD && !HAS_PHONG) return true;  // flat is the scene's only model
+    uint mi = unpackUint2x32(interp_wide[t].tail.x).x;
+    return (MATERIALS_VARY ? unpackUint2x32(materials_wide[mi].ks_mode.z).x : frame.material_mode.x) == SHADING_FLAT;
+}
+
 // Sample s's offset from its pixel's top-left corner, in pixels (exact: multiples of 1/16).
 vec2 sample_offset(uint s) {
     uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
@@ -80,38 +94,114 @@ vec2 sample_offset(uint s) {
 // centroid of the samples it covers, which lies inside the triangle, so no attribute is
 // extrapolated beyond it (or, with SAMPLE_SHADE_EACH, every covered sample at its position);
 // the pixel is the mean of its samples' colours, uncovered samples taking the background.
+// The ids of up to MAX_SAMPLES (16) samples, in vector registers: a local array indexed by
+// the sample would live in per-lane scratch memory, paid like a load on lavapipe, while a
+// vector component picked by a variable index is a register select.
+struct SampleIds {
+    uvec4 q0, q1, q2, q3;
+};
+
+uint id_of(SampleIds ids, uint s) {
+    uvec4 q = s < 8u ? (s < 4u ? ids.q0 : ids.q1) : (s < 12u ? ids.q2 : ids.q3);
+    return q[s & 3u];
+}
+
+// Removes from `left` (covered samples not yet shaded) the group of its lowest sample
+// (contract step 8): `id` its triangle, `at` where it is shaded; returns its sample count.
+// `same`: every sample of the pixel shows one triangle.
+uint take_group(SampleIds ids, uvec2 px, bool same, inout uint left, out uint id, out vec2 at) {
+    uint n = frame.samples;
+    uint s = uint(findLSB(left));
+    id = id_of(ids, s);
+    bool each = (frame.sample_mode.x & SAMPLE_SHADE_EACH) != 0u;
+    if (same && !each) {
+        left = 0u;
+        at = vec2(px) + 0.5;
+        return n;
+    }
+    uint group = 1u << s;
+    vec2 c = sample_offset(s);
+    if (!each) {
+        // With merged surfaces, triangles sharing a vertex with id join its group.  The first
+        // two other triangles among the samples left are looked at (a load each, outside the
+        // loops; two cover the pixels where three triangles meet): a fourth one, rare, is a
+        // group of its own.
+        uint o1 = id, o2 = id;
+        for (uint k = s + 1u; k < n; ++k) {
+            uint u = id_of(ids, k);
+            if ((left & (1u << k)) == 0u || u == id) continue;
+            if (o1 == id) o1 = u;
+            else if (o2 == id && u != o1) o2 = u;
+        }
+        bool j1 = false, j2 = false;
+        if (o1 != id && (frame.sample_mode.x & SAMPLE_MERGE_SURFACES) != 0u && !flat_shaded(id - push.first)) {
+            uvec3 tv = vertex_slots(id - push.first), v1 = vertex_slots(o1 - push.first);
+            j1 = any(equal(v1.xxx, tv)) || any(equal(v1.yyy, tv)) || any(equal(v1.zzz, tv));
+            if (o2 != id) {
+                uvec3 v2 = vertex_slots(o2 - push.first);
+                j2 = any(equal(v2.xxx, tv)) || any(equal(v2.yyy, tv)) || any(equal(v2.zzz, tv));
+            }
+        }
+        for (uint k = s + 1u; k < n; ++k) {
+            uint u = id_of(ids, k);
+            if ((left & (1u << k)) != 0u && (u == id || (j1 && u == o1) || (j2 && u == o2))) {
+                group |= 1u << k;
+                c += sample_offset(k);
+            }
+        }
+    }
+    left &= ~group;
+    uint count = uint(bitCount(group));
+    at = count == n ? vec2(px) + 0.5 : vec2(px) + c / float(count);
+    return count;
+}
+
 void resolve_samples(uvec2 px, uint idx, bool inside) {
     uint n = frame.samples;
-    uint plane = frame.width * frame.band_rows;  // one sample's plane of depth_id[]
-    uint ids[MAX_SAMPLES];
-    uint covered = 0u;  // bit s: sample s shows a triangle of this chunk
-    for (uint s = 0u; s < n; ++s) {
-        ids[s] = inside ? uint(depth_id[s * plane + idx] & 0xFFFFFFFFul) : NO_TRIANGLE;
-        if (ids[s] - push.first < push.count) covered |= 1u << s;
+    // The pixel's samples are contiguous: one load for 2 or 4 of them (wide.glsl), whose low
+    // words are the ids.
+    SampleIds ids = SampleIds(uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE));
+    if (inside) {
+        if (n == 2u) {
+            ids.q0.xy = uvec2(depth_pair[idx]);
+        } else {
+            uint words = n / 4u;
+            ids.q0 = uvec4(depth_wide[idx * words]);
+            if (words > 1u) ids.q1 = uvec4(depth_wide[idx * words + 1u]);
+            if (words > 2u) {
+                ids.q2 = uvec4(depth_wide[idx * words + 2u]);
+                ids.q3 = uvec4(depth_wide[idx * words + 3u]);
+            }
+        }
     }
-    bool each = (frame.sample_mode.x & SAMPLE_SHADE_EACH) != 0u;
+    uint first = ids.q0.x;
+    uint covered = 0u;  // bit s: sample s shows a triangle of this chunk
+    bool same = true;
+    for (uint s = 0u; s < n; ++s) {
+        uint id = id_of(ids, s);
+        same = same && id == first;
+        if (id - push.first < push.count) covered |= 1u << s;
+    }
     vec3 sum = float(n - uint(bitCount(covered))) * frame.background.rgb;
     uint shaded = 0u;
-    // Each pass takes the lowest sample left and every sample of its triangle: at most n.
-    for (uint left = covered; left != 0u;) {
-        uint s = uint(findLSB(left));
-        uint group = 1u << s;
-        if (!each) {
-            for (uint k = s + 1u; k < n; ++k) {
-                if (ids[k] == ids[s]) group |= 1u << k;
-            }
-        }
-        left &= ~group;
-        uint count = uint(bitCount(group));
-        vec2 at = vec2(px) + 0.5;
-        if (count < n) {
-            vec2 c = vec2(0.0);
-            for (uint k = 0u; k < n; ++k) {
-                if ((group & (1u << k)) != 0u) c += sample_offset(k);
-            }
-            at = vec2(px) + c / float(count);
-        }
-        sum += float(count) * shade_point(at, ids[s] - push.first);
+    // The samples of the lowest covered sample's group first: for an interior pixel (one
+    // triangle on every sample, shaded at the centre as with one sample) and most pixels on
+    // a triangle edge, the only one.  The other groups, of pixels on silhouettes, in a loop of
+    // at most n - 1 passes that the subgroups without such pixels skip: a loop around every
+    // group would cost each subgroup as many passes as its most divided pixel, paid in full.
+    uint left = covered;
+    if (left != 0u) {
+        uint id;
+        vec2 at;
+        uint count = take_group(ids, px, same, left, id, at);
+        sum += float(count) * shade_point(at, id - push.first);
+        ++shaded;
+    }
+    while (left != 0u) {
+        uint id;
+        vec2 at;
+        uint count = take_group(ids, px, false, left, id, at);
+        sum += float(count) * shade_point(at, id - push.first);
         ++shaded;
     }
     uint total = subgroupAdd(shaded);

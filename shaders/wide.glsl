@@ -55,6 +55,9 @@ layout(scalar, set = 0, binding = BIND_RASTER) buffer RasterWideBlock { RasterWi
 // Input triangles: three indices each.
 layout(scalar, set = 0, binding = BIND_INDICES) readonly buffer IndicesWideBlock { uvec3 tri_indices[]; };
 #endif
+// depth_id[] (common.glsl) two or four samples at a time: a pixel's samples are contiguous.
+layout(scalar, set = 0, binding = BIND_DEPTH) buffer DepthPairBlock { u64vec2 depth_pair[]; };
+layout(scalar, set = 0, binding = BIND_DEPTH) buffer DepthWideBlock { u64vec4 depth_wide[]; };
 layout(scalar, set = 0, binding = BIND_MATERIALS) readonly buffer MaterialsWideBlock { MaterialWide materials_wide[]; };
 layout(scalar, set = 0, binding = BIND_OBJECTS) readonly buffer ObjectsWideBlock { ObjectWide objects_wide[]; };
 // VertexOut is 64 bytes: two 32-byte words, position | normal first.

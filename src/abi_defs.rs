@@ -150,6 +150,9 @@ macro_rules! with_abi {
                 /// FrameUniforms.sample_mode.x bit: shade at every sample (supersampling), not
                 /// once per pixel and visible triangle.
                 SAMPLE_SHADE_EACH: u32 = 1;
+                /// FrameUniforms.sample_mode.x bit: samples whose triangles share a vertex
+                /// with the group's first (not flat-shaded) join its group (contract step 8).
+                SAMPLE_MERGE_SURFACES: u32 = 2;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -329,7 +332,7 @@ macro_rules! with_abi {
                     /// FILTER_* of the texture maps.
                     texture_filter: uint,
                     /// Samples per pixel, 1 to MAX_SAMPLES; the per-pixel depth buffer holds
-                    /// that many planes, sample s of pixel p at s * width * band_rows + p.
+                    /// a pixel's samples together, sample s of pixel p at p * samples + s.
                     samples: uint,
                     /// NDC -> sub-pixel scale: (width * 128, height * 128, guard x, guard y),
                     /// where the guard band is |x_ndc| <= guard x.

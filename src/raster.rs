@@ -40,12 +40,16 @@
 //! 8. **Shading** (f32 on the GPU, f64 in the reference): perspective-correct interpolation of
 //!    the world position and of the world normal, then the Phong equation of
 //!    [`crate::reference`]'s docs.  Back faces of two-sided materials use the negated normal.
-//!    With several samples, each triangle visible in a pixel is shaded once: at the pixel
-//!    centre when it covers all the pixel's samples, else at the centroid of the samples it
-//!    covers (which lies inside the triangle, so no attribute is extrapolated beyond it).  With
-//!    per-sample shading every sample is shaded at its own position.  The pixel's colour is
-//!    the mean of its samples' colours (each clamped to [0, 1]; uncovered samples take the
-//!    background): a box filter.
+//!    With several samples, a pixel's covered samples are shaded in groups.  Taking the lowest
+//!    sample not yet grouped, with triangle `T`, its group is every ungrouped sample showing
+//!    `T` and, when surfaces are merged ([`crate::scene::Antialias::merge_surfaces`]) and `T`
+//!    is not flat-shaded, every ungrouped sample showing one of the first two other triangles
+//!    (in sample order among the ungrouped samples) that shares a vertex with `T`.  The
+//!    group is shaded once, with `T`: at the pixel centre when it holds all the pixel's samples,
+//!    else at the centroid of its samples (inside `T` when the group is `T`'s alone, so no
+//!    attribute is extrapolated beyond it).  With per-sample shading every sample is its own
+//!    group, shaded at its own position.  The pixel's colour is the mean of its samples'
+//!    colours (each clamped to [0, 1]; uncovered samples take the background): a box filter.
 
 use crate::abi::{
     GUARD_BAND_PX, MAX_SAMPLES, MAX_VIEWPORT, SAMPLE_GRID, SUBPIXEL_HALF, SUBPIXEL_ONE, TILE_SIZE,

@@ -11,12 +11,24 @@ use fiatlux::raster::{sample_positions, SAMPLE_COUNTS};
 use fiatlux::scene::{procedural, Antialias, Camera, Material, Scene, Shading, Wireframe};
 use glam::{Mat4, Vec3};
 
-/// `scene` with `samples` samples per pixel, shaded once per pixel and triangle or per sample.
-fn with_samples(scene: &Scene, samples: u32, per_sample: bool) -> Scene {
+/// How the samples of a pixel are shaded: multi-sampling with merged surfaces (the default),
+/// multi-sampling per triangle, or every sample.
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    Merged,
+    PerTriangle,
+    PerSample,
+}
+
+const MODES: [Mode; 3] = [Mode::Merged, Mode::PerTriangle, Mode::PerSample];
+
+/// `scene` with `samples` samples per pixel, shaded as `mode` says.
+fn with_samples(scene: &Scene, samples: u32, mode: Mode) -> Scene {
     let mut s = scene.clone();
     s.antialias = Antialias {
         samples,
-        per_sample,
+        per_sample: matches!(mode, Mode::PerSample),
+        merge_surfaces: matches!(mode, Mode::Merged),
     };
     s
 }
@@ -52,19 +64,13 @@ fn every_sample_count_matches_the_reference() {
     let mut gpu = common::gpu();
     let base = sphere_and_planes();
     for &n in &SAMPLE_COUNTS {
-        for per_sample in [false, true] {
-            if n == 1 && per_sample {
+        for mode in MODES {
+            if n == 1 && !matches!(mode, Mode::Merged) {
                 continue;
             }
-            let name = format!("aa_planes_{n}{}", if per_sample { "_ssaa" } else { "" });
-            let both = common::check_with(
-                &mut gpu,
-                &name,
-                &with_samples(&base, n, per_sample),
-                160,
-                120,
-                Bounds::USUAL,
-            );
+            let name = format!("aa_planes_{n}_{mode:?}");
+            let scene = with_samples(&base, n, mode);
+            let both = common::check_with(&mut gpu, &name, &scene, 160, 120, Bounds::USUAL);
             assert_eq!(both.got.samples, n);
             assert_eq!(both.got.triangle.len(), 160 * 120 * n as usize);
         }

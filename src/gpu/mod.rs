@@ -1031,25 +1031,12 @@ impl GpuRenderer {
                     f32::from_bits((k >> 32) as u32)
                 }
             };
-            if samples == 1 {
-                if outputs.triangle {
-                    out.triangle.extend(keys.iter().map(|&k| k as u32));
-                }
-                if outputs.depth {
-                    out.depth.extend(keys.iter().map(|&k| depth(k)));
-                }
-            } else {
-                // The buffer holds one plane per sample; the frame, each pixel's samples
-                // together.
-                let key = |i: usize| keys[(i % samples) * pixels + i / samples];
-                if outputs.triangle {
-                    out.triangle
-                        .extend((0..pixels * samples).map(|i| key(i) as u32));
-                }
-                if outputs.depth {
-                    out.depth
-                        .extend((0..pixels * samples).map(|i| depth(key(i))));
-                }
+            // A pixel's samples are together, as in the frame.
+            if outputs.triangle {
+                out.triangle.extend(keys.iter().map(|&k| k as u32));
+            }
+            if outputs.depth {
+                out.depth.extend(keys.iter().map(|&k| depth(k)));
             }
         }
         rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);

@@ -684,11 +684,10 @@ impl SceneData {
             sample_positions: raster::packed_sample_positions(scene.antialias.samples),
             sample_box: raster::sample_box(scene.antialias.samples),
             sample_mode: [
-                if scene.antialias.per_sample {
-                    SAMPLE_SHADE_EACH
-                } else {
-                    0
-                },
+                mask([
+                    (scene.antialias.per_sample, SAMPLE_SHADE_EACH),
+                    (scene.antialias.merge_surfaces, SAMPLE_MERGE_SURFACES),
+                ]),
                 0,
                 0,
                 0,

@@ -98,6 +98,7 @@ pub struct Reference {
     /// The sample points of a pixel and whether each is shaded on its own.
     pattern: fill::Pattern,
     per_sample: bool,
+    merge_surfaces: bool,
     /// The background's rgb, which uncovered samples contribute to a resolved pixel.
     background_rgb: [f64; 3],
 }
@@ -132,6 +133,7 @@ impl Reference {
             filter: scene.texture_filter,
             pattern: fill::Pattern::new(scene.antialias.samples),
             per_sample: scene.antialias.per_sample,
+            merge_surfaces: scene.antialias.merge_surfaces,
             background_rgb: scene.background.truncate().as_dvec3().to_array(),
         })
     }
@@ -162,6 +164,12 @@ impl Reference {
         let mut surface = self.surfaces[material];
         texture::apply(maps, self.filter, &tc, &p, &uv, &mut surface, &mut n);
         Some(shade::illuminate(&self.lighting, &surface, pos, n))
+    }
+
+    /// Whether input triangle `t` (in range) is flat-shaded.
+    fn flat(&self, t: u32) -> bool {
+        let material = self.setup.tris[t as usize].material;
+        self.surfaces[material].shading == crate::scene::Shading::Flat
     }
 
     /// World-space vertices of input triangle `t` (which must be in range).
@@ -274,10 +282,10 @@ impl Reference {
     }
 
     /// The colour of pixel (x, y) whose samples show triangles `ids` (seen from the sides
-    /// `back`), and the number of points shaded for it (contract step 8): each triangle once,
-    /// at the pixel centre when it covers every sample, else at the centroid of the samples
-    /// it covers; with per-sample shading, each covered sample at its own position.  The mean
-    /// of the samples' colours, uncovered samples taking the background.
+    /// `back`), and the number of points shaded for it (contract step 8): the samples in
+    /// groups, each shaded once, at the pixel centre when it holds every sample, else at the
+    /// centroid of its samples; with per-sample shading, each covered sample at its own
+    /// position.  The mean of the samples' colours, uncovered samples taking the background.
     fn resolve(&self, x: u32, y: u32, ids: &[u32], back: &[bool]) -> ([f64; 3], u64) {
         let n = ids.len();
         let centre = (x as f64 + 0.5, y as f64 + 0.5);
@@ -310,10 +318,29 @@ impl Reference {
                 points += 1;
                 continue;
             }
+            // With merged surfaces, the first two other triangles among the samples left join
+            // t's group when they share a vertex with it (contract step 8).
+            let merge = self.merge_surfaces && !self.flat(t);
+            let tv = self.setup.tris[t as usize].v;
+            let mut others = Vec::with_capacity(2);
+            for k in s + 1..n {
+                let u = ids[k];
+                if !done[k]
+                    && u != NO_TRIANGLE
+                    && u != t
+                    && !others.contains(&u)
+                    && others.len() < 2
+                {
+                    others.push(u);
+                }
+            }
+            let shares = |u: u32| self.setup.tris[u as usize].v.iter().any(|i| tv.contains(i));
+            let joining: Vec<u32> = others.into_iter().filter(|&u| merge && shares(u)).collect();
+            let joins = |u: u32| u == t || joining.contains(&u);
             let mut count = 0;
             let mut at = (0.0, 0.0);
             for k in s..n {
-                if ids[k] == t {
+                if !done[k] && joins(ids[k]) {
                     done[k] = true;
                     count += 1;
                     let p = self.pattern.image_point(k, x, y);

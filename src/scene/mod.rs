@@ -319,12 +319,13 @@ pub struct Scene {
 
 /// Multi-sample anti-aliasing: coverage and depth at `samples` positions per pixel (Vulkan's
 /// standard positions, [`crate::raster::sample_positions`]), exact on both backends, and a box
-/// filter over them.
+/// filter over them.  Where a pixel's samples are shaded is contract step 8 of
+/// [`crate::raster`].
 ///
 /// ```
 /// use fiatlux::scene::{Antialias, Scene};
 /// let mut scene = Scene::default_scene();
-/// scene.antialias = Antialias { samples: 4, per_sample: false };
+/// scene.antialias = Antialias { samples: 4, ..Antialias::default() };
 /// let frame = fiatlux::reference::render(&scene, 32, 24)?;
 /// assert_eq!(frame.samples, 4);
 /// assert_eq!(frame.triangle.len(), 32 * 24 * 4); // one id per sample
@@ -337,8 +338,15 @@ pub struct Antialias {
     /// Samples per pixel: one of [`crate::raster::SAMPLE_COUNTS`].
     pub samples: u32,
     /// Shade every sample at its own position (supersampling) instead of once per pixel and
-    /// visible triangle (multi-sampling).
+    /// visible surface (multi-sampling).
     pub per_sample: bool,
+    /// With multi-sampling, shade the triangles of one smooth surface that meet in a pixel
+    /// once, not once each: samples whose triangles share a vertex (of one object, not
+    /// flat-shaded) take the colour of the first one's triangle at their centroid.  Most pixels
+    /// of a finely tessellated mesh lie on some triangle edge, so this is what keeps their
+    /// cost near one shading per pixel; the colour changes by the variation of the shading
+    /// across less than a pixel.  Off: every visible triangle is shaded.
+    pub merge_surfaces: bool,
 }
 
 impl Default for Antialias {
@@ -346,6 +354,7 @@ impl Default for Antialias {
         Antialias {
             samples: 1,
             per_sample: false,
+            merge_surfaces: true,
         }
     }
 }
