@@ -44,6 +44,7 @@ void span(int64_t A, int64_t R, int64_t ox, inout int64_t x0, inout int64_t x1) 
 
 
 void fill(RasterTri r, ivec2 lo, ivec2 hi);
+void fill_samples(RasterTri r, ivec2 lo, ivec2 hi);
 
 void main() {
     load_addresses();
@@ -52,7 +53,8 @@ void main() {
         // The small-triangle path: raster triangles within one tile, listed by binning.
         if (k >= min(counters.small_count, frame.raster_capacity)) return;
         RasterTri r = load_raster(small[k]);
-        fill(r, r.bbox.xy, r.bbox.zw);
+        if (frame.samples > 1u) fill_samples(r, r.bbox.xy, r.bbox.zw);
+        else fill(r, r.bbox.xy, r.bbox.zw);
         return;
     }
     if (k >= counters.bin_total || counters.bin_total > frame.bin_capacity) return;
@@ -61,10 +63,12 @@ void main() {
     int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
     ivec2 lo = max(tile_origin(tx, ty), r.bbox.xy);
     ivec2 hi = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
-    fill(r, lo, hi);
+    if (frame.samples > 1u) fill_samples(r, lo, hi);
+    else fill(r, lo, hi);
 }
 
-// Writes the samples of the pixels of [lo, hi] (one tile at most) that r covers.
+// Writes the pixels of [lo, hi] (one tile at most) that r covers, one sample per pixel (its
+// centre).
 void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
     // The chunk's depth plane and its origin in one load (wide.glsl).
@@ -74,44 +78,100 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
-    // minimum over the rectangle of the samples of the pixels [lo, hi] is at a corner.
+    // minimum over the pixel rectangle [lo, hi] is at a corner.
     bool covered = false;
     if ((frame.skips & SKIP_COVERED_TILES) != 0u) {
-        ivec4 sb = frame.sample_box;
+        i64vec3 X0 = e.A * (int64_t(lo.x) * SUB_ONE + SUB_HALF), X1 = e.A * (int64_t(hi.x) * SUB_ONE + SUB_HALF);
+        i64vec3 Y0 = e.B * (int64_t(lo.y) * SUB_ONE + SUB_HALF) + e.C, Y1 = e.B * (int64_t(hi.y) * SUB_ONE + SUB_HALF) + e.C;
+        i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
+        covered = all(greaterThanEqual(m, i64vec3(0l)));
+    }
+
+    for (int y = lo.y; y <= hi.y; ++y) {
+        // The span of row y, exactly: for each edge, A*(256x + 128) + (B*Y + C) >= 0 solved
+        // for the integer x.
+        int64_t Y = int64_t(y) * SUB_ONE + SUB_HALF;
+        int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
+        if (!covered) {
+            i64vec3 R = e.B * Y + e.C;
+            span(e.A.x, R.x, SUB_HALF, x0, x1);
+            span(e.A.y, R.y, SUB_HALF, x0, x1);
+            span(e.A.z, R.z, SUB_HALF, x0, x1);
+        }
+        float row = dp.y * (float(y) + 0.5 - origin.y) + dp.z;
+        uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
+        for (int x = int(x0); x <= int(x1); ++x) {
+            float d = dp.x * (float(x) + 0.5 - origin.x) + row;
+            // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
+            d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
+            uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
+            if (write) atomicMin(depth_id[base + uint(x)], key);
+        }
+    }
+}
+
+// Sample s's offset from its pixel's top-left corner in sub-pixel steps (exact: multiples of
+// 1/16 px).
+ivec2 sample_step(uint s) {
+    uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
+    return ivec2(pos & 15u, pos >> 4u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
+}
+
+// Writes the samples of the pixels of [lo, hi] (one tile at most) that r covers, with several
+// samples per pixel: a pixel's samples are together in depth_id[].  Each row is narrowed once,
+// to the pixels where some sample can be inside (each edge taken at the sample offset where it
+// is largest), then each sample of those pixels is tested with its exact edge values.
+void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
+    Edges e = edges_of(r);
+    u64vec4 od = interp_wide[r.tri - push.triangle_base].origin_depth;
+    vec2 origin = as_vec4(od.xy).xy;
+    vec3 dp = as_vec4(od.zw).xyz;
+    uint64_t id = uint64_t(r.tri);
+    bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
+    uint n = frame.samples;
+    ivec4 sb = frame.sample_box;
+    // Every sample of the pixels [lo, hi] inside: the edge functions' minimum over the box of
+    // the samples is at a corner.
+    bool covered = false;
+    if ((frame.skips & SKIP_COVERED_TILES) != 0u) {
         i64vec3 X0 = e.A * (int64_t(lo.x) * SUB_ONE + sb.x), X1 = e.A * (int64_t(hi.x) * SUB_ONE + sb.z);
         i64vec3 Y0 = e.B * (int64_t(lo.y) * SUB_ONE + sb.y) + e.C, Y1 = e.B * (int64_t(hi.y) * SUB_ONE + sb.w) + e.C;
         i64vec3 m = min(min(X0 + Y0, X1 + Y0), min(X0 + Y1, X1 + Y1));
         covered = all(greaterThanEqual(m, i64vec3(0l)));
     }
-    uint n = frame.samples;
+    // Per edge, the largest A ox + B oy over the samples: a pixel whose corner value plus it is
+    // negative has no sample inside that edge.
+    i64vec3 reach = i64vec3(-(1l << 62));
     for (uint s = 0u; s < n; ++s) {
-        // Sample s at (ox, oy) sub-pixel steps from the pixel's corner (128, 128: the centre).
-        uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
-        int ox = int(pos & 15u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
-        int oy = int(pos >> 4u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
-        // The offset in pixels, exact (multiples of 1/16); added before the origin is taken
-        // off, in the one-sample path's order of operations.
-        vec2 at = vec2(ox, oy) / float(SUBPIXEL_ONE);
-        for (int y = lo.y; y <= hi.y; ++y) {
-            // The span of row y, exactly: for each edge, A*(256x + ox) + (B*Y + C) >= 0 solved
-            // for the integer x.
-            int64_t Y = int64_t(y) * SUB_ONE + oy;
-            int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
-            if (!covered) {
-                i64vec3 R = e.B * Y + e.C;
-                span(e.A.x, R.x, ox, x0, x1);
-                span(e.A.y, R.y, ox, x0, x1);
-                span(e.A.z, R.z, ox, x0, x1);
-            }
-            float row = dp.y * (float(y) + at.y - origin.y) + dp.z;
-            uint base = (uint(y) - frame.band_y0) * frame.width;  // the band only
-            for (int x = int(x0); x <= int(x1); ++x) {
-                float d = dp.x * (float(x) + at.x - origin.x) + row;
-                // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
+        ivec2 o = sample_step(s);
+        reach = max(reach, e.A * int64_t(o.x) + e.B * int64_t(o.y));
+    }
+    for (int y = lo.y; y <= hi.y; ++y) {
+        int64_t Y = int64_t(y) * SUB_ONE;  // the row's top edge
+        int64_t x0 = int64_t(lo.x), x1 = int64_t(hi.x);
+        if (!covered) {
+            i64vec3 R = e.B * Y + e.C + reach;
+            span(e.A.x, R.x, 0l, x0, x1);
+            span(e.A.y, R.y, 0l, x0, x1);
+            span(e.A.z, R.z, 0l, x0, x1);
+        }
+        uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
+        // The edge values at the top-left corner of pixel x0.
+        i64vec3 corner = e.A * (x0 * SUB_ONE) + e.B * Y + e.C;
+        for (int x = int(x0); x <= int(x1); ++x) {
+            for (uint s = 0u; s < n; ++s) {
+                ivec2 o = sample_step(s);
+                i64vec3 v = corner + e.A * int64_t(o.x) + e.B * int64_t(o.y);
+                if (!covered && any(lessThan(v, i64vec3(0l)))) continue;
+                // The sample's position in pixels, exact; the origin taken off after it is
+                // added, in the one-sample path's order of operations.
+                vec2 at = vec2(o) / float(SUBPIXEL_ONE);
+                float d = dp.x * (float(x) + at.x - origin.x) + (dp.y * (float(y) + at.y - origin.y) + dp.z);
                 d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
                 uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
                 if (write) atomicMin(depth_id[(base + uint(x)) * n + s], key);
             }
+            corner += e.A * SUB_ONE;
         }
     }
 }
