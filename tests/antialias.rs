@@ -368,7 +368,11 @@ fn banded_frames_and_repeated_frames_are_identical() {
     assert!(whole.identical(&gpu.render(&scene, 160, 120).unwrap()));
     gpu.set_band_rows(Some(32));
     let banded = gpu.render(&scene, 160, 120).unwrap();
-    assert_eq!(whole.differing_pixels(&banded), 0, "bands changed the frame");
+    assert_eq!(
+        whole.differing_pixels(&banded),
+        0,
+        "bands changed the frame"
+    );
     let colour = gpu.render_with(&scene, 160, 120, Outputs::COLOR).unwrap();
     assert_eq!(colour.color, whole.color);
 }

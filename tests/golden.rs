@@ -282,3 +282,14 @@ mod textured {
         golden("spot_textured", &s);
     }
 }
+
+#[test]
+fn anti_aliased_at_4_and_16_samples() {
+    // The lecture's specular scene: the silhouettes and the floor's far edge are where the
+    // samples show.
+    for samples in [4, 16] {
+        let mut s = lecture("specular");
+        s.antialias.samples = samples;
+        golden(&format!("lecture_specular_{samples}x"), &s);
+    }
+}

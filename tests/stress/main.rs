@@ -119,11 +119,11 @@ struct Partition {
     whole: Frame,
     covered: usize,
     part_px: Vec<usize>,
-    /// Pixels covered by more than one part.
+    /// Samples (pixels, with one sample per pixel) covered by more than one part.
     overlap: usize,
-    /// Pixels covered by the whole but by no part alone.
+    /// Samples covered by the whole but by no part alone.
     missing: usize,
-    /// Pixels covered by a part alone but not by the whole.
+    /// Samples covered by a part alone but not by the whole.
     extra: usize,
 }
 
@@ -155,7 +155,8 @@ fn partition(
 ) -> Partition {
     let all: Vec<[u32; 3]> = parts.concat();
     let whole = diff(gpu, &format!("{name}_all"), &scene_of(&all), w, h, bounds).got;
-    let mut count = vec![0u32; (w * h) as usize];
+    // One count per sample (per pixel with one sample per pixel).
+    let mut count = vec![0u32; whole.triangle.len()];
     let mut part_px = Vec::new();
     for (i, part) in parts.iter().enumerate() {
         let f = diff(

@@ -300,3 +300,63 @@ fn enclosed_gaps(ids: &[u32], w: u32, h: u32, small: usize) -> (usize, usize) {
     }
     (hole_px, regions)
 }
+
+/// The fan of 1000 slivers and a skewed quad's two halves at 4 and 16 samples per pixel:
+/// every sample covered by exactly one part, none missing, none extra.
+#[test]
+fn watertight_per_sample() {
+    let mut case = TimedCase::start("watertight per sample");
+    let (w, h) = (48, 48);
+    let scr = Screen::new(w, h);
+    let n = 1000u32;
+    let (cx, cy, radius) = (24.5, 24.5, 22.0);
+    let mut pts = vec![(cx, cy)];
+    for k in 0..n {
+        let a = TAU * k as f64 / n as f64;
+        pts.push((cx + radius * a.cos(), cy + radius * a.sin()));
+    }
+    let fan = scr.mesh(&pts, &[], 0.0);
+    let tris: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+    let even: Vec<_> = tris.iter().copied().step_by(2).collect();
+    let odd: Vec<_> = tris.iter().copied().skip(1).step_by(2).collect();
+    let quad = scr.mesh(
+        &[(3.3, 2.7), (40.1, 5.5), (44.9, 41.2), (6.6, 37.75)],
+        &[],
+        0.0,
+    );
+    let halves = [vec![[0, 1, 2]], vec![[0, 2, 3]]];
+    let mut figures = Vec::new();
+    for samples in [4, 16] {
+        for (name, mesh, parts) in [
+            ("fan", &fan, vec![even.clone(), odd.clone()]),
+            ("quad", &quad, halves.to_vec()),
+        ] {
+            let scene_of = |tris: &[[u32; 3]]| {
+                let mut m = mesh.clone();
+                m.triangles = tris.to_vec();
+                let mut s = scr.scene_with(m, flat_material());
+                s.antialias.samples = samples;
+                s
+            };
+            let case_name = format!("watertight_{name}_{samples}");
+            let p = partition(
+                &mut case.gpu,
+                &case_name,
+                &scene_of,
+                &parts,
+                w,
+                h,
+                Bounds::EXACT_IDS,
+            );
+            p.assert_tiles(&case_name);
+            figures.push(format!(
+                "{name} at {samples}: {} samples covered",
+                p.covered
+            ));
+        }
+    }
+    case.say(format!(
+        "{}; 0 overlapping, 0 missing, 0 extra, GPU == CPU",
+        figures.join(", ")
+    ));
+}
