@@ -402,3 +402,57 @@ fn a_partial_camera_takes_the_defaults() {
     let frame = fiatlux::reference::render(&s, 96, 64).unwrap();
     assert!(image::open(&out).unwrap().to_rgba8() == frame.color);
 }
+
+#[test]
+fn samples_per_pixel() {
+    let one = tmp("samples-1.png");
+    let four = tmp("samples-4.png");
+    let args = |out: &std::path::Path, n: &'static str| {
+        let mut a = vec!["render".to_string(), "--samples".into(), n.into()];
+        a.extend(render_options("cpu", "96", "54", out).map(String::from));
+        a
+    };
+    for (out, n) in [(&one, "1"), (&four, "4")] {
+        let a = args(out, n);
+        succeeds(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    }
+    let (a, b) = (
+        image::open(&one).unwrap().to_rgba8(),
+        image::open(&four).unwrap().to_rgba8(),
+    );
+    assert_eq!(b.dimensions(), (96, 54));
+    // The silhouettes are smoothed: some pixels change, most do not.
+    let changed = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(
+        changed > 20 && changed < 96 * 54 / 2,
+        "{changed} px changed"
+    );
+    // Per-sample shading renders too.
+    let each = tmp("samples-4-each.png");
+    let mut a = args(&each, "4");
+    a.push("--sample-shading".into());
+    succeeds(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    // A count not offered: one line naming those offered.
+    let x = tmp("samples-3.png");
+    let line = refused(
+        &[
+            &["render", "--samples", "3"][..],
+            &render_options("cpu", "8", "8", &x),
+        ]
+        .concat(),
+    );
+    assert!(
+        line.contains("3 samples") && line.contains("1, 2, 4, 8, 16"),
+        "{line}"
+    );
+    // The outputs beside colour are per pixel.
+    let d = tmp("samples-depth.npy");
+    let line = refused(
+        &[
+            &["render", "--samples", "4", "--depth", d.to_str().unwrap()][..],
+            &render_options("cpu", "8", "8", &x),
+        ]
+        .concat(),
+    );
+    assert!(line.contains("one sample per pixel"), "{line}");
+}

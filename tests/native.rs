@@ -285,3 +285,129 @@ fn benchmark_scenes() {
         run(&spec.name, &scene, w, h);
     }
 }
+
+/// Pixels whose 3x3 neighbourhood in a multi-sampled reference frame mixes covered and
+/// uncovered samples: the silhouette of a scene of one convex object.
+fn silhouette_pixels(frame: &Frame, w: u32, h: u32) -> Vec<bool> {
+    let n = frame.samples as usize;
+    let mixed: Vec<bool> = frame
+        .triangle
+        .chunks(n)
+        .map(|s| s.iter().any(|&t| t == NO_TRIANGLE) && s.iter().any(|&t| t != NO_TRIANGLE))
+        .collect();
+    let (w, h) = (w as i64, h as i64);
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    (0..w).contains(&u) && (0..h).contains(&v) && mixed[(v * w + u) as usize]
+                })
+            })
+        })
+        .collect()
+}
+
+/// Native 4x MSAA (where the device renders 4 samples; lavapipe does) on a sphere: the
+/// resolved colour differs from the 1x frame only at the silhouette (interior pixels within
+/// 2/255: both shade once per pixel at its centre there), it does differ there, and it agrees
+/// with the CPU reference's 4x resolve; per-sample shading renders too.  A count the device
+/// does not render is a one-line error naming those it does, and so are buffers beyond the
+/// colour of a multi-sampled frame.
+#[test]
+fn multisampled_colour_differs_only_at_silhouettes() {
+    let ctx = common::context();
+    let mut native = NativeRenderer::with_context(ctx).expect("native renderer");
+    let counts = native.sample_counts();
+    assert!(counts.contains(&1), "{counts:?}");
+    let mut s = Scene::new(Camera::default());
+    s.lights.push(Light::point(
+        Vec3::new(-3.0, 2.0, 5.0),
+        Vec3::splat(0.9),
+        Vec3::new(1.0, 0.0, 0.01),
+    ));
+    let m = s.add_material(Material::plastic(Vec3::new(0.8, 0.3, 0.2)));
+    s.add_object(procedural::uv_sphere(1.4, 48, 24), Mat4::IDENTITY, m);
+    let (w, h) = (160, 120);
+    let one = native
+        .render_with(&s, w, h, Outputs::COLOR)
+        .expect("native 1x");
+    let unsupported = fiatlux::raster::SAMPLE_COUNTS
+        .into_iter()
+        .filter(|n| !counts.contains(n));
+    for n in unsupported {
+        s.antialias.samples = n;
+        let e = native
+            .render_with(&s, w, h, Outputs::COLOR)
+            .expect_err("a count the device does not render")
+            .to_string();
+        eprintln!("{n} samples: {e}");
+        assert!(!e.contains('\n') && e.contains(&n.to_string()), "{e}");
+        for c in &counts {
+            assert!(e.contains(&c.to_string()), "{e} does not name {c}");
+        }
+    }
+    if !counts.contains(&4) {
+        eprintln!("the device does not render 4 samples: {counts:?}");
+        return;
+    }
+    s.antialias.samples = 4;
+    let e = native.render(&s, w, h).expect_err("ids of a 4x frame");
+    assert!(e.to_string().contains("colour only"), "{e}");
+    let four = native
+        .render_with(&s, w, h, Outputs::COLOR)
+        .expect("native 4x");
+    let reference = fiatlux::reference::render(&s, w, h).expect("reference 4x");
+    let edge = silhouette_pixels(&reference, w, h);
+    let compare = |name: &str, frame: &Frame| {
+        let (mut interior_max, mut edge_changed, mut ref_sum, mut ref_max) = (0u8, 0, 0u64, 0u8);
+        let pixels = frame.color.pixels().zip(one.color.pixels());
+        for (i, ((p, q), r)) in pixels.zip(reference.color.pixels()).enumerate() {
+            let d = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
+            if edge[i] {
+                edge_changed += (d > 2) as usize;
+            } else {
+                interior_max = interior_max.max(d);
+            }
+            for c in 0..3 {
+                ref_sum += p[c].abs_diff(r[c]) as u64;
+                ref_max = ref_max.max(p[c].abs_diff(r[c]));
+            }
+        }
+        let ref_mean = ref_sum as f64 / (3 * w * h) as f64;
+        eprintln!(
+            "native {name} {w}x{h}: interior max {interior_max}/255 from 1x, {edge_changed} \
+             silhouette px changed; against the reference's 4x: max {ref_max}/255 mean \
+             {ref_mean:.3}/255; frame {:?} ms",
+            frame.stats.gpu_ms
+        );
+        assert!(
+            interior_max <= 2,
+            "{name}: interior differs by {interior_max}/255"
+        );
+        assert!(
+            edge_changed > 50,
+            "{name}: only {edge_changed} silhouette px changed"
+        );
+        assert!(
+            ref_mean < 1.0,
+            "{name}: mean {ref_mean}/255 from the reference"
+        );
+    };
+    compare("4x", &four);
+    if native.sample_shading() {
+        s.antialias.per_sample = true;
+        let each = native
+            .render_with(&s, w, h, Outputs::COLOR)
+            .expect("native 4x per sample");
+        compare("4x per sample", &each);
+        s.antialias.per_sample = false;
+    }
+    // Back to one sample: the same image as before.
+    s.antialias.samples = 1;
+    let again = native
+        .render_with(&s, w, h, Outputs::COLOR)
+        .expect("native 1x again");
+    assert_eq!(again.color.as_raw(), one.color.as_raw());
+}

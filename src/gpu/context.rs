@@ -378,7 +378,9 @@ impl Context {
         let supported = unsafe { instance.get_physical_device_features(physical) };
         let base = vk::PhysicalDeviceFeatures::default()
             .shader_int64(true)
-            .geometry_shader(supported.geometry_shader == vk::TRUE);
+            .geometry_shader(supported.geometry_shader == vk::TRUE)
+            // The native baseline's per-sample shading, where the device has it.
+            .sample_rate_shading(supported.sample_rate_shading == vk::TRUE);
         // bufferDeviceAddress: the buffers that grow with the scene are reached by address, so
         // that no binding's range limits a scene (shaders/common.glsl).
         // scalarBlockLayout: shade reads its per-pixel data through views of 32-byte words

@@ -1,4 +1,5 @@
-//! 2D images with their memory and view (the native baseline's attachments).
+//! 2D images with their memory and view (the native baseline's attachments, single- or
+//! multi-sampled).
 
 use super::context::{vk_err, Context};
 use super::memory::Memory;
@@ -16,6 +17,7 @@ pub(crate) struct Image {
 }
 
 impl Image {
+    /// A single-sample image.
     pub(crate) fn new(
         ctx: &Arc<Context>,
         name: &'static str,
@@ -25,7 +27,27 @@ impl Image {
         width: u32,
         height: u32,
     ) -> Result<Self> {
+        let one = vk::SampleCountFlags::TYPE_1;
+        Self::multisampled(ctx, name, format, usage, aspect, (width, height), one)
+    }
+
+    /// An image of `samples` samples per pixel (a multi-sampled attachment when more than
+    /// one: it is resolved, never copied, so it is not a transfer source).
+    pub(crate) fn multisampled(
+        ctx: &Arc<Context>,
+        name: &'static str,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        (width, height): (u32, u32),
+        samples: vk::SampleCountFlags,
+    ) -> Result<Self> {
         let device = &ctx.device;
+        let usage = if samples == vk::SampleCountFlags::TYPE_1 {
+            usage | vk::ImageUsageFlags::TRANSFER_SRC
+        } else {
+            usage
+        };
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -36,9 +58,9 @@ impl Image {
             })
             .mip_levels(1)
             .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(samples)
             .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage | vk::ImageUsageFlags::TRANSFER_SRC)
+            .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: valid device and create info; the image is destroyed in Drop (or below).

@@ -89,6 +89,8 @@ struct Target {
     depth: Image,
     /// Colour, then ids, then depth: 4 bytes per pixel each.
     readback: Buffer,
+    /// The multi-sampled attachments, when the frame has several samples per pixel.
+    msaa: Option<MsaaTarget>,
 }
 
 impl Target {
@@ -97,6 +99,7 @@ impl Target {
         passes: [vk::RenderPass; 2],
         width: u32,
         height: u32,
+        msaa: Option<&MsaaPass>,
     ) -> Result<Self> {
         let image = |name, format, usage, aspect| {
             Image::new(ctx, name, format, usage, aspect, width, height)
@@ -121,20 +124,20 @@ impl Target {
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
-        let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
+        let make_framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
             let info = vk::FramebufferCreateInfo::default()
                 .render_pass(pass)
                 .attachments(views)
                 .width(width)
                 .height(height)
                 .layers(1);
-            // SAFETY: the views and the render pass are alive and compatible (same formats,
-            // single samples); the framebuffer is destroyed in Drop, before the images.
+            // SAFETY: the views and the render pass are alive and compatible (same formats and
+            // sample counts); the framebuffer is destroyed in Drop, before the images.
             unsafe { ctx.device.create_framebuffer(&info, None) }
                 .map_err(vk_err("creating a native framebuffer"))
         };
-        let plain = framebuffer(passes[0], &[color.view, depth.view])?;
-        let framebuffer = match framebuffer(passes[1], &[color.view, id.view, depth.view]) {
+        let plain = make_framebuffer(passes[0], &[color.view, depth.view])?;
+        let framebuffer = match make_framebuffer(passes[1], &[color.view, id.view, depth.view]) {
             Ok(f) => f,
             Err(e) => {
                 // SAFETY: just created, not in use.
@@ -142,7 +145,7 @@ impl Target {
                 return Err(e);
             }
         };
-        Ok(Target {
+        let mut target = Target {
             ctx: ctx.clone(),
             width,
             height,
@@ -152,7 +155,40 @@ impl Target {
             id,
             depth,
             readback,
-        })
+            msaa: None,
+        };
+        if let Some(pass) = msaa {
+            let n = vk::SampleCountFlags::from_raw(pass.samples);
+            let ms_color = Image::multisampled(
+                ctx,
+                "native multi-sampled colour",
+                COLOR_FORMAT,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT,
+                vk::ImageAspectFlags::COLOR,
+                (width, height),
+                n,
+            )?;
+            let ms_depth = Image::multisampled(
+                ctx,
+                "native multi-sampled depth",
+                DEPTH_FORMAT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageAspectFlags::DEPTH,
+                (width, height),
+                n,
+            )?;
+            // Attachment order of the multi-sampled pass: colour, depth, resolve.
+            let views = [ms_color.view, ms_depth.view, target.color.view];
+            // On error `target` is dropped, which destroys the two framebuffers made above.
+            let framebuffer = make_framebuffer(pass.render_pass, &views)?;
+            target.msaa = Some(MsaaTarget {
+                samples: pass.samples,
+                framebuffer,
+                _color: ms_color,
+                _depth: ms_depth,
+            });
+        }
+        Ok(target)
     }
 }
 
@@ -163,6 +199,9 @@ impl Drop for Target {
         unsafe {
             self.ctx.device.destroy_framebuffer(self.plain, None);
             self.ctx.device.destroy_framebuffer(self.framebuffer, None);
+            if let Some(m) = &self.msaa {
+                self.ctx.device.destroy_framebuffer(m.framebuffer, None);
+            }
         }
     }
 }
@@ -224,15 +263,29 @@ pub struct NativeRenderer {
     /// Per pass: the pipeline that culls back faces (one-sided materials) and the one that
     /// culls nothing (two-sided materials).
     pipelines: [(vk::Pipeline, vk::Pipeline); 2],
+    /// The plain pass at the last multi-sampled frame's sample count, built at first use.
+    msaa: Option<MsaaPass>,
+    multisampling: Multisampling,
     recorder: Recorder,
     ctx: Arc<Context>,
 }
 
-/// Checks that the context's queue can draw and that the attachment formats are supported.
+/// What the device offers for multi-sampling: the sample counts both a colour and a depth
+/// attachment may have (framebufferColorSampleCounts and framebufferDepthSampleCounts), and
+/// whether it shades per sample (the sampleRateShading feature, which the context enables
+/// where the device has it).
+#[derive(Clone, Copy, Debug)]
+struct Multisampling {
+    counts: vk::SampleCountFlags,
+    sample_shading: bool,
+}
+
+/// Checks that the context's queue can draw and that the attachment formats are supported,
+/// and returns what the device offers for multi-sampling.
 ///
 /// The context chose the first queue family with compute; on lavapipe (and the first family of
 /// desktop GPUs) it also does graphics, but nothing guarantees it, so it is checked here.
-fn check_device(ctx: &Context) -> Result<()> {
+fn check_device(ctx: &Context) -> Result<Multisampling> {
     let instance = &ctx.instance;
     // SAFETY: enumeration and property queries on a valid instance and the handles it returns.
     let found = unsafe {
@@ -253,10 +306,11 @@ fn check_device(ctx: &Context) -> Result<()> {
         )));
     };
     // SAFETY: queries on a physical device handle returned by the instance.
-    let (families, features) = unsafe {
+    let (families, features, limits) = unsafe {
         (
             instance.get_physical_device_queue_family_properties(physical),
             instance.get_physical_device_features(physical),
+            instance.get_physical_device_properties(physical).limits,
         )
     };
     let family = families
@@ -301,13 +355,49 @@ fn check_device(ctx: &Context) -> Result<()> {
             )));
         }
     }
-    Ok(())
+    Ok(Multisampling {
+        counts: limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts,
+        sample_shading: features.sample_rate_shading == vk::TRUE,
+    })
+}
+
+/// The plain pass at more than one sample per pixel: a render pass with multi-sampled colour
+/// and depth attachments resolved into the single-sample colour image at the end of the
+/// subpass (inside the timed render pass, as in a user's frame), and its two pipelines.
+struct MsaaPass {
+    samples: u32,
+    per_sample: bool,
+    render_pass: vk::RenderPass,
+    /// Culling back faces, and culling nothing.
+    pipelines: (vk::Pipeline, vk::Pipeline),
+}
+
+impl MsaaPass {
+    /// # Safety
+    /// Nothing may use the pass or its pipelines any more.
+    unsafe fn destroy(&self, device: &ash::Device) {
+        // SAFETY: forwarded to the caller; null handles are ignored.
+        unsafe {
+            device.destroy_pipeline(self.pipelines.0, None);
+            device.destroy_pipeline(self.pipelines.1, None);
+            device.destroy_render_pass(self.render_pass, None);
+        }
+    }
+}
+
+/// The multi-sampled attachments of a [`Target`] and their framebuffer (multi-sampled colour,
+/// depth, and the target's single-sample colour as the resolve attachment).
+struct MsaaTarget {
+    samples: u32,
+    framebuffer: vk::Framebuffer,
+    _color: Image,
+    _depth: Image,
 }
 
 impl NativeRenderer {
     /// Creates the render pass and the two pipelines on an existing context.
     pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
-        check_device(&ctx)?;
+        let multisampling = check_device(&ctx)?;
         let recorder = Recorder::new(&ctx, TIMESTAMPS)?;
         let mut r = NativeRenderer {
             target: None,
@@ -318,6 +408,8 @@ impl NativeRenderer {
             set: vk::DescriptorSet::null(),
             render_passes: [vk::RenderPass::null(); 2],
             pipelines: [(vk::Pipeline::null(), vk::Pipeline::null()); 2],
+            msaa: None,
+            multisampling,
             recorder,
             ctx,
         };
@@ -359,9 +451,10 @@ impl NativeRenderer {
             )?;
             (self.pool, self.set) = single_set(device, self.set_layout, 1, 3, "native ")?;
             for ids in [false, true] {
-                let pass = create_render_pass(device, ids)?;
+                let pass = create_render_pass(device, ids, 1)?;
                 self.render_passes[ids as usize] = pass;
-                self.pipelines[ids as usize] = create_pipelines(device, self.layout, pass, ids)?;
+                self.pipelines[ids as usize] =
+                    create_pipelines(device, self.layout, pass, ids, SINGLE_SAMPLE)?;
             }
         }
         Ok(())
@@ -370,6 +463,105 @@ impl NativeRenderer {
     /// The device in use.
     pub fn device(&self) -> &super::DeviceInfo {
         &self.ctx.info
+    }
+
+    /// The sample counts of [`crate::raster::SAMPLE_COUNTS`] this device renders (those its
+    /// colour and depth attachments both support; 1 and 4 on lavapipe).
+    ///
+    /// ```no_run
+    /// use std::sync::Arc;
+    /// let ctx = Arc::new(fiatlux::gpu::Context::new()?);
+    /// let native = fiatlux::gpu::native::NativeRenderer::with_context(ctx)?;
+    /// assert!(native.sample_counts().contains(&1));
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn sample_counts(&self) -> Vec<u32> {
+        raster::SAMPLE_COUNTS
+            .into_iter()
+            .filter(|&n| {
+                self.multisampling
+                    .counts
+                    .contains(vk::SampleCountFlags::from_raw(n))
+            })
+            .collect()
+    }
+
+    /// Whether the device shades every sample on its own (the sampleRateShading feature),
+    /// which [`crate::scene::Antialias::per_sample`] needs here.
+    pub fn sample_shading(&self) -> bool {
+        self.multisampling.sample_shading
+    }
+
+    /// Refuses an anti-aliasing setting the device cannot render: a count it does not offer
+    /// (naming those it does), per-sample shading without sampleRateShading, or anything but
+    /// the colour from a multi-sampled frame.
+    fn check_antialias(&self, scene: &Scene, outputs: Outputs) -> Result<()> {
+        let aa = scene.antialias;
+        let offered = self.sample_counts();
+        if !offered.contains(&aa.samples) {
+            let list: Vec<String> = offered.iter().map(|n| n.to_string()).collect();
+            return Err(Error::InvalidScene(format!(
+                "the native baseline on {} renders {} samples per pixel, not {}",
+                self.ctx.info.name,
+                list.join(", "),
+                aa.samples
+            )));
+        }
+        if aa.per_sample && aa.samples > 1 && !self.multisampling.sample_shading {
+            return Err(Error::InvalidScene(format!(
+                "per-sample shading needs the sampleRateShading feature, which {} lacks",
+                self.ctx.info.name
+            )));
+        }
+        if aa.samples > 1 && outputs != Outputs::COLOR {
+            return Err(Error::InvalidScene(
+                "the native baseline's multi-sampled frames give the colour only \
+                 (Outputs::COLOR); its depth and triangle ids are rendered at one sample"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Builds the multi-sampled plain pass for the scene's setting unless it exists; a new
+    /// one drops the target, whose framebuffer was made for the old one.
+    fn prepare_msaa(&mut self, aa: crate::scene::Antialias) -> Result<()> {
+        let per_sample = aa.per_sample && aa.samples > 1;
+        if self
+            .msaa
+            .as_ref()
+            .is_some_and(|m| (m.samples, m.per_sample) == (aa.samples, per_sample))
+        {
+            return Ok(());
+        }
+        let device = &self.ctx.device;
+        // SAFETY: waiting for the device first guarantees the old pass, its pipelines and the
+        // target's framebuffer are no longer in use; the new objects are stored at once (or
+        // destroyed on error).
+        unsafe {
+            let _ = device.device_wait_idle();
+            self.target = None;
+            if let Some(old) = self.msaa.take() {
+                old.destroy(device);
+            }
+            let render_pass = create_render_pass(device, false, aa.samples)?;
+            let sampling = (aa.samples, per_sample);
+            let pipelines =
+                match create_pipelines(device, self.layout, render_pass, false, sampling) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        device.destroy_render_pass(render_pass, None);
+                        return Err(e);
+                    }
+                };
+            self.msaa = Some(MsaaPass {
+                samples: aa.samples,
+                per_sample,
+                render_pass,
+                pipelines,
+            });
+        }
+        Ok(())
     }
 
     /// Renders a small scene with one-sided and two-sided materials, so that both pipelines
@@ -401,6 +593,16 @@ impl NativeRenderer {
     /// Renders one frame with the buffers `outputs` asks for: [`Outputs::COLOR`] runs the
     /// plain pass (colour and depth attachments, as a user's pipeline; the benchmark's timed
     /// frames), anything more the ids pass of [`NativeRenderer::render`].
+    ///
+    /// With several samples per pixel (`scene.antialias`) the plain pass renders into
+    /// multi-sampled colour and depth attachments and resolves the colour (the mean of the
+    /// samples) into the image read back, at the end of the render pass, so the frame time
+    /// includes the resolve.  The device's rasterizer places the samples (its standard
+    /// positions where it reports standardSampleLocations) and shades once per pixel at the
+    /// pixel centre, or per sample with `per_sample` (sample shading, minSampleShading 1).
+    /// Only [`Outputs::COLOR`] is offered then (the ids pass stays single-sample, for the
+    /// coverage comparison at one sample); a count the device does not render
+    /// ([`NativeRenderer::sample_counts`]) is an error naming those it does.
     pub fn render_with(
         &mut self,
         scene: &Scene,
@@ -411,11 +613,7 @@ impl NativeRenderer {
         let ids = outputs != Outputs::COLOR;
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        if scene.antialias.samples > 1 {
-            return Err(Error::InvalidScene(
-                "the native baseline renders one sample per pixel".into(),
-            ));
-        }
+        self.check_antialias(scene, outputs)?;
         if scene.wireframe.is_some() {
             return Err(Error::InvalidScene(
                 "the native baseline draws no wireframe; render this scene with the compute path"
@@ -427,13 +625,23 @@ impl NativeRenderer {
         let (geometry, vertices, indices, _) = Geometry::build(scene);
         let data = SceneData::new(scene, &geometry, Skips::NONE, width, height);
         self.upload(&data, &vertices, &indices)?;
-        if self
-            .target
-            .as_ref()
-            .is_none_or(|t| (t.width, t.height) != (width, height))
-        {
+        let samples = scene.antialias.samples;
+        if samples > 1 {
+            self.prepare_msaa(scene.antialias)?;
+        }
+        let msaa_samples = |t: &Target| t.msaa.as_ref().map_or(1, |m| m.samples);
+        if self.target.as_ref().is_none_or(|t| {
+            (t.width, t.height) != (width, height) || (samples > 1 && msaa_samples(t) != samples)
+        }) {
             self.target = None;
-            self.target = Some(Target::new(&self.ctx, self.render_passes, width, height)?);
+            let msaa = self.msaa.as_ref().filter(|_| samples > 1);
+            self.target = Some(Target::new(
+                &self.ctx,
+                self.render_passes,
+                width,
+                height,
+                msaa,
+            )?);
         }
         self.update_descriptors();
         self.record_and_submit(scene, &geometry, &data, ids)?;
@@ -549,8 +757,16 @@ impl NativeRenderer {
         };
         let all_clears = [colour_clear, id_clear, depth_clear];
         let plain_clears = [colour_clear, depth_clear];
+        // The multi-sampled pass: colour, depth, resolve (not cleared: every pixel is written).
+        let msaa_clears = [colour_clear, depth_clear, colour_clear];
+        let msaa = match (&self.msaa, &t.msaa) {
+            (Some(p), Some(m)) if scene.antialias.samples > 1 && !ids => Some((p, m)),
+            _ => None,
+        };
         let (clears, framebuffer, pass, (cull_back, two_sided)): (&[vk::ClearValue], _, _, _) =
-            if ids {
+            if let Some((p, m)) = msaa {
+                (&msaa_clears, m.framebuffer, p.render_pass, p.pipelines)
+            } else if ids {
                 (
                     &all_clears,
                     t.framebuffer,
@@ -792,14 +1008,23 @@ impl NativeRenderer {
 }
 
 /// Colour (and with `ids` the triangle id) as colour attachments, depth; all cleared, all kept
-/// for the copies.
-fn create_render_pass(device: &ash::Device, ids: bool) -> Result<vk::RenderPass> {
+/// for the copies.  With `samples > 1` (never with `ids`): multi-sampled colour and depth,
+/// cleared and discarded, and a third, single-sample colour attachment that the subpass
+/// resolves the colour into, kept for the copy.
+fn create_render_pass(device: &ash::Device, ids: bool, samples: u32) -> Result<vk::RenderPass> {
+    let msaa = samples > 1;
+    let ms = vk::SampleCountFlags::from_raw(samples);
+    let discard = if msaa {
+        vk::AttachmentStoreOp::DONT_CARE
+    } else {
+        vk::AttachmentStoreOp::STORE
+    };
     let attachment = |format: vk::Format| {
         vk::AttachmentDescription::default()
             .format(format)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(ms)
             .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
+            .store_op(discard)
             .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
             .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
             // The previous contents are cleared anyway.
@@ -812,6 +1037,18 @@ fn create_render_pass(device: &ash::Device, ids: bool) -> Result<vk::RenderPass>
         attachments.push(attachment(ID_FORMAT));
     }
     attachments.push(attachment(DEPTH_FORMAT));
+    if msaa {
+        attachments[0] = attachments[0].final_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        attachments[1] =
+            attachments[1].final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+        // The resolve target: every pixel is written by the resolve.
+        attachments.push(
+            attachment(COLOR_FORMAT)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .store_op(vk::AttachmentStoreOp::STORE),
+        );
+    }
     let color_ref = |attachment: u32| vk::AttachmentReference {
         attachment,
         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -822,13 +1059,18 @@ fn create_render_pass(device: &ash::Device, ids: bool) -> Result<vk::RenderPass>
         vec![color_ref(0)]
     };
     let depth_ref = vk::AttachmentReference {
-        attachment: attachments.len() as u32 - 1,
+        attachment: if ids { 2 } else { 1 },
         layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
     };
-    let subpasses = [vk::SubpassDescription::default()
+    let resolve_refs = [color_ref(2)];
+    let mut subpass = vk::SubpassDescription::default()
         .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
         .color_attachments(&color_refs)
-        .depth_stencil_attachment(&depth_ref)];
+        .depth_stencil_attachment(&depth_ref);
+    if msaa {
+        subpass = subpass.resolve_attachments(&resolve_refs);
+    }
+    let subpasses = [subpass];
     let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
         | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
         | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
@@ -862,13 +1104,18 @@ fn create_render_pass(device: &ash::Device, ids: bool) -> Result<vk::RenderPass>
         .map_err(vk_err("creating the native render pass"))
 }
 
+/// One sample per pixel, shaded once.
+const SINGLE_SAMPLE: (u32, bool) = (1, false);
+
 /// The two graphics pipelines of a pass (the ids pass with `ids`): culling back faces, and
-/// culling nothing.
+/// culling nothing; `(samples, per_sample)` as the pass's attachments have them, with sample
+/// shading (every sample shaded) when `per_sample`.
 fn create_pipelines(
     device: &ash::Device,
     layout: vk::PipelineLayout,
     render_pass: vk::RenderPass,
     ids: bool,
+    (samples, per_sample): (u32, bool),
 ) -> Result<(vk::Pipeline, vk::Pipeline)> {
     let read = |name: &str, spirv: &[u8]| {
         ash::util::read_spv(&mut std::io::Cursor::new(spirv))
@@ -952,8 +1199,11 @@ fn create_pipelines(
     };
     let raster_cull = raster(vk::CullModeFlags::BACK);
     let raster_none = raster(vk::CullModeFlags::NONE);
+    // minSampleShading 1: every sample gets its own fragment shader invocation.
     let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        .rasterization_samples(vk::SampleCountFlags::from_raw(samples))
+        .sample_shading_enable(per_sample)
+        .min_sample_shading(if per_sample { 1.0 } else { 0.0 });
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(true)
         .depth_write_enable(true)
@@ -1012,6 +1262,9 @@ impl Drop for NativeRenderer {
             let _ = device.device_wait_idle();
             self.target = None;
             self.buffers = SceneBuffers::default();
+            if let Some(m) = self.msaa.take() {
+                m.destroy(device);
+            }
             for (cull_back, two_sided) in self.pipelines {
                 device.destroy_pipeline(cull_back, None);
                 device.destroy_pipeline(two_sided, None);

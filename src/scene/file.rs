@@ -49,6 +49,10 @@ struct SceneFile {
     /// How texture maps are filtered: "nearest", "bilinear", "trilinear" (default) or
     /// "anisotropic".
     texture_filter: Option<String>,
+    /// Samples per pixel (multi-sample anti-aliasing): 1, 2, 4, 8 or 16.
+    samples: Option<u32>,
+    /// Shade every sample at its own position instead of once per pixel and triangle.
+    sample_shading: Option<bool>,
     #[serde(default)]
     materials: BTreeMap<String, MaterialFile>,
     #[serde(default)]
@@ -515,6 +519,11 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             ))
         })?;
     }
+    if let Some(n) = file.samples {
+        crate::raster::check_samples(n).map_err(|e| err(format!("\"samples\": {e}")))?;
+        scene.antialias.samples = n;
+    }
+    scene.antialias.per_sample = file.sample_shading.unwrap_or(false);
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut textures = TextureCache::new();
     let mut names = BTreeMap::new();
@@ -939,5 +948,34 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("texture_filter"), "{e}");
+    }
+
+    #[test]
+    fn samples_and_sample_shading() {
+        let (s, _) = load(&[(
+            "scene.json",
+            r#"{ "samples": 4, "sample_shading": true, "objects": [] }"#,
+        )])
+        .unwrap();
+        assert_eq!(s.antialias.samples, 4);
+        assert!(s.antialias.per_sample);
+        let (s, _) = load(&[("scene.json", r#"{ "objects": [] }"#)]).unwrap();
+        assert_eq!(s.antialias, crate::scene::Antialias::default());
+        // A count not offered is an error naming the key and the counts offered.
+        let e = load(&[("scene.json", r#"{ "samples": 3, "objects": [] }"#)])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("\"samples\"") && e.contains("1, 2, 4, 8, 16") && !e.contains('\n'),
+            "{e}"
+        );
+        for bad in [
+            r#""samples": -1"#,
+            r#""samples": 4.5"#,
+            r#""sample_shading": 1"#,
+        ] {
+            let text = format!("{{ {bad}, \"objects\": [] }}");
+            assert!(load(&[("scene.json", &text)]).is_err(), "{bad}");
+        }
     }
 }

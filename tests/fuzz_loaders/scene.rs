@@ -73,9 +73,11 @@ pub const SCENES: [&str; 5] = [
   "objects": [ { "mesh": { "obj": "mesh.obj" }, "scale": 2 } ]
 }"#,
     // Texture maps in both forms, a missing and an undecodable image, a mesh without texture
-    // coordinates under a textured material, and a filter.
+    // coordinates under a textured material, a filter, and anti-aliasing.
     r#"{
   "texture_filter": "anisotropic",
+  "samples": 4,
+  "sample_shading": true,
   "materials": {
     "tex": { "diffuse_map": "tex.bmp", "normal_map": { "file": "tex.bmp", "scale": [2, 2], "offset": [0.5, 0], "clamp": true }, "bump_map": { "file": "missing.png", "strength": 2 }, "specular_map": "mesh.mtl" }
   },

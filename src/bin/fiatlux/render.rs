@@ -124,6 +124,14 @@ pub struct RenderArgs {
     /// Wireframe line colour, as R,G,B in 0..1 [default: 0.9,0.9,0.9]
     #[arg(long, value_parser = parse_rgb, value_name = "R,G,B")]
     wire_color: Option<glam::Vec3>,
+    /// Samples per pixel, 1, 2, 4, 8 or 16 (multi-sample anti-aliasing at Vulkan's standard
+    /// positions, box-filter resolve) [default: the scene file's "samples", else 1]
+    #[arg(long, value_name = "N")]
+    samples: Option<u32>,
+    /// Shade every sample at its own position instead of once per pixel and visible
+    /// triangle [default: the scene file's "sample_shading", else off]
+    #[arg(long)]
+    sample_shading: bool,
     /// Frames to render and time per view (the median is reported; the GPU compiles its
     /// shaders in a warm-up first, timed on its own).
     #[arg(long, default_value_t = 1)]
@@ -413,6 +421,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     override_shading(&args, &mut scene);
     if let Some(f) = args.texture_filter {
         scene.texture_filter = f.filter();
+    }
+    if let Some(n) = args.samples {
+        scene.antialias.samples = n;
+    }
+    scene.antialias.per_sample |= args.sample_shading;
+    fiatlux::raster::check_samples(scene.antialias.samples)?;
+    if scene.antialias.samples > 1 && !aovs.is_empty() {
+        bail!("the outputs beside colour are written at one sample per pixel: render them without --samples (or \"samples\")");
     }
     let (width, height) = (args.width, args.height);
     let mut device = None;
