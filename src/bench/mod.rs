@@ -26,8 +26,12 @@
 //! from the exact disc (a ray-sphere intersection per pixel centre, in f64), shading error the
 //! colour difference from the true sphere shaded in f64 with its exact normal, over the pixels
 //! both cover.  The compute path runs every level with each shading model (flat, Gouraud,
-//! Phong); native runs Phong, the only model its fragment shader evaluates.  [`BenchOptions`]'s
-//! `plot` draws time against error as a PNG.
+//! Phong); native runs Phong, the only model its fragment shader evaluates.  Each level is
+//! also rendered (Phong, compute path) at the sample counts of `sweep_samples` (1, 4 and 16
+//! by default), against the exact disc by the area-weighted coverage error: per pixel, |the
+//! fraction of its area inside the disc - the fraction of its samples covered|, summed over
+//! the pixels, and its mean over the pixels the disc's boundary crosses.  [`BenchOptions`]'s
+//! `plot` draws time against error as a PNG, a series per backend, model and sample count.
 //!
 //! The **ablation** ([`run_ablation`], `fiatlux bench --ablation`) measures what each skip of
 //! the compute path ([`Skips`]) saves: for the Stanford bunny and [`away_scene`] (objects
@@ -73,6 +77,7 @@
 //! ```
 
 mod ablation;
+mod area;
 mod loader;
 mod models;
 mod plot;
@@ -185,6 +190,12 @@ pub struct BenchOptions {
     pub progress: bool,
     /// The triangle counts and image sizes of the scaling run ([`run_scaling`]).
     pub scaling: ScalingPlan,
+    /// Samples per pixel of the scenes' runs (not the sweep's): the compute path, the
+    /// reference and native at this count, native skipped with a note where its device
+    /// does not render it.
+    pub samples: u32,
+    /// The sweep's sample counts: each level at each count (1, 4 and 16 by default).
+    pub sweep_samples: Vec<u32>,
 }
 
 impl Default for BenchOptions {
@@ -204,6 +215,8 @@ impl Default for BenchOptions {
             sweep_size: None,
             progress: true,
             scaling: ScalingPlan::default(),
+            samples: 1,
+            sweep_samples: vec![1, 4, 16],
         }
     }
 }
@@ -234,6 +247,10 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
             path,
             "the plot draws the sweep, which is switched off",
         ));
+    }
+    crate::raster::check_samples(options.samples)?;
+    for &n in &options.sweep_samples {
+        crate::raster::check_samples(n)?;
     }
     let wanted: Vec<BenchBackend> = if options.backends.is_empty() {
         BenchBackend::ALL.to_vec()
@@ -277,6 +294,7 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
         if let Some(n) = options.lights {
             scene.lights = ring_lights(&scene, n);
         }
+        scene.antialias.samples = options.samples;
         records.extend(bench_scene(
             &mut renderers,
             &spec.name,

@@ -104,9 +104,9 @@ pub(super) fn plot_font() -> bool {
     })
 }
 
-/// Draws the sweep records as a PNG: frame time against silhouette error (left) and against
-/// shading error (right), one series per backend and shading model, both error axes
-/// logarithmic (zero errors are drawn at the axis floor).
+/// Draws the sweep records as a PNG: frame time against the area-weighted silhouette error
+/// (left) and against shading error (right), one series per backend, shading model and
+/// sample count, both error axes logarithmic (zero errors are drawn at the axis floor).
 pub fn plot(records: &[Record], path: &Path) -> Result<()> {
     let text = plot_font();
     draw_plot(records, path, text)
@@ -128,7 +128,10 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
     ];
     for r in records {
         let Some(f) = &r.sweep else { continue };
-        let label = format!("{} {}", r.backend, r.shading);
+        let label = match f.samples {
+            0 | 1 => format!("{} {}", r.backend, r.shading),
+            n => format!("{} {} {n}x", r.backend, r.shading),
+        };
         let idx = match series.iter().position(|s| s.0 == label) {
             Some(i) => i,
             None => {
@@ -139,7 +142,7 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
         };
         series[idx]
             .2
-            .push((r.ms_median, f.silhouette_px as f64, f.shading_rmse, f.level));
+            .push((r.ms_median, f.area_error_px, f.shading_rmse, f.level));
     }
     if series.is_empty() {
         return Err(io_error(path, "no sweep records to plot (run the sweep)"));
@@ -167,7 +170,7 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
         for (k, panel) in panels.iter().enumerate() {
             let (y_floor, y_top) = ranges[k];
             let what = if k == 0 {
-                "silhouette error (pixels)"
+                "silhouette error (area-weighted, pixels)"
             } else {
                 "shading error (RMSE, 1/255)"
             };
@@ -217,7 +220,7 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
                 chart
                     .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
                     .map_err(|e| err(e.to_string()))?;
-                if text && label.ends_with("phong") && label.starts_with("gpu") {
+                if text && (label.ends_with("phong") || label.ends_with('x')) {
                     chart
                         .draw_series(
                             points.iter().zip(&pts).map(|(p, &xy)| {
@@ -253,6 +256,8 @@ mod tests {
                     ms_median: 1.0 + level as f64,
                     sweep: Some(SweepFigures {
                         level,
+                        samples: 1 + 3 * (shading == "phong") as u32,
+                        area_error_px: 100.0 / (1 + level) as f64,
                         silhouette_px: 1000 >> (3 * level),
                         shading_rmse: 4.0 / (1 + level) as f64,
                         ..Default::default()

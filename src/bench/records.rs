@@ -40,12 +40,22 @@ impl From<&compare::Agreement> for ErrorFigures {
 pub struct SweepFigures {
     /// Icosphere subdivision level.
     pub level: u32,
-    /// Pixels whose coverage differs from the exact disc of the true sphere.
+    /// Samples per pixel of the frame.
+    pub samples: u32,
+    /// Pixels whose coverage differs from the exact disc of the true sphere at the pixel
+    /// centre (with several samples a pixel counts as covered when half its samples are).
     pub silhouette_px: u64,
+    /// The area-weighted silhouette error, in pixels: the sum over every pixel of |the
+    /// fraction of its area inside the exact disc - the fraction of its samples covered|.
+    pub area_error_px: f64,
+    /// Pixels the disc's boundary crosses (neither wholly inside nor outside it).
+    pub boundary_px: u64,
+    /// The mean area-weighted error over those pixels (0 to 1).
+    pub area_error_boundary_mean: f64,
     /// Pixels the true sphere covers.
     pub disc_px: u64,
     /// Largest colour difference (1/255 steps) from the true sphere shaded in f64, over the
-    /// pixels both cover.
+    /// pixels both cover (with several samples: every sample of the pixel).
     pub shading_max_abs: u8,
     /// RMS colour difference (1/255 steps) over the same pixels and the three channels.
     pub shading_rmse: f64,
@@ -62,6 +72,8 @@ pub struct Record {
     pub width: u32,
     /// Image height.
     pub height: u32,
+    /// Samples per pixel ([`crate::scene::Antialias`]).
+    pub samples: u32,
     /// Shading model of the scene's materials ("phong", ..., "mixed").
     pub shading: String,
     /// Number of lights.

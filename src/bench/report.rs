@@ -110,9 +110,12 @@ pub fn table(records: &[Record]) -> String {
     s
 }
 
-/// "WxH".
+/// "WxH", and " Nx" with N samples per pixel.
 fn size(r: &Record) -> String {
-    format!("{}x{}", r.width, r.height)
+    match r.samples {
+        0 | 1 => format!("{}x{}", r.width, r.height),
+        n => format!("{}x{} {n}x", r.width, r.height),
+    }
 }
 
 /// Milliseconds with two decimals.
@@ -273,14 +276,17 @@ fn units_table(runs: &[&Record], n: usize) -> Table {
 }
 
 /// The titles of [`sweep_table`].
-const SWEEP: [&str; 10] = [
+const SWEEP: [&str; 13] = [
     "sweep",
     "backend",
     "shading",
+    "spp",
     "tris",
     "median",
     "wall",
     "silhouette",
+    "area err",
+    "bnd mean",
     "disc",
     "shade max",
     "shade rmse",
@@ -289,18 +295,38 @@ const SWEEP: [&str; 10] = [
 /// The sweep's times and its error against the analytic sphere.
 fn sweep_table(sweep: &[&Record], n: usize) -> Table {
     use Col::{Bar, Left, Right};
-    let mut layout = vec![Left(n), Left(7), Left(8), Right(9), Right(8), Right(8), Bar];
-    layout.extend([Right(10), Right(8), Bar, Right(9), Right(10)]);
+    let mut layout = vec![
+        Left(n),
+        Left(7),
+        Left(8),
+        Right(3),
+        Right(9),
+        Right(8),
+        Right(8),
+    ];
+    layout.extend([
+        Bar,
+        Right(10),
+        Right(9),
+        Right(8),
+        Right(8),
+        Bar,
+        Right(9),
+        Right(10),
+    ]);
     Table::new(layout, &SWEEP, sweep, |r| {
         let f = r.sweep.as_ref()?;
         Some(vec![
             r.scene.clone(),
             r.backend.clone(),
             r.shading.clone(),
+            f.samples.to_string(),
             r.triangles.to_string(),
             ms(r.ms_median),
             ms(r.wall_ms_median),
             f.silhouette_px.to_string(),
+            format!("{:.1}", f.area_error_px),
+            format!("{:.3}", f.area_error_boundary_mean),
             f.disc_px.to_string(),
             f.shading_max_abs.to_string(),
             format!("{:.3}", f.shading_rmse),
@@ -409,6 +435,7 @@ mod tests {
             "backend",
             "width",
             "height",
+            "samples",
             "shading",
             "lights",
             "triangles",

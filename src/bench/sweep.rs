@@ -1,15 +1,19 @@
 //! The sweep: icospheres of increasing subdivision level ([`sweep_scene`]) against the
-//! analytic sphere they approximate, silhouette and shading error per level.
+//! analytic sphere they approximate, silhouette and shading error per level and sample
+//! count.
 
+use super::area::{area_error, Disc};
 use super::records::{stage_medians, SweepFigures};
-use super::timing::{time_gpu_native, Renderers};
+use super::timing::{ms_since, time_gpu_native, Renderers, Timed};
 use super::{median, BenchOptions, Record, Summary};
 use crate::abi::NO_TRIANGLE;
 use crate::scene::presets::{sweep_scene, SWEEP_RADIUS};
 use crate::scene::{procedural, Scene, Shading};
+use crate::Outputs;
 use crate::{raster, Frame, Result};
 use glam::{DMat4, DVec3, DVec4};
 use indicatif::ProgressBar;
+use std::time::Instant;
 
 /// The true sphere of the sweep scene, seen through every pixel centre: per pixel the f64
 /// colour bytes of the first hit, or `None` where the ray misses it.
@@ -54,18 +58,28 @@ pub(crate) fn analytic_sphere(
     out
 }
 
-/// Silhouette and shading error of `frame` against the analytic sphere.
-fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>]) -> SweepFigures {
+/// Silhouette and shading error of `frame` against the analytic sphere: `truth` at the pixel
+/// centres, `disc` its exact image.  With several samples a pixel counts as covered when half
+/// its samples are, and the shading error is taken where all are.
+fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>], disc: &Disc) -> SweepFigures {
+    let area = area_error(frame, disc);
     let mut f = SweepFigures {
         level,
+        samples: frame.samples,
+        area_error_px: area.sum_px,
+        boundary_px: area.boundary_px,
+        area_error_boundary_mean: area.boundary_mean,
         ..Default::default()
     };
     let (mut sq, mut n) = (0f64, 0u64);
-    for (i, (t, px)) in truth.iter().zip(frame.color.pixels()).enumerate() {
-        let covered = frame.triangle[i] != NO_TRIANGLE;
+    let per_pixel = frame.samples.max(1) as usize;
+    let pixels = truth.iter().zip(frame.color.pixels());
+    for ((t, px), ids) in pixels.zip(frame.triangle.chunks(per_pixel)) {
+        let hits = ids.iter().filter(|&&t| t != NO_TRIANGLE).count();
+        let covered = 2 * hits >= per_pixel;
         f.disc_px += t.is_some() as u64;
         match t {
-            Some(c) if covered => {
+            Some(c) if hits == per_pixel => {
                 for k in 0..3 {
                     let d = c[k].abs_diff(px[k]);
                     f.shading_max_abs = f.shading_max_abs.max(d);
@@ -73,6 +87,7 @@ fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>]) -> SweepFig
                 }
                 n += 3;
             }
+            Some(_) if covered => {}
             Some(_) => f.silhouette_px += 1,
             None if covered => f.silhouette_px += 1,
             None => {}
@@ -82,7 +97,12 @@ fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>]) -> SweepFig
     f
 }
 
-/// Runs the sweep: every level with the compute path (each shading model) and native (Phong).
+/// Runs the sweep: every level at each sample count of `options.sweep_samples`; at one
+/// sample the compute path with each shading model and native (Phong), at more the compute
+/// path with Phong.  Native's multi-sampled frames give colour only (no coverage to measure),
+/// so it runs at one sample.  Where the compute path refuses a sample count, the CPU
+/// reference stands in for it (backend "cpu", its wall time) so that the error is measured,
+/// with a note on stderr.
 pub(super) fn run_sweep(
     r: &mut Renderers,
     options: &BenchOptions,
@@ -91,55 +111,98 @@ pub(super) fn run_sweep(
 ) -> Result<Vec<Record>> {
     let (w, h) = size;
     let mut records = Vec::new();
-    let models = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+    let mut noted = Vec::new();
     for level in 0..=options.sweep_max_level.min(procedural::MAX_SUBDIVISIONS) {
         bar.set_message(format!("sweep: icosphere level {level} {w}x{h}"));
-        let truth = analytic_sphere(
-            &sweep_scene(level, Shading::Phong, options.lights),
-            DVec3::ZERO,
-            SWEEP_RADIUS,
-            w,
-            h,
-        );
-        for shading in models {
-            let scene = sweep_scene(level, shading, options.lights);
-            // Only the compute path evaluates flat and Gouraud shading.
-            let mut native = None;
-            if shading != Shading::Phong {
-                std::mem::swap(&mut native, &mut r.native);
-            }
-            let timed = time_gpu_native(r, &scene, size, options.frames, options.warmup, bar);
-            if shading != Shading::Phong {
-                std::mem::swap(&mut native, &mut r.native);
-            }
-            let (gpu_t, native_t) = timed?;
-            let base = Record {
-                scene: format!("icosphere-L{level}"),
-                width: w,
-                height: h,
-                shading: shading.name().into(),
-                lights: scene.lights.len() as u32,
-                triangles: scene.triangle_count() as u64,
-                frames: options.frames.max(1),
-                ..Default::default()
+        let phong = sweep_scene(level, Shading::Phong, options.lights);
+        let truth = analytic_sphere(&phong, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        let disc = Disc::of_sphere(&phong, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        for &samples in &options.sweep_samples {
+            let models: &[Shading] = if samples == 1 {
+                &[Shading::Flat, Shading::Gouraud, Shading::Phong]
+            } else {
+                &[Shading::Phong]
             };
-            for (backend, t) in [("gpu", &gpu_t), ("native", &native_t)] {
-                let Some(t) = t else { continue };
-                let Some(s) = Summary::of(&t.ms) else {
-                    continue;
+            for &shading in models {
+                let mut scene = sweep_scene(level, shading, options.lights);
+                scene.antialias.samples = samples;
+                // Only the compute path evaluates flat and Gouraud shading.
+                let with_native = shading == Shading::Phong && samples == 1;
+                let refused = match r.gpu.as_mut() {
+                    Some((g, _)) if samples > 1 => {
+                        g.render_with(&scene, 16, 16, Outputs::COLOR).err()
+                    }
+                    _ => None,
                 };
-                records.push(Record {
-                    backend: backend.into(),
-                    triangles_drawn: (backend == "gpu").then_some(t.frame.stats.triangles_drawn),
-                    frame_ms: t.ms.clone(),
-                    ms_median: s.median,
-                    ms_min: s.min,
-                    ms_max: s.max,
-                    wall_ms_median: median(&t.wall).unwrap_or(f64::NAN),
-                    stage_ms: stage_medians(&t.stages),
-                    sweep: Some(sweep_error(level, &t.frame, &truth)),
-                    ..base.clone()
-                });
+                let (mut native, mut gpu) = (None, None);
+                if !with_native {
+                    std::mem::swap(&mut native, &mut r.native);
+                }
+                if refused.is_some() {
+                    std::mem::swap(&mut gpu, &mut r.gpu);
+                }
+                let timed = time_gpu_native(r, &scene, size, options.frames, options.warmup, bar);
+                if !with_native {
+                    std::mem::swap(&mut native, &mut r.native);
+                }
+                if refused.is_some() {
+                    std::mem::swap(&mut gpu, &mut r.gpu);
+                }
+                let (gpu_t, native_t) = timed?;
+                let cpu_t = match refused {
+                    Some(e) => {
+                        if !noted.contains(&samples) {
+                            noted.push(samples);
+                            bar.suspend(|| {
+                                eprintln!(
+                                    "note: sweep at {samples} samples: the compute path refused ({e}); \
+                                     the CPU reference stands in (backend cpu, wall time)"
+                                )
+                            });
+                        }
+                        let t = Instant::now();
+                        let frame = crate::reference::render(&scene, w, h)?;
+                        let ms = ms_since(t);
+                        Some(Timed {
+                            frame,
+                            ms: vec![ms],
+                            wall: vec![ms],
+                            stages: Vec::new(),
+                        })
+                    }
+                    None => None,
+                };
+                let base = Record {
+                    scene: format!("icosphere-L{level}"),
+                    width: w,
+                    height: h,
+                    samples,
+                    shading: shading.name().into(),
+                    lights: scene.lights.len() as u32,
+                    triangles: scene.triangle_count() as u64,
+                    frames: options.frames.max(1),
+                    ..Default::default()
+                };
+                for (backend, t) in [("gpu", &gpu_t), ("native", &native_t), ("cpu", &cpu_t)] {
+                    let Some(t) = t else { continue };
+                    let Some(s) = Summary::of(&t.ms) else {
+                        continue;
+                    };
+                    records.push(Record {
+                        backend: backend.into(),
+                        triangles_drawn: (backend != "native")
+                            .then_some(t.frame.stats.triangles_drawn),
+                        frame_ms: t.ms.clone(),
+                        frames: t.ms.len() as u32,
+                        ms_median: s.median,
+                        ms_min: s.min,
+                        ms_max: s.max,
+                        wall_ms_median: median(&t.wall).unwrap_or(f64::NAN),
+                        stage_ms: stage_medians(&t.stages),
+                        sweep: Some(sweep_error(level, &t.frame, &truth, &disc)),
+                        ..base.clone()
+                    });
+                }
             }
         }
         bar.inc(1);
@@ -186,12 +249,42 @@ mod tests {
             stats: Default::default(),
         };
         frame.color.put_pixel(1, 0, image::Rgba([13, 20, 26, 255]));
-        let f = sweep_error(2, &frame, &truth);
+        let disc = Disc {
+            cx: 2.0,
+            cy: 0.5,
+            r: 0.5,
+        };
+        let f = sweep_error(2, &frame, &truth, &disc);
         assert_eq!(f.level, 2);
         assert_eq!(f.disc_px, 2);
         // Pixel 2: the disc without the mesh; pixel 3: the mesh outside the disc.
         assert_eq!(f.silhouette_px, 2);
         assert_eq!(f.shading_max_abs, 4);
         assert!((f.shading_rmse - ((9.0 + 0.0 + 16.0) / 3.0f64).sqrt()).abs() < 1e-12);
+        // The disc of radius 1/2 in pixels 1 and 2 (pi/8 each); pixel 1 and 3 covered.
+        let q = std::f64::consts::PI / 8.0;
+        assert_eq!((f.samples, f.boundary_px), (1, 2));
+        assert!(
+            (f.area_error_px - ((1.0 - q) + q + 1.0)).abs() < 1e-4,
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn the_disc_is_the_analytic_sphere_s_image() {
+        // Every pixel centre well inside the exact disc is a hit of the ray cast, every one
+        // well outside a miss.
+        let s = sweep_scene(0, Shading::Phong, None);
+        let (w, h) = (320, 240);
+        let truth = analytic_sphere(&s, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        let disc = Disc::of_sphere(&s, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        for (i, t) in truth.iter().enumerate() {
+            let (x, y) = ((i as u32 % w) as f64 + 0.5, (i as u32 / w) as f64 + 0.5);
+            let d = ((x - disc.cx).powi(2) + (y - disc.cy).powi(2)).sqrt() - disc.r;
+            // 1e-3 px: the camera's matrices are f32.
+            if d.abs() > 1e-3 {
+                assert_eq!(t.is_some(), d < 0.0, "pixel {i}: {d} px from the edge");
+            }
+        }
     }
 }

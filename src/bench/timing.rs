@@ -113,7 +113,8 @@ fn keep(slot: &mut Option<Timed>, frame: Frame) -> &mut Timed {
 /// that both see the same machine load; returns their timings.  The timed frames ask for the
 /// colour only ([`Outputs::COLOR`]), as a user who wants the image would: native then runs
 /// its plain pass (colour and depth), the compute path reads back no depth or ids.  The frame
-/// kept for the comparisons is one more, untimed, with every output.
+/// kept for the comparisons is one more, untimed, with every output (native's: at one sample
+/// per pixel; its multi-sampled frames give the colour only, and the last one is kept).
 pub(super) fn time_gpu_native(
     r: &mut Renderers,
     scene: &Scene,
@@ -156,7 +157,9 @@ pub(super) fn time_gpu_native(
         t.frame = g.render(scene, w, h)?;
     }
     if let (Some((n, _)), Some(t)) = (r.native.as_mut(), native_t.as_mut()) {
-        t.frame = n.render(scene, w, h)?;
+        if scene.antialias.samples == 1 {
+            t.frame = n.render(scene, w, h)?;
+        }
     }
     Ok((gpu_t, native_t))
 }
@@ -173,7 +176,27 @@ pub(super) fn bench_scene(
 ) -> Result<Vec<Record>> {
     let (w, h) = size;
     bar.set_message(format!("{name} {w}x{h}"));
-    let (gpu_t, native_t) = time_gpu_native(r, scene, size, options.frames, options.warmup, bar)?;
+    let samples = scene.antialias.samples;
+    // Native at the same count where its device renders it, skipped with a note otherwise.
+    let mut native = None;
+    if let Some((n, _)) = r
+        .native
+        .as_ref()
+        .filter(|(n, _)| !n.sample_counts().contains(&samples))
+    {
+        bar.suspend(|| {
+            eprintln!(
+                "note: {name}: native skipped, its device renders {:?} samples per pixel, not {samples}",
+                n.sample_counts()
+            )
+        });
+        std::mem::swap(&mut native, &mut r.native);
+    }
+    let timed = time_gpu_native(r, scene, size, options.frames, options.warmup, bar);
+    if native.is_some() {
+        std::mem::swap(&mut native, &mut r.native);
+    }
+    let (gpu_t, native_t) = timed?;
 
     // The reference: timed when cpu is wanted, computed once otherwise (errors need it).
     let cpu_wanted = wanted.contains(&BenchBackend::Cpu);
@@ -194,6 +217,7 @@ pub(super) fn bench_scene(
         scene: name.into(),
         width: w,
         height: h,
+        samples,
         shading: shading_name(scene),
         lights: scene.lights.len() as u32,
         triangles: scene.triangle_count() as u64,
@@ -221,13 +245,22 @@ pub(super) fn bench_scene(
             ..base.clone()
         }
     };
+    // The comparisons count pixels at one sample; with several, the frames are timed only.
+    let agreement = |frame: &Frame| -> Result<Option<ErrorFigures>> {
+        if samples > 1 || frame.triangle.is_empty() {
+            return Ok(None);
+        }
+        Ok(Some(ErrorFigures::from(&compare::compare(
+            &reference, &want, frame,
+        )?)))
+    };
+    let one_sample = |f: &dyn Fn() -> u64| (samples == 1).then(f);
     if let Some(t) = &gpu_t {
-        let a = compare::compare(&reference, &want, &t.frame)?;
         records.push(Record {
             triangles_drawn: Some(t.frame.stats.triangles_drawn),
             compile_ms: r.gpu.as_ref().map(|g| g.1),
             stage_ms: stage_medians(&t.stages),
-            error: Some(ErrorFigures::from(&a)),
+            error: agreement(&t.frame)?,
             counters: Some(t.frame.stats.clone()),
             unit_ns: stage_medians(&t.stages)
                 .map(|st| UnitCosts::of(&st, &t.frame.stats, scene.lights.len() as u32)),
@@ -235,17 +268,16 @@ pub(super) fn bench_scene(
         });
     }
     if let Some(t) = &native_t {
-        let a = compare::compare(&reference, &want, &t.frame)?;
         records.push(Record {
             shading: "phong".into(),
             compile_ms: r.native.as_ref().map(|n| n.1),
-            error: Some(ErrorFigures::from(&a)),
+            error: agreement(&t.frame)?,
             native_coverage_diff_px: gpu_t
                 .as_ref()
-                .map(|g| t.frame.coverage_differences(&g.frame) as u64),
+                .and_then(|g| one_sample(&|| t.frame.coverage_differences(&g.frame) as u64)),
             native_triangle_diff_px: gpu_t
                 .as_ref()
-                .map(|g| t.frame.differing_ids(&g.frame) as u64),
+                .and_then(|g| one_sample(&|| t.frame.differing_ids(&g.frame) as u64)),
             ..timed("native", &t.ms, summary(&t.wall).median)
         });
     }

@@ -65,6 +65,14 @@ struct BenchArgs {
     /// Highest icosphere level of the sweep (20 * 4^level triangles).
     #[arg(long, default_value_t = 7)]
     sweep_levels: u32,
+    /// Samples per pixel of the scenes' runs (1, 2, 4, 8 or 16): the compute path, the
+    /// reference and native at that count (native skipped, with a note, where its device
+    /// does not render it).
+    #[arg(long, default_value_t = 1)]
+    samples: u32,
+    /// The sweep's sample counts, comma-separated: every level at each.
+    #[arg(long, value_delimiter = ',', default_value = "1,4,16")]
+    sweep_samples: Vec<u32>,
     /// Run only the ablation of the compute path's skips: the Stanford bunny and a scene
     /// of objects mostly beside and behind the camera, each with every skip on, each skip
     /// off in turn and every skip off (default 1920x1080); exits with an error if any
@@ -125,6 +133,8 @@ impl BenchArgs {
             plot: self.plot.clone(),
             sweep: !self.no_sweep,
             sweep_max_level: self.sweep_levels,
+            samples: self.samples,
+            sweep_samples: self.sweep_samples.clone(),
             scaling: {
                 let mut plan = fiatlux::bench::ScalingPlan::default();
                 if !self.scaling_triangles.is_empty() {
