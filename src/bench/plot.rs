@@ -125,6 +125,9 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
         RGBColor(60, 160, 70),
         RGBColor(150, 80, 170),
         RGBColor(200, 140, 20),
+        RGBColor(20, 160, 160),
+        RGBColor(230, 90, 160),
+        RGBColor(110, 110, 110),
     ];
     for r in records {
         let Some(f) = &r.sweep else { continue };
@@ -191,7 +194,7 @@ fn draw_plot(records: &[Record], path: &Path, text: bool) -> Result<()> {
             // asked for none.
             if text {
                 let mut mesh = chart.configure_mesh();
-                mesh.x_desc("frame time (ms, GPU timestamps)")
+                mesh.x_desc("frame time (ms, GPU timestamps; cpu: wall time)")
                     .y_desc(what)
                     .y_label_formatter(&|v| {
                         if *v >= 10.0 {
