@@ -455,4 +455,9 @@ fn samples_per_pixel() {
         .concat(),
     );
     assert!(line.contains("one sample per pixel"), "{line}");
+    // The benchmark refuses a count not offered before any work.
+    for flag in ["--samples", "--sweep-samples"] {
+        let line = refused(&["bench", flag, "3", "--frames", "1"]);
+        assert!(line.contains("1, 2, 4, 8, 16"), "{flag}: {line}");
+    }
 }

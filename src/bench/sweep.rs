@@ -4,12 +4,11 @@
 
 use super::area::{area_error, Disc};
 use super::records::{stage_medians, SweepFigures};
-use super::timing::{ms_since, time_gpu_native, Renderers, Timed};
+use super::timing::{gpu_refuses, ms_since, time_gpu_native, Renderers, Timed};
 use super::{median, BenchOptions, Record, Summary};
 use crate::abi::NO_TRIANGLE;
 use crate::scene::presets::{sweep_scene, SWEEP_RADIUS};
 use crate::scene::{procedural, Scene, Shading};
-use crate::Outputs;
 use crate::{raster, Frame, Result};
 use glam::{DMat4, DVec3, DVec4};
 use indicatif::ProgressBar;
@@ -128,12 +127,7 @@ pub(super) fn run_sweep(
                 scene.antialias.samples = samples;
                 // Only the compute path evaluates flat and Gouraud shading.
                 let with_native = shading == Shading::Phong && samples == 1;
-                let refused = match r.gpu.as_mut() {
-                    Some((g, _)) if samples > 1 => {
-                        g.render_with(&scene, 16, 16, Outputs::COLOR).err()
-                    }
-                    _ => None,
-                };
+                let refused = gpu_refuses(r, &scene);
                 let (mut native, mut gpu) = (None, None);
                 if !with_native {
                     std::mem::swap(&mut native, &mut r.native);

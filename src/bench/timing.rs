@@ -74,6 +74,17 @@ impl Renderers {
     }
 }
 
+/// The compute path's error for a scene it refuses at its sample count (before it renders
+/// several samples a pixel), from a tiny frame; `None` when it renders it or is absent.
+pub(super) fn gpu_refuses(r: &mut Renderers, scene: &Scene) -> Option<crate::Error> {
+    match r.gpu.as_mut() {
+        Some((g, _)) if scene.antialias.samples > 1 => {
+            g.render_with(scene, 16, 16, Outputs::COLOR).err()
+        }
+        _ => None,
+    }
+}
+
 /// Milliseconds since `t`.
 pub(super) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
@@ -192,9 +203,17 @@ pub(super) fn bench_scene(
         });
         std::mem::swap(&mut native, &mut r.native);
     }
+    let mut gpu = None;
+    if let Some(e) = gpu_refuses(r, scene) {
+        bar.suspend(|| eprintln!("note: {name}: gpu skipped at {samples} samples: {e}"));
+        std::mem::swap(&mut gpu, &mut r.gpu);
+    }
     let timed = time_gpu_native(r, scene, size, options.frames, options.warmup, bar);
     if native.is_some() {
         std::mem::swap(&mut native, &mut r.native);
+    }
+    if gpu.is_some() {
+        std::mem::swap(&mut gpu, &mut r.gpu);
     }
     let (gpu_t, native_t) = timed?;
 

@@ -29,6 +29,12 @@
 //!   pass and renders one ids frame, untimed, for the comparisons.  The id attachment and
 //!   `gl_PrimitiveID` made the frame about 18% slower on lavapipe.
 //!
+//! With several samples per pixel (`scene.antialias`, a count in
+//! [`NativeRenderer::sample_counts`]) the plain pass draws into multi-sampled colour and depth
+//! attachments that the subpass resolves into the colour image (a box filter, inside the
+//! timed render pass); per-sample shading enables sample shading (minSampleShading 1).  Such
+//! frames give the colour only: the ids pass stays single-sample.
+//!
 //! One draw per object, with the pipeline that culls back faces for one-sided materials and
 //! the one that culls nothing for two-sided ones.  Every material is shaded with Phong's model
 //! here, whatever its `shading` says.
