@@ -293,7 +293,7 @@ fn silhouette_pixels(frame: &Frame, w: u32, h: u32) -> Vec<bool> {
     let mixed: Vec<bool> = frame
         .triangle
         .chunks(n)
-        .map(|s| s.iter().any(|&t| t == NO_TRIANGLE) && s.iter().any(|&t| t != NO_TRIANGLE))
+        .map(|s| s.contains(&NO_TRIANGLE) && s.iter().any(|&t| t != NO_TRIANGLE))
         .collect();
     let (w, h) = (w as i64, h as i64);
     (0..w * h)
