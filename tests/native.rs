@@ -402,8 +402,32 @@ fn multisampled_colour_differs_only_at_silhouettes() {
             .render_with(&s, w, h, Outputs::COLOR)
             .expect("native 4x per sample");
         compare("4x per sample", &each);
+        // lavapipe runs the shader per sample but interpolates native.frag's undecorated
+        // inputs at the pixel centre, which gives per-pixel shading's image (docs/notes.md).
+        let differ = each.colour_differences(&four, 0);
+        eprintln!("native 4x per sample against per pixel: {differ} px differ");
         s.antialias.per_sample = false;
     }
+    // The default scene (both pipelines, several objects): close to the reference's 4x.
+    let mut d = Scene::default_scene();
+    d.antialias.samples = 4;
+    let native_4x = native
+        .render_with(&d, w, h, Outputs::COLOR)
+        .expect("native 4x default scene");
+    let want = fiatlux::reference::render(&d, w, h).expect("reference 4x default scene");
+    let sum: u64 = native_4x
+        .color
+        .as_raw()
+        .iter()
+        .zip(want.color.as_raw())
+        .map(|(a, b)| a.abs_diff(*b) as u64)
+        .sum();
+    let mean = sum as f64 / (4 * w * h) as f64;
+    eprintln!("native 4x default scene: mean {mean:.3}/255 from the reference's 4x");
+    assert!(
+        mean < 1.0,
+        "default scene: mean {mean}/255 from the reference"
+    );
     // Back to one sample: the same image as before.
     s.antialias.samples = 1;
     let again = native
