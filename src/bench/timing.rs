@@ -264,9 +264,10 @@ pub(super) fn bench_scene(
             ..base.clone()
         }
     };
-    // The comparisons count pixels at one sample; with several, the frames are timed only.
+    // The comparison judges each pixel's samples; a frame without ids per sample (native's
+    // multi-sampled frames) is timed only.
     let agreement = |frame: &Frame| -> Result<Option<ErrorFigures>> {
-        if samples > 1 || frame.triangle.is_empty() {
+        if frame.triangle.is_empty() || frame.samples != want.samples {
             return Ok(None);
         }
         Ok(Some(ErrorFigures::from(&compare::compare(
