@@ -11,6 +11,9 @@
 #include "raster.glsl"
 #include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
+// Several samples per pixel (the renderer creates both variants: lavapipe runs both sides of a
+// branch, so a branch on FrameUniforms.samples would cost the one-sample path the other's code).
+layout(constant_id = SPEC_MULTISAMPLE) const bool MULTISAMPLE = true;
 
 // Narrows [x0, x1] to the pixels x of a row where the edge value e(x) = 256 A x + K >= 0, with
 // K = ox A + R, ox the sample's x offset in the pixel (128: the centre) and R = B*Y + C the
@@ -53,7 +56,7 @@ void main() {
         // The small-triangle path: raster triangles within one tile, listed by binning.
         if (k >= min(counters.small_count, frame.raster_capacity)) return;
         RasterTri r = load_raster(small[k]);
-        if (frame.samples > 1u) fill_samples(r, r.bbox.xy, r.bbox.zw);
+        if (MULTISAMPLE) fill_samples(r, r.bbox.xy, r.bbox.zw);
         else fill(r, r.bbox.xy, r.bbox.zw);
         return;
     }
@@ -63,7 +66,7 @@ void main() {
     int tx = int(entry.y % frame.tiles_x), ty = int(entry.y / frame.tiles_x);
     ivec2 lo = max(tile_origin(tx, ty), r.bbox.xy);
     ivec2 hi = min(tile_origin(tx, ty) + int(TILE_SIZE) - 1, r.bbox.zw);
-    if (frame.samples > 1u) fill_samples(r, lo, hi);
+    if (MULTISAMPLE) fill_samples(r, lo, hi);
     else fill(r, lo, hi);
 }
 

@@ -184,26 +184,23 @@ void resolve_samples(uvec2 px, uint idx, bool inside) {
     }
     vec3 sum = float(n - uint(bitCount(covered))) * frame.background.rgb;
     uint shaded = 0u;
-    // The samples of the lowest covered sample's group first: for an interior pixel (one
-    // triangle on every sample, shaded at the centre as with one sample) and most pixels on
-    // a triangle edge, the only one.  The other groups, of pixels on silhouettes, in a loop of
-    // at most n - 1 passes that the subgroups without such pixels skip: a loop around every
-    // group would cost each subgroup as many passes as its most divided pixel, paid in full.
+    // One pass a group, taking the lowest sample left and every sample of its group: at most n
+    // passes, one for an interior pixel (one triangle on every sample, shaded at the centre as
+    // with one sample) and for most pixels on a triangle edge.  lavapipe runs every branch of
+    // a subgroup with a mask instead of jumping over it, so the code must hold one call of
+    // shade_point, in a loop whose test comes last: each subgroup then pays as many passes as
+    // its most divided pixel, and no masked pass more (a test before the body, or a second
+    // call for the other groups, costs a whole shading each time).
     uint left = covered;
-    if (left != 0u) {
-        uint id;
-        vec2 at;
-        uint count = take_group(ids, px, same, left, id, at);
-        sum += float(count) * shade_point(at, id - push.first);
-        ++shaded;
-    }
-    while (left != 0u) {
-        uint id;
-        vec2 at;
-        uint count = take_group(ids, px, false, left, id, at);
-        sum += float(count) * shade_point(at, id - push.first);
-        ++shaded;
-    }
+    do {
+        if (left != 0u) {
+            uint id;
+            vec2 at;
+            uint count = take_group(ids, px, same, left, id, at);
+            sum += float(count) * shade_point(at, id - push.first);
+            ++shaded;
+        }
+    } while (left != 0u);
     uint total = subgroupAdd(shaded);
     if (subgroupElect() && total > 0u) atomicAdd(counters.pixels_shaded, total);
     if (covered != 0u) color[idx] = packUnorm4x8(vec4(sum / float(n), 1.0));

@@ -953,12 +953,13 @@ impl GpuRenderer {
                     device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
                     barrier();
                 }
-                bind(p.fill, Some(FILL_BINS));
+                let fill = if u.samples > 1 { p.fill_multi } else { p.fill };
+                bind(fill, Some(FILL_BINS));
                 device.cmd_dispatch_indirect(cmd, counters, args(2));
                 barrier();
                 if self.skips.small_triangles {
                     indirect(INDIRECT_SMALL);
-                    bind(p.fill, Some(FILL_SMALL));
+                    bind(fill, Some(FILL_SMALL));
                     device.cmd_dispatch_indirect(cmd, counters, args(4));
                     barrier();
                 }

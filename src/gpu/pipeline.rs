@@ -79,8 +79,11 @@ pub struct Pipelines {
     pub binning_scan: vk::Pipeline,
     /// indirect arguments.
     pub indirect: vk::Pipeline,
-    /// fill stage.
+    /// fill stage, one sample per pixel.
     pub fill: vk::Pipeline,
+    /// fill stage, several samples per pixel (SPEC_MULTISAMPLE).  Two pipelines rather than a
+    /// branch on the sample count: lavapipe runs both sides of a branch.
+    pub fill_multi: vk::Pipeline,
     /// Whether this is the variant that reaches the [`ADDRESSED`] buffers by device address.
     pub addressed: bool,
 }
@@ -114,6 +117,7 @@ impl Pipelines {
             binning_scan: vk::Pipeline::null(),
             indirect: vk::Pipeline::null(),
             fill: vk::Pipeline::null(),
+            fill_multi: vk::Pipeline::null(),
             addressed,
         };
         // SAFETY (this block): plain object creation on a valid device; on error the partially
@@ -134,7 +138,8 @@ impl Pipelines {
             p.binning_large = p.create("binning_large", None)?;
             p.binning_scan = p.create("binning_scan", None)?;
             p.indirect = p.create("indirect", None)?;
-            p.fill = p.create(Stage::Fill.name(), None)?;
+            p.fill = p.create_fill(false)?;
+            p.fill_multi = p.create_fill(true)?;
         }
         p.lit(GENERAL)?;
         Ok(p)
@@ -199,6 +204,20 @@ impl Pipelines {
     }
 
     /// The pipeline of shader `name` (its file stem, [`Pipelines::module`]).
+    /// The fill stage with SPEC_MULTISAMPLE set to `multisample`.
+    fn create_fill(&self, multisample: bool) -> Result<vk::Pipeline> {
+        let entries = [vk::SpecializationMapEntry {
+            constant_id: SPEC_MULTISAMPLE,
+            offset: 0,
+            size: 4, // a bool specialization constant is a 32-bit value
+        }];
+        let value = multisample as u32;
+        let info = vk::SpecializationInfo::default()
+            .map_entries(&entries)
+            .data(bytemuck::bytes_of(&value));
+        self.create(Stage::Fill.name(), Some(&info))
+    }
+
     fn create(&self, name: &str, spec: Option<&vk::SpecializationInfo>) -> Result<vk::Pipeline> {
         let device = &self.ctx.device;
         let spirv = self.module(name)?;
@@ -351,6 +370,7 @@ impl Drop for Pipelines {
                 self.binning_scan,
                 self.indirect,
                 self.fill,
+                self.fill_multi,
             ] {
                 device.destroy_pipeline(p, None);
             }
