@@ -213,3 +213,37 @@ pub fn check_resolution(width: u32, height: u32, device_max: u32) -> Result<()> 
 pub fn to_unorm8(c: f64) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_patterns_are_distinct_points_inside_the_pixel() {
+        for n in SAMPLE_COUNTS {
+            let p = sample_positions(n).unwrap();
+            assert_eq!(p.len(), n as usize);
+            assert!(p.iter().all(|q| q[0] < 16 && q[1] < 16));
+            let mut sorted = p.to_vec();
+            sorted.sort();
+            sorted.dedup();
+            assert_eq!(sorted.len(), p.len(), "{n} samples: a position repeats");
+        }
+        assert!(check_samples(4).is_ok());
+        assert!(check_samples(0).is_err() && check_samples(32).is_err());
+    }
+
+    #[test]
+    fn sample_box_and_packing_describe_the_positions() {
+        assert_eq!(sample_box(1), [128; 4]);
+        // 16 samples reach the pixel's top and left edges (offset 0) and 15/16 of it.
+        assert_eq!(sample_box(16), [0, 0, 240, 240]);
+        for n in SAMPLE_COUNTS {
+            let words = packed_sample_positions(n);
+            for (s, p) in sample_positions(n).unwrap().iter().enumerate() {
+                let byte = (words[s / 4] >> (8 * (s % 4))) & 0xFF;
+                assert_eq!([byte & 15, byte >> 4], [p[0] as u32, p[1] as u32]);
+            }
+        }
+    }
+}
