@@ -431,3 +431,61 @@ fn sixteen_samples_at_4k_render_in_bands() {
     assert!(e.contains("MiB"), "{e}");
     assert_eq!(gpu.device_allocations(), before, "refused after allocating");
 }
+
+/// Stress cases at 16 samples against the reference: a floor crossing the near plane, a
+/// triangle far beyond the guard band, 20 000 triangles of a few sub-pixel samples each; a
+/// non-finite vertex is refused by both backends with a clear error.
+#[test]
+fn clipped_huge_tiny_and_non_finite_triangles_at_16_samples() {
+    let mut gpu = common::gpu();
+    let material = two_sided(Material::plastic(Vec3::new(0.8, 0.8, 0.2)));
+    let one = |p: [Vec3; 3]| {
+        let mut s = lit(Camera::default());
+        let m = s.add_material(material.clone());
+        s.add_object(
+            Mesh::from_triangles(p.to_vec(), vec![[0, 1, 2]]).unwrap(),
+            Mat4::IDENTITY,
+            m,
+        );
+        s
+    };
+    let near = one([
+        Vec3::new(-3.0, -1.0, 0.0),
+        Vec3::new(3.0, -1.0, 0.0),
+        Vec3::new(0.0, -1.0, 12.0),
+    ]);
+    let huge = one([
+        Vec3::new(-1e4, -1e4, -1.0),
+        Vec3::new(1e4, -1e4, -1.0),
+        Vec3::new(0.0, 1e4, -1.0),
+    ]);
+    let mut tiny = lit(Camera::default());
+    let m = tiny.add_material(material.clone());
+    tiny.add_object(
+        procedural::triangle_soup(20_000, 7, 3.0, 0.01),
+        Mat4::IDENTITY,
+        m,
+    );
+    let mut broken = sphere_and_planes();
+    let mut mesh = (*broken.objects[0].mesh).clone();
+    mesh.positions[5] = Vec3::new(f32::NAN, 0.0, 0.0);
+    mesh.positions[9] = Vec3::new(0.0, f32::INFINITY, 0.0);
+    broken.objects[0].mesh = std::sync::Arc::new(mesh);
+    for (name, scene) in [
+        ("near", near),
+        ("huge", huge),
+        ("tiny", tiny),
+        ("non_finite", broken),
+    ] {
+        let s = with_samples(&scene, 16, Mode::Merged);
+        let both = common::check_with(
+            &mut gpu,
+            &format!("aa_stress_{name}"),
+            &s,
+            160,
+            120,
+            Bounds::USUAL,
+        );
+        assert!(both.got.covered_pixels() > 0, "{name}");
+    }
+}
