@@ -471,12 +471,11 @@ fn clipped_huge_tiny_and_non_finite_triangles_at_16_samples() {
     mesh.positions[5] = Vec3::new(f32::NAN, 0.0, 0.0);
     mesh.positions[9] = Vec3::new(0.0, f32::INFINITY, 0.0);
     broken.objects[0].mesh = std::sync::Arc::new(mesh);
-    for (name, scene) in [
-        ("near", near),
-        ("huge", huge),
-        ("tiny", tiny),
-        ("non_finite", broken),
-    ] {
+    let broken = with_samples(&broken, 16, Mode::Merged);
+    let e = gpu.render(&broken, 160, 120).err().unwrap().to_string();
+    assert!(e.contains("non-finite"), "{e}");
+    assert!(Reference::new(&broken, 160, 120).is_err());
+    for (name, scene) in [("near", near), ("huge", huge), ("tiny", tiny)] {
         let s = with_samples(&scene, 16, Mode::Merged);
         let both = common::check_with(
             &mut gpu,
