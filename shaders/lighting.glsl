@@ -3,7 +3,7 @@
 // Blinn-Phong replaces R.V by N.H.  Spot lights multiply f_att by the falloff (s.v_s)^e inside
 // their cone; directional lights have no attenuation.  No specular where N.L <= 0.
 // Consumes: frame (eye, ambient, light count), lights through LIGHT(k, member), which the
-// including shader defines.
+// including shader defines, and the shadow maps (shadow.glsl) of lights that cast shadows.
 
 // What the scene uses (SPEC_* in src/abi_defs.rs).  The host specialises the stages that
 // include this file (vertex, setup, shade) to the scene, so that what it does not use compiles out; the defaults are the general
@@ -22,6 +22,9 @@ layout(constant_id = SPEC_BLINN) const bool HAS_BLINN = true;
 layout(constant_id = SPEC_LIGHTS_SSBO) const bool LIGHTS_SSBO = true;
 layout(constant_id = SPEC_MATERIALS_VARY) const bool MATERIALS_VARY = true;
 layout(constant_id = SPEC_OBJECTS_VARY) const bool OBJECTS_VARY = true;
+layout(constant_id = SPEC_SHADOWS) const bool HAS_SHADOWS = true;
+
+#include "shadow.glsl"
 
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {
@@ -62,6 +65,14 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
         }
         float ndl = dot(N, L);
         if (ndl <= 0.0) continue;
+        if (HAS_SHADOWS) {  // else no light casts, and the lookup compiles out
+            uint view0 = LIGHT(k, shadow);
+            if (view0 != NO_SHADOW) {
+                float s = shadow_factor(view0, kind == LIGHT_POINT, LIGHT(k, position.xyz), P, N, L);
+                if (s <= 0.0) continue;
+                f *= s;
+            }
+        }
         float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
         if (HAS_SPECULAR) {
             float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);

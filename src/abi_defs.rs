@@ -135,8 +135,13 @@ macro_rules! with_abi {
                 SPEC_FILTER_ANISOTROPIC: u32 = 18;
                 /// Some textured material has a map in slot MAP_k: constant SPEC_MAP_FIRST + k.
                 SPEC_MAP_FIRST: u32 = 19;
-                /// Number of specialization constants (SPEC_MAP_FIRST + MAP_KINDS).
-                SPEC_COUNT: u32 = 25;
+                /// Some light casts shadows: shade (and vertex, setup) look its maps up.
+                /// (Constants 25 and 26 are reserved.)
+                SPEC_SHADOWS: u32 = 27;
+                /// Number of specialization constants (the last one + 1).
+                SPEC_COUNT: u32 = 28;
+                /// LightGpu.shadow of a light that casts no shadows.
+                NO_SHADOW: u32 = 0xFFFFFFFF;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -251,8 +256,13 @@ macro_rules! with_abi {
                 BIND_TEX_LEVELS: u32 = 22;
                 /// The maps of every material (MapGpu), MAP_KINDS per material.
                 BIND_MAPS: u32 = 23;
+                /// The shadow maps' views (ShadowViewGpu), a point light's six faces in a row.
+                BIND_SHADOW_VIEWS: u32 = 24;
+                /// The shadow maps' texels: nearest depth z/w, one float each (infinity where
+                /// no triangle covers the texel), every map row-major, one after another.
+                BIND_SHADOW_MAPS: u32 = 25;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 24;
+                BINDING_COUNT: u32 = 26;
 
                 /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
                 /// native.frag, set 0): the frame's uniforms (FrameUniforms).
@@ -378,6 +388,9 @@ macro_rules! with_abi {
                     addr_uvs: uint64_t,
                     /// Texels (uint, packUnorm4x8).
                     addr_texels: uint64_t,
+                    /// Shadow lookup: (depth bias, normal offset, both in texels, filter
+                    /// radius r, unused); the filter takes (2r + 1)^2 texels.
+                    shadow: vec4,
                 }
                 /// The push constant of every compute stage (StagePush in GLSL).  Vertex and
                 /// setup run over segments: a run of objects, one instance of a shared mesh, or
@@ -525,12 +538,30 @@ macro_rules! with_abi {
                     attenuation: vec4,
                     /// LIGHT_* kind.
                     kind: uint,
-                    /// Unused.
-                    pad0: uint,
+                    /// Its first shadow map view in shadow_views[] (a point light's six faces
+                    /// follow it), or NO_SHADOW.
+                    shadow: uint,
                     /// Unused.
                     pad1: uint,
                     /// Unused.
                     pad2: uint,
+                }
+                /// One shadow map: the light's view and where its texels lie.
+                struct ShadowViewGpu {
+                    /// World -> clip of the map (depth z/w in [0, 1]).
+                    view_proj: mat4,
+                    /// (world size of a texel: at view distance 1 for a perspective map, times
+                    /// the point's clip w; everywhere for an orthographic one, 1 if
+                    /// perspective else 0, unused, unused).
+                    texel: vec4,
+                    /// Index of the map's first texel in shadow_maps[].
+                    first: uint,
+                    /// Side of the map in texels.
+                    size: uint,
+                    /// Unused.
+                    pad0: uint,
+                    /// Unused.
+                    pad1: uint,
                 }
                 /// World-space vertex attributes written by the vertex stage.
                 struct VertexOut {

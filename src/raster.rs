@@ -49,8 +49,7 @@ pub const DEPTH_TIE_EPSILON: f64 = 1e-5;
 
 /// The clip matrix `projection * view * model` of one object, in f32.
 pub fn object_clip_matrix(scene: &Scene, object: usize, width: u32, height: u32) -> Mat4 {
-    let cam = &scene.camera;
-    cam.projection(width as f32 / height as f32) * cam.view() * scene.objects[object].transform
+    scene.view_projection(width, height) * scene.objects[object].transform
 }
 
 /// `(sx, sy, gx, gy)`: NDC -> sub-pixel scale per axis and the guard band as NDC bounds.

@@ -27,6 +27,7 @@ mod pipeline;
 mod recorder;
 mod scene_data;
 mod shaders;
+mod shadows;
 mod skips;
 mod textures;
 
@@ -91,6 +92,10 @@ pub struct GpuRenderer {
     /// A buffer was replaced since the descriptor set of the bound [0] or addressed [1]
     /// variant was last written.
     descriptors_dirty: [bool; 2],
+    /// The shadow maps kept between frames.
+    shadow_cache: shadows::ShadowCache,
+    /// Shadow maps (views) rendered by the last frame.
+    last_shadow_passes: usize,
 }
 
 impl GpuRenderer {
@@ -121,6 +126,8 @@ impl GpuRenderer {
             last_chunks: 0,
             last_addressed: false,
             descriptors_dirty: [true; 2],
+            shadow_cache: Default::default(),
+            last_shadow_passes: 0,
         })
     }
 
@@ -187,6 +194,12 @@ impl GpuRenderer {
     /// Chunks the last frame was streamed through (1 unless it was chunked).
     pub fn last_frame_chunks(&self) -> usize {
         self.last_chunks
+    }
+
+    /// Shadow maps (a spot or directional light's map, a point light's cube face) the last
+    /// frame rendered: 0 when every casting light's maps were reused from an earlier frame.
+    pub fn last_frame_shadow_maps(&self) -> usize {
+        self.last_shadow_passes
     }
 
     /// Whether the last frame reached the scene's large buffers by device address (some buffer
@@ -268,33 +281,15 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        let shadow = self.sync_shadows(scene)?;
         let band = self.band_height(width, height);
         let limits = self.plan_memory(scene, width, band)?;
         self.sync_geometry(scene)?;
-        let geometry = self
-            .geometry
-            .as_ref()
-            .expect("geometry uploaded by sync_geometry");
-        let mut data = SceneData::new(scene, geometry, self.skips, width, height);
-        let chunks = match limits {
-            None => geometry.chunks(&data.visible, ChunkLimits::NONE),
-            Some(l) => {
-                let floor = geometry.chunk_floor();
-                let limits = ChunkLimits {
-                    triangles: l.triangles.max(floor.triangles),
-                    vertices: l.vertices.max(floor.vertices),
-                };
-                geometry.chunks(&data.visible, limits)
-            }
-        };
-        // The per-frame buffers hold the largest chunk.
-        data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
-        data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
-        let chunks = if chunks.is_empty() {
-            vec![Chunk::default()]
-        } else {
-            chunks
-        };
+        let (mut data, chunks) = self.frame_data(scene, width, height, limits);
+        for (light, first) in data.lights.iter_mut().zip(&shadow.first_view) {
+            light.shadow = *first;
+        }
+        data.frame.shadow = shadow.uniforms;
         self.last_chunks = chunks.len();
         self.upload_scene(&data)?;
         self.sync_textures(scene)?;
@@ -328,6 +323,42 @@ impl GpuRenderer {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
         Ok(())
+    }
+
+    /// The frame's scene data at `width` x `height` and the chunks it streams through (one
+    /// when `limits` is `None`).
+    fn frame_data(
+        &self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        limits: Option<ChunkLimits>,
+    ) -> (SceneData, Vec<Chunk>) {
+        let geometry = self
+            .geometry
+            .as_ref()
+            .expect("geometry uploaded by sync_geometry");
+        let mut data = SceneData::new(scene, geometry, self.skips, width, height);
+        let chunks = match limits {
+            None => geometry.chunks(&data.visible, ChunkLimits::NONE),
+            Some(l) => {
+                let floor = geometry.chunk_floor();
+                let limits = ChunkLimits {
+                    triangles: l.triangles.max(floor.triangles),
+                    vertices: l.vertices.max(floor.vertices),
+                };
+                geometry.chunks(&data.visible, limits)
+            }
+        };
+        // The per-frame buffers hold the largest chunk.
+        data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
+        data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
+        let chunks = if chunks.is_empty() {
+            vec![Chunk::default()]
+        } else {
+            chunks
+        };
+        (data, chunks)
     }
 
     /// Rows per band.  The depth/id buffer (8 bytes a pixel) is the largest per-pixel buffer; a

@@ -228,6 +228,7 @@ pub(super) fn light_gpu(light: &Light) -> LightGpu {
             intensity: v4(intensity, 0.0),
             attenuation: v4(attenuation, 0.0),
             kind: LIGHT_POINT,
+            shadow: NO_SHADOW,
             ..Default::default()
         },
         Light::Spot {
@@ -243,6 +244,7 @@ pub(super) fn light_gpu(light: &Light) -> LightGpu {
             intensity: v4(intensity, exponent),
             attenuation: v4(attenuation, 0.0),
             kind: LIGHT_SPOT,
+            shadow: NO_SHADOW,
             ..Default::default()
         },
         Light::Directional {
@@ -252,6 +254,7 @@ pub(super) fn light_gpu(light: &Light) -> LightGpu {
             direction: v4(direction.normalize(), 0.0),
             intensity: v4(intensity, 0.0),
             kind: LIGHT_DIRECTIONAL,
+            shadow: NO_SHADOW,
             ..Default::default()
         },
     }
@@ -544,6 +547,7 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
             scene.lights.len() > MAX_UBO_LIGHTS as usize,
         ),
         (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
+        (SPEC_SHADOWS, scene.shadows.any(scene)),
     ];
     let kinds = super::textures::map_kinds_applied(scene);
     mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST

@@ -36,6 +36,12 @@ pub struct Skips {
     /// Geometry (vertices, triangles, edges) is uploaded once and reused while the scene's
     /// meshes do not change.  Off: it is uploaded every frame.
     pub geometry_cache: bool,
+    /// A light's shadow maps are kept and reused while the light and the casting geometry do
+    /// not change.  Off: they are rendered again every frame.
+    pub shadow_cache: bool,
+    /// A shadow map whose view misses the scene's bounds (a cube face looking away from every
+    /// caster) is not rendered.  Off: it is rendered (and comes out empty).
+    pub shadow_faces: bool,
 }
 
 impl Skips {
@@ -57,6 +63,8 @@ impl Skips {
         covered_tiles: true,
         specialization: true,
         geometry_cache: true,
+        shadow_cache: true,
+        shadow_faces: true,
     };
 
     /// Every skip off.
@@ -70,6 +78,8 @@ impl Skips {
         covered_tiles: false,
         specialization: false,
         geometry_cache: false,
+        shadow_cache: false,
+        shadow_faces: false,
     };
 
     /// [`Skips::ALL`] with one skip off, for each skip in turn, with the skip's name.
@@ -77,7 +87,7 @@ impl Skips {
     /// ```
     /// use fiatlux::gpu::Skips;
     /// let each = Skips::each_off();
-    /// assert_eq!(each.len(), 9);
+    /// assert_eq!(each.len(), 11);
     /// assert!(each.iter().all(|(_, s)| *s != Skips::ALL));
     /// ```
     pub fn each_off() -> Vec<(&'static str, Skips)> {
@@ -143,6 +153,20 @@ impl Skips {
                 "geometry cache",
                 Skips {
                     geometry_cache: false,
+                    ..all
+                },
+            ),
+            (
+                "shadow cache",
+                Skips {
+                    shadow_cache: false,
+                    ..all
+                },
+            ),
+            (
+                "shadow faces",
+                Skips {
+                    shadow_faces: false,
                     ..all
                 },
             ),

@@ -88,8 +88,9 @@ pub(super) struct Hit {
 
 /// The camera in f64, for ray casting.
 pub(super) struct Rays {
-    /// The camera position, where every ray starts.
-    eye: DVec3,
+    /// The camera position, where every ray starts; `None` for an orthographic shadow map's
+    /// view, whose rays are parallel.
+    eye: Option<DVec3>,
     /// projection * view, f64.
     view_proj: DMat4,
     /// Its inverse: NDC -> world.
@@ -103,10 +104,15 @@ impl Rays {
     /// both backends start from; the product and the inverse are formed in f64.
     pub(super) fn new(scene: &Scene, width: u32, height: u32) -> Self {
         let cam = &scene.camera;
-        let proj = cam.projection(width as f32 / height as f32).as_dmat4();
-        let view_proj = proj * cam.view().as_dmat4();
+        let (view_proj, eye) = match scene.light_view {
+            Some((m, ortho)) => (m.as_dmat4(), (!ortho).then(|| cam.eye.as_dvec3())),
+            None => {
+                let proj = cam.projection(width as f32 / height as f32).as_dmat4();
+                (proj * cam.view().as_dmat4(), Some(cam.eye.as_dvec3()))
+            }
+        };
         Rays {
-            eye: cam.eye.as_dvec3(),
+            eye,
             view_proj,
             inverse: view_proj.inverse(),
             width: width as f64,
@@ -127,7 +133,10 @@ impl Rays {
             h.truncate() / h.w
         };
         let near = unproject(0.0);
-        (near, near - self.eye)
+        match self.eye {
+            Some(eye) => (near, near - eye),
+            None => (near, unproject(1.0) - near),
+        }
     }
 
     /// Depth z/w of a world-space point.

@@ -65,6 +65,7 @@
 mod fill;
 mod setup;
 mod shade;
+mod shadows;
 mod texture;
 mod vertex;
 mod wire;
@@ -111,7 +112,8 @@ impl Reference {
             triangles_in: scene.triangle_count() as u64,
             background: Rgba(bg),
             rays: fill::Rays::new(scene, width, height),
-            lighting: shade::Lighting::new(scene),
+            lighting: shade::Lighting::new(scene)
+                .with_shadows(shadows::Shadows::new(scene)?.map(std::sync::Arc::new)),
             surfaces: scene.materials.iter().map(shade::Surface::from).collect(),
             vertices,
             setup,

@@ -71,6 +71,8 @@ pub(super) struct Lighting {
     eye: DVec3,
     ambient: DVec3,
     lights: Vec<RefLight>,
+    /// The casting lights' shadow maps, if any light casts.
+    shadows: Option<std::sync::Arc<super::shadows::Shadows>>,
 }
 
 impl Lighting {
@@ -117,7 +119,16 @@ impl Lighting {
             eye: scene.camera.eye.as_dvec3(),
             ambient: scene.ambient.as_dvec3(),
             lights,
+            shadows: None,
         }
+    }
+
+    /// The same lighting with the scene's shadow maps.
+    pub(super) fn with_shadows(
+        self,
+        shadows: Option<std::sync::Arc<super::shadows::Shadows>>,
+    ) -> Self {
+        Lighting { shadows, ..self }
     }
 }
 
@@ -154,7 +165,7 @@ pub(super) fn illuminate(
     // would only zero the specular term rather than produce a NaN.
     let view = (lighting.eye - pos).normalize_or_zero();
     let mut color = lighting.ambient * surface.ka;
-    for light in &lighting.lights {
+    for (index, light) in lighting.lights.iter().enumerate() {
         // Direction to the light, and the factor f_att (times the spot falloff).
         let (l, factor, intensity) = match *light {
             RefLight::Directional {
@@ -205,6 +216,21 @@ pub(super) fn illuminate(
             // The light is behind the surface (or grazing it).
             continue;
         }
+        // The shadow factor multiplies this light's diffuse and specular terms.
+        let shadow = match &lighting.shadows {
+            Some(s) => {
+                let point = match *light {
+                    RefLight::Point { position, .. } => Some(position),
+                    _ => None,
+                };
+                s.lookup(index, point, pos, normal, l).factor
+            }
+            None => 1.0,
+        };
+        if shadow <= 0.0 {
+            continue;
+        }
+        let factor = factor * shadow;
         let specular_base = if surface.blinn {
             normal.dot((l + view).normalize_or_zero()).max(0.0)
         } else {

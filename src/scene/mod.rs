@@ -13,11 +13,13 @@ pub mod obj;
 mod obj_scan;
 pub mod presets;
 pub mod procedural;
+pub mod shadow;
 pub mod texture;
 pub mod views;
 
 pub use camera::Camera;
 pub use mesh::{Mesh, NormalKind};
+pub use shadow::ShadowSettings;
 pub use texture::{MapKind, MaterialMaps, TextureFilter, TextureMap};
 
 use crate::{Error, Result};
@@ -313,6 +315,11 @@ pub struct Scene {
     pub wireframe: Option<Wireframe>,
     /// How texture maps are filtered.
     pub texture_filter: TextureFilter,
+    /// Which lights cast shadows, and the shadow maps' size, filter and bias.
+    pub shadows: ShadowSettings,
+    /// A shadow map's view (world -> clip, orthographic) replacing the camera's projection
+    /// (see [`shadow::depth_scene`]).
+    pub(crate) light_view: Option<(Mat4, bool)>,
 }
 
 /// Largest wireframe line width accepted, in pixels.
@@ -378,6 +385,17 @@ impl Scene {
             background: Vec4::new(0.05, 0.05, 0.08, 1.0),
             wireframe: None,
             texture_filter: TextureFilter::default(),
+            shadows: ShadowSettings::default(),
+            light_view: None,
+        }
+    }
+
+    /// World -> clip of the camera for an image of `width` x `height` (or of the light, for a
+    /// shadow map's scene).
+    pub fn view_projection(&self, width: u32, height: u32) -> Mat4 {
+        match self.light_view {
+            Some((m, _)) => m,
+            None => self.camera.projection(width as f32 / height as f32) * self.camera.view(),
         }
     }
 
@@ -506,6 +524,9 @@ impl Scene {
                 return bad("wireframe colour is not finite".into());
             }
         }
+        self.shadows
+            .check()
+            .or_else(|e| bad(format!("shadows: {e}")))?;
         self.camera.validate()
     }
 }

@@ -79,6 +79,8 @@ impl Scene {
             Light::point(Vec3::new(4.0, 3.0, 2.0), Vec3::new(0.45, 0.5, 0.7), att),
             Light::point(Vec3::new(0.0, 2.5, -4.0), Vec3::splat(0.5), att),
         ];
+        // The key light casts shadows.
+        s.shadows.set(0, true);
         s
     }
 

@@ -1,0 +1,60 @@
+// Shadow-map lookup, included by lighting.glsl: the shadow factor in [0, 1] of one light at a
+// shaded point, which multiplies that light's diffuse and specular terms.
+// Consumes: shadow_views[] (ShadowViewGpu: each map's world -> clip and texel size) and
+// shadow_maps[] (nearest depth z/w per texel, infinity where nothing was drawn), both rendered
+// by the host from depth-only passes of vertex, setup, binning and fill (src/gpu/shadows.rs),
+// and frame.shadow (bias, normal offset, filter radius).  The algorithm is
+// src/scene/shadow.rs's module docs; the reference's f64 copy is src/reference/shadows.rs.
+
+layout(std430, set = 0, binding = BIND_SHADOW_VIEWS) readonly buffer ShadowViewsBlock { ShadowViewGpu shadow_views[]; };
+layout(std430, set = 0, binding = BIND_SHADOW_MAPS) readonly buffer ShadowMapsBlock { float shadow_maps[]; };
+
+// The slope tan(theta) the bias scales with stops growing here (crate::scene::shadow::MAX_SLOPE).
+const float SHADOW_MAX_SLOPE = 20.0;
+
+// The cube face of direction d from a point light: +x, -x, +y, -y, +z, -z; ties go to x, then y.
+uint cube_face(vec3 d) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) return d.x < 0.0 ? 1u : 0u;
+    if (a.y >= a.z) return d.y < 0.0 ? 3u : 2u;
+    return d.z < 0.0 ? 5u : 4u;
+}
+
+// The shadow factor of the light whose first view is `view0` at world point P with unit normal
+// N, L the unit direction towards the light (N.L > 0); `point`: a point light at `origin`.
+float shadow_factor(uint view0, bool point, vec3 origin, vec3 P, vec3 N, vec3 L) {
+    uint v = point ? view0 + cube_face(P - origin) : view0;
+    vec4 t0 = shadow_views[v].texel;
+    float w0 = t0.y > 0.0 ? max((shadow_views[v].view_proj * vec4(P, 1.0)).w, 0.0) : 1.0;
+    float texel = t0.x * w0;
+    float c = clamp(dot(N, L), 0.0, 1.0);
+    float slope = c > 0.0 ? min(sqrt(1.0 - c * c) / c, SHADOW_MAX_SLOPE) : SHADOW_MAX_SLOPE;
+    int r = int(frame.shadow.z);
+    float along = frame.shadow.x * texel * (1.0 + (float(r) + 1.0) * slope);
+    vec3 Q = P + N * (frame.shadow.y * texel) + L * along;
+    if (point) v = view0 + cube_face(Q - origin);
+    vec4 q = shadow_views[v].view_proj * vec4(Q, 1.0);
+    if (!(q.w > 0.0)) return 1.0;
+    int size = int(shadow_views[v].size);
+    uint first = shadow_views[v].first;
+    float fs = float(size);
+    float u = (q.x / q.w + 1.0) * 0.5 * fs;
+    float y = (q.y / q.w + 1.0) * 0.5 * fs;
+    float depth = q.z / q.w;
+    // Far outside the map (or not finite): lit, as every texel beyond the map is.
+    if (!(abs(u) < 4.0 * fs && abs(y) < 4.0 * fs)) return 1.0;
+    int x0 = int(floor(u)), y0 = int(floor(y));
+    uint lit = 0u;
+    for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+            int x = x0 + dx, yy = y0 + dy;
+            if (x < 0 || yy < 0 || x >= size || yy >= size) {
+                lit += 1u;
+            } else {
+                lit += depth <= shadow_maps[first + uint(yy * size + x)] ? 1u : 0u;
+            }
+        }
+    }
+    float side = float(2 * r + 1);
+    return float(lit) / (side * side);
+}
