@@ -17,6 +17,10 @@ pub struct Agreement {
     /// Pixels whose visible triangle differs, where the two surfaces' reference depths are
     /// within [`DEPTH_TIE_EPSILON`]: real ties, reported, not errors.
     pub tie_px: u64,
+    /// Pixels whose colour differs by more than 1/255 where a shadow lookup of the reference is
+    /// a near tie ([`Reference::shadow_tie_at`]): reported, not errors, and left out of the
+    /// colour figures.
+    pub shadow_tie_px: u64,
     /// Largest colour difference, in 1/255 steps, over pixels where the triangle agrees.
     pub max_abs: u8,
     /// Root mean square colour difference, in 1/255 steps, over the same pixels and channels.
@@ -41,7 +45,11 @@ impl std::fmt::Display for Agreement {
             f,
             "coverage {} px, visibility {} px, ties {} px, colour max {}/255 rmse {:.4} psnr {:.1} dB",
             self.coverage_px, self.visibility_px, self.tie_px, self.max_abs, self.rmse, self.psnr
-        )
+        )?;
+        if self.shadow_tie_px > 0 {
+            write!(f, ", shadow ties {} px", self.shadow_tie_px)?;
+        }
+        Ok(())
     }
 }
 
@@ -50,6 +58,7 @@ impl std::fmt::Display for Agreement {
 enum Pixel {
     Same(u8),
     Tie,
+    ShadowTie,
     Visibility,
     Coverage,
 }
@@ -70,6 +79,9 @@ fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) ->
     }
     let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
     let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
+    if d > 1 && a != NO_TRIANGLE && reference.shadow_tie_at(a, x, y) {
+        return Pixel::ShadowTie;
+    }
     Pixel::Same(d)
 }
 
@@ -91,6 +103,7 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
                 Pixel::Coverage => r.coverage_px += 1,
                 Pixel::Visibility => r.visibility_px += 1,
                 Pixel::Tie => r.tie_px += 1,
+                Pixel::ShadowTie => r.shadow_tie_px += 1,
                 Pixel::Same(d) => {
                     r.max_abs = r.max_abs.max(d);
                     r.colour_px += 1;
@@ -117,7 +130,7 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
 }
 
 /// Writes `want.png`, `got.png` and `diff.png` into `dir`.  In the diff, magenta marks a
-/// coverage difference, red a visibility difference, yellow a depth tie, and grey levels the
+/// coverage difference, red a visibility difference, yellow a depth tie, cyan a shadow tie, and grey levels the
 /// colour difference (scaled x32) over a dimmed copy of `want`.
 pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -129,6 +142,7 @@ pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame
                 Pixel::Coverage => Rgba([255, 0, 255, 255]),
                 Pixel::Visibility => Rgba([255, 0, 0, 255]),
                 Pixel::Tie => Rgba([255, 255, 0, 255]),
+                Pixel::ShadowTie => Rgba([0, 255, 255, 255]),
                 Pixel::Same(0) => {
                     let c = want.color.get_pixel(x, y);
                     Rgba([c[0] / 4, c[1] / 4, c[2] / 4, 255])

@@ -271,6 +271,29 @@ impl Reference {
         self.shade_pixel(triangle, x, y, back)
     }
 
+    /// Whether the shading of `triangle` at pixel (x, y) makes a shadow lookup that is a near
+    /// tie: a depth comparison within [`shadows::SHADOW_TIE_DEPTH`] of the map's depth, or a
+    /// texel coordinate within [`shadows::SHADOW_TIE_TEXEL`] of a texel boundary, where the
+    /// GPU's f32 lookup may decide otherwise (like a depth tie in visibility).  Texture maps
+    /// that perturb the normal are not applied here.
+    pub fn shadow_tie_at(&self, triangle: u32, x: u32, y: u32) -> bool {
+        let (Some(back), true) = (self.back_at(triangle, x, y), self.lighting_has_shadows()) else {
+            return false;
+        };
+        let p = self.world(triangle);
+        let Some(hit) = self.rays.cast(&p, x, y) else {
+            return false;
+        };
+        let surface = &self.surfaces[self.setup.tris[triangle as usize].material];
+        shade::shading_points(surface, &p, &self.normals(triangle), hit.bary, back)
+            .into_iter()
+            .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
+    }
+
+    fn lighting_has_shadows(&self) -> bool {
+        self.lighting.has_shadows()
+    }
+
     /// The pixels of `frame` (rendered from this scene) whose mip level the trilinear or
     /// anisotropic filter could choose differently in f32: a textured pixel counts when, for
     /// one of its maps, λ lies within 1e-3 of an integer inside the pyramid, so that floor(λ)

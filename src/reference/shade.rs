@@ -123,6 +123,11 @@ impl Lighting {
         }
     }
 
+    /// Whether some light casts shadows.
+    pub(super) fn has_shadows(&self) -> bool {
+        self.shadows.is_some()
+    }
+
     /// The same lighting with the scene's shadow maps.
     pub(super) fn with_shadows(
         self,
@@ -250,6 +255,48 @@ pub(super) fn illuminate(
         }
     }
     color.to_array().map(|c| finite_or_zero(c).clamp(0.0, 1.0))
+}
+
+/// Whether a shadow lookup of some casting light at world point `pos` with unit normal
+/// `normal` is a near tie (see [`super::shadows::Lookup`]): a depth comparison within
+/// [`super::shadows::SHADOW_TIE_DEPTH`] of the map's value or a texel coordinate within
+/// [`super::shadows::SHADOW_TIE_TEXEL`] of a texel boundary.
+pub(super) fn shadow_tie(lighting: &Lighting, pos: DVec3, normal: DVec3) -> bool {
+    let Some(shadows) = &lighting.shadows else {
+        return false;
+    };
+    lighting.lights.iter().enumerate().any(|(index, light)| {
+        let (l, point) = match *light {
+            RefLight::Directional { direction, .. } => (-direction, None),
+            RefLight::Point { position, .. } => {
+                ((position - pos).normalize_or_zero(), Some(position))
+            }
+            RefLight::Spot { position, .. } => ((position - pos).normalize_or_zero(), None),
+        };
+        normal.dot(l) > 0.0 && shadows.lookup(index, point, pos, normal, l).tie
+    })
+}
+
+/// The points and normals where [`shade`] evaluates the equation for a pixel at barycentrics
+/// `bary` (one, or a Gouraud triangle's three vertices).
+pub(super) fn shading_points(
+    surface: &Surface,
+    p: &[DVec3; 3],
+    n: &[DVec3; 3],
+    bary: [f64; 3],
+    back: bool,
+) -> Vec<(DVec3, DVec3)> {
+    let side = if back { -1.0 } else { 1.0 };
+    match surface.shading {
+        Shading::Flat => vec![((p[0] + p[1] + p[2]) / 3.0, face_normal(p) * side)],
+        Shading::Gouraud => (0..3)
+            .map(|i| (p[i], n[i].normalize_or_zero() * side))
+            .collect(),
+        Shading::Phong | Shading::Toon { .. } => vec![(
+            p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2],
+            interpolated_normal(p, n, bary) * side,
+        )],
+    }
 }
 
 /// The unit normal at barycentrics `bary`: the interpolated vertex normal, or the face normal

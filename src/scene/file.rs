@@ -53,7 +53,18 @@ struct SceneFile {
     materials: BTreeMap<String, MaterialFile>,
     #[serde(default)]
     lights: Vec<LightFile>,
+    /// Shadow-map settings (each field optional; see [`crate::scene::ShadowSettings`]).
+    shadow: Option<ShadowFile>,
     objects: Vec<ObjectFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShadowFile {
+    map_size: Option<u32>,
+    pcf: Option<u32>,
+    bias: Option<f32>,
+    normal_offset: Option<f32>,
 }
 
 /// Any subset of the fields; the others take [`Camera::default`]'s values.
@@ -235,6 +246,9 @@ enum LightFile {
         intensity: [f32; 3],
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
+        /// Whether the light casts shadows.
+        #[serde(default)]
+        shadows: bool,
     },
     Spot {
         position: [f32; 3],
@@ -246,11 +260,17 @@ enum LightFile {
         intensity: [f32; 3],
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
+        /// Whether the light casts shadows.
+        #[serde(default)]
+        shadows: bool,
     },
     Directional {
         direction: [f32; 3],
         #[serde(default = "white")]
         intensity: [f32; 3],
+        /// Whether the light casts shadows.
+        #[serde(default)]
+        shadows: bool,
     },
 }
 
@@ -550,6 +570,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 position,
                 intensity,
                 attenuation,
+                ..
             } => Light::point(position.into(), intensity.into(), attenuation.into()),
             LightFile::Spot {
                 position,
@@ -558,6 +579,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 exponent,
                 intensity,
                 attenuation,
+                ..
             } => Light::spot(
                 position.into(),
                 direction.into(),
@@ -569,9 +591,26 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             LightFile::Directional {
                 direction,
                 intensity,
+                ..
             } => Light::directional(direction.into(), intensity.into()),
         })
         .collect();
+    scene.shadows.casting = file
+        .lights
+        .iter()
+        .map(|l| match l {
+            LightFile::Point { shadows, .. }
+            | LightFile::Spot { shadows, .. }
+            | LightFile::Directional { shadows, .. } => *shadows,
+        })
+        .collect();
+    if let Some(sh) = &file.shadow {
+        let s = &mut scene.shadows;
+        s.map_size = sh.map_size.unwrap_or(s.map_size);
+        s.pcf = sh.pcf.unwrap_or(s.pcf);
+        s.bias = sh.bias.unwrap_or(s.bias);
+        s.normal_offset = sh.normal_offset.unwrap_or(s.normal_offset);
+    }
     let mut default_material = None;
     let mut budget = MAX_GENERATED_TRIANGLES + 1;
     for (i, o) in file.objects.iter().enumerate() {

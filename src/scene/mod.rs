@@ -525,7 +525,7 @@ impl Scene {
             }
         }
         self.shadows
-            .check()
+            .check(self.lights.len())
             .or_else(|e| bad(format!("shadows: {e}")))?;
         self.camera.validate()
     }

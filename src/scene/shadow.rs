@@ -40,6 +40,11 @@ pub const MAX_MAP_SIZE: u32 = 8192;
 /// Largest percentage-closer filter kernel side accepted (7x7 = 49 comparisons per light).
 pub const MAX_PCF: u32 = 7;
 
+/// Most lights that may cast shadows in one scene: with [`MAX_PCF`] this bounds shade's
+/// comparisons per pixel to 64 x 49, within lavapipe's loop-iteration budget beside the light
+/// loop itself.
+pub const MAX_CASTING_LIGHTS: usize = 64;
+
 /// Which lights cast shadows and how their maps are made and read.
 ///
 /// ```
@@ -111,7 +116,13 @@ impl ShadowSettings {
     }
 
     /// Checks the settings; `Err` says what is wrong.
-    pub(crate) fn check(&self) -> std::result::Result<(), String> {
+    pub(crate) fn check(&self, lights: usize) -> std::result::Result<(), String> {
+        let casting = (0..lights).filter(|&l| self.casts(l)).count();
+        if casting > MAX_CASTING_LIGHTS {
+            return Err(format!(
+                "{casting} lights cast shadows, at most {MAX_CASTING_LIGHTS} may"
+            ));
+        }
         if !(1..=MAX_MAP_SIZE).contains(&self.map_size) {
             return Err(format!(
                 "shadow map_size {} must be in 1..={MAX_MAP_SIZE}",

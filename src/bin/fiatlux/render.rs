@@ -117,6 +117,20 @@ pub struct RenderArgs {
     /// trilinear]
     #[arg(long, value_enum)]
     texture_filter: Option<FilterArg>,
+    /// Every light casts shadows (overrides the scene file's per-light "shadows")
+    #[arg(long, conflicts_with = "no_shadows")]
+    shadows: bool,
+    /// No light casts shadows (overrides the scene file and the default scene's key light)
+    #[arg(long)]
+    no_shadows: bool,
+    /// Side of each shadow map in texels [default: the scene file's "shadow" "map_size", else
+    /// 1024]
+    #[arg(long, value_name = "N")]
+    shadow_map_size: Option<u32>,
+    /// Side of the shadow filter's kernel in texels, odd, 1 = no filtering [default: the scene
+    /// file's "shadow" "pcf", else 3]
+    #[arg(long, value_name = "K")]
+    shadow_pcf: Option<u32>,
     /// Draw the polygon edges, this many pixels wide, over the shaded image (or set the
     /// width of `--shading wireframe`) [default: no lines; 1 with --shading wireframe]
     #[arg(long, value_name = "PX")]
@@ -413,6 +427,15 @@ pub fn run(args: RenderArgs) -> Result<()> {
     override_shading(&args, &mut scene);
     if let Some(f) = args.texture_filter {
         scene.texture_filter = f.filter();
+    }
+    if args.shadows || args.no_shadows {
+        scene.shadows.set_all(scene.lights.len(), args.shadows);
+    }
+    if let Some(n) = args.shadow_map_size {
+        scene.shadows.map_size = n;
+    }
+    if let Some(k) = args.shadow_pcf {
+        scene.shadows.pcf = k;
     }
     let (width, height) = (args.width, args.height);
     let mut device = None;
