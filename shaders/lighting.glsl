@@ -22,9 +22,11 @@ layout(constant_id = SPEC_BLINN) const bool HAS_BLINN = true;
 layout(constant_id = SPEC_LIGHTS_SSBO) const bool LIGHTS_SSBO = true;
 layout(constant_id = SPEC_MATERIALS_VARY) const bool MATERIALS_VARY = true;
 layout(constant_id = SPEC_OBJECTS_VARY) const bool OBJECTS_VARY = true;
+// The native pipeline (LIGHTING_NO_SHADOWS) has no shadow maps.
+#ifndef LIGHTING_NO_SHADOWS
 layout(constant_id = SPEC_SHADOWS) const bool HAS_SHADOWS = true;
-
 #include "shadow.glsl"
+#endif
 
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {
@@ -65,6 +67,7 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
         }
         float ndl = dot(N, L);
         if (ndl <= 0.0) continue;
+#ifndef LIGHTING_NO_SHADOWS
         if (HAS_SHADOWS) {  // else no light casts, and the lookup compiles out
             uint view0 = LIGHT(k, shadow);
             if (view0 != NO_SHADOW) {
@@ -73,6 +76,7 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
                 f *= s;
             }
         }
+#endif
         float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
         if (HAS_SPECULAR) {
             float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);

@@ -18,6 +18,8 @@ layout(std430, set = 0, binding = NATIVE_BIND_OBJECTS) readonly buffer ObjectsBl
 layout(std430, set = 0, binding = NATIVE_BIND_MATERIALS) readonly buffer MaterialsBlock { MaterialGpu materials[]; };
 layout(std430, set = 0, binding = NATIVE_BIND_LIGHTS) readonly buffer LightsBlock { LightGpu lights[]; };
 #define LIGHT(k, m) lights[k].m
+// The native baseline draws no shadows (lighting.glsl leaves out shadow.glsl).
+#define LIGHTING_NO_SHADOWS
 layout(push_constant) uniform PushBlock { NativePush pc; };
 
 #include "lighting.glsl"

@@ -62,6 +62,7 @@
 //! Pixels no triangle covers get the scene's background colour, depth `f32::INFINITY` and
 //! triangle [`NO_TRIANGLE`].
 
+mod bvh;
 mod fill;
 mod setup;
 mod shade;
@@ -294,6 +295,86 @@ impl Reference {
         self.lighting.has_shadows()
     }
 
+    /// The shadow factor of light `light` at every pixel of `frame` (rendered from this scene)
+    /// by this reference's shadow maps, against exact shadows: the shadow ray from the shaded
+    /// point to the light tested against every triangle of the scene through a bounding-volume
+    /// hierarchy (1 when it reaches the light, else 0).  Only pixels that the light reaches
+    /// with N.L > 0 (inside a spot's cone) count, and only Phong or toon surfaces (flat and
+    /// Gouraud shade elsewhere than at the pixel).  The exact ray starts a hair (1e-7 of the
+    /// scene's size) off the surface along the normal, so that it does not hit the surface
+    /// it starts on.
+    pub fn shadow_error(&self, frame: &Frame, light: usize) -> ShadowError {
+        let tris: Vec<[DVec3; 3]> = (0..self.setup.tris.len() as u32)
+            .map(|t| self.world(t))
+            .collect();
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for p in tris.iter().flatten() {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let hair = 1e-7 * (hi - lo).length().max(1e-12);
+        let bvh = bvh::Bvh::new(tris);
+        let mut e = ShadowError::default();
+        let mut sq = 0.0;
+        for (i, &t) in frame.triangle.iter().enumerate() {
+            if t == NO_TRIANGLE
+                || t as usize >= self.setup.tris.len()
+                || light >= self.lighting.len()
+            {
+                continue;
+            }
+            let (x, y) = (i as u32 % self.width, i as u32 / self.width);
+            let surface = &self.surfaces[self.setup.tris[t as usize].material];
+            if !matches!(
+                surface.shading,
+                crate::scene::Shading::Phong | crate::scene::Shading::Toon { .. }
+            ) {
+                continue;
+            }
+            let (Some(back), p) = (self.back_at(t, x, y), self.world(t)) else {
+                continue;
+            };
+            let Some(hit) = self.rays.cast(&p, x, y) else {
+                continue;
+            };
+            let [(pos, n)] =
+                shade::shading_points(surface, &p, &self.normals(t), hit.bary, back)[..]
+            else {
+                continue;
+            };
+            let Some(to) = self.lighting.towards(light, pos) else {
+                continue;
+            };
+            if n.dot(to.l) <= 0.0 {
+                continue;
+            }
+            let map = self.lighting.shadow_factor(light, pos, n, &to);
+            let origin = pos + n * hair;
+            let far = if to.distance.is_finite() {
+                to.distance * (1.0 - 1e-9)
+            } else {
+                f64::INFINITY
+            };
+            let exact = if bvh.occluded(origin, to.l, 0.0, far) {
+                0.0
+            } else {
+                1.0
+            };
+            e.pixels += 1;
+            e.misclassified += u64::from((map >= 0.5) != (exact >= 0.5));
+            e.leaked += u64::from(map >= 0.5 && exact < 0.5);
+            e.acne += u64::from(map < 0.5 && exact >= 0.5);
+            sq += (map - exact) * (map - exact);
+            e.shadowed_exact += u64::from(exact < 0.5);
+        }
+        e.rmse = if e.pixels > 0 {
+            (sq / e.pixels as f64).sqrt()
+        } else {
+            0.0
+        };
+        e
+    }
+
     /// The pixels of `frame` (rendered from this scene) whose mip level the trilinear or
     /// anisotropic filter could choose differently in f32: a textured pixel counts when, for
     /// one of its maps, λ lies within 1e-3 of an integer inside the pyramid, so that floor(λ)
@@ -363,6 +444,26 @@ impl Reference {
         };
         Some(if back { -n } else { n })
     }
+}
+
+/// A shadow map's shadow factor against exact ray-cast shadows ([`Reference::shadow_error`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShadowError {
+    /// Pixels compared: lit by the light but for shadows.
+    pub pixels: u64,
+    /// Pixels whose map factor is on the other side of 1/2 from the exact one (shadowed by one
+    /// method, lit by the other).
+    pub misclassified: u64,
+    /// Root mean square difference of the shadow factor (exact: 0 or 1).
+    pub rmse: f64,
+    /// Pixels the exact shadow ray finds shadowed.
+    pub shadowed_exact: u64,
+    /// Misclassified pixels lit by the map but shadowed exactly (light leaking, as at a
+    /// contact with too large a bias: peter-panning).
+    pub leaked: u64,
+    /// Misclassified pixels shadowed by the map but lit exactly (acne, where the bias is too
+    /// small, or the map's blur along shadow edges).
+    pub acne: u64,
 }
 
 /// The reference's illumination equation on its own, for points that are not pixels of a

@@ -123,6 +123,61 @@ impl Lighting {
         }
     }
 
+    /// Light `index` seen from `pos`: `None` if the light is exactly there or `pos` lies
+    /// outside its cone.
+    pub(super) fn towards(&self, index: usize, pos: DVec3) -> Option<Towards> {
+        match self.lights[index] {
+            RefLight::Directional { direction, .. } => Some(Towards {
+                l: -direction,
+                point: None,
+                distance: f64::INFINITY,
+            }),
+            RefLight::Point { position, .. } | RefLight::Spot { position, .. } => {
+                let v = position - pos;
+                let d = v.length();
+                if d == 0.0 || !d.is_finite() {
+                    return None;
+                }
+                let l = v / d;
+                if let RefLight::Spot {
+                    axis, cos_cutoff, ..
+                } = self.lights[index]
+                {
+                    if (-l).dot(axis) < cos_cutoff {
+                        return None;
+                    }
+                }
+                let point =
+                    matches!(self.lights[index], RefLight::Point { .. }).then_some(position);
+                Some(Towards {
+                    l,
+                    point,
+                    distance: d,
+                })
+            }
+        }
+    }
+
+    /// The shadow factor of light `index` at `pos` with unit normal `normal`, `towards` the
+    /// light as [`Lighting::towards`] gives it: 1 when it casts no shadows.
+    pub(super) fn shadow_factor(
+        &self,
+        index: usize,
+        pos: DVec3,
+        normal: DVec3,
+        towards: &Towards,
+    ) -> f64 {
+        self.shadows.as_ref().map_or(1.0, |s| {
+            s.lookup(index, towards.point, pos, normal, towards.l)
+                .factor
+        })
+    }
+
+    /// Number of lights.
+    pub(super) fn len(&self) -> usize {
+        self.lights.len()
+    }
+
     /// Whether some light casts shadows.
     pub(super) fn has_shadows(&self) -> bool {
         self.shadows.is_some()
@@ -265,16 +320,21 @@ pub(super) fn shadow_tie(lighting: &Lighting, pos: DVec3, normal: DVec3) -> bool
     let Some(shadows) = &lighting.shadows else {
         return false;
     };
-    lighting.lights.iter().enumerate().any(|(index, light)| {
-        let (l, point) = match *light {
-            RefLight::Directional { direction, .. } => (-direction, None),
-            RefLight::Point { position, .. } => {
-                ((position - pos).normalize_or_zero(), Some(position))
-            }
-            RefLight::Spot { position, .. } => ((position - pos).normalize_or_zero(), None),
-        };
-        normal.dot(l) > 0.0 && shadows.lookup(index, point, pos, normal, l).tie
+    (0..lighting.lights.len()).any(|index| {
+        lighting.towards(index, pos).is_some_and(|t| {
+            normal.dot(t.l) > 0.0 && shadows.lookup(index, t.point, pos, normal, t.l).tie
+        })
     })
+}
+
+/// Where light `index` is seen from a point (see [`Lighting::towards`]).
+pub(super) struct Towards {
+    /// Unit direction from the point to the light.
+    pub l: DVec3,
+    /// The light's position if it is a point light.
+    pub point: Option<DVec3>,
+    /// Distance to the light (infinity for a directional light).
+    pub distance: f64,
 }
 
 /// The points and normals where [`shade`] evaluates the equation for a pixel at barycentrics
