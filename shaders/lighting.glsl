@@ -71,7 +71,7 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
         if (HAS_SHADOWS) {  // else no light casts, and the lookup compiles out
             uint view0 = LIGHT(k, shadow);
             if (view0 != NO_SHADOW) {
-                float s = shadow_factor(view0, kind == LIGHT_POINT, LIGHT(k, position.xyz), P, N, L);
+                float s = shadow_factor(view0, kind == LIGHT_POINT, LIGHT(k, position.xyz), LIGHT(k, direction.xyz), P, N, L);
                 if (s <= 0.0) continue;
                 f *= s;
             }

@@ -6,8 +6,15 @@
 // and frame.shadow (bias, normal offset, filter radius).  The algorithm is
 // src/scene/shadow.rs's module docs; the reference's f64 copy is src/reference/shadows.rs.
 
-layout(std430, set = 0, binding = BIND_SHADOW_VIEWS) readonly buffer ShadowViewsBlock { ShadowViewGpu shadow_views[]; };
+// The views in a uniform buffer: lavapipe reads it faster than a storage buffer.
+layout(std140, set = 0, binding = BIND_SHADOW_VIEWS) uniform ShadowViewsUbo { ShadowViewGpu shadow_views[MAX_SHADOW_VIEWS]; };
 layout(std430, set = 0, binding = BIND_SHADOW_MAPS) readonly buffer ShadowMapsBlock { float shadow_maps[]; };
+
+// The filter's radius: a constant in the specialised variants, so that its loops unroll.
+layout(constant_id = SPEC_SHADOW_PCF_VARY) const bool SHADOW_PCF_VARY = true;
+layout(constant_id = SPEC_SHADOW_PCF_R1) const bool SHADOW_PCF_R1 = true;
+layout(constant_id = SPEC_SHADOW_PCF_R2) const bool SHADOW_PCF_R2 = true;
+const int SHADOW_PCF_FIXED = (SHADOW_PCF_R1 ? 1 : 0) + (SHADOW_PCF_R2 ? 2 : 0);
 
 // The slope tan(theta) the bias scales with stops growing here (crate::scene::shadow::MAX_SLOPE).
 const float SHADOW_MAX_SLOPE = 20.0;
@@ -21,15 +28,20 @@ uint cube_face(vec3 d) {
 }
 
 // The shadow factor of the light whose first view is `view0` at world point P with unit normal
-// N, L the unit direction towards the light (N.L > 0); `point`: a point light at `origin`.
-float shadow_factor(uint view0, bool point, vec3 origin, vec3 P, vec3 N, vec3 L) {
-    uint v = point ? view0 + cube_face(P - origin) : view0;
+// N, L the unit direction towards the light (N.L > 0); `point`: a point light at `origin`;
+// `axis`: a spot light's unit axis.
+float shadow_factor(uint view0, bool point, vec3 origin, vec3 axis, vec3 P, vec3 N, vec3 L) {
+    vec3 D = P - origin;
+    uint v = point ? view0 + cube_face(D) : view0;
     vec4 t0 = shadow_views[v].texel;
-    float w0 = t0.y > 0.0 ? max((shadow_views[v].view_proj * vec4(P, 1.0)).w, 0.0) : 1.0;
+    // A perspective texel grows with the view distance: for a cube face the largest coordinate
+    // from the light, for a spot the distance along its axis (the clip w of the view).
+    vec3 a = abs(D);
+    float w0 = t0.y > 0.0 ? max(point ? max(a.x, max(a.y, a.z)) : dot(D, axis), 0.0) : 1.0;
     float texel = t0.x * w0;
     float c = clamp(dot(N, L), 0.0, 1.0);
     float slope = c > 0.0 ? min(sqrt(1.0 - c * c) / c, SHADOW_MAX_SLOPE) : SHADOW_MAX_SLOPE;
-    int r = int(frame.shadow.z);
+    int r = SHADOW_PCF_VARY ? int(frame.shadow.z) : SHADOW_PCF_FIXED;
     float along = frame.shadow.x * texel * (1.0 + (float(r) + 1.0) * slope);
     vec3 Q = P + N * (frame.shadow.y * texel) + L * along;
     if (point) v = view0 + cube_face(Q - origin);

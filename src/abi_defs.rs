@@ -138,8 +138,20 @@ macro_rules! with_abi {
                 /// Some light casts shadows: shade (and vertex, setup) look its maps up.
                 /// (Constants 25 and 26 are reserved.)
                 SPEC_SHADOWS: u32 = 27;
+                /// The shadow filter's radius r is read from FrameUniforms.shadow.z (the
+                /// general variant); else it is SPEC_SHADOW_PCF_R1 + 2 SPEC_SHADOW_PCF_R2, a
+                /// constant, so that the filter's loops unroll.
+                SPEC_SHADOW_PCF_VARY: u32 = 28;
+                /// Bit 0 of the constant filter radius.
+                SPEC_SHADOW_PCF_R1: u32 = 29;
+                /// Bit 1 of the constant filter radius.
+                SPEC_SHADOW_PCF_R2: u32 = 30;
                 /// Number of specialization constants (the last one + 1).
-                SPEC_COUNT: u32 = 28;
+                SPEC_COUNT: u32 = 31;
+                /// Shadow map views held in the views' uniform buffer (ShadowViewGpu, 96 bytes
+                /// each: 9216 bytes, within the 16 KiB every device allows): six per point
+                /// light, so at most 16 casting lights.
+                MAX_SHADOW_VIEWS: u32 = 96;
                 /// LightGpu.shadow of a light that casts no shadows.
                 NO_SHADOW: u32 = 0xFFFFFFFF;
                 /// FrameUniforms.wire_mode: no wireframe.
@@ -256,7 +268,8 @@ macro_rules! with_abi {
                 BIND_TEX_LEVELS: u32 = 22;
                 /// The maps of every material (MapGpu), MAP_KINDS per material.
                 BIND_MAPS: u32 = 23;
-                /// The shadow maps' views (ShadowViewGpu), a point light's six faces in a row.
+                /// The shadow maps' views (ShadowViewGpu, a uniform buffer of MAX_SHADOW_VIEWS),
+                /// a point light's six faces in a row.
                 BIND_SHADOW_VIEWS: u32 = 24;
                 /// The shadow maps' texels: nearest depth z/w, one float each (infinity where
                 /// no triangle covers the texel), every map row-major, one after another.

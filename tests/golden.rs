@@ -6,8 +6,8 @@ mod common;
 
 use common::lecture;
 use fiatlux::reference::Reference;
-use fiatlux::scene::{Light, Scene, Shading, Wireframe};
-use glam::Vec3;
+use fiatlux::scene::{procedural, Camera, Light, Material, Scene, Shading, Wireframe};
+use glam::{Mat4, Vec3};
 use std::path::PathBuf;
 
 const W: u32 = 240;
@@ -69,6 +69,69 @@ fn shininess_sweep() {
         }
         golden(&format!("n_{n}"), &s);
     }
+}
+
+/// A Cornell box: a closed room of two-sided walls (red left, green right, white floor, back
+/// and ceiling) with a tall and a short block, lit by one point light under the ceiling
+/// (shadows from it if `shadows`), seen through the open front.
+fn cornell_box(shadows: bool) -> Scene {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let mut s = Scene::new(Camera {
+        eye: Vec3::new(0.0, 0.0, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y: 38f32.to_radians(),
+        near: 0.1,
+        far: 20.0,
+    });
+    s.ambient = Vec3::splat(0.15);
+    s.background = glam::Vec4::new(0.0, 0.0, 0.0, 1.0);
+    let wall = |s: &mut Scene, c: Vec3| {
+        let mut m = Material::matte(c);
+        m.two_sided = true;
+        s.add_material(m)
+    };
+    let white = wall(&mut s, Vec3::new(0.75, 0.75, 0.72));
+    let red = wall(&mut s, Vec3::new(0.75, 0.12, 0.1));
+    let green = wall(&mut s, Vec3::new(0.15, 0.6, 0.15));
+    let blocks = s.add_material(Material::plastic(Vec3::new(0.8, 0.8, 0.75)));
+    let side = |t: Vec3, r: Mat4| Mat4::from_translation(t) * r;
+    let walls = [
+        (side(-Vec3::Y, Mat4::IDENTITY), white),
+        (side(Vec3::Y, Mat4::from_rotation_x(PI)), white),
+        (side(-Vec3::Z, Mat4::from_rotation_x(FRAC_PI_2)), white),
+        (side(-Vec3::X, Mat4::from_rotation_z(-FRAC_PI_2)), red),
+        (side(Vec3::X, Mat4::from_rotation_z(FRAC_PI_2)), green),
+    ];
+    for (t, m) in walls {
+        s.add_object(procedural::plane(2.0, 2.0, 4), t, m);
+    }
+    s.add_object(
+        procedural::cube(1.0),
+        Mat4::from_translation(Vec3::new(-0.35, -0.4, -0.3))
+            * Mat4::from_rotation_y(0.3)
+            * Mat4::from_scale(Vec3::new(0.55, 1.2, 0.55)),
+        blocks,
+    );
+    s.add_object(
+        procedural::cube(0.6),
+        Mat4::from_translation(Vec3::new(0.4, -0.7, 0.35)) * Mat4::from_rotation_y(-0.3),
+        blocks,
+    );
+    s.lights = vec![Light::point(
+        Vec3::new(0.0, 0.8, 0.2),
+        Vec3::splat(1.2),
+        Vec3::new(1.0, 0.0, 0.25),
+    )];
+    s.shadows.set_all(1, shadows);
+    s
+}
+
+#[test]
+fn shadows_beside_their_shadowless_versions() {
+    golden("lecture_shadows", &lecture("shadows"));
+    golden("cornell_point", &cornell_box(false));
+    golden("cornell_point_shadows", &cornell_box(true));
 }
 
 #[test]

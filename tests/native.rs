@@ -125,6 +125,10 @@ fn colour_difference(native: &Frame, gpu: &Frame) -> (u8, f64) {
 }
 
 fn run(name: &str, scene: &Scene, w: u32, h: u32) {
+    // The native baseline draws no shadows: compare the compute path without them.
+    let mut scene = scene.clone();
+    scene.shadows.set_all(scene.lights.len(), false);
+    let scene = &scene;
     let (mut native, mut gpu) = renderers();
     let n = native.render(scene, w, h).expect("native render");
     let g = gpu.render(scene, w, h).expect("GPU render");

@@ -397,6 +397,9 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
         "textured floor".into(),
         super::textures::checker_floor(crate::scene::TextureFilter::Trilinear, true),
     ));
+    // Shadows from the default scene's key light: what the shadow-map cache and the culling of
+    // cube faces that miss the scene save.
+    scenes.push(("default, shadows".into(), Scene::default_scene()));
     if let Some(n) = options.lights {
         for (_, scene) in &mut scenes {
             scene.lights = ring_lights(scene, n);

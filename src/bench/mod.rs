@@ -79,6 +79,7 @@ mod plot;
 mod records;
 mod report;
 mod scaling;
+mod shadows;
 mod sweep;
 mod textures;
 mod timing;
@@ -90,6 +91,10 @@ pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures, UnitCosts};
 pub use report::table;
 pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
+pub use shadows::{
+    plot_shadows, run_shadows, spot_key_scene, ShadowRecord, SHADOW_BENCH_SIZE, SHADOW_ERROR_SIZE,
+    SHADOW_MAP_SIZES, SHADOW_PCF,
+};
 pub use textures::{
     run_textures, TextureRecord, SUPERSAMPLE, TEXTURE_BENCH_SIZE, TEXTURE_ERROR_SIZE,
 };
@@ -271,6 +276,9 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
     for spec in &specs {
         let (w, h) = size_of(spec);
         let (mut scene, warnings) = load(spec, w.max(1) as f32 / h.max(1) as f32)?;
+        // The native baseline draws no shadows: every backend renders the scene without them
+        // here (`fiatlux bench --shadows` times them).
+        scene.shadows.set_all(scene.lights.len(), false);
         for warning in warnings {
             bar.suspend(|| eprintln!("warning: {}: {warning}", spec.name));
         }

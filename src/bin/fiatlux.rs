@@ -95,6 +95,12 @@ struct BenchArgs {
     /// default).
     #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "backends", "plot"])]
     textures: bool,
+    /// Run only the shadow-map comparison: map sizes 512 to 4096 with the filter off and 3x3,
+    /// each timed (1920x1080 by default) and its error against exact ray-cast shadows at
+    /// 480x270, and the default scene with and without its key light's shadows.  --plot draws
+    /// the error against the time.
+    #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "textures", "backends"])]
+    shadows: bool,
 }
 
 /// Parses `WxH` with both sides positive.
@@ -148,7 +154,9 @@ fn run(cli: Cli) -> Result<()> {
         #[cfg(feature = "bench")]
         Command::Bench(args) => {
             let options = args.options();
-            if args.textures {
+            if args.shadows {
+                fiatlux::bench::run_shadows(&options)?;
+            } else if args.textures {
                 fiatlux::bench::run_textures(&options)?;
             } else if args.scaling {
                 fiatlux::bench::run_scaling(&options)?;

@@ -30,7 +30,7 @@ pub struct Lit {
 
 /// Whether binding `b` of the compute stages is a uniform buffer (else a storage buffer).
 pub fn is_uniform(b: u32) -> bool {
-    b == BIND_FRAME || b == BIND_LIGHTS_UBO
+    b == BIND_FRAME || b == BIND_LIGHTS_UBO || b == BIND_SHADOW_VIEWS
 }
 
 /// The buffers whose size grows with the scene.  The addressed variant of the pipelines reaches

@@ -548,6 +548,8 @@ pub(super) fn spec_key(scene: &Scene) -> SpecKey {
         ),
         (SPEC_OBJECTS_VARY, scene.objects.len() != 1),
         (SPEC_SHADOWS, scene.shadows.any(scene)),
+        (SPEC_SHADOW_PCF_R1, scene.shadows.radius() & 1 != 0),
+        (SPEC_SHADOW_PCF_R2, scene.shadows.radius() & 2 != 0),
     ];
     let kinds = super::textures::map_kinds_applied(scene);
     mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST

@@ -68,8 +68,9 @@ impl GpuRenderer {
             .collect();
         // The depth passes below bind every buffer: the shadow bindings need placeholders.
         let up = MemoryLocation::CpuToGpu;
+        let views_bytes = (MAX_SHADOW_VIEWS as usize * size_of::<ShadowViewGpu>()) as u64;
         if self.buffers[BIND_SHADOW_VIEWS as usize].is_none() {
-            self.ensure(BIND_SHADOW_VIEWS, "shadow views", 16, up)?;
+            self.ensure(BIND_SHADOW_VIEWS, "shadow views", views_bytes, up)?;
             self.ensure(BIND_SHADOW_MAPS, "shadow maps", 16, up)?;
         }
         let mut cache = std::mem::take(&mut self.shadow_cache);
@@ -152,10 +153,16 @@ impl GpuRenderer {
             )));
         }
         let up = MemoryLocation::CpuToGpu;
+        if views.len() > MAX_SHADOW_VIEWS as usize {
+            return Err(Error::InvalidScene(format!(
+                "{} shadow map views, at most {MAX_SHADOW_VIEWS} are supported",
+                views.len()
+            )));
+        }
         self.ensure(
             BIND_SHADOW_VIEWS,
             "shadow views",
-            (views.len().max(1) * size_of::<ShadowViewGpu>()) as u64,
+            (MAX_SHADOW_VIEWS as usize * size_of::<ShadowViewGpu>()) as u64,
             up,
         )?;
         self.ensure(BIND_SHADOW_MAPS, "shadow maps", bytes.max(16), up)?;

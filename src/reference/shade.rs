@@ -129,7 +129,7 @@ impl Lighting {
         match self.lights[index] {
             RefLight::Directional { direction, .. } => Some(Towards {
                 l: -direction,
-                point: None,
+                source: super::shadows::Source::Directional,
                 distance: f64::INFINITY,
             }),
             RefLight::Point { position, .. } | RefLight::Spot { position, .. } => {
@@ -147,11 +147,9 @@ impl Lighting {
                         return None;
                     }
                 }
-                let point =
-                    matches!(self.lights[index], RefLight::Point { .. }).then_some(position);
                 Some(Towards {
                     l,
-                    point,
+                    source: self.source(index),
                     distance: d,
                 })
             }
@@ -168,9 +166,19 @@ impl Lighting {
         towards: &Towards,
     ) -> f64 {
         self.shadows.as_ref().map_or(1.0, |s| {
-            s.lookup(index, towards.point, pos, normal, towards.l)
+            s.lookup(index, towards.source, pos, normal, towards.l)
                 .factor
         })
+    }
+
+    /// Where light `index` is, for the shadow lookup.
+    pub(super) fn source(&self, index: usize) -> super::shadows::Source {
+        use super::shadows::Source;
+        match self.lights[index] {
+            RefLight::Point { position, .. } => Source::Point(position),
+            RefLight::Spot { position, axis, .. } => Source::Spot(position, axis),
+            RefLight::Directional { .. } => Source::Directional,
+        }
     }
 
     /// Number of lights.
@@ -279,11 +287,8 @@ pub(super) fn illuminate(
         // The shadow factor multiplies this light's diffuse and specular terms.
         let shadow = match &lighting.shadows {
             Some(s) => {
-                let point = match *light {
-                    RefLight::Point { position, .. } => Some(position),
-                    _ => None,
-                };
-                s.lookup(index, point, pos, normal, l).factor
+                s.lookup(index, lighting.source(index), pos, normal, l)
+                    .factor
             }
             None => 1.0,
         };
@@ -322,7 +327,7 @@ pub(super) fn shadow_tie(lighting: &Lighting, pos: DVec3, normal: DVec3) -> bool
     };
     (0..lighting.lights.len()).any(|index| {
         lighting.towards(index, pos).is_some_and(|t| {
-            normal.dot(t.l) > 0.0 && shadows.lookup(index, t.point, pos, normal, t.l).tie
+            normal.dot(t.l) > 0.0 && shadows.lookup(index, t.source, pos, normal, t.l).tie
         })
     })
 }
@@ -331,8 +336,8 @@ pub(super) fn shadow_tie(lighting: &Lighting, pos: DVec3, normal: DVec3) -> bool
 pub(super) struct Towards {
     /// Unit direction from the point to the light.
     pub l: DVec3,
-    /// The light's position if it is a point light.
-    pub point: Option<DVec3>,
+    /// Where the light is.
+    pub source: super::shadows::Source,
     /// Distance to the light (infinity for a directional light).
     pub distance: f64,
 }

@@ -75,6 +75,17 @@ impl std::fmt::Debug for Shadows {
     }
 }
 
+/// Where a light is, for the lookup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Source {
+    /// A point light at this position (which picks a cube face).
+    Point(DVec3),
+    /// A spot light at this position with this unit axis.
+    Spot(DVec3, DVec3),
+    /// A directional light.
+    Directional,
+}
+
 /// A shadow factor and whether a comparison or a texel choice was a near tie.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Lookup {
@@ -106,12 +117,11 @@ impl Shadows {
     }
 
     /// The shadow factor of light `light` at world point `p` with unit normal `n`, `l` the
-    /// unit direction towards the light, N.L > 0; `point`: the light's position if it is a
-    /// point light (which picks a cube face).
+    /// unit direction towards the light, N.L > 0, `source` where the light is.
     pub(super) fn lookup(
         &self,
         light: usize,
-        point: Option<DVec3>,
+        source: Source,
         p: DVec3,
         n: DVec3,
         l: DVec3,
@@ -123,12 +133,19 @@ impl Shadows {
         let Some(maps) = self.lights.get(light).filter(|m| !m.is_empty()) else {
             return lit;
         };
-        let face_of = |q: DVec3| point.map_or(0, |o| cube_face((q - o).to_array()));
+        let face_of = |q: DVec3| match source {
+            Source::Point(o) => cube_face((q - o).to_array()),
+            _ => 0,
+        };
         let m0 = &maps[face_of(p)];
-        let w0 = if m0.ortho {
-            1.0
-        } else {
-            (m0.view_proj * p.extend(1.0)).w.max(0.0)
+        // A perspective texel's world size grows with the view distance (the clip w): the
+        // largest coordinate from a point light (its cube face's axis), the distance along a
+        // spot light's axis.
+        let w0 = match source {
+            _ if m0.ortho => 1.0,
+            Source::Point(o) => (p - o).abs().max_element(),
+            Source::Spot(o, axis) => (p - o).dot(axis).max(0.0),
+            Source::Directional => 1.0,
         };
         let texel = m0.texel * w0;
         let cos = n.dot(l).clamp(0.0, 1.0);

@@ -40,10 +40,10 @@ pub const MAX_MAP_SIZE: u32 = 8192;
 /// Largest percentage-closer filter kernel side accepted (7x7 = 49 comparisons per light).
 pub const MAX_PCF: u32 = 7;
 
-/// Most lights that may cast shadows in one scene: with [`MAX_PCF`] this bounds shade's
-/// comparisons per pixel to 64 x 49, within lavapipe's loop-iteration budget beside the light
-/// loop itself.
-pub const MAX_CASTING_LIGHTS: usize = 64;
+/// Most lights that may cast shadows in one scene: six cube faces each fill the GPU's uniform
+/// buffer of views ([`crate::abi::MAX_SHADOW_VIEWS`]); with [`MAX_PCF`] this also bounds
+/// shade's comparisons per pixel to 16 x 49, within lavapipe's loop-iteration budget.
+pub const MAX_CASTING_LIGHTS: usize = crate::abi::MAX_SHADOW_VIEWS as usize / 6;
 
 /// Which lights cast shadows and how their maps are made and read.
 ///
