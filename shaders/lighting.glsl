@@ -33,63 +33,82 @@ float power(float x, float n) {
     return n == 0.0 ? 1.0 : pow(x, n);
 }
 
+// The term of light k at world point P with unit normal N for material m, V towards the eye:
+// f_att I_p [k_d (N.L) + k_s (R.V)^n], times the light's shadow factor when `casting` (a
+// constant at each call, so that only the loop over casting lights holds the lookup).
+vec3 light_term(uint k, MaterialGpu m, vec3 P, vec3 N, vec3 V, bool blinn, bool casting) {
+    // With one light kind in the scene the kind is a constant and its branches fold away.
+    const bool one_kind = int(HAS_POINT) + int(HAS_SPOT) + int(HAS_DIRECTIONAL) <= 1;
+    const uint only_kind = HAS_SPOT ? LIGHT_SPOT : (HAS_DIRECTIONAL ? LIGHT_DIRECTIONAL : LIGHT_POINT);
+    // Fields are read one by one, only where the light's kind uses them: every load is paid
+    // per lane on lavapipe.
+    uint kind = one_kind ? only_kind : LIGHT(k, kind);
+    vec3 L;
+    float f = 1.0;
+    if (kind == LIGHT_DIRECTIONAL) {
+        L = -LIGHT(k, direction.xyz);
+    } else {
+        vec3 Lv = LIGHT(k, position.xyz) - P;
+        float d = length(Lv);
+        if (!(d > 0.0)) return vec3(0.0);  // light on the surface: no direction
+        L = Lv / d;
+        if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0): f = 1 exactly
+            vec3 att = LIGHT(k, attenuation.xyz);
+            f = 1.0 / (att.x + att.y * d + att.z * d * d);
+        }
+        if (kind == LIGHT_SPOT) {
+            vec4 axis = LIGHT(k, direction);
+            float c = dot(-L, axis.xyz);
+            if (c < axis.w) return vec3(0.0);  // outside the cone
+            f *= power(c, LIGHT(k, intensity.w));
+        }
+    }
+    float ndl = dot(N, L);
+    if (ndl <= 0.0) return vec3(0.0);
+#ifndef LIGHTING_NO_SHADOWS
+    if (casting) {
+        // The shadow factor multiplies the diffuse and specular terms.
+        float s = shadow_factor(LIGHT(k, shadow), kind == LIGHT_POINT, LIGHT(k, position.xyz), LIGHT(k, direction.xyz), P, N, L);
+        if (s <= 0.0) return vec3(0.0);
+        f *= s;
+    }
+#endif
+    float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
+    if (HAS_SPECULAR) {
+        float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
+        spec = power(base, m.ks.w);
+    }
+    if (HAS_TOON && m.mode.x == SHADING_TOON) {
+        // Cel bands: diffuse rounded up to the next level, specular down.
+        float bands = float(m.mode.z);
+        ndl = ceil(ndl * bands) / bands;
+        spec = floor(spec * bands) / bands;
+    }
+    vec3 term = HAS_SPECULAR ? m.kd.rgb * ndl + m.ks.rgb * spec : m.kd.rgb * ndl;
+    return f * LIGHT(k, intensity.rgb) * term;
+}
+
 // At world point P with unit normal N, for material m.
 vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
     vec3 V = normalize(frame.eye.xyz - P);
     vec3 I = frame.ambient.rgb * m.ka.rgb;
     bool blinn = HAS_BLINN && (m.mode.y & MATERIAL_BLINN) != 0u;
-    // With one light kind in the scene the kind is a constant and its branches fold away.
-    const bool one_kind = int(HAS_POINT) + int(HAS_SPOT) + int(HAS_DIRECTIONAL) <= 1;
-    const uint only_kind = HAS_SPOT ? LIGHT_SPOT : (HAS_DIRECTIONAL ? LIGHT_DIRECTIONAL : LIGHT_POINT);
     for (uint k = 0u; k < frame.light_count; ++k) {
-        // Fields are read one by one, only where the light's kind uses them: every load is
-        // paid per lane on lavapipe.
-        uint kind = one_kind ? only_kind : LIGHT(k, kind);
-        vec3 L;
-        float f = 1.0;
-        if (kind == LIGHT_DIRECTIONAL) {
-            L = -LIGHT(k, direction.xyz);
-        } else {
-            vec3 Lv = LIGHT(k, position.xyz) - P;
-            float d = length(Lv);
-            if (!(d > 0.0)) continue;  // light on the surface: no direction
-            L = Lv / d;
-            if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0): f = 1 exactly
-                vec3 att = LIGHT(k, attenuation.xyz);
-                f = 1.0 / (att.x + att.y * d + att.z * d * d);
-            }
-            if (kind == LIGHT_SPOT) {
-                vec4 axis = LIGHT(k, direction);
-                float c = dot(-L, axis.xyz);
-                if (c < axis.w) continue;  // outside the cone
-                f *= power(c, LIGHT(k, intensity.w));
-            }
-        }
-        float ndl = dot(N, L);
-        if (ndl <= 0.0) continue;
 #ifndef LIGHTING_NO_SHADOWS
-        if (HAS_SHADOWS) {  // else no light casts, and the lookup compiles out
-            uint view0 = LIGHT(k, shadow);
-            if (view0 != NO_SHADOW) {
-                float s = shadow_factor(view0, kind == LIGHT_POINT, LIGHT(k, position.xyz), LIGHT(k, direction.xyz), P, N, L);
-                if (s <= 0.0) continue;
-                f *= s;
-            }
-        }
+        // Casting lights are added by the loop below (only their number of times: lavapipe
+        // runs code under a condition for every lane, masked, so a lookup in this loop would
+        // cost every light a lookup).
+        if (HAS_SHADOWS && LIGHT(k, shadow) != NO_SHADOW) continue;
 #endif
-        float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
-        if (HAS_SPECULAR) {
-            float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
-            spec = power(base, m.ks.w);
-        }
-        if (HAS_TOON && m.mode.x == SHADING_TOON) {
-            // Cel bands: diffuse rounded up to the next level, specular down.
-            float bands = float(m.mode.z);
-            ndl = ceil(ndl * bands) / bands;
-            spec = floor(spec * bands) / bands;
-        }
-        vec3 term = HAS_SPECULAR ? m.kd.rgb * ndl + m.ks.rgb * spec : m.kd.rgb * ndl;
-        I += f * LIGHT(k, intensity.rgb) * term;
+        I += light_term(k, m, P, N, V, blinn, false);
     }
+#ifndef LIGHTING_NO_SHADOWS
+    if (HAS_SHADOWS) {  // else no light casts, and the lookup compiles out
+        // frame.shadow.w casting lights; slot j of shadow_views names the j-th one.
+        for (uint j = 0u; j < uint(frame.shadow.w); ++j) {
+            I += light_term(shadow_views[j].caster, m, P, N, V, blinn, true);
+        }
+    }
+#endif
     return clamp(I, 0.0, 1.0);
 }

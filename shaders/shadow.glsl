@@ -29,11 +29,12 @@ uint cube_face(vec3 d) {
 
 // The shadow factor of the light whose first view is `view0` at world point P with unit normal
 // N, L the unit direction towards the light (N.L > 0); `point`: a point light at `origin`;
-// `axis`: a spot light's unit axis.
+// `axis`: a spot light's unit axis.  Every load but the map's texels is the same for every
+// lane (view0's fields): a point light's cube face is projected here from the face's axes
+// rather than by loading the face's matrix lane by lane, which lavapipe pays per lane.
 float shadow_factor(uint view0, bool point, vec3 origin, vec3 axis, vec3 P, vec3 N, vec3 L) {
     vec3 D = P - origin;
-    uint v = point ? view0 + cube_face(D) : view0;
-    vec4 t0 = shadow_views[v].texel;
+    vec4 t0 = shadow_views[view0].texel;
     // A perspective texel grows with the view distance: for a cube face the largest coordinate
     // from the light, for a spot the distance along its axis (the clip w of the view).
     vec3 a = abs(D);
@@ -44,11 +45,33 @@ float shadow_factor(uint view0, bool point, vec3 origin, vec3 axis, vec3 P, vec3
     int r = SHADOW_PCF_VARY ? int(frame.shadow.z) : SHADOW_PCF_FIXED;
     float along = frame.shadow.x * texel * (1.0 + (float(r) + 1.0) * slope);
     vec3 Q = P + N * (frame.shadow.y * texel) + L * along;
-    if (point) v = view0 + cube_face(Q - origin);
-    vec4 q = shadow_views[v].view_proj * vec4(Q, 1.0);
+    int size = int(shadow_views[view0].size);
+    uint first = shadow_views[view0].first;
+    vec4 q;
+    if (point) {
+        // Face k of the cube looks along f with right s and up u (the cameras of
+        // crate::scene::shadow::light_views): clip (s.E, -u.E, B - A (f.E), f.E) with
+        // A = far / (near - far) and B = near far / (near - far) from texel.zw.
+        vec3 E = Q - origin;
+        uint face = cube_face(E);
+        vec3 f, sr, up;
+        if (face < 2u) {
+            float g = face == 0u ? 1.0 : -1.0;
+            f = vec3(g, 0.0, 0.0); sr = vec3(0.0, 0.0, g); up = vec3(0.0, 1.0, 0.0);
+        } else if (face < 4u) {
+            float g = face == 2u ? 1.0 : -1.0;
+            f = vec3(0.0, g, 0.0); sr = vec3(g, 0.0, 0.0); up = vec3(0.0, 0.0, 1.0);
+        } else {
+            float g = face == 4u ? 1.0 : -1.0;
+            f = vec3(0.0, 0.0, g); sr = vec3(-g, 0.0, 0.0); up = vec3(0.0, 1.0, 0.0);
+        }
+        float fd = dot(f, E);
+        q = vec4(dot(sr, E), -dot(up, E), t0.w - t0.z * fd, fd);
+        first += face * uint(size * size);
+    } else {
+        q = shadow_views[view0].view_proj * vec4(Q, 1.0);
+    }
     if (!(q.w > 0.0)) return 1.0;
-    int size = int(shadow_views[v].size);
-    uint first = shadow_views[v].first;
     float fs = float(size);
     float u = (q.x / q.w + 1.0) * 0.5 * fs;
     float y = (q.y / q.w + 1.0) * 0.5 * fs;

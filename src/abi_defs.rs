@@ -402,7 +402,8 @@ macro_rules! with_abi {
                     /// Texels (uint, packUnorm4x8).
                     addr_texels: uint64_t,
                     /// Shadow lookup: (depth bias, normal offset, both in texels, filter
-                    /// radius r, unused); the filter takes (2r + 1)^2 texels.
+                    /// radius r, number of casting lights); the filter takes (2r + 1)^2
+                    /// texels.
                     shadow: vec4,
                 }
                 /// The push constant of every compute stage (StagePush in GLSL).  Vertex and
@@ -565,14 +566,16 @@ macro_rules! with_abi {
                     view_proj: mat4,
                     /// (world size of a texel: at view distance 1 for a perspective map, times
                     /// the point's clip w; everywhere for an orthographic one, 1 if
-                    /// perspective else 0, unused, unused).
+                    /// perspective else 0, and A = far / (near - far), B = near far / (near -
+                    /// far) of a perspective map's clip z = A z_view + B = B - A w).
                     texel: vec4,
                     /// Index of the map's first texel in shadow_maps[].
                     first: uint,
                     /// Side of the map in texels.
                     size: uint,
-                    /// Unused.
-                    pad0: uint,
+                    /// Not about this view: slot j holds the index of the j-th casting light
+                    /// (j < FrameUniforms.shadow.w), which shade's second light loop visits.
+                    caster: uint,
                     /// Unused.
                     pad1: uint,
                 }

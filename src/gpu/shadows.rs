@@ -135,7 +135,13 @@ impl GpuRenderer {
             for v in &m.views {
                 views.push(ShadowViewGpu {
                     view_proj: v.view_proj.to_cols_array_2d(),
-                    texel: [v.texel, if v.ortho { 0.0 } else { 1.0 }, 0.0, 0.0],
+                    texel: [
+                        v.texel,
+                        if v.ortho { 0.0 } else { 1.0 },
+                        // A and B of the perspective clip z = A z_view + B (shadow.glsl).
+                        v.camera.far / (v.camera.near - v.camera.far),
+                        v.camera.near * v.camera.far / (v.camera.near - v.camera.far),
+                    ],
                     first: texels as u32,
                     size,
                     ..Default::default()
@@ -143,6 +149,17 @@ impl GpuRenderer {
                 texels += size as usize * size as usize;
             }
         }
+        // Slot j names the j-th casting light (see ShadowViewGpu.caster).
+        let casters: Vec<u32> = (0..first_view.len() as u32)
+            .filter(|&l| first_view[l as usize] != NO_SHADOW)
+            .collect();
+        for (j, &l) in casters.iter().enumerate() {
+            if j < views.len() {
+                views[j].caster = l;
+            }
+        }
+        let mut uniforms = uniforms;
+        uniforms[3] = casters.len() as f32;
         let bytes = (texels * 4) as u64;
         if bytes > self.binding_range() || texels > u32::MAX as usize {
             return Err(Error::InvalidScene(format!(
