@@ -342,9 +342,7 @@ fn scene_files_turn_shadows_on_per_light() {
         r#"{ "shadow": { "pcf": 4 }, "objects": [ { "mesh": { "cube": { "size": 1 } } } ] }"#,
     )
     .unwrap();
-    let e = fiatlux::scene::file::load_scene(&path)
-        .err()
-        .expect("an even kernel is refused");
+    let e = fiatlux::scene::file::load_scene(&path).expect_err("an even kernel is refused");
     assert!(e.to_string().contains("pcf"), "{e}");
     std::fs::write(&path, r#"{ "shadow": { "size": 4 }, "objects": [] }"#).unwrap();
     assert!(fiatlux::scene::file::load_scene(&path).is_err());

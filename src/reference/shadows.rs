@@ -158,7 +158,7 @@ impl Shadows {
         let q = p + n * (self.normal_offset * texel) + l * along_light;
         let m = &maps[face_of(q)];
         let c: DVec4 = m.view_proj * q.extend(1.0);
-        if !(c.w > 0.0) {
+        if c.w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return lit;
         }
         let size = m.size as f64;

@@ -129,7 +129,7 @@ impl ShadowSettings {
                 self.map_size
             ));
         }
-        if self.pcf == 0 || self.pcf > MAX_PCF || self.pcf % 2 == 0 {
+        if self.pcf == 0 || self.pcf > MAX_PCF || self.pcf.is_multiple_of(2) {
             return Err(format!(
                 "shadow pcf {} must be odd, from 1 (off) to {MAX_PCF}",
                 self.pcf
