@@ -220,7 +220,7 @@ pub fn plot_shadows(records: &[ShadowRecord], path: &Path) -> Result<()> {
         records
             .iter()
             .filter(|r| r.pixels > 0 && r.pcf == pcf)
-            .filter_map(|r| r.frame_ms.map(|t| (t, r.rmse.max(1e-4), r.map_size)))
+            .filter_map(|r| r.frame_ms.map(|t| (t, r.rmse, r.map_size)))
             .collect()
     };
     let all: Vec<(f64, f64, u32)> = SHADOW_PCF.iter().flat_map(|&k| points(k)).collect();
@@ -233,9 +233,7 @@ pub fn plot_shadows(records: &[ShadowRecord], path: &Path) -> Result<()> {
     let (x_lo, x_hi) = all
         .iter()
         .fold((f64::INFINITY, 0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y_lo, y_hi) = all
-        .iter()
-        .fold((f64::INFINITY, 0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let y_hi = all.iter().fold(0f64, |b, p| b.max(p.1));
     draw_png(path, (900, 560), |root| {
         let mut b = ChartBuilder::on(root);
         b.margin(14)
@@ -248,7 +246,7 @@ pub fn plot_shadows(records: &[ShadowRecord], path: &Path) -> Result<()> {
             );
         }
         let mut chart = b
-            .build_cartesian_2d(x_lo * 0.9..x_hi * 1.1, (y_lo / 1.5..y_hi * 1.5).log_scale())
+            .build_cartesian_2d(x_lo * 0.9..x_hi * 1.1, 0.0..y_hi * 1.2)
             .map_err(|e| err(e.to_string()))?;
         if text {
             chart
