@@ -138,8 +138,6 @@ macro_rules! with_abi {
                 /// The frame has several samples per pixel (FrameUniforms.samples > 1): fill
                 /// tests every sample, shade resolves them.  Off, both take the one-sample path.
                 SPEC_MULTISAMPLE: u32 = 25;
-                /// Number of specialization constants.
-                SPEC_COUNT: u32 = 26;
                 /// Most samples per pixel (FrameUniforms.samples); the counts offered are the
                 /// powers of two up to it, at Vulkan's standard sample positions.
                 MAX_SAMPLES: u32 = 16;
@@ -153,6 +151,24 @@ macro_rules! with_abi {
                 /// FrameUniforms.sample_mode.x bit: samples whose triangles share a vertex
                 /// with the group's first (not flat-shaded) join its group (contract step 8).
                 SAMPLE_MERGE_SURFACES: u32 = 2;
+                /// Some light casts shadows: shade (and vertex, setup) look its maps up.
+                SPEC_SHADOWS: u32 = 26;
+                /// The shadow filter's radius r is read from FrameUniforms.shadow.z (the
+                /// general variant); else it is SPEC_SHADOW_PCF_R1 + 2 SPEC_SHADOW_PCF_R2, a
+                /// constant, so that the filter's loops unroll.
+                SPEC_SHADOW_PCF_VARY: u32 = 27;
+                /// Bit 0 of the constant filter radius.
+                SPEC_SHADOW_PCF_R1: u32 = 28;
+                /// Bit 1 of the constant filter radius.
+                SPEC_SHADOW_PCF_R2: u32 = 29;
+                /// Number of specialization constants (the last one + 1).
+                SPEC_COUNT: u32 = 30;
+                /// Shadow map views held in the views' uniform buffer (ShadowViewGpu, 96 bytes
+                /// each: 9216 bytes, within the 16 KiB every device allows): six per point
+                /// light, so at most 16 casting lights.
+                MAX_SHADOW_VIEWS: u32 = 96;
+                /// LightGpu.shadow of a light that casts no shadows.
+                NO_SHADOW: u32 = 0xFFFFFFFF;
                 /// FrameUniforms.wire_mode: no wireframe.
                 WIRE_OFF: u32 = 0;
                 /// FrameUniforms.wire_mode: polygon edges drawn over the shaded image.
@@ -267,8 +283,14 @@ macro_rules! with_abi {
                 BIND_TEX_LEVELS: u32 = 22;
                 /// The maps of every material (MapGpu), MAP_KINDS per material.
                 BIND_MAPS: u32 = 23;
+                /// The shadow maps' views (ShadowViewGpu, a uniform buffer of MAX_SHADOW_VIEWS),
+                /// a point light's six faces in a row.
+                BIND_SHADOW_VIEWS: u32 = 24;
+                /// The shadow maps' texels: nearest depth z/w, one float each (infinity where
+                /// no triangle covers the texel), every map row-major, one after another.
+                BIND_SHADOW_MAPS: u32 = 25;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 24;
+                BINDING_COUNT: u32 = 26;
 
                 /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
                 /// native.frag, set 0): the frame's uniforms (FrameUniforms).
@@ -406,6 +428,10 @@ macro_rules! with_abi {
                     addr_uvs: uint64_t,
                     /// Texels (uint, packUnorm4x8).
                     addr_texels: uint64_t,
+                    /// Shadow lookup: (depth bias, normal offset, both in texels, filter
+                    /// radius r, number of casting lights); the filter takes (2r + 1)^2
+                    /// texels.
+                    shadow: vec4,
                 }
                 /// The push constant of every compute stage (StagePush in GLSL).  Vertex and
                 /// setup run over segments: a run of objects, one instance of a shared mesh, or
@@ -553,12 +579,32 @@ macro_rules! with_abi {
                     attenuation: vec4,
                     /// LIGHT_* kind.
                     kind: uint,
-                    /// Unused.
-                    pad0: uint,
+                    /// Its first shadow map view in shadow_views[] (a point light's six faces
+                    /// follow it), or NO_SHADOW.
+                    shadow: uint,
                     /// Unused.
                     pad1: uint,
                     /// Unused.
                     pad2: uint,
+                }
+                /// One shadow map: the light's view and where its texels lie.
+                struct ShadowViewGpu {
+                    /// World -> clip of the map (depth z/w in [0, 1]).
+                    view_proj: mat4,
+                    /// (world size of a texel: at view distance 1 for a perspective map, times
+                    /// the point's clip w; everywhere for an orthographic one, 1 if
+                    /// perspective else 0, and A = far / (near - far), B = near far / (near -
+                    /// far) of a perspective map's clip z = A z_view + B = B - A w).
+                    texel: vec4,
+                    /// Index of the map's first texel in shadow_maps[].
+                    first: uint,
+                    /// Side of the map in texels.
+                    size: uint,
+                    /// Not about this view: slot j holds the index of the j-th casting light
+                    /// (j < FrameUniforms.shadow.w), which shade's second light loop visits.
+                    caster: uint,
+                    /// Unused.
+                    pad1: uint,
                 }
                 /// World-space vertex attributes written by the vertex stage.
                 struct VertexOut {

@@ -71,6 +71,8 @@ pub(super) struct Lighting {
     eye: DVec3,
     ambient: DVec3,
     lights: Vec<RefLight>,
+    /// The casting lights' shadow maps, if any light casts.
+    shadows: Option<std::sync::Arc<super::shadows::Shadows>>,
 }
 
 impl Lighting {
@@ -117,7 +119,84 @@ impl Lighting {
             eye: scene.camera.eye.as_dvec3(),
             ambient: scene.ambient.as_dvec3(),
             lights,
+            shadows: None,
         }
+    }
+
+    /// Light `index` seen from `pos`: `None` if the light is exactly there or `pos` lies
+    /// outside its cone.
+    pub(super) fn towards(&self, index: usize, pos: DVec3) -> Option<Towards> {
+        match self.lights[index] {
+            RefLight::Directional { direction, .. } => Some(Towards {
+                l: -direction,
+                source: super::shadows::Source::Directional,
+                distance: f64::INFINITY,
+            }),
+            RefLight::Point { position, .. } | RefLight::Spot { position, .. } => {
+                let v = position - pos;
+                let d = v.length();
+                if d == 0.0 || !d.is_finite() {
+                    return None;
+                }
+                let l = v / d;
+                if let RefLight::Spot {
+                    axis, cos_cutoff, ..
+                } = self.lights[index]
+                {
+                    if (-l).dot(axis) < cos_cutoff {
+                        return None;
+                    }
+                }
+                Some(Towards {
+                    l,
+                    source: self.source(index),
+                    distance: d,
+                })
+            }
+        }
+    }
+
+    /// The shadow factor of light `index` at `pos` with unit normal `normal`, `towards` the
+    /// light as [`Lighting::towards`] gives it: 1 when it casts no shadows.
+    pub(super) fn shadow_factor(
+        &self,
+        index: usize,
+        pos: DVec3,
+        normal: DVec3,
+        towards: &Towards,
+    ) -> f64 {
+        self.shadows.as_ref().map_or(1.0, |s| {
+            s.lookup(index, towards.source, pos, normal, towards.l)
+                .factor
+        })
+    }
+
+    /// Where light `index` is, for the shadow lookup.
+    pub(super) fn source(&self, index: usize) -> super::shadows::Source {
+        use super::shadows::Source;
+        match self.lights[index] {
+            RefLight::Point { position, .. } => Source::Point(position),
+            RefLight::Spot { position, axis, .. } => Source::Spot(position, axis),
+            RefLight::Directional { .. } => Source::Directional,
+        }
+    }
+
+    /// Number of lights.
+    pub(super) fn len(&self) -> usize {
+        self.lights.len()
+    }
+
+    /// Whether some light casts shadows.
+    pub(super) fn has_shadows(&self) -> bool {
+        self.shadows.is_some()
+    }
+
+    /// The same lighting with the scene's shadow maps.
+    pub(super) fn with_shadows(
+        self,
+        shadows: Option<std::sync::Arc<super::shadows::Shadows>>,
+    ) -> Self {
+        Lighting { shadows, ..self }
     }
 }
 
@@ -154,7 +233,7 @@ pub(super) fn illuminate(
     // would only zero the specular term rather than produce a NaN.
     let view = (lighting.eye - pos).normalize_or_zero();
     let mut color = lighting.ambient * surface.ka;
-    for light in &lighting.lights {
+    for (index, light) in lighting.lights.iter().enumerate() {
         // Direction to the light, and the factor f_att (times the spot falloff).
         let (l, factor, intensity) = match *light {
             RefLight::Directional {
@@ -205,6 +284,18 @@ pub(super) fn illuminate(
             // The light is behind the surface (or grazing it).
             continue;
         }
+        // The shadow factor multiplies this light's diffuse and specular terms.
+        let shadow = match &lighting.shadows {
+            Some(s) => {
+                s.lookup(index, lighting.source(index), pos, normal, l)
+                    .factor
+            }
+            None => 1.0,
+        };
+        if shadow <= 0.0 {
+            continue;
+        }
+        let factor = factor * shadow;
         let specular_base = if surface.blinn {
             normal.dot((l + view).normalize_or_zero()).max(0.0)
         } else {
@@ -224,6 +315,53 @@ pub(super) fn illuminate(
         }
     }
     color.to_array().map(|c| finite_or_zero(c).clamp(0.0, 1.0))
+}
+
+/// Whether a shadow lookup of some casting light at world point `pos` with unit normal
+/// `normal` is a near tie (see [`super::shadows::Lookup`]): a depth comparison within
+/// [`super::shadows::SHADOW_TIE_DEPTH`] of the map's value or a texel coordinate within
+/// [`super::shadows::SHADOW_TIE_TEXEL`] of a texel boundary.
+pub(super) fn shadow_tie(lighting: &Lighting, pos: DVec3, normal: DVec3) -> bool {
+    let Some(shadows) = &lighting.shadows else {
+        return false;
+    };
+    (0..lighting.lights.len()).any(|index| {
+        lighting.towards(index, pos).is_some_and(|t| {
+            normal.dot(t.l) > 0.0 && shadows.lookup(index, t.source, pos, normal, t.l).tie
+        })
+    })
+}
+
+/// Where light `index` is seen from a point (see [`Lighting::towards`]).
+pub(super) struct Towards {
+    /// Unit direction from the point to the light.
+    pub l: DVec3,
+    /// Where the light is.
+    pub source: super::shadows::Source,
+    /// Distance to the light (infinity for a directional light).
+    pub distance: f64,
+}
+
+/// The points and normals where [`shade`] evaluates the equation for a pixel at barycentrics
+/// `bary` (one, or a Gouraud triangle's three vertices).
+pub(super) fn shading_points(
+    surface: &Surface,
+    p: &[DVec3; 3],
+    n: &[DVec3; 3],
+    bary: [f64; 3],
+    back: bool,
+) -> Vec<(DVec3, DVec3)> {
+    let side = if back { -1.0 } else { 1.0 };
+    match surface.shading {
+        Shading::Flat => vec![((p[0] + p[1] + p[2]) / 3.0, face_normal(p) * side)],
+        Shading::Gouraud => (0..3)
+            .map(|i| (p[i], n[i].normalize_or_zero() * side))
+            .collect(),
+        Shading::Phong | Shading::Toon { .. } => vec![(
+            p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2],
+            interpolated_normal(p, n, bary) * side,
+        )],
+    }
 }
 
 /// The unit normal at barycentrics `bary`: the interpolated vertex normal, or the face normal
