@@ -20,7 +20,7 @@ pub struct Agreement {
     /// reference depths are within [`DEPTH_TIE_EPSILON`]: real ties, reported, not errors.
     pub tie_px: u64,
     /// Pixels whose colour differs by more than 1/255 where a shadow lookup of the reference is
-    /// a near tie ([`Reference::shadow_tie_at`]): reported, not errors, and left out of the
+    /// a near tie ([`Reference::shadow_tie_in_pixel`]): reported, not errors, and left out of the
     /// colour figures.
     pub shadow_tie_px: u64,
     /// Largest colour difference, in 1/255 steps, over pixels where the triangles agree.
@@ -95,10 +95,7 @@ fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) ->
     }
     let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
     let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
-    if d > 1
-        && a.iter()
-            .any(|&t| t != NO_TRIANGLE && reference.shadow_tie_at(t, x, y))
-    {
+    if d > 1 && reference.shadow_tie_in_pixel(x, y, a) {
         return Pixel::ShadowTie;
     }
     Pixel::Same(d)

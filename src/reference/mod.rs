@@ -105,6 +105,15 @@ pub struct Reference {
     background_rgb: [f64; 3],
 }
 
+/// One shading of a pixel: a triangle, where it is shaded (image point), how many of the
+/// pixel's samples take its colour and the first of them.
+struct Group {
+    t: u32,
+    at: (f64, f64),
+    count: usize,
+    first: usize,
+}
+
 impl Reference {
     /// Validates `scene` and the resolution, then runs the vertex and setup stages.
     pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self> {
@@ -284,45 +293,42 @@ impl Reference {
         }
     }
 
-    /// The colour of pixel (x, y) whose samples show triangles `ids` (seen from the sides
-    /// `back`), and the number of points shaded for it (contract step 8): the samples in
-    /// groups, each shaded once, at the pixel centre when it holds every sample, else at the
-    /// centroid of its samples; with per-sample shading, each covered sample at its own
-    /// position.  The mean of the samples' colours, uncovered samples taking the background.
-    fn resolve(&self, x: u32, y: u32, ids: &[u32], back: &[bool]) -> ([f64; 3], u64) {
+    /// The shading groups of pixel (x, y) whose samples show triangles `ids` (contract step
+    /// 8): per group its triangle, where it is shaded, its number of samples and its first
+    /// sample.  Uncovered samples belong to no group.
+    fn groups(&self, x: u32, y: u32, ids: &[u32]) -> Vec<Group> {
         let n = ids.len();
         let centre = (x as f64 + 0.5, y as f64 + 0.5);
-        // fill::run cast the rays of these samples successfully, so the hits exist; the
-        // fallback to black only keeps the function total.
-        let shade =
-            |t: u32, at: (f64, f64), back: bool| self.shade_point(t, at, back).unwrap_or([0.0; 3]);
         if n == 1 {
-            return (shade(ids[0], centre, back[0]), 1);
+            return (ids[0] != NO_TRIANGLE)
+                .then_some(Group {
+                    t: ids[0],
+                    at: centre,
+                    count: 1,
+                    first: 0,
+                })
+                .into_iter()
+                .collect();
         }
-        let mut sum = [0.0f64; 3];
-        let mut add = |c: [f64; 3], weight: f64| {
-            for k in 0..3 {
-                sum[k] += c[k] * weight;
-            }
-        };
-        let mut points = 0;
+        let mut groups = Vec::new();
         let mut done = vec![false; n];
         for s in 0..n {
-            if done[s] {
-                continue;
-            }
             let t = ids[s];
-            if t == NO_TRIANGLE {
-                add(self.background_rgb, 1.0);
+            if done[s] || t == NO_TRIANGLE {
                 continue;
             }
             if self.per_sample {
-                add(shade(t, self.pattern.image_point(s, x, y), back[s]), 1.0);
-                points += 1;
+                let at = self.pattern.image_point(s, x, y);
+                groups.push(Group {
+                    t,
+                    at,
+                    count: 1,
+                    first: s,
+                });
                 continue;
             }
             // With merged surfaces, the first two other triangles among the samples left join
-            // t's group when they share a vertex with it (contract step 8).
+            // t's group when they share a vertex with it.
             let merge = self.merge_surfaces && !self.flat(t);
             let tv = self.setup.tris[t as usize].v;
             let mut others = Vec::with_capacity(2);
@@ -355,10 +361,39 @@ impl Reference {
             } else {
                 (at.0 / count as f64, at.1 / count as f64)
             };
-            add(shade(t, at, back[s]), count as f64);
-            points += 1;
+            groups.push(Group {
+                t,
+                at,
+                count,
+                first: s,
+            });
         }
-        (sum.map(|c| c / n as f64), points)
+        groups
+    }
+
+    /// The colour of pixel (x, y) whose samples show triangles `ids` (seen from the sides
+    /// `back`), and the number of points shaded for it (contract step 8): each of its
+    /// [`Reference::groups`] shaded once; the mean of the samples' colours, uncovered samples
+    /// taking the background.
+    fn resolve(&self, x: u32, y: u32, ids: &[u32], back: &[bool]) -> ([f64; 3], u64) {
+        let n = ids.len();
+        let groups = self.groups(x, y, ids);
+        let uncovered = n - groups.iter().map(|g| g.count).sum::<usize>();
+        let mut sum = self.background_rgb.map(|c| c * uncovered as f64);
+        for g in &groups {
+            // fill::run cast the rays of these samples successfully, so the hits exist; the
+            // fallback to black only keeps the function total.
+            let c = self
+                .shade_point(g.t, g.at, back[g.first])
+                .unwrap_or([0.0; 3]);
+            for k in 0..3 {
+                sum[k] += c[k] * g.count as f64;
+            }
+        }
+        if n == 1 {
+            return (sum, groups.len() as u64);
+        }
+        (sum.map(|c| c / n as f64), groups.len() as u64)
     }
 
     /// f64 depth z/w of the plane of input triangle `triangle` at the centre of pixel (x, y),
@@ -410,6 +445,28 @@ impl Reference {
         shade::shading_points(surface, &p, &self.normals(triangle), hit.bary, back)
             .into_iter()
             .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
+    }
+
+    /// [`Reference::shadow_tie_at`] for a pixel whose samples show triangles `ids` (one per
+    /// sample of this reference's pattern): whether the shading of any of its groups, at the
+    /// point where it is shaded, makes a shadow lookup that is a near tie.
+    pub fn shadow_tie_in_pixel(&self, x: u32, y: u32, ids: &[u32]) -> bool {
+        if !self.lighting_has_shadows() || ids.len() != self.pattern.len() {
+            return false;
+        }
+        self.groups(x, y, ids).iter().any(|g| {
+            let Some(back) = self.back_at(g.t, x, y) else {
+                return false;
+            };
+            let p = self.world(g.t);
+            let Some(hit) = self.rays.cast_at(&p, g.at.0, g.at.1) else {
+                return false;
+            };
+            let surface = &self.surfaces[self.setup.tris[g.t as usize].material];
+            shade::shading_points(surface, &p, &self.normals(g.t), hit.bary, back)
+                .into_iter()
+                .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
+        })
     }
 
     fn lighting_has_shadows(&self) -> bool {
