@@ -281,9 +281,11 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        let shadow = self.sync_shadows(scene)?;
         let band = self.band_height(width, height);
         let limits = self.plan_memory(scene, width, band)?;
+        // After the plan, so that a scene the device cannot hold is refused before any
+        // allocation; the shadow passes plan their own memory.
+        let shadow = self.sync_shadows(scene)?;
         self.sync_geometry(scene)?;
         let (mut data, chunks) = self.frame_data(scene, width, height, limits);
         for (light, first) in data.lights.iter_mut().zip(&shadow.first_view) {
