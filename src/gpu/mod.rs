@@ -282,10 +282,12 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
-        let shadow = self.sync_shadows(scene)?;
         let samples = scene.antialias.samples;
         let band = self.band_height(width, height, samples);
         let limits = self.plan_memory(scene, width, band)?;
+        // After the plan, so that a scene the device cannot hold is refused before any
+        // allocation; the shadow passes plan their own memory.
+        let shadow = self.sync_shadows(scene)?;
         self.sync_geometry(scene)?;
         let (mut data, chunks) = self.frame_data(scene, width, height, limits);
         if samples > 1 && chunks.len() > 1 {
