@@ -162,7 +162,9 @@ void resolve_samples(uvec2 px, uint idx, bool inside) {
     // words are the ids.
     SampleIds ids = SampleIds(uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE), uvec4(NO_TRIANGLE));
     if (inside) {
-        if (n == 2u) {
+        if (n == 1u) {
+            ids.q0.x = uint(depth_id[idx] & 0xFFFFFFFFul);  // the general variant at one sample
+        } else if (n == 2u) {
             ids.q0.xy = uvec2(depth_pair[idx]);
         } else {
             uint words = n / 4u;

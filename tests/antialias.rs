@@ -359,7 +359,7 @@ fn interior_pixels_are_shaded_as_with_one_sample() {
 }
 
 /// Bands change no colour and no sample's triangle (depth bits may differ: each band's planes
-/// are anchored in it), and two renders are identical.
+/// are anchored in it), two renders are identical, and so is the general variant's frame.
 #[test]
 fn banded_frames_and_repeated_frames_are_identical() {
     let mut gpu = common::gpu();
@@ -375,6 +375,23 @@ fn banded_frames_and_repeated_frames_are_identical() {
     );
     let colour = gpu.render_with(&scene, 160, 120, Outputs::COLOR).unwrap();
     assert_eq!(colour.color, whole.color);
+    // The general variant (every specialization constant on) gives the same frame, at 8
+    // samples and at 1.
+    gpu.set_band_rows(None);
+    let mut skips = gpu.skips();
+    skips.specialization = false;
+    for n in [8, 1] {
+        let scene = with_samples(&sphere_and_planes(), n, Mode::Merged);
+        gpu.set_skips(fiatlux::gpu::Skips::DEFAULT);
+        let special = gpu.render(&scene, 160, 120).unwrap();
+        gpu.set_skips(skips);
+        let general = gpu.render(&scene, 160, 120).unwrap();
+        assert_eq!(
+            special.differing_pixels(&general),
+            0,
+            "{n} samples: the general variant differs"
+        );
+    }
 }
 
 /// A count not offered, or a multi-sampled frame that would need chunks, is a clear error.
