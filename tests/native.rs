@@ -415,6 +415,8 @@ fn multisampled_colour_differs_only_at_silhouettes() {
     // The default scene (both pipelines, several objects): close to the reference's 4x.
     let mut d = Scene::default_scene();
     d.antialias.samples = 4;
+    // The native baseline draws no shadows: the reference renders without them too.
+    d.shadows.set_all(d.lights.len(), false);
     let native_4x = native
         .render_with(&d, w, h, Outputs::COLOR)
         .expect("native 4x default scene");
