@@ -91,3 +91,10 @@ layout(push_constant) uniform PushBlock { StagePush push; };
 uint linear_group() {
     return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
 }
+
+// Sample s's position in its pixel, in 1/SAMPLE_GRID px from the top-left corner
+// (FrameUniforms.sample_positions: one byte a sample, x in the low nibble).
+uvec2 sample_grid_position(uint s) {
+    uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
+    return uvec2(pos & 15u, pos >> 4u);
+}

@@ -116,8 +116,7 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
 // Sample s's offset from its pixel's top-left corner in sub-pixel steps (exact: multiples of
 // 1/16 px).
 ivec2 sample_step(uint s) {
-    uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
-    return ivec2(pos & 15u, pos >> 4u) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
+    return ivec2(sample_grid_position(s)) * (SUBPIXEL_ONE / int(SAMPLE_GRID));
 }
 
 // Writes the samples of the pixels of [lo, hi] (one tile at most) that r covers, with several

@@ -85,8 +85,7 @@ bool flat_shaded(uint t) {
 
 // Sample s's offset from its pixel's top-left corner, in pixels (exact: multiples of 1/16).
 vec2 sample_offset(uint s) {
-    uint pos = (frame.sample_positions[s / 4u] >> (8u * (s % 4u))) & 0xFFu;
-    return vec2(pos & 15u, pos >> 4u) / float(SAMPLE_GRID);
+    return vec2(sample_grid_position(s)) / float(SAMPLE_GRID);
 }
 
 // The pixel px of a multi-sampled frame (contract step 8): each triangle visible at its

@@ -390,9 +390,7 @@ impl Reference {
                 sum[k] += c[k] * g.count as f64;
             }
         }
-        if n == 1 {
-            return (sum, groups.len() as u64);
-        }
+        // Dividing by 1 is exact: one sample keeps its colour bit for bit.
         (sum.map(|c| c / n as f64), groups.len() as u64)
     }
 
@@ -434,17 +432,8 @@ impl Reference {
     /// GPU's f32 lookup may decide otherwise (like a depth tie in visibility).  Texture maps
     /// that perturb the normal are not applied here.
     pub fn shadow_tie_at(&self, triangle: u32, x: u32, y: u32) -> bool {
-        let (Some(back), true) = (self.back_at(triangle, x, y), self.lighting_has_shadows()) else {
-            return false;
-        };
-        let p = self.world(triangle);
-        let Some(hit) = self.rays.cast(&p, x, y) else {
-            return false;
-        };
-        let surface = &self.surfaces[self.setup.tris[triangle as usize].material];
-        shade::shading_points(surface, &p, &self.normals(triangle), hit.bary, back)
-            .into_iter()
-            .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
+        self.lighting_has_shadows()
+            && self.shadow_tie_point(triangle, x, y, (x as f64 + 0.5, y as f64 + 0.5))
     }
 
     /// [`Reference::shadow_tie_at`] for a pixel whose samples show triangles `ids` (one per
@@ -454,19 +443,25 @@ impl Reference {
         if !self.lighting_has_shadows() || ids.len() != self.pattern.len() {
             return false;
         }
-        self.groups(x, y, ids).iter().any(|g| {
-            let Some(back) = self.back_at(g.t, x, y) else {
-                return false;
-            };
-            let p = self.world(g.t);
-            let Some(hit) = self.rays.cast_at(&p, g.at.0, g.at.1) else {
-                return false;
-            };
-            let surface = &self.surfaces[self.setup.tris[g.t as usize].material];
-            shade::shading_points(surface, &p, &self.normals(g.t), hit.bary, back)
-                .into_iter()
-                .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
-        })
+        self.groups(x, y, ids)
+            .iter()
+            .any(|g| self.shadow_tie_point(g.t, x, y, g.at))
+    }
+
+    /// Whether `triangle`, shaded at the image point `at` of pixel (x, y) (whose covering
+    /// fan piece gives the side), makes a shadow lookup that is a near tie.
+    fn shadow_tie_point(&self, triangle: u32, x: u32, y: u32, at: (f64, f64)) -> bool {
+        let Some(back) = self.back_at(triangle, x, y) else {
+            return false;
+        };
+        let p = self.world(triangle);
+        let Some(hit) = self.rays.cast_at(&p, at.0, at.1) else {
+            return false;
+        };
+        let surface = &self.surfaces[self.setup.tris[triangle as usize].material];
+        shade::shading_points(surface, &p, &self.normals(triangle), hit.bary, back)
+            .into_iter()
+            .any(|(pos, n)| shade::shadow_tie(&self.lighting, pos, n))
     }
 
     fn lighting_has_shadows(&self) -> bool {
