@@ -158,6 +158,20 @@ pub struct FrameStats {
     /// Bytes of device memory in the renderer's buffers after the frame (compute path only):
     /// what the frame needed, or more when buffers of an earlier, larger frame are kept.
     pub device_bytes: u64,
+    /// Queue submissions the frame waited for (compute path only): one per band of the frame,
+    /// the shadow maps it renders included, plus one per upload of geometry or texels that
+    /// changed since the last frame.
+    pub submissions: u64,
+    /// Shadow maps (a spot or directional light's map, a point light's cube face) the frame
+    /// rendered (compute path only); 0 when every map was reused from an earlier frame.
+    pub shadow_maps: u64,
+    /// Bytes the host read back from the device (compute path only): the outputs asked for
+    /// and each pass's counters; shadow maps never reach the host.
+    pub read_back_bytes: u64,
+    /// GPU time of the frame's shadow passes in ms, from timestamps (compute path only), in
+    /// neither `stage_ms` nor `gpu_ms`; `None` without shadow passes or timestamps.
+    #[serde(skip)]
+    pub shadow_ms: Option<f64>,
     /// Per-stage GPU times (compute path only; not part of the JSON counters).
     #[serde(skip)]
     pub stage_ms: Option<StageTimes>,

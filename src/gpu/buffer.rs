@@ -17,7 +17,13 @@ pub struct Buffer {
     name: &'static str,
     /// The device address, for buffers created with `SHADER_DEVICE_ADDRESS` usage.
     address: Option<u64>,
+    /// Unique among the buffers of the process: a descriptor set that was written with this
+    /// id still points at this buffer.
+    pub(crate) id: u64,
 }
+
+/// The next [`Buffer::id`].
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Buffer {
     /// Creates a buffer of at least `size` bytes (never zero: Vulkan forbids empty buffers).
@@ -63,6 +69,7 @@ impl Buffer {
                     size,
                     name,
                     address,
+                    id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
                 })
             }
             Err(e) => {

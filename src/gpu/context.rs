@@ -37,6 +37,9 @@ pub struct DeviceInfo {
     pub max_allocation: u64,
     /// Size of the largest device-local memory heap, in bytes: what a frame's buffers must fit.
     pub device_memory: u64,
+    /// Whether every device-local memory type is also host visible (a CPU device, an
+    /// integrated GPU): the host then reads the frame's outputs in place, with no copy.
+    pub unified_memory: bool,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
     /// Whether the compute queue supports timestamps.
@@ -255,6 +258,16 @@ impl Context {
                 .map(|h| h.size)
                 .max()
                 .unwrap_or(0);
+            let unified_memory = memory.memory_types[..memory.memory_type_count as usize]
+                .iter()
+                .filter(|t| {
+                    t.property_flags
+                        .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
+                })
+                .all(|t| {
+                    t.property_flags
+                        .contains(vk::MemoryPropertyFlags::HOST_VISIBLE)
+                });
             let int64 = f2.features.shader_int64 == vk::TRUE;
             let addresses = v12.buffer_device_address == vk::TRUE;
             let atomics = v12.shader_buffer_int64_atomics == vk::TRUE;
@@ -289,6 +302,7 @@ impl Context {
                 max_storage_buffer_range: limits.max_storage_buffer_range as u64,
                 max_allocation: v11.max_memory_allocation_size,
                 device_memory,
+                unified_memory,
                 timestamp_period_ns: limits.timestamp_period as f64,
                 timestamps: limits.timestamp_compute_and_graphics == vk::TRUE
                     && families

@@ -1,22 +1,28 @@
 //! The Vulkan compute path: the only module that uses `ash`.
 //!
-//! [`GpuRenderer`] records one command buffer per frame running the five stages
-//! (`shaders/vertex.comp`, `setup.comp`, `binning*.comp`, `fill.comp`, `shade.comp`), with a
-//! timestamp after each.  Buffers whose size depends on the scene's output (fan triangles,
-//! large triangles, bin entries) are sized from an estimate; the stages count exactly what they
-//! need, and when a count exceeds its buffer the renderer grows it and renders again, so no
-//! triangle is ever dropped.  A frame whose per-pixel buffers would exceed one storage-buffer
-//! binding is rendered in horizontal bands of whole tile rows.
+//! [`GpuRenderer`] renders a frame in one submission per band (one band unless the frame's
+//! per-pixel buffers exceed one storage-buffer binding): the shadow maps the frame needs
+//! first, each through vertex, setup, binning and fill into its slice of a device buffer, then
+//! the five stages of the camera's view (`shaders/vertex.comp`, `setup.comp`, `binning*.comp`,
+//! `fill.comp`, `shade.comp`), with a timestamp after each stage of each pass.  Buffers whose
+//! size depends on the scene's output (fan triangles, large triangles, bin entries) are sized
+//! from an estimate; the stages count exactly what they need, and when a count exceeds its
+//! buffer the renderer grows it and renders again, so no triangle is ever dropped.
 //!
 //! A mesh shared by several objects (instances) is stored on the device once.  The per-frame
 //! data of the triangles (transformed vertices, raster triangles, interpolation planes, bins)
 //! lives on the device one *chunk* at a time: a scene whose per-frame data does not fit the
 //! device's memory beside its stored geometry is streamed through in chunks, twice per frame
-//! (visibility of every chunk first, then each chunk shades the pixels it won), so that a frame
-//! needs the memory of its stored geometry and one chunk.
+//! (visibility of every chunk first, then each chunk shades the pixels it won).
 //!
-//! [`native::NativeRenderer`] draws the same scene through an ordinary graphics pipeline on the
-//! same device: the benchmark's baseline and an external check of coverage.
+//! The modules, by what they own:
+//! - [`plan`]: the frame's bands, chunks and memory, computed before any allocation;
+//! - [`resources`]: the buffers, their growth, the descriptor sets, uploads and read-back;
+//! - [`submission`] and [`record`]: one submission's passes, and their command recording;
+//! - [`shadows`] and [`textures`]: components that own their buffers;
+//! - [`scene_data`]: the scene converted into what the shaders read (no device);
+//! - [`native`]: the same scene through an ordinary graphics pipeline on the same device,
+//!   the benchmark's baseline and an external check of coverage.
 
 mod buffer;
 mod context;
@@ -24,12 +30,17 @@ mod images;
 mod memory;
 pub mod native;
 mod pipeline;
+mod plan;
+mod record;
 mod recorder;
+mod resources;
 mod scene_data;
 mod shaders;
 mod shadows;
 mod skips;
+mod submission;
 mod textures;
+mod upload;
 
 pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 pub use recorder::TIMEOUT_ENV;
@@ -39,17 +50,17 @@ use crate::abi::*;
 use crate::frame::{Frame, FrameStats, Outputs, Stage, StageTimes};
 use crate::scene::Scene;
 use crate::{raster, Error, Result};
-use ash::vk;
-use buffer::Buffer;
-use gpu_allocator::MemoryLocation;
 use pipeline::Pipelines;
+use plan::{MemoryLimits, Placement, SceneSize, ViewSize};
+use record::{Pass, STAMPS_PER_PASS};
 use recorder::Recorder;
-use scene_data::{Capacities, Chunk, ChunkLimits, Geometry, SceneData};
+use resources::{Descriptors, ReadBack, Resources, Uploads};
+use scene_data::{Chunk, ChunkLimits, Geometry, SceneData};
+use shadows::ShadowMaps;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// Timestamps written per frame: before vertex, then after each of the five stages.
-const TIMESTAMPS: u32 = Stage::ALL.len() as u32 + 1;
+use submission::{Band, PassResult, Shared, Submission, Target, Variants, View};
+use textures::Textures;
 
 /// Renders scenes with the compute pipeline.  Create it once and render many frames: the
 /// pipelines are built once, and buffers are kept while they are large enough.
@@ -62,40 +73,36 @@ const TIMESTAMPS: u32 = Stage::ALL.len() as u32 + 1;
 /// # Ok::<(), fiatlux::Error>(())
 /// ```
 pub struct GpuRenderer {
-    buffers: Vec<Option<Buffer>>,
-    /// The pipelines that reach every buffer through bindings: all scenes whose buffers fit
-    /// one binding each.
-    pipelines: Pipelines,
-    /// The variant that reaches the scene's large buffers by device address, created when a
-    /// scene first needs it ([`pipeline::ADDRESSED`]).
-    addressed: Option<Pipelines>,
+    /// The bound and addressed pipelines.
+    variants: Variants,
     recorder: Recorder,
-    ctx: Arc<Context>,
-    band_rows: Option<u32>,
-    skips: Skips,
+    /// The per-frame buffers and the stored geometry.
+    res: Resources,
+    descriptors: Descriptors,
+    uploads: Uploads,
+    readback: ReadBack,
+    textures: Textures,
+    shadows: ShadowMaps,
     /// The geometry in the vertex, index and edge buffers.
     geometry: Option<Geometry>,
-    /// What the texture-coordinate and texel buffers hold.
-    textures: Option<textures::TextureData>,
-    /// Device buffers created so far.
-    allocations: u64,
+    skips: Skips,
+    /// Rows per band at most ([`GpuRenderer::set_band_rows`]).
+    band_rows: Option<u32>,
     /// Device memory a frame may use, if lower than the device's (for tests).
     memory_budget: Option<u64>,
-    /// A storage-buffer binding limit below the device's (for tests).
-    binding_limit: Option<u64>,
     /// Most triangles per chunk ([`GpuRenderer::set_max_chunk_triangles`]).
     max_chunk_triangles: Option<u32>,
-    /// Chunks in the last frame.
-    last_chunks: usize,
-    /// Whether the last frame ran the addressed variant of the pipelines.
-    last_addressed: bool,
-    /// A buffer was replaced since the descriptor set of the bound [0] or addressed [1]
-    /// variant was last written.
-    descriptors_dirty: [bool; 2],
-    /// The shadow maps kept between frames.
-    shadow_cache: shadows::ShadowCache,
-    /// Shadow maps (views) rendered by the last frame.
-    last_shadow_passes: usize,
+    /// What the last frame did.
+    last: LastFrame,
+    ctx: Arc<Context>,
+}
+
+/// What the last frame did, for the `last_frame_*` queries.
+#[derive(Default)]
+struct LastFrame {
+    chunks: usize,
+    addressed: bool,
+    shadow_maps: usize,
 }
 
 impl GpuRenderer {
@@ -106,28 +113,28 @@ impl GpuRenderer {
 
     /// Creates a renderer on an existing context.
     pub fn with_context(ctx: Arc<Context>) -> Result<Self> {
-        let pipelines = Pipelines::new(&ctx, false)?;
-        let recorder = Recorder::new(&ctx, TIMESTAMPS)?;
+        let bound = Pipelines::new(&ctx, false)?;
+        let recorder = Recorder::new(&ctx, STAMPS_PER_PASS)?;
         ctx.check_validation()?;
         Ok(GpuRenderer {
-            buffers: (0..BINDING_COUNT).map(|_| None).collect(),
-            pipelines,
-            addressed: None,
+            variants: Variants {
+                bound,
+                addressed: None,
+            },
             recorder,
-            ctx,
-            band_rows: None,
-            skips: Skips::DEFAULT,
+            res: Resources::new(&ctx),
+            descriptors: Descriptors::default(),
+            uploads: Uploads::default(),
+            readback: ReadBack::default(),
+            textures: Textures::default(),
+            shadows: ShadowMaps::default(),
             geometry: None,
-            textures: None,
-            allocations: 0,
+            skips: Skips::DEFAULT,
+            band_rows: None,
             memory_budget: None,
             max_chunk_triangles: None,
-            binding_limit: None,
-            last_chunks: 0,
-            last_addressed: false,
-            descriptors_dirty: [true; 2],
-            shadow_cache: Default::default(),
-            last_shadow_passes: 0,
+            last: LastFrame::default(),
+            ctx,
         })
     }
 
@@ -182,31 +189,34 @@ impl GpuRenderer {
     /// sizes.
     #[doc(hidden)]
     pub fn set_binding_limit(&mut self, bytes: Option<u64>) {
-        self.binding_limit = bytes;
+        let device = self.ctx.info.max_storage_buffer_range;
+        self.res.binding_range = bytes.map_or(device, |b| b.clamp(16, device));
     }
 
-    /// The storage-buffer binding limit in force.
-    fn binding_range(&self) -> u64 {
-        let device = self.ctx.info.max_storage_buffer_range;
-        self.binding_limit.map_or(device, |b| b.clamp(16, device))
+    /// Copies the frame's outputs into host-visible memory at the end of each frame even where
+    /// the device's memory is host visible, as a discrete GPU needs: so that this path can be
+    /// tested on any device.  Changes no pixel.
+    #[doc(hidden)]
+    pub fn set_copy_outputs(&mut self, copy: bool) {
+        self.res.read_in_place = self.ctx.info.unified_memory && !copy;
     }
 
     /// Chunks the last frame was streamed through (1 unless it was chunked).
     pub fn last_frame_chunks(&self) -> usize {
-        self.last_chunks
+        self.last.chunks
     }
 
     /// Shadow maps (a spot or directional light's map, a point light's cube face) the last
     /// frame rendered: 0 when every casting light's maps were reused from an earlier frame.
     pub fn last_frame_shadow_maps(&self) -> usize {
-        self.last_shadow_passes
+        self.last.shadow_maps
     }
 
     /// Whether the last frame reached the scene's large buffers by device address (some buffer
     /// exceeded one binding) rather than through bindings.
     #[doc(hidden)]
     pub fn last_frame_addressed(&self) -> bool {
-        self.last_addressed
+        self.last.addressed
     }
 
     /// Device buffers this renderer has created so far.  A frame like the previous one (same
@@ -214,7 +224,18 @@ impl GpuRenderer {
     /// are kept while they are large enough.
     #[doc(hidden)]
     pub fn device_allocations(&self) -> u64 {
-        self.allocations
+        self.res.allocations
+    }
+
+    /// Bytes of device memory this renderer holds now: every buffer of the resource set, the
+    /// textures, the shadow maps, the uploads' staging and the read-back.
+    #[doc(hidden)]
+    pub fn device_bytes(&self) -> u64 {
+        self.res.bytes()
+            + self.textures.bytes()
+            + self.shadows.bytes()
+            + self.uploads.bytes()
+            + self.readback.bytes()
     }
 
     /// The device in use.
@@ -282,14 +303,60 @@ impl GpuRenderer {
     ) -> Result<()> {
         scene.validate()?;
         raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        let submissions = self.recorder.submissions();
+        let result = self.frame(scene, width, height, outputs, frame);
+        if result.is_err() {
+            // The maps this frame was to render may be half written.
+            self.shadows.forget();
+        }
+        frame.stats.submissions = self.recorder.submissions() - submissions;
+        result
+    }
+
+    /// The frame's steps: plan, bring the geometry, shadow maps and textures up to date,
+    /// then render band by band and read each band back.
+    fn frame(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        outputs: Outputs,
+        out: &mut Frame,
+    ) -> Result<()> {
         let samples = scene.antialias.samples;
-        let band = self.band_height(width, height, samples);
-        let limits = self.plan_memory(scene, width, band)?;
-        // After the plan, so that a scene the device cannot hold is refused before any
-        // allocation; the shadow passes plan their own memory.
-        let shadow = self.sync_shadows(scene)?;
+        let range = self.res.binding_range;
+        let band = plan::band_height(width, height, samples, range, self.band_rows);
+        let map = scene.shadows.map_size;
+        let map_band = plan::band_height(map, map, 1, range, self.band_rows);
+        let mut views = vec![ViewSize {
+            width,
+            rows: band,
+            samples,
+        }];
+        if scene.shadows.any(scene) {
+            views.push(ViewSize {
+                width: map,
+                rows: map_band,
+                samples: 1,
+            });
+        }
+        let limits = plan::plan_memory(
+            scene_size(scene),
+            &views,
+            MemoryLimits {
+                max_allocation: self.ctx.info.max_allocation,
+                budget: self.memory_budget.unwrap_or(self.ctx.info.device_memory),
+            },
+            self.max_chunk_triangles,
+        )?;
         self.sync_geometry(scene)?;
-        let (mut data, chunks) = self.frame_data(scene, width, height, limits);
+        let geometry = self.geometry.as_ref().expect("synced");
+        let skips = self.skips;
+        let (data, chunks) = view_data(
+            SceneData::new(scene, geometry, skips, width, height),
+            geometry,
+            limits,
+        );
         if samples > 1 && chunks.len() > 1 {
             // A pixel's samples can show triangles of different chunks, and the resolve needs
             // all of their planes at once.
@@ -299,15 +366,45 @@ impl GpuRenderer {
                 chunks.len()
             )));
         }
-        for (light, first) in data.lights.iter_mut().zip(&shadow.first_view) {
+        let shadow =
+            self.shadows
+                .plan(&self.ctx, scene, skips, range, &mut self.res.allocations)?;
+        let maps: Vec<View> = shadow
+            .jobs
+            .iter()
+            .map(|job| {
+                let data = SceneData::shadow_map(scene, geometry, skips, &job.view, job.size);
+                let (data, chunks) = view_data(data, geometry, limits);
+                View {
+                    data,
+                    chunks,
+                    width: job.size,
+                    height: job.size,
+                    band: map_band,
+                    target: Target::Map { first: job.first },
+                }
+            })
+            .collect();
+        let mut camera = View {
+            data,
+            chunks,
+            width,
+            height,
+            band,
+            target: Target::Camera,
+        };
+        for (light, first) in camera.data.lights.iter_mut().zip(&shadow.first_view) {
             light.shadow = *first;
         }
-        data.frame.shadow = shadow.uniforms;
-        self.last_chunks = chunks.len();
-        self.upload_scene(&data)?;
-        self.sync_textures(scene)?;
+        camera.data.frame.shadow = shadow.uniforms;
+        let tex = self.textures.sync(&mut self.res, &self.recorder, scene)?;
+        self.last = LastFrame {
+            chunks: camera.chunks.len(),
+            addressed: false,
+            shadow_maps: maps.len(),
+        };
+
         let pixels = width as usize * height as usize;
-        let out = frame;
         let mut rgba = std::mem::replace(&mut out.color, image::RgbaImage::new(0, 0)).into_raw();
         rgba.clear();
         rgba.reserve(pixels * 4);
@@ -315,303 +412,70 @@ impl GpuRenderer {
         out.triangle.clear();
         out.stats = FrameStats {
             triangles_in: scene.triangle_count() as u64,
+            shadow_maps: maps.len() as u64,
             ..Default::default()
         };
-        let mut y0 = 0;
-        while y0 < height {
-            let rows = band.min(height - y0);
-            let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
-            data.frame.band_y0 = y0;
-            data.frame.band_rows = rows;
-            data.frame.tiles_y = tiles_y;
-            self.render_band(&data, &chunks, tiles_x * tiles_y, &mut out.stats)?;
+        for (k, (y0, rows)) in plan::bands(height, band).enumerate() {
+            // The first band's submission renders the shadow maps every band reads.
+            let mut bands = Vec::new();
+            if k == 0 {
+                for view in &maps {
+                    bands.extend(plan::bands(view.height, view.band).map(|(y0, rows)| Band {
+                        view,
+                        y0,
+                        rows,
+                    }));
+                }
+            }
+            bands.push(Band {
+                view: &camera,
+                y0,
+                rows,
+            });
+            let shared = Shared {
+                materials: &camera.data.materials,
+                lights: &camera.data.lights,
+                shadow_views: &shadow.views,
+                textures: &tex,
+                empty_maps: if k == 0 { &shadow.empty } else { &[] },
+            };
+            let mut submission = Submission {
+                ctx: &self.ctx,
+                res: &mut self.res,
+                variants: &mut self.variants,
+                recorder: &mut self.recorder,
+                descriptors: &mut self.descriptors,
+                uploads: &mut self.uploads,
+                readback: &mut self.readback,
+                textures: &self.textures,
+                shadows: &self.shadows,
+                skips,
+            };
+            let (results, addressed) = submission.run(&bands, &shared, outputs)?;
+            self.last.addressed = addressed;
+            add_results(&mut out.stats, &results);
             let pixels = width as usize * rows as usize;
-            self.read_band(out, &mut rgba, pixels, samples as usize, outputs)?;
+            self.read_band(
+                out,
+                &mut rgba,
+                pixels,
+                samples as usize,
+                outputs,
+                results.len(),
+            )?;
             // Objects culled whole count as frustum-culled, band by band like the others.
-            out.stats.culled_frustum += data.culled_triangles;
-            y0 += rows;
+            out.stats.culled_frustum += camera.data.culled_triangles;
         }
         out.samples = samples;
-        out.stats.meshes_culled = data.culled_objects;
-        out.stats.device_bytes = self.buffers.iter().flatten().map(|b| b.size).sum();
+        out.stats.meshes_culled = camera.data.culled_objects;
+        out.stats.device_bytes = self.device_bytes();
         out.color = image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
         Ok(())
     }
 
-    /// The frame's scene data at `width` x `height` and the chunks it streams through (one
-    /// when `limits` is `None`).
-    fn frame_data(
-        &self,
-        scene: &Scene,
-        width: u32,
-        height: u32,
-        limits: Option<ChunkLimits>,
-    ) -> (SceneData, Vec<Chunk>) {
-        let geometry = self
-            .geometry
-            .as_ref()
-            .expect("geometry uploaded by sync_geometry");
-        let mut data = SceneData::new(scene, geometry, self.skips, width, height);
-        let chunks = match limits {
-            None => geometry.chunks(&data.visible, ChunkLimits::NONE),
-            Some(l) => {
-                let floor = geometry.chunk_floor();
-                let limits = ChunkLimits {
-                    triangles: l.triangles.max(floor.triangles),
-                    vertices: l.vertices.max(floor.vertices),
-                };
-                geometry.chunks(&data.visible, limits)
-            }
-        };
-        // The per-frame buffers hold the largest chunk.
-        data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
-        data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
-        let chunks = if chunks.is_empty() {
-            vec![Chunk::default()]
-        } else {
-            chunks
-        };
-        (data, chunks)
-    }
-
-    /// Rows per band.  The depth/id buffer (8 bytes a sample) is the largest per-pixel buffer;
-    /// a frame whose buffer would not fit one storage-buffer binding is rendered in horizontal
-    /// bands of whole tile rows, each a full pass over the scene.  Snapping and planes use the
-    /// whole image's coordinates, so banding changes no pixel.
-    fn band_height(&self, width: u32, height: u32, samples: u32) -> u32 {
-        let max_pixels = self.binding_range() / (8 * samples.max(1) as u64);
-        let mut rows_fit = (max_pixels / width as u64).min(height as u64) as u32;
-        if let Some(rows) = self.band_rows {
-            rows_fit = rows_fit.min(rows);
-        }
-        if rows_fit >= height {
-            height
-        } else {
-            (rows_fit / TILE_SIZE * TILE_SIZE).max(TILE_SIZE)
-        }
-    }
-
-    /// Plans the frame's device memory before any allocation: `None` when the whole frame
-    /// fits (one chunk), else the chunk limits that fit beside the stored geometry; refuses a
-    /// scene whose stored geometry and smallest chunk cannot fit the device's memory (or the
-    /// budget of [`GpuRenderer::set_memory_budget`]), or whose buffers exceed the device's
-    /// largest allocation.  The buffers counted are those of the first pass over a band
-    /// (`width` x `rows`); a pass that needs more (bins grown after counting) can still fail
-    /// later, with a clear allocation error.
-    fn plan_memory(&self, scene: &Scene, width: u32, rows: u32) -> Result<Option<ChunkLimits>> {
-        let samples = scene.antialias.samples;
-        let (v, t) = (scene.vertex_count() as u64, scene.triangle_count() as u64);
-        // Each distinct mesh is stored once.
-        let mut seen = std::collections::HashSet::new();
-        let (mut sv, mut st) = (0u64, 0u64);
-        for o in &scene.objects {
-            if seen.insert(Arc::as_ptr(&o.mesh)) {
-                sv += o.mesh.positions.len() as u64;
-                st += o.mesh.triangles.len() as u64;
-            }
-        }
-        let (tiles_x, tiles_y) = raster::tile_grid(width, rows);
-        let per_frame = |vertices: u64, triangles: u64| {
-            let frame = FrameUniforms {
-                width,
-                band_rows: rows,
-                samples,
-                tiles_x,
-                tiles_y,
-                vertex_count: vertices.min(u32::MAX as u64) as u32,
-                triangle_count: triangles.min(u32::MAX as u64) as u32,
-                ..Default::default()
-            };
-            let caps = Capacities::estimate(frame.triangle_count, tiles_x * tiles_y);
-            frame_buffers(&frame, caps).map(|(_, name, size, _)| (name, size))
-        };
-        let stored = [
-            ("vertices", sv.saturating_mul(size_of::<VertexIn>() as u64)),
-            ("indices", st.saturating_mul(12)),
-            ("polygon edges", st.saturating_mul(4)),
-            ("texture coordinates", textures::uv_bytes(scene)),
-            ("texels", textures::texel_bytes(scene)),
-        ];
-        let max = self.ctx.info.max_allocation;
-        let budget = self.memory_budget.unwrap_or(self.ctx.info.device_memory);
-        let fits = |buffers: &[(&'static str, u64)]| {
-            let too_large = buffers.iter().find(|(_, size)| *size > max).copied();
-            let total = buffers.iter().fold(0u64, |a, (_, b)| a.saturating_add(*b));
-            (too_large, total)
-        };
-        let with = |vertices: u64, triangles: u64| {
-            let mut all = stored.to_vec();
-            all.extend(per_frame(vertices, triangles));
-            fits(&all)
-        };
-        if let Some((name, size)) = stored.iter().find(|(_, size)| *size > max) {
-            return Err(Error::InvalidScene(format!(
-                "buffer {name} would need {} MiB, more than the device's largest allocation \
-                 of {} MiB ({st} triangles, {sv} vertices stored)",
-                size >> 20,
-                max >> 20
-            )));
-        }
-        let wanted = self.max_chunk_triangles.map(|c| c as u64);
-        if wanted.is_none_or(|c| c >= t) {
-            if let (None, total) = with(v, t) {
-                if total <= budget {
-                    return Ok(None);
-                }
-            }
-        }
-        // Chunks: the largest whole number of blocks that fits, within any requested maximum.
-        let block = scene_data::CHUNK_BLOCK as u64;
-        let ratio = v as f64 / t.max(1) as f64;
-        let vertices_for = |triangles: u64| (triangles as f64 * ratio * 1.25).ceil() as u64;
-        let fits_chunk = |triangles: u64| {
-            let (too_large, total) = with(vertices_for(triangles), triangles);
-            too_large.is_none() && total <= budget
-        };
-        let mut blocks = wanted.unwrap_or(t).div_ceil(block).max(1);
-        while blocks > 1 && !fits_chunk(blocks * block) {
-            blocks = (blocks * 3 / 4).min(blocks - 1);
-        }
-        if !fits_chunk(blocks * block) {
-            let (_, total) = with(vertices_for(block), block);
-            return Err(Error::InvalidScene(format!(
-                "the scene needs about {} MiB of device memory ({st} triangles and {sv} vertices \
-                 stored, {t} triangles drawn, chunks of {block} triangles, {width}x{rows} \
-                 pixels a pass), more than the {} MiB the device has",
-                total.div_ceil(1 << 20),
-                budget >> 20
-            )));
-        }
-        let triangles = (blocks * block).min(u32::MAX as u64) as u32;
-        Ok(Some(ChunkLimits {
-            triangles,
-            vertices: vertices_for(triangles as u64).min(u32::MAX as u64) as u32,
-        }))
-    }
-
-    /// Renders the band set in `data.frame` chunk by chunk, adding the counters and stage
-    /// times to `stats`.  One chunk: one pass.  Several: a visibility pass over every chunk,
-    /// then a pass that shades, chunk by chunk, the pixels each chunk's triangles won.
-    fn render_band(
-        &mut self,
-        data: &SceneData,
-        chunks: &[Chunk],
-        tiles: u32,
-        stats: &mut FrameStats,
-    ) -> Result<()> {
-        let passes: &[Pass] = if chunks.len() == 1 {
-            &[Pass::All]
-        } else {
-            &[Pass::Visibility, Pass::Shade]
-        };
-        for &pass in passes {
-            for (k, chunk) in chunks.iter().enumerate() {
-                let clear = k == 0;
-                let counters = self.render_chunk(data, chunk, pass, clear, tiles)?;
-                add_counters(stats, &counters, pass);
-                if let Some(t) = self.stage_times() {
-                    let sum = stats.stage_ms.get_or_insert_with(StageTimes::default);
-                    for stage in Stage::ALL {
-                        sum[stage] += t[stage];
-                    }
-                    stats.gpu_ms = Some(sum.total());
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Renders one chunk's pass, growing the counted buffers until nothing overflows.  A
-    /// re-run changes nothing already drawn: depth is an atomic minimum, and shade writes the
-    /// same colours again.
-    fn render_chunk(
-        &mut self,
-        data: &SceneData,
-        chunk: &Chunk,
-        pass: Pass,
-        clear: bool,
-        tiles: u32,
-    ) -> Result<Counters> {
-        let mut caps = Capacities::estimate(chunk.span, tiles);
-        // Each re-run sizes a buffer from an exact count; a raster overflow hides the true bin
-        // count, so up to three runs can be needed.
-        for _ in 0..4 {
-            let counters = self.run_frame(data, chunk, pass, clear, caps)?;
-            let needed = Capacities {
-                raster: caps.raster.max(counters.raster_count),
-                large: caps.large.max(counters.large_count),
-                bins: caps.bins.max(counters.bin_total),
-            };
-            if needed == caps {
-                return Ok(counters);
-            }
-            caps = Capacities {
-                raster: needed.raster.saturating_add(needed.raster / 8),
-                large: needed.large.saturating_add(needed.large / 8),
-                bins: needed.bins.saturating_add(needed.bins / 8),
-            };
-        }
-        Err(Error::InvalidScene(
-            "intermediate buffers kept overflowing after growing".into(),
-        ))
-    }
-
-    fn ensure(
-        &mut self,
-        binding: u32,
-        name: &'static str,
-        size: u64,
-        location: MemoryLocation,
-    ) -> Result<()> {
-        let addressed = pipeline::is_addressed(binding);
-        let (limit, what) = if addressed {
-            (self.ctx.info.max_allocation, "largest allocation")
-        } else {
-            (self.binding_range(), "storage buffer limit")
-        };
-        if size > limit {
-            return Err(Error::InvalidScene(format!(
-                "buffer {name} needs {size} bytes, more than the device's {what} of {limit} \
-                 bytes; reduce the triangle count or the resolution"
-            )));
-        }
-        // A buffer is kept while it is large enough, unless it exceeds one binding where the
-        // frame needs no more than one: then it would put the frame on the addressed variant
-        // (slower on lavapipe) only because an earlier scene was larger.
-        let range = self.binding_range();
-        let slot = &mut self.buffers[binding as usize];
-        if slot
-            .as_ref()
-            .is_some_and(|b| b.size >= size && (b.size <= range || size > range))
-        {
-            return Ok(());
-        }
-        let usage = if pipeline::is_uniform(binding) {
-            vk::BufferUsageFlags::UNIFORM_BUFFER
-        } else if binding == BIND_COUNTERS {
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::INDIRECT_BUFFER
-        } else if addressed {
-            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
-        } else {
-            vk::BufferUsageFlags::STORAGE_BUFFER
-        };
-        // Drop the old buffer first so its memory can be reused.
-        *slot = None;
-        *slot = Some(Buffer::new(&self.ctx, name, size, usage, location)?);
-        self.allocations += 1;
-        self.descriptors_dirty = [true; 2];
-        Ok(())
-    }
-
-    fn buf(&mut self, binding: u32) -> &mut Buffer {
-        self.buffers[binding as usize]
-            .as_mut()
-            .expect("buffer created by ensure")
-    }
-
-    /// Uploads the scene's geometry unless the buffers already hold it.
+    /// Uploads the scene's geometry through staging unless the buffers already hold it.
     fn sync_geometry(&mut self, scene: &Scene) -> Result<()> {
         let cache = self.skips.geometry_cache;
         if cache && self.geometry.as_ref().is_some_and(|g| g.matches(scene)) {
@@ -619,431 +483,34 @@ impl GpuRenderer {
         }
         self.geometry = None;
         let (geometry, vertices, indices, edges) = Geometry::build(scene);
-        // Device-local buffers, filled by one copy from a staging buffer: a discrete GPU then
-        // reads its geometry from its own memory, and the staging memory is freed at once.
-        let parts: [&[u8]; 3] = [
-            bytemuck::cast_slice(&vertices),
-            bytemuck::cast_slice(&indices),
-            bytemuck::cast_slice(&edges),
+        let parts: [(u32, &'static str, &[u8]); 3] = [
+            (BIND_VERTICES, "vertices", bytemuck::cast_slice(&vertices)),
+            (BIND_INDICES, "indices", bytemuck::cast_slice(&indices)),
+            (BIND_EDGES, "polygon edges", bytemuck::cast_slice(&edges)),
         ];
-        let targets = [
-            (BIND_VERTICES, "vertices"),
-            (BIND_INDICES, "indices"),
-            (BIND_EDGES, "polygon edges"),
-        ];
-        let mut offsets = [0usize; 3];
-        let mut total = 0;
-        for (k, part) in parts.iter().enumerate() {
-            offsets[k] = total;
-            // Copy regions start at multiples of 16 bytes (any alignment would do).
-            total += part.len().next_multiple_of(16);
+        for (b, name, bytes) in &parts {
+            self.res
+                .ensure(*b, name, bytes.len() as u64, Placement::Device)?;
         }
-        for ((binding, name), part) in targets.iter().zip(&parts) {
-            self.ensure(*binding, name, part.len() as u64, MemoryLocation::GpuOnly)?;
-        }
-        let mut staging = Buffer::new(
-            &self.ctx,
-            "geometry staging",
-            total as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
+        let copies: Vec<(&[u8], ash::vk::Buffer)> = parts
+            .iter()
+            .map(|(b, _, bytes)| (*bytes, self.res.get(*b).raw))
+            .collect();
+        let ctx = self.ctx.clone();
+        upload::upload_staged(
+            &ctx,
+            &self.recorder,
+            &copies,
+            &mut self.res.allocations,
+            "the geometry upload",
         )?;
-        self.allocations += 1;
-        for (part, &offset) in parts.iter().zip(&offsets) {
-            staging.write_at(offset, part)?;
-        }
-        let device = &self.ctx.device;
-        let cmd = self.recorder.cmd;
-        // SAFETY: the command buffer and fence are idle (every frame waits for its fence); both
-        // buffers stay alive until the wait below returns.
-        unsafe {
-            self.recorder.begin("the geometry upload")?;
-            for ((binding, _), (part, &offset)) in targets.iter().zip(parts.iter().zip(&offsets)) {
-                if part.is_empty() {
-                    continue;
-                }
-                let region = vk::BufferCopy::default()
-                    .src_offset(offset as u64)
-                    .dst_offset(0)
-                    .size(part.len() as u64);
-                let dst = self.buffers[*binding as usize]
-                    .as_ref()
-                    .expect("ensured")
-                    .raw;
-                device.cmd_copy_buffer(cmd, staging.raw, dst, &[region]);
-            }
-            self.ctx.memory_barrier(
-                cmd,
-                (
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::AccessFlags::TRANSFER_WRITE,
-                ),
-                (
-                    vk::PipelineStageFlags::COMPUTE_SHADER,
-                    vk::AccessFlags::SHADER_READ,
-                ),
-            );
-            self.recorder.submit("the geometry upload")?;
-        }
-        drop(staging);
         self.geometry = Some(geometry);
         Ok(())
     }
 
-    /// Uploads the per-frame part of the scene: objects, materials and lights.
-    fn upload_scene(&mut self, d: &SceneData) -> Result<()> {
-        use std::mem::size_of_val;
-        let up = MemoryLocation::CpuToGpu;
-        self.ensure(
-            BIND_OBJECTS,
-            "objects",
-            size_of_val(&d.objects[..]) as u64,
-            up,
-        )?;
-        self.ensure(
-            BIND_MATERIALS,
-            "materials",
-            size_of_val(&d.materials[..]) as u64,
-            up,
-        )?;
-        self.ensure(BIND_LIGHTS, "lights", size_of_val(&d.lights[..]) as u64, up)?;
-        let ubo_lights = &d.lights[..d.lights.len().min(MAX_UBO_LIGHTS as usize)];
-        self.ensure(
-            BIND_LIGHTS_UBO,
-            "uniform lights",
-            (MAX_UBO_LIGHTS as usize * size_of::<LightGpu>()) as u64,
-            up,
-        )?;
-        self.buf(BIND_LIGHTS_UBO).write(ubo_lights)?;
-        self.buf(BIND_OBJECTS).write(&d.objects)?;
-        self.buf(BIND_MATERIALS).write(&d.materials)?;
-        self.buf(BIND_LIGHTS).write(&d.lights)?;
-        Ok(())
-    }
-
-    /// Sizes the buffers and writes the frame's uniforms; returns them and whether the frame
-    /// needs the addressed pipelines (some buffer larger than one binding allows).
-    fn prepare_frame(&mut self, d: &SceneData, caps: Capacities) -> Result<(FrameUniforms, bool)> {
-        for (binding, name, size, location) in frame_buffers(&d.frame, caps) {
-            self.ensure(binding, name, size, location)?;
-        }
-        let addr = |b: u32| {
-            let buffer = self.buffers[b as usize].as_ref().expect("ensured");
-            buffer
-                .address()
-                .expect("created with SHADER_DEVICE_ADDRESS usage")
-        };
-        let uniforms = FrameUniforms {
-            raster_capacity: caps.raster,
-            large_capacity: caps.large,
-            bin_capacity: caps.bins,
-            addr_vertices: addr(BIND_VERTICES),
-            addr_indices: addr(BIND_INDICES),
-            addr_edges: addr(BIND_EDGES),
-            addr_clip: addr(BIND_CLIP),
-            addr_world: addr(BIND_WORLD),
-            addr_raster: addr(BIND_RASTER),
-            addr_interp: addr(BIND_INTERP),
-            addr_large: addr(BIND_LARGE),
-            addr_bins: addr(BIND_BINS),
-            addr_small: addr(BIND_SMALL),
-            addr_uvs: addr(BIND_UVS),
-            addr_texels: addr(BIND_TEXELS),
-            ..d.frame
-        };
-        self.buf(BIND_FRAME).write(&[uniforms])?;
-        let range = self.binding_range();
-        let addressed = pipeline::ADDRESSED.iter().any(|&b| {
-            self.buffers[b as usize]
-                .as_ref()
-                .is_some_and(|b| b.size > range)
-        });
-        if addressed && self.addressed.is_none() {
-            self.addressed = Some(Pipelines::new(&self.ctx, true)?);
-        }
-        if !std::mem::take(&mut self.descriptors_dirty[addressed as usize]) {
-            return Ok((uniforms, addressed));
-        }
-        let set = self.variant(addressed).set;
-        let infos: Vec<_> = pipeline::bound(addressed)
-            .map(|b| {
-                (
-                    b,
-                    [vk::DescriptorBufferInfo::default()
-                        .buffer(self.buffers[b as usize].as_ref().unwrap().raw)
-                        .offset(0)
-                        .range(vk::WHOLE_SIZE)],
-                )
-            })
-            .collect();
-        let writes: Vec<_> = infos
-            .iter()
-            .map(|(b, info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set)
-                    .dst_binding(*b)
-                    .descriptor_type(if pipeline::is_uniform(*b) {
-                        vk::DescriptorType::UNIFORM_BUFFER
-                    } else {
-                        vk::DescriptorType::STORAGE_BUFFER
-                    })
-                    .buffer_info(info)
-            })
-            .collect();
-        // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
-        // buffer is alive.
-        unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
-        Ok((uniforms, addressed))
-    }
-
-    /// The bound or the addressed pipelines (the latter created by `prepare_frame`).
-    fn variant(&mut self, addressed: bool) -> &mut Pipelines {
-        if addressed {
-            self.addressed.as_mut().expect("created by prepare_frame")
-        } else {
-            &mut self.pipelines
-        }
-    }
-
-    /// Records and runs `pass` over `chunk`; `clear` (the pass's first chunk) clears the depth
-    /// image before fill and the colour image before shade, where the pass runs them.
-    fn run_frame(
-        &mut self,
-        d: &SceneData,
-        chunk: &Chunk,
-        pass: Pass,
-        clear: bool,
-        caps: Capacities,
-    ) -> Result<Counters> {
-        let (u, addressed) = self.prepare_frame(d, caps)?;
-        self.last_addressed = addressed;
-        let lit = self.variant(addressed).lit(d.spec)?;
-        let device = &self.ctx.device;
-        let rec = &self.recorder;
-        let cmd = rec.cmd;
-        let p = if addressed {
-            self.addressed.as_ref().expect("created by prepare_frame")
-        } else {
-            &self.pipelines
-        };
-        let raw = |b: u32| self.buffers[b as usize].as_ref().unwrap().raw;
-        let counters = raw(BIND_COUNTERS);
-        let barrier = || {
-            // SAFETY: recording into a command buffer in the recording state.
-            unsafe {
-                self.ctx.memory_barrier(
-                    cmd,
-                    (
-                        vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
-                        vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
-                    ),
-                    (
-                        vk::PipelineStageFlags::COMPUTE_SHADER
-                            | vk::PipelineStageFlags::DRAW_INDIRECT,
-                        vk::AccessFlags::SHADER_READ
-                            | vk::AccessFlags::SHADER_WRITE
-                            | vk::AccessFlags::INDIRECT_COMMAND_READ,
-                    ),
-                )
-            }
-        };
-        // SAFETY (this block): standard command recording; every handle is alive until the
-        // fence below is signalled, and the command buffer is not in use (fence waited).
-        unsafe {
-            rec.begin("the frame")?;
-            rec.reset_stamps();
-            device.cmd_fill_buffer(cmd, counters, 0, vk::WHOLE_SIZE, 0);
-            device.cmd_fill_buffer(cmd, raw(BIND_TILE_COUNT), 0, vk::WHOLE_SIZE, 0);
-            barrier();
-            // Timestamp 0 opens the frame; timestamp k + 1 closes stage k.
-            let stamp_at = |i: u32| {
-                rec.stamp(vk::PipelineStageFlags::BOTTOM_OF_PIPE, i);
-                // lavapipe takes a timestamp when its rasterizer threads reach the query, and
-                // only a flush (which every pipeline barrier is there) hands it to them: without
-                // this barrier, once a render pass has run on the device, each stamp would be
-                // taken after the next stage's dispatch.
-                barrier();
-            };
-            let stamp_start = || stamp_at(0);
-            let stamp = |done: Stage| stamp_at(done.index() as u32 + 1);
-            let push = |push: StagePush| {
-                device.cmd_push_constants(
-                    cmd,
-                    p.layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    0,
-                    bytemuck::bytes_of(&push),
-                );
-            };
-            // Fill reads the chunk's planes and shade the chunk's pixels: both from the chunk's
-            // first triangle id.
-            let chunk_push = |mode: u32| StagePush {
-                mode,
-                first: chunk.first_triangle,
-                count: chunk.span,
-                triangle_base: chunk.first_triangle,
-                ..Default::default()
-            };
-            let bind = |pipe: vk::Pipeline, mode: Option<u32>| {
-                device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipe);
-                device.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::COMPUTE,
-                    p.layout,
-                    0,
-                    &[p.set],
-                    &[],
-                );
-                if let Some(mode) = mode {
-                    push(chunk_push(mode));
-                }
-            };
-            let dispatch_groups = |groups: u32| {
-                let y = groups.div_ceil(MAX_GROUPS_X).max(1);
-                let x = if y > 1 { MAX_GROUPS_X } else { groups };
-                if x > 0 {
-                    device.cmd_dispatch(cmd, x, y, 1);
-                }
-            };
-            let dispatch_items = |items: u32| dispatch_groups(items.div_ceil(WG_SIZE));
-            let args =
-                |field: usize| (std::mem::offset_of!(Counters, args_raster) + field * 16) as u64;
-            let indirect = |mode: u32| {
-                bind(p.indirect, Some(mode));
-                device.cmd_dispatch(cmd, 1, 1, 1);
-                barrier();
-            };
-
-            // Vertex and setup run over the chunk's segments (see StagePush).
-            stamp_start();
-            bind(lit.vertex, None);
-            for seg in &chunk.segments {
-                let ranges = [
-                    (seg.vertex_slot, seg.vertex_source, seg.vertices),
-                    (seg.high_slot, seg.high_source, seg.high_vertices),
-                ];
-                for (first, source, count) in ranges.into_iter().filter(|r| r.2 > 0) {
-                    push(StagePush {
-                        first,
-                        count,
-                        source,
-                        object: seg.object,
-                        ..Default::default()
-                    });
-                    dispatch_items(count);
-                }
-            }
-            barrier();
-            stamp(Stage::Vertex);
-            bind(lit.setup, None);
-            for seg in &chunk.segments {
-                push(StagePush {
-                    first: seg.first_triangle,
-                    count: seg.triangles,
-                    source: seg.triangle_source,
-                    object: seg.object,
-                    vertex_delta: seg.vertex_delta(),
-                    vertex_split: seg.vertex_split(),
-                    vertex_delta_high: seg.high_delta(),
-                    triangle_base: chunk.first_triangle,
-                    ..Default::default()
-                });
-                dispatch_items(seg.triangles);
-            }
-            barrier();
-            stamp(Stage::Setup);
-
-            indirect(INDIRECT_RASTER);
-            bind(p.binning, Some(BINNING_COUNT));
-            device.cmd_dispatch_indirect(cmd, counters, args(0));
-            barrier();
-            indirect(INDIRECT_LARGE);
-            bind(p.binning_large, Some(BINNING_COUNT));
-            device.cmd_dispatch_indirect(cmd, counters, args(1));
-            barrier();
-            bind(p.binning_scan, None);
-            device.cmd_dispatch(cmd, 1, 1, 1);
-            barrier();
-            // The shading pass of a chunked frame needs the chunk's non-empty tiles only: its
-            // visibility is already in the depth buffer.
-            let visibility = pass != Pass::Shade;
-            if visibility {
-                indirect(INDIRECT_FILL);
-                bind(p.binning, Some(BINNING_SCATTER));
-                device.cmd_dispatch_indirect(cmd, counters, args(0));
-                barrier();
-                bind(p.binning_large, Some(BINNING_SCATTER));
-                device.cmd_dispatch_indirect(cmd, counters, args(1));
-                barrier();
-            }
-            stamp(Stage::Binning);
-
-            if visibility {
-                // The per-pixel clears are timed with the stage they serve, as the native
-                // pass's clears are with its frame.  All ones: the largest (depth, id) key, "no
-                // triangle".  Once per frame (band): chunks after the first add to it.
-                if clear {
-                    device.cmd_fill_buffer(cmd, raw(BIND_DEPTH), 0, vk::WHOLE_SIZE, u32::MAX);
-                    barrier();
-                }
-                let fill = if u.samples > 1 { p.fill_multi } else { p.fill };
-                bind(fill, Some(FILL_BINS));
-                device.cmd_dispatch_indirect(cmd, counters, args(2));
-                barrier();
-                if self.skips.small_triangles {
-                    indirect(INDIRECT_SMALL);
-                    bind(fill, Some(FILL_SMALL));
-                    device.cmd_dispatch_indirect(cmd, counters, args(4));
-                    barrier();
-                }
-            }
-            stamp(Stage::Fill);
-
-            if pass != Pass::Visibility {
-                // Shade only visits non-empty tiles: everything else is background.  Once per
-                // frame (band): later chunks shade their own pixels over it.
-                if clear {
-                    device.cmd_fill_buffer(
-                        cmd,
-                        raw(BIND_COLOR),
-                        0,
-                        vk::WHOLE_SIZE,
-                        d.background_rgba8,
-                    );
-                    barrier();
-                }
-                if self.skips.empty_tiles {
-                    indirect(INDIRECT_SHADE);
-                    bind(lit.shade, None);
-                    push(chunk_push(0));
-                    device.cmd_dispatch_indirect(cmd, counters, args(3));
-                } else {
-                    bind(lit.shade, None);
-                    push(chunk_push(0));
-                    dispatch_groups(u.tiles_x * u.tiles_y);
-                }
-            }
-            self.ctx.memory_barrier(
-                cmd,
-                (
-                    vk::PipelineStageFlags::COMPUTE_SHADER,
-                    vk::AccessFlags::SHADER_WRITE,
-                ),
-                (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
-            );
-            stamp(Stage::Shade);
-            rec.submit("the frame")?;
-        }
-        Ok(self.buf(BIND_COUNTERS).read::<Counters>(1)?[0])
-    }
-
-    fn stage_times(&self) -> Option<StageTimes> {
-        let ms = self.recorder.intervals_ms()?;
-        Some(StageTimes::from_fn(|s| ms[s.index()]))
-    }
-
     /// Appends the band just rendered (`pixels` pixels of `samples` samples) to `out` and
-    /// `rgba`, the depth and ids only where `outputs` asks for them.
+    /// `rgba`, the depth and ids only where `outputs` asks for them; counts the bytes read,
+    /// with the counters of its `passes` passes.
     fn read_band(
         &mut self,
         out: &mut Frame,
@@ -1051,125 +518,130 @@ impl GpuRenderer {
         pixels: usize,
         samples: usize,
         outputs: Outputs,
+        passes: usize,
     ) -> Result<()> {
-        // Decoded straight from the mapped buffer (8-byte aligned: mappings are), one output
+        let depth_len = pixels * samples * 8;
+        let with_depth = outputs.depth || outputs.triangle;
+        let color_len = pixels * 4;
+        out.stats.read_back_bytes += (passes * size_of::<Counters>()) as u64;
+        out.stats.read_back_bytes += (color_len + if with_depth { depth_len } else { 0 }) as u64;
+        // Decoded straight from the mapped memory (8-byte aligned: mappings are), one output
         // at a time so that each loop is a plain, vectorisable map.
-        if outputs.depth || outputs.triangle {
-            let bytes = self.buf(BIND_DEPTH).bytes(pixels * samples * 8)?;
+        let decode = |bytes: &[u8], out: &mut Frame| -> Result<()> {
             let keys: &[u64] = bytemuck::try_cast_slice(bytes)
                 .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
-            let depth = |k: u64| {
-                if k as u32 == NO_TRIANGLE {
-                    f32::INFINITY
-                } else {
-                    f32::from_bits((k >> 32) as u32)
-                }
-            };
             // A pixel's samples are together, as in the frame.
             if outputs.triangle {
                 out.triangle.extend(keys.iter().map(|&k| k as u32));
             }
             if outputs.depth {
-                out.depth.extend(keys.iter().map(|&k| depth(k)));
+                out.depth.extend(keys.iter().map(|&k| depth_of_key(k)));
             }
+            Ok(())
+        };
+        if self.res.read_in_place {
+            if with_depth {
+                decode(self.res.get_mut(BIND_DEPTH).bytes(depth_len)?, out)?;
+            }
+            rgba.extend_from_slice(self.res.get_mut(BIND_COLOR).bytes(color_len)?);
+        } else {
+            let depth_at = color_len.next_multiple_of(8);
+            let buffer = self.readback.outputs.as_mut().expect("ensured");
+            let bytes = buffer.bytes(if with_depth {
+                depth_at + depth_len
+            } else {
+                color_len
+            })?;
+            if with_depth {
+                decode(&bytes[depth_at..], out)?;
+            }
+            rgba.extend_from_slice(&bytes[..color_len]);
         }
-        rgba.extend_from_slice(self.buf(BIND_COLOR).bytes(pixels * 4)?);
         Ok(())
     }
 }
 
-/// What one submission over a chunk does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Pass {
-    /// Every stage: a frame in one chunk.
-    All,
-    /// Vertex, setup, binning and fill: the chunk's visibility.
-    Visibility,
-    /// Vertex, setup, binning's tile count and shade of the pixels the chunk won.
-    Shade,
-}
-
-/// Adds the counters of one pass over a chunk to `s`.  Counters of banded frames are sums
-/// over bands: a triangle that reaches two bands is set up, and counted, in both; a chunked
-/// frame counts its triangles in the visibility pass and its pixels in the shading pass.
-fn add_counters(s: &mut FrameStats, c: &Counters, pass: Pass) {
-    if pass != Pass::Shade {
-        s.triangles_drawn += c.raster_count as u64;
-        s.culled_backface += c.culled_backface as u64;
-        s.culled_frustum += c.culled_frustum as u64;
-        s.culled_degenerate += c.culled_degenerate as u64;
-        s.clipped += c.clipped as u64;
-        s.bin_entries += c.bin_total as u64;
-        s.tiles_nonempty += c.tiles_nonempty as u64;
+/// The depth of a (depth bits << 32 | triangle id) key: infinity where no triangle was drawn.
+/// The one decoder of the keys on the host (shadow_resolve.comp is the device's).
+pub(crate) fn depth_of_key(key: u64) -> f32 {
+    if key as u32 == NO_TRIANGLE {
+        f32::INFINITY
+    } else {
+        f32::from_bits((key >> 32) as u32)
     }
-    s.pixels_shaded += c.pixels_shaded as u64;
 }
 
-/// The per-frame buffers of a frame (band) with uniforms `f` and capacities `caps`: slot,
-/// name, bytes and memory location.  The one list both for allocating and for the memory
-/// estimate that refuses a scene before any allocation.
-fn frame_buffers(
-    f: &FrameUniforms,
-    caps: Capacities,
-) -> [(u32, &'static str, u64, MemoryLocation); 13] {
-    let pixels = f.width as u64 * f.band_rows as u64;
-    let samples = pixels.saturating_mul(f.samples.max(1) as u64);
-    let tiles = (f.tiles_x * f.tiles_y) as u64;
-    let v = f.vertex_count as u64;
-    let t = f.triangle_count as u64;
-    let gpu = MemoryLocation::GpuOnly;
-    let down = MemoryLocation::GpuToCpu;
-    let bytes = |n: u64, each: usize| n.saturating_mul(each as u64);
-    [
-        (
-            BIND_FRAME,
-            "frame",
-            size_of::<FrameUniforms>() as u64,
-            MemoryLocation::CpuToGpu,
-        ),
-        (BIND_CLIP, "clip positions", bytes(v, 16), gpu),
-        (
-            BIND_WORLD,
-            "world attributes",
-            bytes(v, size_of::<VertexOut>()),
-            gpu,
-        ),
-        (
-            BIND_RASTER,
-            "raster triangles",
-            bytes(caps.raster as u64, size_of::<RasterTri>()),
-            gpu,
-        ),
-        (
-            BIND_INTERP,
-            "interpolation planes",
-            bytes(t, size_of::<TriInterp>()),
-            gpu,
-        ),
-        (
-            BIND_COUNTERS,
-            "counters",
-            size_of::<Counters>() as u64,
-            down,
-        ),
-        (BIND_TILE_COUNT, "tile counts", bytes(tiles, 4), gpu),
-        (BIND_TILE_LIST, "non-empty tiles", bytes(tiles, 4), gpu),
-        (
-            BIND_LARGE,
-            "large triangles",
-            bytes(caps.large as u64, 4),
-            gpu,
-        ),
-        (
-            BIND_SMALL,
-            "small triangles",
-            bytes(caps.raster as u64, 4),
-            gpu,
-        ),
-        (BIND_BINS, "bins", bytes(caps.bins as u64, 8), gpu),
-        (BIND_DEPTH, "depth and id", bytes(samples, 8), down),
-        (BIND_COLOR, "colour", bytes(pixels, 4), down),
-    ]
+/// What the memory plan needs of `scene`.
+fn scene_size(scene: &Scene) -> SceneSize {
+    let (sv, st) = scene.distinct_meshes().fold((0u64, 0u64), |(v, t), m| {
+        (v + m.positions.len() as u64, t + m.triangles.len() as u64)
+    });
+    SceneSize {
+        vertices: scene.vertex_count() as u64,
+        triangles: scene.triangle_count() as u64,
+        stored_vertices: sv,
+        stored_triangles: st,
+        uv_bytes: textures::uv_bytes(scene),
+        texel_bytes: textures::texel_bytes(scene),
+    }
+}
+
+/// A view's data and the chunks it streams through: one unless `limits` is set.
+fn view_data(
+    mut data: SceneData,
+    geometry: &Geometry,
+    limits: Option<ChunkLimits>,
+) -> (SceneData, Vec<Chunk>) {
+    let limits = limits.map_or(ChunkLimits::NONE, |l| {
+        let floor = geometry.chunk_floor();
+        ChunkLimits {
+            triangles: l.triangles.max(floor.triangles),
+            vertices: l.vertices.max(floor.vertices),
+        }
+    });
+    let chunks = geometry.chunks(&data.visible, limits);
+    // The per-frame buffers hold the largest chunk.
+    data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
+    data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
+    let chunks = if chunks.is_empty() {
+        vec![Chunk::default()]
+    } else {
+        chunks
+    };
+    (data, chunks)
+}
+
+/// Adds the counters and stage times of one submission's passes to `s`.  Counters of banded
+/// frames are sums over bands: a triangle that reaches two bands is set up, and counted, in
+/// both; a chunked frame counts its triangles in the visibility pass and its pixels in the
+/// shading pass.  The shadow passes add only their time, to `shadow_ms`.
+fn add_results(s: &mut FrameStats, results: &[PassResult]) {
+    for r in results {
+        let c = &r.counters;
+        if !r.camera {
+            if let Some(t) = &r.stage_ms {
+                *s.shadow_ms.get_or_insert(0.0) += t.total();
+            }
+            continue;
+        }
+        if r.pass != Pass::Shade {
+            s.triangles_drawn += c.raster_count as u64;
+            s.culled_backface += c.culled_backface as u64;
+            s.culled_frustum += c.culled_frustum as u64;
+            s.culled_degenerate += c.culled_degenerate as u64;
+            s.clipped += c.clipped as u64;
+            s.bin_entries += c.bin_total as u64;
+            s.tiles_nonempty += c.tiles_nonempty as u64;
+        }
+        s.pixels_shaded += c.pixels_shaded as u64;
+        if let Some(t) = &r.stage_ms {
+            let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
+            for stage in Stage::ALL {
+                sum[stage] += t[stage];
+            }
+            s.gpu_ms = Some(sum.total());
+        }
+    }
 }
 
 impl Drop for GpuRenderer {

@@ -84,6 +84,8 @@ pub struct Pipelines {
     /// fill stage, several samples per pixel (SPEC_MULTISAMPLE).  Two pipelines rather than a
     /// branch on the sample count: lavapipe runs both sides of a branch.
     pub fill_multi: vk::Pipeline,
+    /// A shadow view's depth into its map (`shadow_resolve.comp`).
+    pub shadow_resolve: vk::Pipeline,
     /// Whether this is the variant that reaches the [`ADDRESSED`] buffers by device address.
     pub addressed: bool,
 }
@@ -118,6 +120,7 @@ impl Pipelines {
             indirect: vk::Pipeline::null(),
             fill: vk::Pipeline::null(),
             fill_multi: vk::Pipeline::null(),
+            shadow_resolve: vk::Pipeline::null(),
             addressed,
         };
         // SAFETY (this block): plain object creation on a valid device; on error the partially
@@ -140,6 +143,7 @@ impl Pipelines {
             p.indirect = p.create("indirect", None)?;
             p.fill = p.create_fill(false)?;
             p.fill_multi = p.create_fill(true)?;
+            p.shadow_resolve = p.create("shadow_resolve", None)?;
         }
         p.lit(GENERAL)?;
         Ok(p)
@@ -371,6 +375,7 @@ impl Drop for Pipelines {
                 self.indirect,
                 self.fill,
                 self.fill_multi,
+                self.shadow_resolve,
             ] {
                 device.destroy_pipeline(p, None);
             }

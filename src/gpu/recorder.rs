@@ -33,6 +33,8 @@ pub(crate) struct Recorder {
     queries: vk::QueryPool,
     stamps: u32,
     timeout: Duration,
+    /// Submissions so far.
+    submissions: std::cell::Cell<u64>,
 }
 
 impl Recorder {
@@ -46,6 +48,7 @@ impl Recorder {
             queries: vk::QueryPool::null(),
             stamps,
             timeout: timeout_from_env(),
+            submissions: Default::default(),
         };
         let device = &ctx.device;
         // SAFETY: plain object creation on a valid device; each handle is stored as soon as it
@@ -72,6 +75,38 @@ impl Recorder {
                 .map_err(vk_err("creating the timestamp query pool"))?;
         }
         Ok(r)
+    }
+
+    /// Makes room for at least `stamps` timestamps per submission (a frame of several passes
+    /// stamps each of them).
+    ///
+    /// # Safety
+    /// The query pool must not be in use: the previous submission was waited for.
+    pub(crate) unsafe fn ensure_stamps(&mut self, stamps: u32) -> Result<()> {
+        if stamps <= self.stamps {
+            return Ok(());
+        }
+        let device = &self.ctx.device;
+        // SAFETY: the pool is idle (forwarded to the caller); the new one replaces it at once.
+        unsafe {
+            let pool = device
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default()
+                        .query_type(vk::QueryType::TIMESTAMP)
+                        .query_count(stamps),
+                    None,
+                )
+                .map_err(vk_err("creating the timestamp query pool"))?;
+            device.destroy_query_pool(self.queries, None);
+            self.queries = pool;
+        }
+        self.stamps = stamps;
+        Ok(())
+    }
+
+    /// Submissions made so far.
+    pub(crate) fn submissions(&self) -> u64 {
+        self.submissions.get()
     }
 
     /// Begins recording for one submission; `what` names the work in errors.
@@ -123,6 +158,7 @@ impl Recorder {
                 .device
                 .end_command_buffer(self.cmd)
                 .map_err(vk_err(format!("ending {what}")))?;
+            self.submissions.set(self.submissions.get() + 1);
             self.ctx
                 .submit_and_wait(self.cmd, self.fence, self.timeout, what)?;
         }
@@ -132,10 +168,16 @@ impl Recorder {
     /// The time between consecutive timestamps of the last submission, in ms (`stamps - 1`
     /// values); `None` when the device has no timestamps or the results are unavailable.
     pub(crate) fn intervals_ms(&self) -> Option<Vec<f64>> {
-        if !self.ctx.info.timestamps {
+        self.stamps_ms(self.stamps)
+    }
+
+    /// The time between consecutive timestamps of the first `count` of the last submission,
+    /// in ms; `None` when the device has no timestamps or the results are unavailable.
+    pub(crate) fn stamps_ms(&self, count: u32) -> Option<Vec<f64>> {
+        if !self.ctx.info.timestamps || count > self.stamps {
             return None;
         }
-        let mut ts = vec![0u64; self.stamps as usize];
+        let mut ts = vec![0u64; count as usize];
         // SAFETY: the queries were written by the submission whose fence was waited on.
         unsafe {
             self.ctx

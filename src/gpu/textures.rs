@@ -1,13 +1,17 @@
 //! The scene's texture maps as the shade stage reads them (`shaders/texture.glsl`): texture
 //! coordinates per vertex, every texture's mip pyramid packed into one texel buffer with a
 //! [`TexLevelGpu`] per level, and a [`MapGpu`] per material and map slot.  The conversion is
-//! device-free; [`GpuRenderer::sync_textures`] uploads it when it changes.
+//! device-free; [`Textures::sync`] uploads it when it changes.
 
-use super::GpuRenderer;
+use super::buffer::Buffer;
+use super::recorder::Recorder;
+use super::resources::{grow, usage as resource_usage, Resources};
+use super::upload::upload_staged;
 use crate::abi::*;
 use crate::scene::texture::{MapKind, Texture};
 use crate::scene::{Material, Mesh, Object, Scene, Shading};
 use crate::Result;
+use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
@@ -136,15 +140,8 @@ impl TextureData {
             }
         }
         let meshes = if scene_textured(scene) {
-            // In the order of the stored vertices: each distinct mesh once, in order of first
-            // use (scene_data's Geometry::build).
-            let mut seen = std::collections::HashSet::new();
-            scene
-                .objects
-                .iter()
-                .filter(|o| seen.insert(Arc::as_ptr(&o.mesh)))
-                .map(|o| o.mesh.clone())
-                .collect()
+            // In the order of the stored vertices (scene_data's Geometry::build).
+            scene.distinct_meshes().cloned().collect()
         } else {
             Vec::new()
         };
@@ -190,63 +187,153 @@ fn at_least_16(bytes: usize) -> u64 {
     (bytes as u64).max(16)
 }
 
-impl GpuRenderer {
-    /// Uploads the texture coordinates and texels of `scene` unless the buffers hold them
-    /// already, and writes the maps and levels (small) every frame.
-    pub(super) fn sync_textures(&mut self, scene: &Scene) -> Result<()> {
+/// The texture buffers, a component that owns them: texture coordinates and texels (uploaded
+/// through staging when the scene's textures or meshes change), levels and maps (small, staged
+/// with the frame's uploads every frame).
+#[derive(Default)]
+pub(super) struct Textures {
+    /// What the texture-coordinate and texel buffers hold (the upload's key only).
+    key: Option<TextureData>,
+    uvs: Option<Buffer>,
+    texels: Option<Buffer>,
+    levels: Option<Buffer>,
+    maps: Option<Buffer>,
+}
+
+/// The small per-frame parts of the textures, for the frame's uploads.
+pub(super) struct TextureFrame {
+    pub(super) maps: Vec<MapGpu>,
+    pub(super) levels: Vec<TexLevelGpu>,
+}
+
+impl Textures {
+    /// Uploads the texture coordinates and texels of `scene` through staging unless the
+    /// buffers hold them already; returns the maps and levels for the frame's uploads.
+    pub(super) fn sync(
+        &mut self,
+        res: &mut Resources,
+        recorder: &Recorder,
+        scene: &Scene,
+    ) -> Result<TextureFrame> {
         use std::mem::size_of_val;
         let data = TextureData::new(scene);
-        let up = MemoryLocation::CpuToGpu;
-        let maps = if data.maps.is_empty() {
-            vec![MapGpu::default()]
-        } else {
-            data.maps.clone()
+        fn one<T: Clone + Default>(v: &[T]) -> Vec<T> {
+            if v.is_empty() {
+                vec![T::default()]
+            } else {
+                v.to_vec()
+            }
+        }
+        let frame = TextureFrame {
+            maps: one(&data.maps),
+            levels: one(&data.levels),
         };
-        let levels = if data.levels.is_empty() {
-            vec![TexLevelGpu::default()]
-        } else {
-            data.levels.clone()
-        };
-        self.ensure(
-            BIND_MAPS,
+        let ctx = res.ctx().clone();
+        let gpu = MemoryLocation::GpuOnly;
+        let never = |_: &Buffer| false;
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let maps = at_least_16(size_of_val(&frame.maps[..]));
+        let levels = at_least_16(size_of_val(&frame.levels[..]));
+        let n = &mut res.allocations;
+        grow(
+            &ctx,
+            &mut self.maps,
             "texture maps",
-            at_least_16(size_of_val(&maps[..])),
-            up,
+            maps,
+            storage,
+            gpu,
+            never,
+            n,
         )?;
-        self.ensure(
-            BIND_TEX_LEVELS,
+        grow(
+            &ctx,
+            &mut self.levels,
             "texture levels",
-            at_least_16(size_of_val(&levels[..])),
-            up,
+            levels,
+            storage,
+            gpu,
+            never,
+            n,
         )?;
-        self.buf(BIND_MAPS).write(&maps)?;
-        self.buf(BIND_TEX_LEVELS).write(&levels)?;
-        let fresh = self.buffers[BIND_UVS as usize].is_none()
-            || self.buffers[BIND_TEXELS as usize].is_none();
-        if !fresh && self.textures.as_ref().is_some_and(|t| t.same_upload(&data)) {
-            return Ok(());
+        let fresh = self.uvs.is_none() || self.texels.is_none();
+        if !fresh && self.key.as_ref().is_some_and(|t| t.same_upload(&data)) {
+            return Ok(frame);
         }
-        self.textures = None;
+        self.key = None;
         let (uvs, texels) = (data.uvs(), data.texels());
-        self.ensure(
-            BIND_UVS,
+        // Both are reached by address in the addressed variant.
+        let usage = resource_usage(BIND_UVS);
+        let uv_bytes = at_least_16(uvs.len() * 8);
+        let texel_bytes = at_least_16(texels.len() * 4);
+        for (name, bytes) in [("texture coordinates", uv_bytes), ("texels", texel_bytes)] {
+            let (limit, what) = res.limit(BIND_UVS);
+            if bytes > limit {
+                return Err(crate::Error::InvalidScene(format!(
+                    "buffer {name} needs {bytes} bytes, more than the device's {what} of \
+                     {limit} bytes"
+                )));
+            }
+        }
+        let n = &mut res.allocations;
+        grow(
+            &ctx,
+            &mut self.uvs,
             "texture coordinates",
-            at_least_16(uvs.len() * 8),
-            up,
+            uv_bytes,
+            usage,
+            gpu,
+            never,
+            n,
         )?;
-        self.ensure(BIND_TEXELS, "texels", at_least_16(texels.len() * 4), up)?;
-        if !uvs.is_empty() {
-            self.buf(BIND_UVS).write(&uvs)?;
-        }
-        if !texels.is_empty() {
-            self.buf(BIND_TEXELS).write(&texels)?;
-        }
+        grow(
+            &ctx,
+            &mut self.texels,
+            "texels",
+            texel_bytes,
+            usage,
+            gpu,
+            never,
+            n,
+        )?;
+        let raw = |b: &Option<Buffer>| b.as_ref().expect("grown").raw;
+        upload_staged(
+            &ctx,
+            recorder,
+            &[
+                (bytemuck::cast_slice(&uvs), raw(&self.uvs)),
+                (bytemuck::cast_slice(&texels), raw(&self.texels)),
+            ],
+            &mut res.allocations,
+            "the texture upload",
+        )?;
         // The key only: the texels are on the device now.
-        self.textures = Some(TextureData {
+        self.key = Some(TextureData {
             levels: Vec::new(),
             maps: Vec::new(),
             ..data
         });
-        Ok(())
+        Ok(frame)
+    }
+
+    /// The buffers this component lends to the descriptor sets.
+    pub(super) fn bindings(&self) -> impl Iterator<Item = (u32, &Buffer)> {
+        [
+            (BIND_UVS, &self.uvs),
+            (BIND_TEXELS, &self.texels),
+            (BIND_TEX_LEVELS, &self.levels),
+            (BIND_MAPS, &self.maps),
+        ]
+        .into_iter()
+        .filter_map(|(b, x)| x.as_ref().map(|x| (b, x)))
+    }
+
+    /// The levels' and maps' buffers, for the frame's uploads.
+    pub(super) fn raw(&self) -> (vk::Buffer, vk::Buffer) {
+        let raw = |b: &Option<Buffer>| b.as_ref().expect("synced").raw;
+        (raw(&self.levels), raw(&self.maps))
+    }
+
+    pub(super) fn bytes(&self) -> u64 {
+        self.bindings().map(|(_, b)| b.size).sum()
     }
 }

@@ -499,6 +499,16 @@ impl Scene {
         self.objects.iter().map(|o| o.mesh.positions.len()).sum()
     }
 
+    /// Each distinct mesh of the scene once (instances share theirs), in order of first use:
+    /// the order in which renderers store them.
+    pub fn distinct_meshes(&self) -> impl Iterator<Item = &Arc<Mesh>> {
+        let mut seen = std::collections::HashSet::new();
+        self.objects
+            .iter()
+            .map(|o| &o.mesh)
+            .filter(move |m| seen.insert(Arc::as_ptr(m)))
+    }
+
     /// World-space bounding sphere (centre, radius) of all objects, from their bounding boxes.
     pub fn bounding_sphere(&self) -> Option<(Vec3, f32)> {
         let mut lo = Vec3::splat(f32::INFINITY);
