@@ -46,20 +46,19 @@ pub use context::{Context, DeviceInfo, DEVICE_ENV, VALIDATE_ENV};
 pub use recorder::TIMEOUT_ENV;
 pub use skips::Skips;
 
-use crate::abi::*;
-use crate::frame::{Frame, FrameStats, Outputs, Stage, StageTimes};
+use crate::frame::{Frame, FrameStats, Outputs};
 use crate::scene::Scene;
 use crate::{raster, Error, Result};
 use pipeline::Pipelines;
-use plan::{MemoryLimits, Placement, SceneSize, ViewSize};
-use record::{Pass, STAMPS_PER_PASS};
+use plan::{MemoryLimits, SceneSize, ViewSize};
+use record::STAMPS_PER_PASS;
 use recorder::Recorder;
 use resources::{Descriptors, ReadBack, Resources, Uploads};
-use scene_data::{Chunk, ChunkLimits, Geometry, SceneData};
+use scene_data::{Geometry, SceneData};
 use shadows::ShadowMaps;
 use std::sync::Arc;
 use std::time::Instant;
-use submission::{Band, PassResult, Shared, Submission, Target, Variants, View};
+use submission::{Band, Shared, Submission, Target, Variants, View};
 use textures::Textures;
 
 /// Renders scenes with the compute pipeline.  Create it once and render many frames: the
@@ -341,7 +340,7 @@ impl GpuRenderer {
             });
         }
         let limits = plan::plan_memory(
-            scene_size(scene),
+            SceneSize::of(scene),
             &views,
             MemoryLimits {
                 max_allocation: self.ctx.info.max_allocation,
@@ -349,14 +348,17 @@ impl GpuRenderer {
             },
             self.max_chunk_triangles,
         )?;
-        self.sync_geometry(scene)?;
+        upload::sync_geometry(
+            &mut self.res,
+            &self.recorder,
+            &mut self.geometry,
+            scene,
+            self.skips.geometry_cache,
+        )?;
         let geometry = self.geometry.as_ref().expect("synced");
         let skips = self.skips;
-        let (data, chunks) = view_data(
-            SceneData::new(scene, geometry, skips, width, height),
-            geometry,
-            limits,
-        );
+        let (data, chunks) =
+            SceneData::new(scene, geometry, skips, width, height).chunked(geometry, limits);
         if samples > 1 && chunks.len() > 1 {
             // A pixel's samples can show triangles of different chunks, and the resolve needs
             // all of their planes at once.
@@ -374,7 +376,7 @@ impl GpuRenderer {
             .iter()
             .map(|job| {
                 let data = SceneData::shadow_map(scene, geometry, skips, &job.view, job.size);
-                let (data, chunks) = view_data(data, geometry, limits);
+                let (data, chunks) = data.chunked(geometry, limits);
                 View {
                     data,
                     chunks,
@@ -453,16 +455,17 @@ impl GpuRenderer {
             };
             let (results, addressed) = submission.run(&bands, &shared, outputs)?;
             self.last.addressed = addressed;
-            add_results(&mut out.stats, &results);
+            submission::add_results(&mut out.stats, &results);
             let pixels = width as usize * rows as usize;
-            self.read_band(
+            resources::read_band(
+                &mut self.res,
+                &mut self.readback,
                 out,
                 &mut rgba,
-                pixels,
-                samples as usize,
+                (pixels, samples as usize),
                 outputs,
-                results.len(),
             )?;
+            out.stats.read_back_bytes += (results.len() * size_of::<crate::abi::Counters>()) as u64;
             // Objects culled whole count as frustum-culled, band by band like the others.
             out.stats.culled_frustum += camera.data.culled_triangles;
         }
@@ -473,174 +476,6 @@ impl GpuRenderer {
             Error::Internal("the colour buffer read back has the wrong size".into())
         })?;
         Ok(())
-    }
-
-    /// Uploads the scene's geometry through staging unless the buffers already hold it.
-    fn sync_geometry(&mut self, scene: &Scene) -> Result<()> {
-        let cache = self.skips.geometry_cache;
-        if cache && self.geometry.as_ref().is_some_and(|g| g.matches(scene)) {
-            return Ok(());
-        }
-        self.geometry = None;
-        let (geometry, vertices, indices, edges) = Geometry::build(scene);
-        let parts: [(u32, &'static str, &[u8]); 3] = [
-            (BIND_VERTICES, "vertices", bytemuck::cast_slice(&vertices)),
-            (BIND_INDICES, "indices", bytemuck::cast_slice(&indices)),
-            (BIND_EDGES, "polygon edges", bytemuck::cast_slice(&edges)),
-        ];
-        for (b, name, bytes) in &parts {
-            self.res
-                .ensure(*b, name, bytes.len() as u64, Placement::Device)?;
-        }
-        let copies: Vec<(&[u8], ash::vk::Buffer)> = parts
-            .iter()
-            .map(|(b, _, bytes)| (*bytes, self.res.get(*b).raw))
-            .collect();
-        let ctx = self.ctx.clone();
-        upload::upload_staged(
-            &ctx,
-            &self.recorder,
-            &copies,
-            &mut self.res.allocations,
-            "the geometry upload",
-        )?;
-        self.geometry = Some(geometry);
-        Ok(())
-    }
-
-    /// Appends the band just rendered (`pixels` pixels of `samples` samples) to `out` and
-    /// `rgba`, the depth and ids only where `outputs` asks for them; counts the bytes read,
-    /// with the counters of its `passes` passes.
-    fn read_band(
-        &mut self,
-        out: &mut Frame,
-        rgba: &mut Vec<u8>,
-        pixels: usize,
-        samples: usize,
-        outputs: Outputs,
-        passes: usize,
-    ) -> Result<()> {
-        let depth_len = pixels * samples * 8;
-        let with_depth = outputs.depth || outputs.triangle;
-        let color_len = pixels * 4;
-        out.stats.read_back_bytes += (passes * size_of::<Counters>()) as u64;
-        out.stats.read_back_bytes += (color_len + if with_depth { depth_len } else { 0 }) as u64;
-        // Decoded straight from the mapped memory (8-byte aligned: mappings are), one output
-        // at a time so that each loop is a plain, vectorisable map.
-        let decode = |bytes: &[u8], out: &mut Frame| -> Result<()> {
-            let keys: &[u64] = bytemuck::try_cast_slice(bytes)
-                .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
-            // A pixel's samples are together, as in the frame.
-            if outputs.triangle {
-                out.triangle.extend(keys.iter().map(|&k| k as u32));
-            }
-            if outputs.depth {
-                out.depth.extend(keys.iter().map(|&k| depth_of_key(k)));
-            }
-            Ok(())
-        };
-        if self.res.read_in_place {
-            if with_depth {
-                decode(self.res.get_mut(BIND_DEPTH).bytes(depth_len)?, out)?;
-            }
-            rgba.extend_from_slice(self.res.get_mut(BIND_COLOR).bytes(color_len)?);
-        } else {
-            let depth_at = color_len.next_multiple_of(8);
-            let buffer = self.readback.outputs.as_mut().expect("ensured");
-            let bytes = buffer.bytes(if with_depth {
-                depth_at + depth_len
-            } else {
-                color_len
-            })?;
-            if with_depth {
-                decode(&bytes[depth_at..], out)?;
-            }
-            rgba.extend_from_slice(&bytes[..color_len]);
-        }
-        Ok(())
-    }
-}
-
-/// The depth of a (depth bits << 32 | triangle id) key: infinity where no triangle was drawn.
-/// The one decoder of the keys on the host (shadow_resolve.comp is the device's).
-pub(crate) fn depth_of_key(key: u64) -> f32 {
-    if key as u32 == NO_TRIANGLE {
-        f32::INFINITY
-    } else {
-        f32::from_bits((key >> 32) as u32)
-    }
-}
-
-/// What the memory plan needs of `scene`.
-fn scene_size(scene: &Scene) -> SceneSize {
-    let (sv, st) = scene.distinct_meshes().fold((0u64, 0u64), |(v, t), m| {
-        (v + m.positions.len() as u64, t + m.triangles.len() as u64)
-    });
-    SceneSize {
-        vertices: scene.vertex_count() as u64,
-        triangles: scene.triangle_count() as u64,
-        stored_vertices: sv,
-        stored_triangles: st,
-        uv_bytes: textures::uv_bytes(scene),
-        texel_bytes: textures::texel_bytes(scene),
-    }
-}
-
-/// A view's data and the chunks it streams through: one unless `limits` is set.
-fn view_data(
-    mut data: SceneData,
-    geometry: &Geometry,
-    limits: Option<ChunkLimits>,
-) -> (SceneData, Vec<Chunk>) {
-    let limits = limits.map_or(ChunkLimits::NONE, |l| {
-        let floor = geometry.chunk_floor();
-        ChunkLimits {
-            triangles: l.triangles.max(floor.triangles),
-            vertices: l.vertices.max(floor.vertices),
-        }
-    });
-    let chunks = geometry.chunks(&data.visible, limits);
-    // The per-frame buffers hold the largest chunk.
-    data.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
-    data.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
-    let chunks = if chunks.is_empty() {
-        vec![Chunk::default()]
-    } else {
-        chunks
-    };
-    (data, chunks)
-}
-
-/// Adds the counters and stage times of one submission's passes to `s`.  Counters of banded
-/// frames are sums over bands: a triangle that reaches two bands is set up, and counted, in
-/// both; a chunked frame counts its triangles in the visibility pass and its pixels in the
-/// shading pass.  The shadow passes add only their time, to `shadow_ms`.
-fn add_results(s: &mut FrameStats, results: &[PassResult]) {
-    for r in results {
-        let c = &r.counters;
-        if !r.camera {
-            if let Some(t) = &r.stage_ms {
-                *s.shadow_ms.get_or_insert(0.0) += t.total();
-            }
-            continue;
-        }
-        if r.pass != Pass::Shade {
-            s.triangles_drawn += c.raster_count as u64;
-            s.culled_backface += c.culled_backface as u64;
-            s.culled_frustum += c.culled_frustum as u64;
-            s.culled_degenerate += c.culled_degenerate as u64;
-            s.clipped += c.clipped as u64;
-            s.bin_entries += c.bin_total as u64;
-            s.tiles_nonempty += c.tiles_nonempty as u64;
-        }
-        s.pixels_shaded += c.pixels_shaded as u64;
-        if let Some(t) = &r.stage_ms {
-            let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
-            for stage in Stage::ALL {
-                sum[stage] += t[stage];
-            }
-            s.gpu_ms = Some(sum.total());
-        }
     }
 }
 

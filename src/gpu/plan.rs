@@ -202,6 +202,23 @@ pub(super) struct SceneSize {
     pub(super) texel_bytes: u64,
 }
 
+impl SceneSize {
+    /// The counts and bytes of `scene`.
+    pub(super) fn of(scene: &crate::scene::Scene) -> SceneSize {
+        let (sv, st) = scene.distinct_meshes().fold((0u64, 0u64), |(v, t), m| {
+            (v + m.positions.len() as u64, t + m.triangles.len() as u64)
+        });
+        SceneSize {
+            vertices: scene.vertex_count() as u64,
+            triangles: scene.triangle_count() as u64,
+            stored_vertices: sv,
+            stored_triangles: st,
+            uv_bytes: super::textures::uv_bytes(scene),
+            texel_bytes: super::textures::texel_bytes(scene),
+        }
+    }
+}
+
 /// What the memory plan needs to know of the device.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct MemoryLimits {
@@ -380,7 +397,7 @@ mod tests {
         assert_eq!(band_height(1920, 1080, 1, 128 << 20, None), 1080);
         // 16 samples: 265 MB, bands of whole tile rows under 128 MiB.
         let rows = band_height(1920, 1080, 16, 128 << 20, None);
-        assert!(rows < 1080 && rows % TILE_SIZE == 0);
+        assert!(rows < 1080 && rows.is_multiple_of(TILE_SIZE));
         assert!(1920 * rows as u64 * 16 * 8 <= 128 << 20);
         // A test limit, rounded down to whole tile rows, never below one tile row.
         assert_eq!(band_height(64, 48, 1, 128 << 20, Some(20)), TILE_SIZE);

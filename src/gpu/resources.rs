@@ -17,6 +17,7 @@ use super::context::Context;
 use super::pipeline;
 use super::plan::Placement;
 use crate::abi::*;
+use crate::frame::Frame;
 use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -364,4 +365,55 @@ impl ReadBack {
             .map(|b| b.size)
             .sum()
     }
+}
+
+/// Appends the band just rendered (`pixels` pixels of `samples` samples) to `out` and
+/// `rgba`, the depth and ids only where `outputs` asks for them, from `readback` or in place
+/// from `res`; counts the bytes read.
+pub(super) fn read_band(
+    res: &mut Resources,
+    readback: &mut ReadBack,
+    out: &mut Frame,
+    rgba: &mut Vec<u8>,
+    (pixels, samples): (usize, usize),
+    outputs: crate::frame::Outputs,
+) -> Result<()> {
+    let depth_len = pixels * samples * 8;
+    let with_depth = outputs.depth || outputs.triangle;
+    let color_len = pixels * 4;
+    out.stats.read_back_bytes += (color_len + if with_depth { depth_len } else { 0 }) as u64;
+    // Decoded straight from the mapped memory (8-byte aligned: mappings are), one output
+    // at a time so that each loop is a plain, vectorisable map.
+    let decode = |bytes: &[u8], out: &mut Frame| -> Result<()> {
+        let keys: &[u64] = bytemuck::try_cast_slice(bytes)
+            .map_err(|e| Error::Internal(format!("the depth buffer's mapping: {e}")))?;
+        // A pixel's samples are together, as in the frame.
+        if outputs.triangle {
+            out.triangle.extend(keys.iter().map(|&k| k as u32));
+        }
+        if outputs.depth {
+            out.depth
+                .extend(keys.iter().map(|&k| crate::raster::depth_of_key(k)));
+        }
+        Ok(())
+    };
+    if res.read_in_place {
+        if with_depth {
+            decode(res.get_mut(BIND_DEPTH).bytes(depth_len)?, out)?;
+        }
+        rgba.extend_from_slice(res.get_mut(BIND_COLOR).bytes(color_len)?);
+    } else {
+        let depth_at = color_len.next_multiple_of(8);
+        let buffer = readback.outputs.as_mut().expect("ensured");
+        let bytes = buffer.bytes(if with_depth {
+            depth_at + depth_len
+        } else {
+            color_len
+        })?;
+        if with_depth {
+            decode(&bytes[depth_at..], out)?;
+        }
+        rgba.extend_from_slice(&bytes[..color_len]);
+    }
+    Ok(())
 }

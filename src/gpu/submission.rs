@@ -19,7 +19,7 @@ use super::shadows::ShadowMaps;
 use super::skips::Skips;
 use super::textures::{TextureFrame, Textures};
 use crate::abi::*;
-use crate::frame::{Outputs, StageTimes};
+use crate::frame::{FrameStats, Outputs, Stage, StageTimes};
 use crate::{raster, Error, Result};
 use std::sync::Arc;
 
@@ -414,5 +414,38 @@ impl Submission<'_> {
             })
             .collect();
         Ok((results, addressed))
+    }
+}
+
+/// Adds the counters and stage times of one submission's passes to `s`.  Counters of banded
+/// frames are sums over bands: a triangle that reaches two bands is set up, and counted, in
+/// both; a chunked frame counts its triangles in the visibility pass and its pixels in the
+/// shading pass.  The shadow passes add only their time, to `shadow_ms`.
+pub(super) fn add_results(s: &mut FrameStats, results: &[PassResult]) {
+    for r in results {
+        let c = &r.counters;
+        if !r.camera {
+            if let Some(t) = &r.stage_ms {
+                *s.shadow_ms.get_or_insert(0.0) += t.total();
+            }
+            continue;
+        }
+        if r.pass != Pass::Shade {
+            s.triangles_drawn += c.raster_count as u64;
+            s.culled_backface += c.culled_backface as u64;
+            s.culled_frustum += c.culled_frustum as u64;
+            s.culled_degenerate += c.culled_degenerate as u64;
+            s.clipped += c.clipped as u64;
+            s.bin_entries += c.bin_total as u64;
+            s.tiles_nonempty += c.tiles_nonempty as u64;
+        }
+        s.pixels_shaded += c.pixels_shaded as u64;
+        if let Some(t) = &r.stage_ms {
+            let sum = s.stage_ms.get_or_insert_with(StageTimes::default);
+            for stage in Stage::ALL {
+                sum[stage] += t[stage];
+            }
+            s.gpu_ms = Some(sum.total());
+        }
     }
 }

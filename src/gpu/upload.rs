@@ -1,11 +1,16 @@
-//! Large uploads through staging: the stored geometry and the texels reach their device-local
+//! Large uploads through staging ([`sync_geometry`], [`upload_staged`]): the stored geometry and the texels reach their device-local
 //! buffers by one copy from a host-visible staging buffer, in a submission of their own, and the
 //! staging memory is freed at once.  (The small per-frame data goes with the frame's own
 //! submission instead, see [`super::resources::Uploads`].)
 
 use super::buffer::Buffer;
 use super::context::Context;
+use super::plan::Placement;
 use super::recorder::Recorder;
+use super::resources::Resources;
+use super::scene_data::Geometry;
+use crate::abi::*;
+use crate::scene::Scene;
 use crate::Result;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -70,5 +75,42 @@ pub(super) fn upload_staged(
         );
         recorder.submit(what)?;
     }
+    Ok(())
+}
+
+/// Uploads the scene's geometry through staging unless the buffers already hold it.
+pub(super) fn sync_geometry(
+    res: &mut Resources,
+    recorder: &Recorder,
+    stored: &mut Option<Geometry>,
+    scene: &Scene,
+    cache: bool,
+) -> Result<()> {
+    if cache && stored.as_ref().is_some_and(|g| g.matches(scene)) {
+        return Ok(());
+    }
+    *stored = None;
+    let (geometry, vertices, indices, edges) = Geometry::build(scene);
+    let parts: [(u32, &'static str, &[u8]); 3] = [
+        (BIND_VERTICES, "vertices", bytemuck::cast_slice(&vertices)),
+        (BIND_INDICES, "indices", bytemuck::cast_slice(&indices)),
+        (BIND_EDGES, "polygon edges", bytemuck::cast_slice(&edges)),
+    ];
+    for (b, name, bytes) in &parts {
+        res.ensure(*b, name, bytes.len() as u64, Placement::Device)?;
+    }
+    let copies: Vec<(&[u8], ash::vk::Buffer)> = parts
+        .iter()
+        .map(|(b, _, bytes)| (*bytes, res.get(*b).raw))
+        .collect();
+    let ctx = res.ctx().clone();
+    upload_staged(
+        &ctx,
+        recorder,
+        &copies,
+        &mut res.allocations,
+        "the geometry upload",
+    )?;
+    *stored = Some(geometry);
     Ok(())
 }

@@ -267,6 +267,34 @@ impl SceneData {
     }
 }
 
+impl SceneData {
+    /// This view's data with the chunks it streams through: one unless `limits` is set (then
+    /// at least one block and the widest block window each, see [`Geometry::chunk_floor`]).
+    /// The per-frame buffers hold the largest chunk.
+    pub(super) fn chunked(
+        mut self,
+        geometry: &Geometry,
+        limits: Option<ChunkLimits>,
+    ) -> (SceneData, Vec<Chunk>) {
+        let limits = limits.map_or(ChunkLimits::NONE, |l| {
+            let floor = geometry.chunk_floor();
+            ChunkLimits {
+                triangles: l.triangles.max(floor.triangles),
+                vertices: l.vertices.max(floor.vertices),
+            }
+        });
+        let chunks = geometry.chunks(&self.visible, limits);
+        self.frame.vertex_count = chunks.iter().map(|c| c.vertex_slots).max().unwrap_or(0);
+        self.frame.triangle_count = chunks.iter().map(|c| c.span).max().unwrap_or(0);
+        let chunks = if chunks.is_empty() {
+            vec![Chunk::default()]
+        } else {
+            chunks
+        };
+        (self, chunks)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
