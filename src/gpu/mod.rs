@@ -22,6 +22,7 @@ mod buffer;
 mod context;
 mod images;
 mod memory;
+mod memory_types;
 pub mod native;
 mod pipeline;
 mod recorder;
