@@ -158,13 +158,9 @@ impl MemoryTable {
     pub(crate) fn unified(&self) -> bool {
         let mut device_local = self
             .usable()
-            .filter(|(_, t)| t.flags.contains(DEVICE_LOCAL));
-        let first = device_local.next();
-        first.is_some()
-            && first
-                .into_iter()
-                .chain(device_local)
-                .all(|(_, t)| t.flags.contains(HOST_ACCESS))
+            .filter(|(_, t)| t.flags.contains(DEVICE_LOCAL))
+            .peekable();
+        device_local.peek().is_some() && device_local.all(|(_, t)| t.flags.contains(HOST_ACCESS))
     }
 
     /// The memory type for a buffer of `requirements` (its size and `memory_type_bits`) used
