@@ -14,8 +14,10 @@
 //!   `src/abi_defs.rs`) no longer hashes to what `shaders/spirv/inputs.hash` records, the build
 //!   warns that the shipped SPIR-V is stale.
 //! - With the feature `compile-shaders` (the repository's own scripts turn it on), from the
-//!   GLSL, compiled here with shaderc for Vulkan 1.2 / SPIR-V 1.5 together with the generated
-//!   header `abi.glsl`; a shader error fails the build with file:line.  The test
+//!   GLSL, compiled here with shaderc for Vulkan 1.2 / SPIR-V 1.5 together with the headers
+//!   generated from `src/abi_defs.rs`: `abi.glsl` (every constant and struct) and
+//!   `wide_structs.glsl` (the 64-bit word views of shaders/wide.glsl, see [`WIDE_VIEWS`]); a
+//!   shader error fails the build with file:line.  The test
 //!   `gpu::shaders::tests::shipped_spirv_is_up_to_date` then fails when `shaders/spirv/` differs
 //!   from what was just compiled, and rewrites it with `FIATLUX_UPDATE_SPIRV=1`.
 
@@ -59,6 +61,168 @@ macro_rules! emit_glsl {
 
 #[cfg(feature = "compile-shaders")]
 include!("src/abi_defs.rs");
+
+#[cfg(feature = "compile-shaders")]
+macro_rules! abi_structs {
+    (
+        consts { $($consts:tt)* }
+        structs { $(
+            $(#[doc = $sdoc:literal])*
+            struct $sname:ident { $( $(#[doc = $fdoc:literal])* $fname:ident : $fty:ident ),* $(,)? }
+        )* }
+    ) => {
+        vec![$( (stringify!($sname), vec![$( (stringify!($fname), stringify!($fty)) ),*]) ),*]
+    };
+}
+
+/// The wide views of shaders/wide.glsl, generated into `wide_structs.glsl`: (view, struct of
+/// src/abi_defs.rs, the view's member names, one per 32-byte word of the struct; a struct whose
+/// size is not a multiple of 32 bytes ends in a 16-byte word).  The words and what each holds
+/// follow from the struct; only the names are given here, since the shaders use them.
+#[cfg(feature = "compile-shaders")]
+const WIDE_VIEWS: &[(&str, &str, &[&str])] = &[
+    (
+        "InterpWide",
+        "TriInterp",
+        &["origin_depth", "l0_l1", "l2_flat", "tail"],
+    ),
+    ("RasterWide", "RasterTri", &["coords_tri_flags", "bbox"]),
+    (
+        "ObjectWide",
+        "ObjectGpu",
+        &[
+            "mvp01",
+            "mvp23",
+            "model01",
+            "model23",
+            "normal01",
+            "normal2_material",
+        ],
+    ),
+    ("MaterialWide", "MaterialGpu", &["ka_kd", "ks_mode"]),
+];
+
+/// Arrays the shaders read or write as 32-byte words, several per element: (struct, the GLSL
+/// constant generated with its number of words, the array).
+#[cfg(feature = "compile-shaders")]
+const WORD_ARRAYS: &[(&str, Option<&str>, &str)] = &[
+    // vertex.comp reads one word per vertex and needs no constant.
+    ("VertexIn", None, "vertices_wide"),
+    ("VertexOut", Some("WORLD_WORDS"), "world_wide"),
+];
+
+/// Size and std430 alignment in bytes of a field type of src/abi_defs.rs.
+#[cfg(feature = "compile-shaders")]
+fn glsl_layout(ty: &str) -> (usize, usize) {
+    match ty {
+        "uint" | "int" | "float" => (4, 4),
+        "uint64_t" => (8, 8),
+        "vec4" | "uvec4" | "ivec4" => (16, 16),
+        "mat4" => (64, 16),
+        other => panic!("abi field of unsupported type {other}"),
+    }
+}
+
+/// Each field's name, byte offset and size in the std430 layout, and the struct's size.
+#[cfg(feature = "compile-shaders")]
+fn std430_fields(
+    fields: &[(&'static str, &'static str)],
+) -> (Vec<(&'static str, usize, usize)>, usize) {
+    let mut offset = 0usize;
+    let mut align = 16usize;
+    let mut out = Vec::new();
+    for &(name, ty) in fields {
+        let (size, a) = glsl_layout(ty);
+        offset = offset.next_multiple_of(a);
+        align = align.max(a);
+        out.push((name, offset, size));
+        offset += size;
+    }
+    (out, offset.next_multiple_of(align))
+}
+
+/// What bytes `range` of a struct hold: its fields there, a mat4 by the columns it has there.
+#[cfg(feature = "compile-shaders")]
+fn word_contents(fields: &[(&str, usize, usize)], range: std::ops::Range<usize>) -> String {
+    let parts: Vec<String> = fields
+        .iter()
+        .filter(|&&(_, offset, size)| offset < range.end && offset + size > range.start)
+        .map(|&(name, offset, size)| {
+            if offset >= range.start && offset + size <= range.end {
+                return name.to_string();
+            }
+            // Only a mat4 (16-byte columns) is larger than the 16-byte alignment of words.
+            let columns: Vec<String> = (0..size / 16)
+                .filter(|c| range.contains(&(offset + 16 * c)))
+                .map(|c| c.to_string())
+                .collect();
+            format!("{name} columns {}", columns.join(", "))
+        })
+        .collect();
+    parts.join(", ")
+}
+
+/// `wide_structs.glsl`: the wide views of shaders/wide.glsl and the words per element of the
+/// arrays read as words, from the structs of src/abi_defs.rs.
+#[cfg(feature = "compile-shaders")]
+fn wide_structs(structs: &[(&'static str, Vec<(&'static str, &'static str)>)]) -> String {
+    let layout = |name: &str| {
+        let (_, fields) = structs
+            .iter()
+            .find(|(s, _)| *s == name)
+            .unwrap_or_else(|| panic!("build.rs names {name}, which src/abi_defs.rs lacks"));
+        std430_fields(fields)
+    };
+    let mut s = String::from("// Generated by build.rs from src/abi_defs.rs: do not edit.\n");
+    for &(view, name, members) in WIDE_VIEWS {
+        let (fields, size) = layout(name);
+        let words: Vec<(usize, usize)> = (0..size)
+            .step_by(32)
+            .map(|start| (start, (size - start).min(32)))
+            .collect();
+        assert!(
+            words.len() == members.len() && words.iter().all(|&(_, n)| n == 32 || n == 16),
+            "{name} is {size} bytes: {} words of 32 bytes (the last one may be 16), but build.rs \
+             names {} members of {view}; name one per word in WIDE_VIEWS",
+            size.div_ceil(32),
+            members.len()
+        );
+        writeln!(s, "// {name} ({size} bytes).").unwrap();
+        writeln!(s, "struct {view} {{").unwrap();
+        for (&(start, n), member) in words.iter().zip(members) {
+            let ty = if n == 32 { "u64vec4" } else { "u64vec2" };
+            let contents = word_contents(&fields, start..start + n);
+            writeln!(s, "    {ty} {member};  // {contents}").unwrap();
+        }
+        s.push_str("};\n");
+    }
+    for &(name, constant, array) in WORD_ARRAYS {
+        let (fields, size) = layout(name);
+        assert!(
+            size % 32 == 0,
+            "{name} is {size} bytes, not whole words of {array}[]"
+        );
+        let words: Vec<String> = (0..size)
+            .step_by(32)
+            .map(|start| word_contents(&fields, start..start + 32))
+            .collect();
+        let count = size / 32;
+        writeln!(
+            s,
+            "// {name} ({size} bytes): {count} of {array}[]: {}.",
+            words.join(" | ")
+        )
+        .unwrap();
+        match constant {
+            Some(c) => writeln!(s, "const uint {c} = {count}u;").unwrap(),
+            None => assert!(
+                count == 1,
+                "{array}[] in wide.glsl holds one word per {name}"
+            ),
+        }
+    }
+    s
+}
 
 /// Where the committed SPIR-V lives, relative to the crate root.
 const SHIPPED: &str = "shaders/spirv";
@@ -146,6 +310,8 @@ fn inputs_hash(shader_dir: &Path) -> String {
 fn compile(modules: &[Module], shader_dir: &'static Path, out: &Path) {
     let header = with_abi!(emit_glsl);
     std::fs::write(out.join("abi.glsl"), &header).unwrap();
+    let wide = wide_structs(&with_abi!(abi_structs));
+    std::fs::write(out.join("wide_structs.glsl"), &wide).unwrap();
     let compiler = shaderc::Compiler::new().expect("shaderc compiler");
     let mut failed = Vec::new();
     for m in modules {
@@ -166,12 +332,15 @@ fn compile(modules: &[Module], shader_dir: &'static Path, out: &Path) {
         if let Some(name) = m.define {
             options.add_macro_definition(name, None);
         }
-        let header = header.clone();
+        let generated = [
+            ("abi.glsl", header.clone()),
+            ("wide_structs.glsl", wide.clone()),
+        ];
         options.set_include_callback(move |name, _kind, _from, _depth| {
-            if name == "abi.glsl" {
+            if let Some((file, content)) = generated.iter().find(|(file, _)| *file == name) {
                 return Ok(shaderc::ResolvedInclude {
-                    resolved_name: "abi.glsl".into(),
-                    content: header.clone(),
+                    resolved_name: file.to_string(),
+                    content: content.clone(),
                 });
             }
             let p = shader_dir.join(name);
