@@ -133,7 +133,7 @@ pub struct NativeRenderer {
     layout: vk::PipelineLayout,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
-    /// The plain pass [0] (colour and depth) and the ids pass [1].
+    /// The plain pass (colour and depth) at index 0 and the ids pass at index 1.
     render_passes: [vk::RenderPass; 2],
     /// Per pass: the pipeline that culls back faces (one-sided materials) and the one that
     /// culls nothing (two-sided materials).

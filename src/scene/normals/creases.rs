@@ -1,5 +1,5 @@
-//! [`NormalKind::Crease`]: vertices split where the faces around a corner fall into several
-//! smooth groups, each group getting its own angle-weighted normal.
+//! [`NormalKind::Crease`](super::NormalKind::Crease): vertices split where the faces around a
+//! corner fall into several smooth groups, each group getting its own angle-weighted normal.
 
 use super::{averaged, corner_angle, Weight};
 use crate::scene::mesh::Mesh;
@@ -7,8 +7,8 @@ use glam::{DVec3, Vec3};
 use std::collections::HashMap;
 
 impl Mesh {
-    /// [`NormalKind::Crease`]: one angle-weighted normal per smooth group of faces around each
-    /// corner, splitting vertices where a corner has several groups.
+    /// [`NormalKind::Crease`](super::NormalKind::Crease): one angle-weighted normal per smooth
+    /// group of faces around each corner, splitting vertices where a corner has several groups.
     pub(super) fn split_at_creases(&mut self, degrees: f32) {
         // Vertices no face uses, and corners of faces without area (which cover no pixel),
         // keep the plain smooth normal; it also provides the fallbacks.

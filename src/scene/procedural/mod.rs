@@ -2,14 +2,14 @@
 //!
 //! Every mesh here is counter-clockwise seen from outside (the front), with unit normals
 //! that point outward, computed analytically where the surface has a closed form.  The
-//! closed ones ([`uv_sphere`], [`icosphere`], [`torus`]) are watertight once welded by
+//! closed ones ([`uv_sphere`], [`icosphere`], [`torus()`]) are watertight once welded by
 //! position (the UV sphere and the torus repeat their seams for the texture coordinates):
 //! every edge belongs to exactly two triangles, traversed in opposite directions.
 //!
-//! [`uv_sphere`], [`cube`], [`plane`] and [`torus`] carry texture coordinates
+//! [`uv_sphere`], [`cube`], [`plane`] and [`torus()`] carry texture coordinates
 //! ([`Mesh::uvs`]); [`icosphere`] and [`triangle_soup`] have none.
 //!
-//! The meshes made of quads ([`plane`], [`cube`], [`torus`] and the bands of [`uv_sphere`])
+//! The meshes made of quads ([`plane`], [`cube`], [`torus()`] and the bands of [`uv_sphere`])
 //! cut each quad into two triangles and mark the diagonal as no polygon edge in
 //! [`Mesh::polygon_edges`], so a wireframe shows the quads; [`icosphere`] and
 //! [`triangle_soup`] are made of triangles and leave the list empty.
@@ -17,6 +17,9 @@
 //! Counts are clamped to a sensible range (documented per function) so that no argument can
 //! produce a degenerate topology or vertex indices that overflow `u32`.  Sizes are used as
 //! given: they should be finite and positive.
+//!
+//! [`Mesh::uvs`]: super::Mesh::uvs
+//! [`Mesh::polygon_edges`]: super::Mesh::polygon_edges
 
 mod flat;
 mod soup;
