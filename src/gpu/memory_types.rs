@@ -24,7 +24,7 @@
     not(test),
     allow(
         dead_code,
-        reason = "the chooser is pure and tested here; buffer creation (gpu/memory.rs) calls it"
+        reason = "only the tests call it until buffer creation (gpu/memory.rs) does"
     )
 )]
 
