@@ -29,9 +29,15 @@ fn same(a: &Frame, b: &Frame, what: &str, depth: bool) {
     }
     let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
     let differences = [
-        ("colour", first_difference(a.color.as_raw(), b.color.as_raw())),
+        (
+            "colour",
+            first_difference(a.color.as_raw(), b.color.as_raw()),
+        ),
         ("triangle ids", first_difference(&a.triangle, &b.triangle)),
-        ("depth", first_difference(&bits(a), &bits(b)).filter(|_| depth)),
+        (
+            "depth",
+            first_difference(&bits(a), &bits(b)).filter(|_| depth),
+        ),
     ];
     for (name, at) in differences {
         assert_eq!(at, None, "{what}: {name} differ first at index {at:?}");
@@ -52,8 +58,14 @@ fn a_frame_with_shadows_is_one_submission_and_reads_back_no_map() {
     // submission.
     let light_moved = moved_from(&scene, 0.25);
     let fresh = gpu.render_with(&light_moved, w, h, Outputs::COLOR).unwrap();
-    assert!(fresh.stats.shadow_maps > 0, "the moved light's maps are rendered");
-    assert_eq!(fresh.stats.submissions, 1, "maps and frame in one submission");
+    assert!(
+        fresh.stats.shadow_maps > 0,
+        "the moved light's maps are rendered"
+    );
+    assert_eq!(
+        fresh.stats.submissions, 1,
+        "maps and frame in one submission"
+    );
     assert!(fresh.stats.shadow_ms.is_some() || !gpu.device().timestamps);
 
     // Maps reused: no shadow pass at all.
@@ -95,7 +107,12 @@ fn banded_and_chunked_frames_with_shadows_are_one_submission_per_band() {
         let mut g = common::gpu();
         g.render(&moved_from(&base, -0.1), w, h).unwrap()
     };
-    same(&reference, &fresh, "maps rendered in bands and chunks", false);
+    same(
+        &reference,
+        &fresh,
+        "maps rendered in bands and chunks",
+        false,
+    );
 }
 
 #[test]
@@ -115,7 +132,11 @@ fn outputs_copied_to_host_memory_equal_those_read_in_place() {
         let what = format!("{samples} samples");
         same(&in_place, &copied, &what, true);
         same(&in_place, &banded, &what, false);
-        assert_eq!(in_place.color.as_raw(), colour_only.color.as_raw(), "{what}");
+        assert_eq!(
+            in_place.color.as_raw(),
+            colour_only.color.as_raw(),
+            "{what}"
+        );
         assert!(colour_only.depth.is_empty() && colour_only.triangle.is_empty());
     }
 }

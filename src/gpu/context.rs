@@ -1,5 +1,6 @@
 //! The Vulkan instance, device, queue and allocator: the only place that creates them.
 
+use super::memory_types::MemoryTable;
 use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -37,8 +38,9 @@ pub struct DeviceInfo {
     pub max_allocation: u64,
     /// Size of the largest device-local memory heap, in bytes: what a frame's buffers must fit.
     pub device_memory: u64,
-    /// Whether every device-local memory type is also host visible (a CPU device, an
-    /// integrated GPU): the host then reads the frame's outputs in place, with no copy.
+    /// Whether every device-local memory type is also host visible and coherent (a CPU
+    /// device, an integrated GPU): the host then reads the frame's outputs in place, with no
+    /// copy.
     pub unified_memory: bool,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
@@ -60,6 +62,8 @@ pub struct Context {
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
     /// The chosen device.
     pub info: DeviceInfo,
+    /// The device's memory types, from which every allocation's type is chosen.
+    pub(crate) memory_types: MemoryTable,
 }
 
 unsafe extern "system" fn debug_callback(
@@ -380,6 +384,8 @@ impl Context {
         family: u32,
         info: DeviceInfo,
     ) -> Result<Self> {
+        // SAFETY: a plain query on the physical device chosen above.
+        let memory = unsafe { instance.get_physical_device_memory_properties(physical) };
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(family)
@@ -443,6 +449,7 @@ impl Context {
             command_pool,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             info,
+            memory_types: MemoryTable::from_properties(&memory),
         })
     }
 

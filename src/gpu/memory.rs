@@ -2,6 +2,7 @@
 //! are allocated and bound, and where the memory goes back to the allocator.
 
 use super::context::{vk_err, Context};
+use super::memory_types::Purpose;
 use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
@@ -15,7 +16,8 @@ pub(crate) struct Memory {
 }
 
 impl Memory {
-    /// Allocates memory meeting `requirements` in `location` and binds it with `bind`
+    /// Allocates memory meeting `requirements` for the purpose `location` names (shader
+    /// memory, upload or read-back: [`Purpose`]) and binds it with `bind`
     /// (`vkBindBufferMemory` or `vkBindImageMemory` of the object).  `what` names the object
     /// in errors; `linear` is false for optimally tiled images.  On a failed bind the memory is
     /// freed again.
@@ -28,14 +30,31 @@ impl Memory {
         linear: bool,
         bind: impl FnOnce(vk::DeviceMemory, u64) -> ash::prelude::VkResult<()>,
     ) -> Result<Memory> {
+        // The memory type is ours to choose (gpu/memory_types.rs); restricted to it, with no
+        // location of its own, gpu-allocator allocates from exactly that type.
+        let purpose = match location {
+            MemoryLocation::CpuToGpu => Purpose::Upload,
+            MemoryLocation::GpuToCpu => Purpose::Readback,
+            _ => Purpose::DeviceWritten,
+        };
+        let choice = ctx
+            .memory_types
+            .choose(purpose, &requirements)
+            .map_err(|e| match e {
+                Error::Memory { message, .. } => Error::Memory {
+                    context: what.to_string(),
+                    message,
+                },
+                other => other,
+            })?;
         let allocation = ctx
             .allocator
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .allocate(&AllocationCreateDesc {
                 name,
-                requirements,
-                location,
+                requirements: choice.restrict(requirements),
+                location: MemoryLocation::Unknown,
                 linear,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
