@@ -27,6 +27,44 @@ uint cube_face(vec3 d) {
     return d.z < 0.0 ? 5u : 4u;
 }
 
+// Face k of the cube looks along f with right s and up u (the cameras of
+// crate::scene::shadow::light_views): its clip coordinates are (s.E, -u.E, B - A (f.E), f.E).
+void cube_axes(uint face, out vec3 f, out vec3 sr, out vec3 up) {
+    if (face < 2u) {
+        float g = face == 0u ? 1.0 : -1.0;
+        f = vec3(g, 0.0, 0.0); sr = vec3(0.0, 0.0, g); up = vec3(0.0, 1.0, 0.0);
+    } else if (face < 4u) {
+        float g = face == 2u ? 1.0 : -1.0;
+        f = vec3(0.0, g, 0.0); sr = vec3(g, 0.0, 0.0); up = vec3(0.0, 0.0, 1.0);
+    } else {
+        float g = face == 4u ? 1.0 : -1.0;
+        f = vec3(0.0, 0.0, g); sr = vec3(-g, 0.0, 0.0); up = vec3(0.0, 1.0, 0.0);
+    }
+}
+
+// 1 if tap (x, y), beyond the edge of the face with axes (f, sr, up), does not hide the point
+// at E from the light, else 0.  Counting such taps as lit (as beyond a spot's map) drew a light
+// line through every shadow crossing a face boundary, the filter's footprint half off its face:
+// the tap's texel centre continues the face's plane, so its direction lies in a neighbouring
+// face, whose texel there is compared with the point's depth in that face.  `nf`: the views'
+// A and B (texel.zw, the same for all six faces).  The map of face g starts at cube + g size^2.
+uint cube_tap(uint cube, int size, vec3 E, vec3 f, vec3 sr, vec3 up, vec2 nf, int x, int y) {
+    float fs = float(size);
+    vec2 ndc = (vec2(x, y) + 0.5) * (2.0 / fs) - 1.0;
+    vec3 T = f + sr * ndc.x - up * ndc.y;
+    uint g = cube_face(T);
+    vec3 f2, s2, u2;
+    cube_axes(g, f2, s2, u2);
+    float fd = dot(f2, E);
+    // Only a map far smaller than the filter reaches round to where the point is behind face g.
+    if (!(fd > 0.0)) return 1u;
+    float tw = dot(f2, T);
+    int x2 = clamp(int(floor((dot(s2, T) / tw + 1.0) * 0.5 * fs)), 0, size - 1);
+    int y2 = clamp(int(floor((-dot(u2, T) / tw + 1.0) * 0.5 * fs)), 0, size - 1);
+    float depth = (nf.y - nf.x * fd) / fd;
+    return depth <= shadow_maps[cube + g * uint(size * size) + uint(y2 * size + x2)] ? 1u : 0u;
+}
+
 // The shadow factor of the light whose first view is `view0` at world point P with unit normal
 // N, L the unit direction towards the light (N.L > 0); `point`: a point light at `origin`;
 // `axis`: a spot light's unit axis.  Every load but the map's texels is the same for every
@@ -46,25 +84,16 @@ float shadow_factor(uint view0, bool point, vec3 origin, vec3 axis, vec3 P, vec3
     float along = frame.shadow.x * texel * (1.0 + (float(r) + 1.0) * slope);
     vec3 Q = P + N * (frame.shadow.y * texel) + L * along;
     int size = int(shadow_views[view0].size);
-    uint first = shadow_views[view0].first;
+    uint cube = shadow_views[view0].first;
+    uint first = cube;
     vec4 q;
+    vec3 E = vec3(0.0), f = E, sr = E, up = E;
     if (point) {
-        // Face k of the cube looks along f with right s and up u (the cameras of
-        // crate::scene::shadow::light_views): clip (s.E, -u.E, B - A (f.E), f.E) with
-        // A = far / (near - far) and B = near far / (near - far) from texel.zw.
-        vec3 E = Q - origin;
+        // Clip (s.E, -u.E, B - A (f.E), f.E) (cube_axes), with A = far / (near - far) and
+        // B = near far / (near - far) from texel.zw.
+        E = Q - origin;
         uint face = cube_face(E);
-        vec3 f, sr, up;
-        if (face < 2u) {
-            float g = face == 0u ? 1.0 : -1.0;
-            f = vec3(g, 0.0, 0.0); sr = vec3(0.0, 0.0, g); up = vec3(0.0, 1.0, 0.0);
-        } else if (face < 4u) {
-            float g = face == 2u ? 1.0 : -1.0;
-            f = vec3(0.0, g, 0.0); sr = vec3(g, 0.0, 0.0); up = vec3(0.0, 0.0, 1.0);
-        } else {
-            float g = face == 4u ? 1.0 : -1.0;
-            f = vec3(0.0, 0.0, g); sr = vec3(-g, 0.0, 0.0); up = vec3(0.0, 1.0, 0.0);
-        }
+        cube_axes(face, f, sr, up);
         float fd = dot(f, E);
         q = vec4(dot(sr, E), -dot(up, E), t0.w - t0.z * fd, fd);
         first += face * uint(size * size);
@@ -84,7 +113,7 @@ float shadow_factor(uint view0, bool point, vec3 origin, vec3 axis, vec3 P, vec3
         for (int dx = -r; dx <= r; ++dx) {
             int x = x0 + dx, yy = y0 + dy;
             if (x < 0 || yy < 0 || x >= size || yy >= size) {
-                lit += 1u;
+                lit += point ? cube_tap(cube, size, E, f, sr, up, t0.zw, x, yy) : 1u;
             } else {
                 lit += depth <= shadow_maps[first + uint(yy * size + x)] ? 1u : 0u;
             }

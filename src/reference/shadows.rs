@@ -20,6 +20,53 @@ pub const SHADOW_TIE_DEPTH: f64 = 1e-5;
 /// is ~1e-3 of a texel; ten times that is safe.
 pub const SHADOW_TIE_TEXEL: f64 = 1e-2;
 
+/// Whether texel coordinate `x` lies within [`SHADOW_TIE_TEXEL`] of a texel boundary.
+fn near_boundary(x: f64) -> bool {
+    (x - x.round()).abs() < SHADOW_TIE_TEXEL
+}
+
+/// The map texel's depth and the point's own depth (z/w) that tap (x, y) of a point light's
+/// face `m`, outside that face's map, compares: the tap's texel centre continues the face's
+/// plane, so its direction from the light `o` lies in a neighbouring face, whose texel there
+/// is read, and whose depth of the lookup point `q` it is compared with.  (Counting such taps
+/// as lit, as beyond a spot's map, drew a light line through every shadow crossing a face
+/// boundary.)  `None`: the point is behind that face (only a map far smaller than the filter
+/// reaches that far), lit.  Sets `tie` where the face or the texel chosen is a near tie.
+fn cube_tap(
+    maps: &[Map],
+    m: &Map,
+    o: DVec3,
+    q: DVec3,
+    x: i64,
+    y: i64,
+    tie: &mut bool,
+) -> Option<(f64, f64)> {
+    let size = m.size as f64;
+    let ndc = |i: i64| (i as f64 + 0.5) / size * 2.0 - 1.0;
+    // A point on the tap's ray, by the face's own inverse projection (depth 0.5: any will do).
+    let on_ray = m.view_proj.inverse() * DVec4::new(ndc(x), ndc(y), 0.5, 1.0);
+    let t = on_ray.truncate() / on_ray.w - o;
+    let g = cube_face(t.to_array());
+    // Where the two largest coordinates are within a hundredth of a texel of each other (in the
+    // face's plane) the f32 lookup may pick the other face.
+    let mut a = t.abs().to_array();
+    a.sort_by(f64::total_cmp);
+    *tie |= a[2] - a[1] < SHADOW_TIE_TEXEL * 2.0 / size * a[2];
+    let n = &maps[g];
+    let c = n.view_proj * (o + t).extend(1.0);
+    let p = n.view_proj * q.extend(1.0);
+    if !(p.w > 0.0) {
+        return None;
+    }
+    let u = (c.x / c.w + 1.0) * 0.5 * size;
+    let v = (c.y / c.w + 1.0) * 0.5 * size;
+    *tie |= near_boundary(u) || near_boundary(v);
+    let last = (n.size - 1) as f64;
+    let (xi, yi) = (u.floor().clamp(0.0, last), v.floor().clamp(0.0, last));
+    let stored = n.depth[yi as usize * n.size + xi as usize];
+    Some((stored, p.z / p.w))
+}
+
 /// One map: the light's view in f64 and the nearest depth of every texel.
 struct Map {
     size: usize,
@@ -172,7 +219,6 @@ impl Shadows {
         let u = (c.x / c.w + 1.0) * 0.5 * size;
         let v = (c.y / c.w + 1.0) * 0.5 * size;
         let depth = c.z / c.w;
-        let near_boundary = |x: f64| (x - x.round()).abs() < SHADOW_TIE_TEXEL;
         let mut tie = near_boundary(u) || near_boundary(v);
         let (x0, y0) = (u.floor(), v.floor());
         if !(x0.is_finite() && y0.is_finite()) {
@@ -184,11 +230,19 @@ impl Shadows {
         for dy in -r..=r {
             for dx in -r..=r {
                 let (x, y) = (x0 + dx, y0 + dy);
-                if x < 0 || y < 0 || x >= m.size as i64 || y >= m.size as i64 {
+                let n = m.size as i64;
+                let tap = if (0..n).contains(&x) && (0..n).contains(&y) {
+                    Some((m.depth[y as usize * m.size + x as usize], depth))
+                } else if let Source::Point(o) = source {
+                    cube_tap(maps, m, o, q, x, y, &mut tie)
+                } else {
+                    None
+                };
+                // Beyond a spot's or a directional light's map: lit.
+                let Some((stored, depth)) = tap else {
                     lit_count += 1;
                     continue;
-                }
-                let stored = m.depth[y as usize * m.size + x as usize];
+                };
                 tie |= (depth - stored).abs() < SHADOW_TIE_DEPTH;
                 lit_count += u32::from(depth <= stored);
             }

@@ -19,8 +19,11 @@
 //! angle between N and the light, tan θ at most [`MAX_SLOPE`], r the filter's radius), where a
 //! texel is the world size of one map texel at the point, then compares the moved point's depth
 //! z/w with the map's nearest depth in each of the (2r + 1)^2 texels around it: the shadow
-//! factor is the fraction of texels that do not hide it.  Texels outside the map, or that no
-//! triangle covers, never shadow.
+//! factor is the fraction of texels that do not hide it.  Texels that no triangle covers never
+//! shadow, nor do texels beyond a spot's or a directional light's map.  A point light's filter
+//! reaches across its cube: a tap beyond the edge of the point's face continues that face's
+//! plane, so it is read from the neighbouring face its direction falls in (and compared with
+//! the point's depth in that face), and the shadow is continuous where faces meet.
 
 use super::{Camera, Light, Scene};
 use glam::{Mat4, Vec3, Vec4};
