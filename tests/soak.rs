@@ -6,9 +6,10 @@
 //! {shadows off, on} x {1, 4 samples}, each scene's four frames in a row, its point light
 //! casting shadows in two of them.  After the first cycle (which sizes every buffer for the
 //! largest frame of each kind):
-//! * the renderer creates no device buffer ([`GpuRenderer::device_allocations`]) but the
-//!   geometry upload's staging buffer, freed once the copy is done, when the scene changes:
-//!   at most [`UPLOADS_PER_CYCLE`] a cycle; every frame fits in the buffers it holds;
+//! * the renderer creates no device buffer
+//!   ([`fiatlux::gpu::GpuRenderer::device_allocations`]) but the geometry upload's staging
+//!   buffer, freed once the copy is done, when the scene changes: at most
+//!   [`UPLOADS_PER_CYCLE`] a cycle; every frame fits in the buffers it holds;
 //! * no frame holds more device memory ([`fiatlux::FrameStats::device_bytes`]) than the
 //!   largest of the first cycle;
 //! * the host heap of this process, counted exactly by a counting global allocator, is at
@@ -20,7 +21,6 @@
 //! own allocations, outside the Rust heap) is reported and held to [`RSS_SLACK`] after the
 //! second cycle, by which time the driver has compiled every pipeline variant the cycle uses.
 
-use fiatlux::gpu::GpuRenderer;
 use fiatlux::scene::presets::{scaling_torus, sweep_scene};
 use fiatlux::scene::{Scene, Shading};
 use fiatlux::Outputs;

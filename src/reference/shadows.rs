@@ -55,7 +55,7 @@ fn cube_tap(
     let n = &maps[g];
     let c = n.view_proj * (o + t).extend(1.0);
     let p = n.view_proj * q.extend(1.0);
-    if !(p.w > 0.0) {
+    if p.w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let u = (c.x / c.w + 1.0) * 0.5 * size;
