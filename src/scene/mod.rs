@@ -509,8 +509,10 @@ impl Scene {
             .filter(move |m| seen.insert(Arc::as_ptr(m)))
     }
 
-    /// World-space bounding sphere (centre, radius) of all objects, from their bounding boxes.
-    pub fn bounding_sphere(&self) -> Option<(Vec3, f32)> {
+    /// World-space bounding box (min, max) of every object's vertices; `None` without any.
+    /// The one definition of the scene's bounds (shadow views are fitted to it, the camera of
+    /// a loaded mesh frames it).
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         for o in &self.objects {
@@ -520,9 +522,12 @@ impl Scene {
                 hi = hi.max(w);
             }
         }
-        if lo.x > hi.x {
-            return None;
-        }
+        (lo.x <= hi.x).then_some((lo, hi))
+    }
+
+    /// World-space bounding sphere (centre, radius) of all objects, around [`Scene::bounds`].
+    pub fn bounding_sphere(&self) -> Option<(Vec3, f32)> {
+        let (lo, hi) = self.bounds()?;
         let c = (lo + hi) * 0.5;
         Some((c, ((hi - lo) * 0.5).length().max(1e-6)))
     }

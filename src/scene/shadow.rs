@@ -166,20 +166,6 @@ pub struct ShadowView {
     pub empty: bool,
 }
 
-/// World-space bounding box (min, max) of every object's vertices.
-pub fn scene_bounds(scene: &Scene) -> Option<(Vec3, Vec3)> {
-    let mut lo = Vec3::splat(f32::INFINITY);
-    let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for o in &scene.objects {
-        for p in &o.mesh.positions {
-            let w = o.transform.transform_point3(*p);
-            lo = lo.min(w);
-            hi = hi.max(w);
-        }
-    }
-    (lo.x <= hi.x).then_some((lo, hi))
-}
-
 fn corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
     std::array::from_fn(|k| {
         Vec3::new(
@@ -267,7 +253,7 @@ pub fn light_views(scene: &Scene, light: usize) -> Vec<ShadowView> {
     let (Some(l), true) = (scene.lights.get(light), scene.shadows.casts(light)) else {
         return Vec::new();
     };
-    let Some(bounds) = scene_bounds(scene) else {
+    let Some(bounds) = scene.bounds() else {
         return Vec::new();
     };
     let size = scene.shadows.map_size;
@@ -380,7 +366,7 @@ mod tests {
         scene.shadows.set_all(1, true);
         let views = light_views(&scene, 0);
         assert_eq!(views.len(), 1);
-        let (lo, hi) = scene_bounds(&scene).unwrap();
+        let (lo, hi) = scene.bounds().unwrap();
         for c in corners(lo, hi) {
             let q = views[0].view_proj * c.extend(1.0);
             for k in 0..3 {
