@@ -370,8 +370,9 @@ fn no_uv_warning(scene: &Scene, i: usize, mesh: &Mesh, m: usize, warnings: &mut 
 /// The JSON Schema (draft 2020-12) of scene files, generated from the types the loader
 /// deserializes; docs/scene.schema.json is its committed copy.  It describes a file after
 /// [`strip_comments`], and like the loader it rejects unknown keys.  What it cannot say is left
-/// to the loader: that materials named exist, that a crease angle or PCF kernel is in range, that
-/// a camera is not degenerate, and whatever the OBJ and texture files referred to contain.
+/// to the loader: that the materials named exist, that lists are not empty, that a camera is
+/// not degenerate, that the scene is within the renderers' limits, and whatever the OBJ and
+/// texture files referred to contain.
 #[cfg(feature = "schema")]
 pub fn schema() -> serde_json::Value {
     serde_json::to_value(schemars::schema_for!(SceneFile))
