@@ -22,7 +22,7 @@
 //! ```
 //!
 //! docs/scene-format.md documents every field, and docs/scene.schema.json is the JSON Schema of
-//! the format (generated from the types in `types.rs` by [`schema`], feature `schema`).
+//! the format (generated from the types in `types.rs` by `schema()`, feature `schema`).
 //!
 //! The module is split by concern: `types` holds the serde types (the format itself), `maps` a
 //! material's texture maps, and this file turns a parsed file into a [`Scene`].
@@ -49,7 +49,7 @@ use types::{
 pub const MAX_GENERATED_TRIANGLES: u64 = 20_000_000;
 
 /// Removes whole-line `//` comments, keeping line numbers for serde's error positions.  What
-/// is left of a scene file is plain JSON, which [`schema`] describes.
+/// is left of a scene file is plain JSON, which `schema()` (feature `schema`) describes.
 pub fn strip_comments(text: &str) -> String {
     text.lines()
         .map(|l| {
@@ -63,9 +63,9 @@ pub fn strip_comments(text: &str) -> String {
         .join("\n")
 }
 
-/// Loads a scene description file (see the module docs and the README).  Returns the scene and
-/// the warnings of any OBJ files it loads.  A file that lists several `"cameras"` gives the
-/// scene the first; [`load_scene_views`] returns them all.
+/// Loads a scene description file (see the module docs and docs/scene-format.md).  Returns the
+/// scene and the warnings of any OBJ files it loads.  A file that lists several `"cameras"`
+/// gives the scene the first; [`load_scene_views`] returns them all.
 pub fn load_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
     let loaded = load_scene_views(path)?;
     Ok((loaded.scene, loaded.warnings))
