@@ -23,12 +23,11 @@ pub struct ReadmeDoctests;
 #[doc(hidden)]
 pub mod abi;
 pub mod aov;
-#[cfg(feature = "bench")]
-pub mod bench;
 pub mod compare;
 pub mod error;
 pub mod frame;
 pub mod gpu;
+pub mod limits;
 pub mod raster;
 pub mod reference;
 pub mod scene;

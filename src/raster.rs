@@ -51,11 +51,8 @@
 //!    group, shaded at its own position.  The pixel's colour is the mean of its samples'
 //!    colours (each clamped to [0, 1]; uncovered samples take the background): a box filter.
 
-use crate::abi::{
-    GUARD_BAND_PX, MAX_SAMPLES, MAX_VIEWPORT, SAMPLE_GRID, SUBPIXEL_HALF, SUBPIXEL_ONE, TILE_SIZE,
-};
+use crate::abi::{GUARD_BAND_PX, MAX_SAMPLES, SAMPLE_GRID, SUBPIXEL_HALF, SUBPIXEL_ONE, TILE_SIZE};
 use crate::scene::Scene;
-use crate::{Error, Result};
 use glam::Mat4;
 
 /// Largest difference in depth (z/w) between two surfaces for which the backends may pick
@@ -142,17 +139,9 @@ pub fn sample_positions(samples: u32) -> Option<&'static [[u8; 2]]> {
 /// Sub-pixel steps per 1/[`SAMPLE_GRID`] pixel.
 pub const SAMPLE_STEP: i32 = SUBPIXEL_ONE / SAMPLE_GRID as i32;
 
-/// Refuses a sample count that is not offered, naming those that are.
-pub fn check_samples(samples: u32) -> Result<()> {
-    if sample_positions(samples).is_some() {
-        return Ok(());
-    }
-    let offered: Vec<String> = SAMPLE_COUNTS.iter().map(|n| n.to_string()).collect();
-    Err(Error::InvalidScene(format!(
-        "{samples} samples per pixel is not offered: use one of {}",
-        offered.join(", ")
-    )))
-}
+/// The checks of a sample count and a resolution are the renderers' limits, in
+/// [`crate::limits`]; re-exported here for the callers that name them in this module.
+pub use crate::limits::{check_resolution, check_samples};
 
 /// The smallest and largest sample offsets within a pixel, in sub-pixel steps:
 /// `(min x, min y, max x, max y)`.  A triangle can cover a sample of pixel x only when
@@ -186,26 +175,6 @@ const _: () = assert!(POSITIONS_16.len() == MAX_SAMPLES as usize);
 /// Number of tiles (columns, rows) covering the viewport.
 pub(crate) fn tile_grid(width: u32, height: u32) -> (u32, u32) {
     (width.div_ceil(TILE_SIZE), height.div_ceil(TILE_SIZE))
-}
-
-/// Refuses sizes that cannot be rendered: zero, or larger than `device_max` (or MAX_VIEWPORT).
-pub fn check_resolution(width: u32, height: u32, device_max: u32) -> Result<()> {
-    let max = device_max.min(MAX_VIEWPORT);
-    let reason = if width == 0 || height == 0 {
-        Some("width and height must be at least 1".to_string())
-    } else if width > max || height > max {
-        Some(format!("the largest supported side is {max} pixels"))
-    } else {
-        None
-    };
-    match reason {
-        Some(reason) => Err(Error::Resolution {
-            width,
-            height,
-            reason,
-        }),
-        None => Ok(()),
-    }
 }
 
 /// Converts a colour channel in [0, 1] (clamped) to a byte, rounding to nearest.

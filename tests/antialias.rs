@@ -90,7 +90,7 @@ fn scenes_and_models_match_the_reference_at_4_samples() {
         ("lecture_specular".into(), common::lecture("specular")),
         (
             "checker_floor".into(),
-            fiatlux::bench::checker_floor_scene(),
+            fiatlux::scene::presets::checker_floor(fiatlux::scene::TextureFilter::Trilinear, true),
         ),
     ];
     for (name, shading) in [

@@ -276,17 +276,17 @@ fn stanford_bunny_full_hd() {
     run("stanford_bunny", &scene, 1920, 1080);
 }
 
-/// The benchmark's procedural scenes at their own sizes: 100,000 two-sided triangles facing
-/// every way, and 64 spheres.
+/// The benchmark's procedural scenes at their size: 100,000 two-sided triangles facing every
+/// way, and 64 spheres.
 #[test]
 fn benchmark_scenes() {
-    for spec in presets::default_set() {
-        if matches!(spec.source, presets::SceneSource::File(_)) {
-            continue;
-        }
-        let (w, h) = spec.size;
-        let (scene, _) = presets::load(&spec, w as f32 / h as f32).expect("scene");
-        run(&spec.name, &scene, w, h);
+    let (w, h) = (1280, 720);
+    let aspect = w as f32 / h as f32;
+    for (name, scene) in [
+        ("sphere-grid", presets::sphere_grid(aspect)),
+        ("triangle-soup", presets::triangle_soup(aspect)),
+    ] {
+        run(name, &scene, w, h);
     }
 }
 

@@ -1,69 +1,23 @@
 //! Shadow maps: the GPU's maps and lookup against the reference's (f64, the same algorithm
-//! written again), and the method against exact ray-cast shadows (the reference's BVH).
+//! written again).  The method against exact ray-cast shadows, in the same scenes
+//! (common/shadow_scenes.rs), is tested with the benchmark's metric in
+//! cli/tests/shadow_error.rs.
 //!
 //! Differential bound: coverage identical, visibility equal up to depth ties, and 99.5% of the
 //! covered pixels within 2/255; pixels whose shadow lookup is a near tie (a depth comparison
 //! within 1e-5 of the map's depth, or a texel boundary) are counted and reported.
 
 mod common;
+#[path = "common/shadow_scenes.rs"]
+mod shadow_scenes;
 
 use fiatlux::reference::Reference;
-use fiatlux::scene::{procedural, Camera, Light, Material, Scene};
+use fiatlux::scene::{procedural, Light, Material, Scene};
 use fiatlux::Frame;
 use glam::{Mat4, Vec3};
-
-const W: u32 = 200;
-const H: u32 = 150;
-
-/// A matte floor 8 wide at y = 0, a plastic sphere of radius 0.7 whose lowest point is at
-/// height `gap` (0: touching the floor), lit by `light` (which casts shadows, 512-texel maps)
-/// and an ambient term.
-fn floor_and_sphere(light: Light, gap: f32) -> Scene {
-    let mut s = Scene::new(Camera {
-        eye: Vec3::new(0.0, 3.5, 5.0),
-        target: Vec3::new(0.0, 0.3, 0.0),
-        up: Vec3::Y,
-        fov_y: 45f32.to_radians(),
-        near: 0.1,
-        far: 50.0,
-    });
-    s.ambient = Vec3::splat(0.2);
-    let floor = s.add_material(Material::matte(Vec3::new(0.7, 0.7, 0.65)));
-    let ball = s.add_material(Material::plastic(Vec3::new(0.8, 0.2, 0.1)));
-    s.add_object(procedural::plane(8.0, 8.0, 4), Mat4::IDENTITY, floor);
-    s.add_object(
-        procedural::uv_sphere(0.7, 48, 24),
-        Mat4::from_translation(Vec3::new(0.0, 0.7 + gap, 0.0)),
-        ball,
-    );
-    s.lights = vec![light];
-    s.shadows.set_all(1, true);
-    s.shadows.map_size = 512;
-    s
-}
-
-fn spot() -> Light {
-    Light::spot(
-        Vec3::new(1.5, 4.0, 1.0),
-        Vec3::new(-1.5, -4.0, -1.0),
-        0.6,
-        2.0,
-        Vec3::splat(1.2),
-        Vec3::X,
-    )
-}
-
-fn directional() -> Light {
-    Light::directional(Vec3::new(-1.0, -2.0, -0.7), Vec3::splat(0.9))
-}
-
-fn point() -> Light {
-    Light::point(
-        Vec3::new(1.2, 2.2, 0.8),
-        Vec3::splat(1.3),
-        Vec3::new(1.0, 0.0, 0.02),
-    )
-}
+use shadow_scenes::{
+    directional, floor_and_sphere, point, point_and_cube, spot, two_sided_sheet, H, W,
+};
 
 /// Renders `scene` with both backends and holds the GPU to the shadow bound; returns both.
 fn differential(name: &str, scene: &Scene, w: u32, h: u32) -> common::Both {
@@ -110,83 +64,28 @@ fn without_shadows(scene: &Scene) -> Scene {
 #[test]
 fn spot_shadows_match_the_reference() {
     let s = floor_and_sphere(spot(), 0.4);
-    let both = differential("shadow_spot", &s, W, H);
-    let e = both.reference.shadow_error(&both.want, 0);
-    assert!(
-        e.shadowed_exact > 200,
-        "the sphere shadows the floor: {e:?}"
-    );
-    assert!(e.misclassified * 50 <= e.pixels, "{e:?}");
+    differential("shadow_spot", &s, W, H);
 }
 
 #[test]
 fn directional_shadows_match_the_reference() {
     let s = floor_and_sphere(directional(), 0.4);
-    let both = differential("shadow_directional", &s, W, H);
-    let e = both.reference.shadow_error(&both.want, 0);
-    assert!(e.shadowed_exact > 200, "{e:?}");
-    assert!(e.misclassified * 50 <= e.pixels, "{e:?}");
+    differential("shadow_directional", &s, W, H);
 }
 
 #[test]
 fn point_shadows_match_the_reference() {
-    // The light between the sphere and a cube: its shadows fall through several cube faces.
-    let mut s = floor_and_sphere(point(), 0.4);
-    let m = s.add_material(Material::matte(Vec3::new(0.2, 0.4, 0.8)));
-    s.add_object(
-        procedural::cube(0.8),
-        Mat4::from_translation(Vec3::new(2.3, 0.4, 1.4)),
-        m,
-    );
-    let both = differential("shadow_point", &s, W, H);
-    let e = both.reference.shadow_error(&both.want, 0);
-    assert!(e.shadowed_exact > 200, "{e:?}");
-    assert!(e.misclassified * 50 <= e.pixels, "{e:?}");
+    differential("shadow_point", &point_and_cube(), W, H);
 }
 
 #[test]
-fn contact_shadow_without_leak_or_acne() {
-    // The sphere touches the floor: its shadow must reach the contact (no light leaking under
-    // it) and the lit floor must not shadow itself (no acne).  Against exact shadows, the only
-    // misclassified pixels are along the shadow's edge, a few texels wide.
+fn contact_shadows_match_the_reference() {
+    // The sphere touches the floor (cli/tests/shadow_error.rs holds the method to exact
+    // shadows there: no leak, no acne).
     for (name, light) in [("spot", spot()), ("directional", directional())] {
         let s = floor_and_sphere(light, 0.0);
-        let both = differential(&format!("shadow_contact_{name}"), &s, W, H);
-        let e = both.reference.shadow_error(&both.want, 0);
-        common::say(&format!("contact {name}: {e:?}"));
-        assert!(e.shadowed_exact > 200, "{name}: {e:?}");
-        assert!(
-            e.leaked * 10 <= e.shadowed_exact,
-            "{name}: light leaks: {e:?}"
-        );
-        assert!(
-            e.acne * 100 <= e.pixels - e.shadowed_exact,
-            "{name}: acne: {e:?}"
-        );
+        differential(&format!("shadow_contact_{name}"), &s, W, H);
     }
-}
-
-#[test]
-fn without_bias_the_floor_shows_acne() {
-    // The check above would see acne: with no bias and no normal offset the lit floor
-    // shadows itself.
-    let mut s = floor_and_sphere(directional(), 0.0);
-    s.shadows.bias = 0.0;
-    s.shadows.normal_offset = 0.0;
-    let r = Reference::new(&s, W, H).unwrap();
-    let e = r.shadow_error(&r.render(), 0);
-    assert!(e.acne * 100 > e.pixels - e.shadowed_exact, "{e:?}");
-}
-
-#[test]
-fn with_a_large_bias_light_leaks_under_the_sphere() {
-    // ... and would see peter-panning: a bias of 40 texels detaches the shadow from the
-    // contact.
-    let mut s = floor_and_sphere(spot(), 0.0);
-    s.shadows.bias = 40.0;
-    let r = Reference::new(&s, W, H).unwrap();
-    let e = r.shadow_error(&r.render(), 0);
-    assert!(e.leaked * 10 > e.shadowed_exact, "{e:?}");
 }
 
 #[test]
@@ -239,22 +138,8 @@ fn a_caster_behind_the_light_casts_nothing() {
 
 #[test]
 fn two_sided_materials_cast_and_receive() {
-    // An open, two-sided sheet tilted over the floor, seen partly from below: it casts a
-    // shadow whichever side faces the light, and its back receives none from itself.
-    let mut s = floor_and_sphere(directional(), 0.4);
-    s.objects.truncate(1);
-    let m = s.add_material(common::two_sided(Material::plastic(Vec3::new(
-        0.3, 0.8, 0.3,
-    ))));
-    s.add_object(
-        procedural::plane(1.6, 1.6, 2),
-        Mat4::from_translation(Vec3::new(0.0, 1.0, 0.5)) * Mat4::from_rotation_x(2.6),
-        m,
-    );
-    let both = differential("shadow_two_sided", &s, W, H);
-    let e = both.reference.shadow_error(&both.want, 0);
-    assert!(e.shadowed_exact > 200, "{e:?}");
-    assert!(e.misclassified * 50 <= e.pixels, "{e:?}");
+    // cli/tests/shadow_error.rs holds the reference's maps to exact shadows in this scene.
+    differential("shadow_two_sided", &two_sided_sheet(), W, H);
 }
 
 #[test]

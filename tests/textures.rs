@@ -86,6 +86,31 @@ fn floor_and_sphere(material: Material, filter: TextureFilter) -> Scene {
     s
 }
 
+/// The pixels of `frame` (rendered from the scene of `reference`) whose mip level the
+/// trilinear or anisotropic filter could choose differently in f32: a textured pixel counts
+/// when, for one of its maps, λ lies within 1e-3 of an integer inside the pyramid, so that
+/// floor(λ) flips under a relative error of the derivatives far above f32 rounding.  Trilinear
+/// blending is continuous across levels, so such pixels differ only slightly.
+fn mip_level_boundary_pixels(
+    reference: &fiatlux::reference::Reference,
+    frame: &fiatlux::Frame,
+) -> u64 {
+    let width = frame.color.width();
+    let near = |(lod, top): (f64, f64)| {
+        lod > -1e-3 && lod < top + 1e-3 && (lod - lod.round()).abs() < 1e-3
+    };
+    let mut count = 0;
+    for (i, &t) in frame.triangle.iter().enumerate() {
+        if t == fiatlux::NO_TRIANGLE {
+            continue;
+        }
+        let pixel = i as u32 / frame.samples.max(1);
+        let (x, y) = (pixel % width, pixel / width);
+        count += u64::from(reference.mip_levels(t, x, y).into_iter().any(near));
+    }
+    count
+}
+
 /// Renders on both paths and checks coverage and the colour bound; returns the share of
 /// covered pixels within 2/255.
 fn check_textured(name: &str, scene: &Scene, w: u32, h: u32) -> f64 {
@@ -94,7 +119,7 @@ fn check_textured(name: &str, scene: &Scene, w: u32, h: u32) -> f64 {
     let covered = want.covered_pixels();
     let off = want.colour_differences(got, 2);
     let share = 1.0 - off as f64 / covered.max(1) as f64;
-    let levels = both.reference.mip_level_boundary_pixels(got);
+    let levels = mip_level_boundary_pixels(&both.reference, got);
     say(&format!(
         "{name} {w}x{h} ({}): {covered} px covered, {off} beyond 2/255 ({:.3}% within), {a}; \
          {} px with a mip level within 1e-3 of a level boundary",

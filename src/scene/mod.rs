@@ -517,20 +517,21 @@ impl Scene {
         Some((c, ((hi - lo) * 0.5).length().max(1e-6)))
     }
 
-    /// Checks everything a renderer relies on; both backends call it first.
+    /// Checks that the scene is valid and within the renderers' limits: the same as
+    /// [`crate::limits::check_scene`].  The model's own validity (indices in range, finite
+    /// values, materials, lights and camera that make sense) is this type's; the limits are
+    /// [`crate::limits`]'s, which the renderers check with the resolution.
     pub fn validate(&self) -> Result<()> {
+        // The GPU renderers call this one before they render: until they call
+        // crate::limits::check, it answers for their limits too, so that none is lost.
+        crate::limits::check_scene(self)
+    }
+
+    /// The model's own validity, without the renderers' limits: materials in range, finite
+    /// and invertible transforms, valid meshes, materials, lights, wireframe and shadow
+    /// settings, and camera.
+    pub(crate) fn check_model(&self) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidScene(m));
-        crate::raster::check_samples(self.antialias.samples)?;
-        if self.lights.len() > crate::abi::MAX_LIGHTS as usize {
-            return bad(format!(
-                "{} lights, at most {} are supported",
-                self.lights.len(),
-                crate::abi::MAX_LIGHTS
-            ));
-        }
-        if self.triangle_count() >= crate::abi::NO_TRIANGLE as usize / 2 {
-            return bad(format!("{} triangles is too many", self.triangle_count()));
-        }
         for (i, o) in self.objects.iter().enumerate() {
             if o.material >= self.materials.len() {
                 return bad(format!(
@@ -571,7 +572,7 @@ impl Scene {
             }
         }
         self.shadows
-            .check(self.lights.len())
+            .check()
             .or_else(|e| bad(format!("shadows: {e}")))?;
         self.camera.validate()
     }

@@ -1,12 +1,16 @@
 //! Ready-made scenes: the default scene, framing and lighting for a loaded mesh, and the
-//! scenes of the benchmark: its default set ([`default_set`], built by [`load`]), the icosphere
-//! of its sweep ([`sweep_scene`]), the scene of its ablation ([`away_scene`]), the torus of its scaling
-//! ([`scaling_torus`]) and the ring of
-//! lights that replaces a scene's own ([`ring_lights`]).  They are plain scene descriptions,
-//! so the tests use them as fixtures without the benchmark.
+//! procedural scenes of the benchmark: a grid of spheres ([`sphere_grid`]), a triangle soup
+//! ([`triangle_soup`]), the icosphere of its sweep ([`sweep_scene`]), the scene of its ablation
+//! ([`away_scene`]), the torus of its scaling ([`scaling_torus`]), the textured scenes of its
+//! filter comparison ([`checker_floor`], [`textured_sphere`]) and the ring of lights that
+//! replaces a scene's own ([`ring_lights`]).  They are plain scene descriptions, built from
+//! nothing but code, so the tests use them as fixtures without the benchmark (which lives in
+//! the command line's crate, with the scenes read from files).
 
+use super::texture::Texture;
 use super::*;
-use std::path::{Path, PathBuf};
+use glam::Vec2;
+use std::sync::Arc;
 
 /// The default light rig for a mesh framed by [`Scene::from_obj`]: a key, a fill and a rim
 /// light placed around the bounding sphere, attenuated so that they are ~1 at the surface.
@@ -131,161 +135,66 @@ impl Scene {
     }
 }
 
-/// Where a scene of the set comes from.
-#[derive(Clone, Debug)]
-pub enum SceneSource {
-    /// [`Scene::default_scene`].
-    Default,
-    /// 8 x 8 icospheres (level 3) on a grid.
-    SphereGrid,
-    /// 100,000 independent two-sided triangles.
-    TriangleSoup,
-    /// An OBJ or scene file.
-    File(PathBuf),
-}
-
-/// A scene of the benchmark set and the resolution it is rendered at.
-#[derive(Clone, Debug)]
-pub struct SceneSpec {
-    /// Name in the records.
-    pub name: String,
-    /// Where it comes from.
-    pub source: SceneSource,
-    /// Default image size.
-    pub size: (u32, u32),
-}
-
-impl SceneSpec {
-    /// A mesh or scene file, named after its file stem, rendered at `size` by default.
-    pub fn file(path: &Path, size: (u32, u32)) -> SceneSpec {
-        SceneSpec {
-            name: path.file_stem().map_or_else(
-                || path.display().to_string(),
-                |s| s.to_string_lossy().into_owned(),
-            ),
-            source: SceneSource::File(path.to_path_buf()),
-            size,
-        }
-    }
-}
-
-/// The shared meshes of the default set, relative to the crate root, with their names and
-/// sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under 10
-/// minutes on a 2-core machine.
-pub(crate) const SHARED_MESHES: [(&str, &str, (u32, u32)); 3] = [
-    (
-        "stanford-bunny",
-        "../shared/meshes/stanford_bunny/stanford-bunny.obj",
-        (1920, 1080),
-    ),
-    (
-        "armadillo",
-        "../shared/meshes/armadillo_remeshed/armadillo.obj",
-        (1280, 720),
-    ),
-    (
-        "spot",
-        "../shared/meshes/spot/spot_triangulated.obj",
-        (1280, 720),
-    ),
-];
-
-/// The default set: three procedural scenes, and those shared meshes that are present.
-pub fn default_set() -> Vec<SceneSpec> {
-    let hd = (1280, 720);
-    let mut set = vec![
-        SceneSpec {
-            name: "default".into(),
-            source: SceneSource::Default,
-            size: hd,
-        },
-        SceneSpec {
-            name: "sphere-grid".into(),
-            source: SceneSource::SphereGrid,
-            size: hd,
-        },
-        SceneSpec {
-            name: "triangle-soup".into(),
-            source: SceneSource::TriangleSoup,
-            size: hd,
-        },
-    ];
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for (name, relative, size) in SHARED_MESHES {
-        let path = root.join(relative);
-        if path.exists() {
-            set.push(SceneSpec {
-                name: name.into(),
-                source: SceneSource::File(path),
-                size,
-            });
-        }
-    }
-    set
-}
-
-/// The direction the procedural scenes of the default set are framed from (with
+/// The direction the benchmark's procedural scenes are framed from (with
 /// [`Scene::frame_bounding_sphere`]): steeper from above than [`Scene::from_obj`]'s.
 const SET_VIEW_DIR: Vec3 = Vec3::new(0.0, -0.35, -1.0);
 
-/// Builds the scene of `spec` for an image of aspect `aspect`; returns it with any warnings.
-pub fn load(spec: &SceneSpec, aspect: f32) -> Result<(Scene, Vec<String>)> {
-    match &spec.source {
-        SceneSource::Default => Ok((Scene::default_scene(), Vec::new())),
-        SceneSource::SphereGrid => {
-            let mut s = Scene::new(Camera::default());
-            let colours = [
-                Vec3::new(0.85, 0.2, 0.15),
-                Vec3::new(0.2, 0.6, 0.85),
-                Vec3::new(0.9, 0.75, 0.3),
-                Vec3::new(0.3, 0.8, 0.4),
-            ];
-            let materials: Vec<usize> = colours
-                .iter()
-                .map(|&c| s.add_material(Material::plastic(c)))
-                .collect();
-            // One mesh, 64 instances: stored once on the device.
-            let sphere = std::sync::Arc::new(procedural::icosphere(0.45, 3));
-            for j in 0..8 {
-                for i in 0..8 {
-                    let at = Vec3::new(i as f32 - 3.5, 0.0, j as f32 - 3.5);
-                    s.add_instance(
-                        &sphere,
-                        Mat4::from_translation(at),
-                        materials[(i + j) % materials.len()],
-                    );
-                }
-            }
-            s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
-            Ok((s, Vec::new()))
-        }
-        SceneSource::TriangleSoup => {
-            let mut s = Scene::new(Camera::default());
-            // Random orientations: two-sided, or half of them would be culled.
-            let m = s.add_material(Material {
-                two_sided: true,
-                ..Material::plastic(Vec3::new(0.7, 0.5, 0.9))
-            });
-            s.add_object(
-                procedural::triangle_soup(100_000, 7, 6.0, 0.08),
-                Mat4::IDENTITY,
-                m,
+/// 8 x 8 icospheres (level 3, 64 instances of one mesh) on a grid in four plastic colours,
+/// framed for an image of aspect `aspect`: the benchmark's scene of many small objects.
+///
+/// ```
+/// let scene = fiatlux::scene::presets::sphere_grid(16.0 / 9.0);
+/// assert_eq!((scene.objects.len(), scene.triangle_count()), (64, 64 * 1280));
+/// ```
+pub fn sphere_grid(aspect: f32) -> Scene {
+    let mut s = Scene::new(Camera::default());
+    let colours = [
+        Vec3::new(0.85, 0.2, 0.15),
+        Vec3::new(0.2, 0.6, 0.85),
+        Vec3::new(0.9, 0.75, 0.3),
+        Vec3::new(0.3, 0.8, 0.4),
+    ];
+    let materials: Vec<usize> = colours
+        .iter()
+        .map(|&c| s.add_material(Material::plastic(c)))
+        .collect();
+    // One mesh, 64 instances: stored once on the device.
+    let sphere = std::sync::Arc::new(procedural::icosphere(0.45, 3));
+    for j in 0..8 {
+        for i in 0..8 {
+            let at = Vec3::new(i as f32 - 3.5, 0.0, j as f32 - 3.5);
+            s.add_instance(
+                &sphere,
+                Mat4::from_translation(at),
+                materials[(i + j) % materials.len()],
             );
-            s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
-            Ok((s, Vec::new()))
-        }
-        SceneSource::File(path) => {
-            let is_obj = path
-                .extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-            if is_obj {
-                Scene::from_obj(path, aspect)
-            } else {
-                file::load_scene(path)
-            }
         }
     }
+    s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
+    s
+}
+
+/// 100,000 independent two-sided triangles facing every way (seeded), framed for an image of
+/// aspect `aspect`: the benchmark's scene of unstructured geometry.
+///
+/// ```
+/// let scene = fiatlux::scene::presets::triangle_soup(16.0 / 9.0);
+/// assert_eq!(scene.triangle_count(), 100_000);
+/// ```
+pub fn triangle_soup(aspect: f32) -> Scene {
+    let mut s = Scene::new(Camera::default());
+    // Random orientations: two-sided, or half of them would be culled.
+    let m = s.add_material(Material {
+        two_sided: true,
+        ..Material::plastic(Vec3::new(0.7, 0.5, 0.9))
+    });
+    s.add_object(
+        procedural::triangle_soup(100_000, 7, 6.0, 0.08),
+        Mat4::IDENTITY,
+        m,
+    );
+    s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
+    s
 }
 
 /// `n` point lights on a ring around `scene`'s bounding sphere, on the camera's side of it:
@@ -437,6 +346,93 @@ pub fn away_scene() -> Scene {
         ),
         Light::directional(Vec3::new(-0.4, -1.0, -0.3), Vec3::splat(0.45)),
     ];
+    s
+}
+
+/// A checkerboard of `cells` x `cells` squares, `side` texels a side, dark and light grey.
+pub fn checker_texture(side: u32, cells: u32) -> Arc<Texture> {
+    let mut texels = Vec::with_capacity((side * side) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            let dark = (x * cells / side + y * cells / side) % 2 == 1;
+            texels.push(if dark {
+                [30, 30, 40, 255]
+            } else {
+                [235, 235, 225, 255]
+            });
+        }
+    }
+    Arc::new(
+        Texture::from_rgba("checker", side, side, texels)
+            .expect("a well-formed texture")
+            .0,
+    )
+}
+
+/// An empty scene seen by `camera` under the textured scenes' lights: a point light and a
+/// directional one, with a strong ambient term.
+fn textures_lit(camera: Camera) -> Scene {
+    let mut s = Scene::new(camera);
+    s.ambient = Vec3::splat(0.3);
+    s.lights = vec![
+        Light::point(Vec3::new(-4.0, 6.0, 6.0), Vec3::splat(0.9), Vec3::X),
+        Light::directional(Vec3::new(0.3, -1.0, -0.4), Vec3::splat(0.4)),
+    ];
+    s
+}
+
+/// A checkerboard plane 200 units a side receding to the horizon (every mip level from 0 to
+/// the top), `filter`ed; without `textured` the same plane in one colour.
+///
+/// ```
+/// use fiatlux::scene::{presets::checker_floor, TextureFilter};
+/// let scene = checker_floor(TextureFilter::Trilinear, true);
+/// assert!(scene.materials[0].maps.get(fiatlux::scene::MapKind::Diffuse).is_some());
+/// ```
+pub fn checker_floor(filter: TextureFilter, textured: bool) -> Scene {
+    let mut s = textures_lit(Camera {
+        eye: Vec3::new(0.0, 0.6, 3.0),
+        target: Vec3::new(0.0, 0.3, -4.0),
+        far: 300.0,
+        ..Camera::default()
+    });
+    s.texture_filter = filter;
+    let mut m = Material::matte(Vec3::ONE);
+    if textured {
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap {
+                scale: Vec2::splat(25.0),
+                ..TextureMap::new(checker_texture(256, 8))
+            }),
+        );
+    }
+    let m = s.add_material(m);
+    s.add_object(
+        procedural::plane(200.0, 200.0, 16),
+        Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)),
+        m,
+    );
+    s
+}
+
+/// A sphere with a fine checkerboard, `filter`ed; without `textured` in one colour.
+pub fn textured_sphere(filter: TextureFilter, textured: bool) -> Scene {
+    let mut s = textures_lit(Camera::default());
+    s.texture_filter = filter;
+    let mut m = Material::plastic(Vec3::ONE);
+    if textured {
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap::new(checker_texture(512, 48))),
+        );
+    }
+    let m = s.add_material(m);
+    s.add_object(
+        procedural::uv_sphere(1.6, 96, 48),
+        Mat4::from_rotation_x(0.4),
+        m,
+    );
     s
 }
 

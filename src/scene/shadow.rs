@@ -115,21 +115,17 @@ impl ShadowSettings {
         self.pcf.saturating_sub(1) / 2
     }
 
-    /// Checks the settings; `Err` says what is wrong.
-    pub(crate) fn check(&self, lights: usize) -> std::result::Result<(), String> {
-        let casting = (0..lights).filter(|&l| self.casts(l)).count();
-        if casting > MAX_CASTING_LIGHTS {
-            return Err(format!(
-                "{casting} lights cast shadows, at most {MAX_CASTING_LIGHTS} may"
-            ));
-        }
-        if !(1..=MAX_MAP_SIZE).contains(&self.map_size) {
+    /// Checks that the settings describe shadows at all; `Err` says what is wrong.  How many
+    /// lights may cast them and how large maps and kernels may be are the renderers' limits
+    /// ([`crate::limits`]).
+    pub(crate) fn check(&self) -> std::result::Result<(), String> {
+        if self.map_size == 0 {
             return Err(format!(
                 "shadow map_size {} must be in 1..={MAX_MAP_SIZE}",
                 self.map_size
             ));
         }
-        if self.pcf == 0 || self.pcf > MAX_PCF || self.pcf.is_multiple_of(2) {
+        if self.pcf == 0 || self.pcf.is_multiple_of(2) {
             return Err(format!(
                 "shadow pcf {} must be odd, from 1 (off) to {MAX_PCF}",
                 self.pcf

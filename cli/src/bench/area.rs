@@ -2,9 +2,9 @@
 //! exact disc of the analytic sphere covers, against the fraction of the pixel's samples the
 //! mesh covers.
 
-use crate::abi::NO_TRIANGLE;
-use crate::scene::Scene;
-use crate::Frame;
+use fiatlux::abi::NO_TRIANGLE;
+use fiatlux::scene::Scene;
+use fiatlux::Frame;
 use glam::DVec3;
 
 /// Strips of the integration across a pixel: the disc's chord is exact in y, the integral in

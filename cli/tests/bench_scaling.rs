@@ -1,9 +1,7 @@
 //! The benchmark's scaling run on tiny sizes: every record complete and sane, the triangle
 //! series increasing, the ratio of the two backends present, the table and the JSON keys.
 
-#![cfg(feature = "bench")]
-
-use fiatlux::bench::{run_scaling, scaling_table, BenchOptions, ScalingPlan};
+use fiatlux_cli::bench::{run_scaling, scaling_table, BenchOptions, ScalingPlan};
 
 #[test]
 fn tiny_scaling_run_gives_complete_records() {

@@ -1,12 +1,11 @@
 //! The benchmark's ablation on a tiny frame: every configuration renders the image of every
 //! skip on, and the away scene gives the culling skips work to do.
 
-#![cfg(feature = "bench")]
-
+#[path = "support/common.rs"]
 mod common;
 
-use fiatlux::bench::{ablate, ablation_configs, ablation_table};
 use fiatlux::scene::presets::away_scene;
+use fiatlux_cli::bench::{ablate, ablation_configs, ablation_table};
 
 #[test]
 fn away_scene_ablation_is_identical_and_culls() {
@@ -70,7 +69,8 @@ fn away_scene_ablation_is_identical_and_culls() {
 fn textured_ablation_is_identical() {
     // Every skip off (the general shader variant among them) leaves the textured image alone.
     let mut gpu = common::gpu();
-    let scene = fiatlux::bench::checker_floor_scene();
+    let scene =
+        fiatlux::scene::presets::checker_floor(fiatlux::scene::TextureFilter::Trilinear, true);
     let records = ablate(&mut gpu, "textured floor", &scene, (64, 48), 1, 1).unwrap();
     for r in &records {
         assert!(

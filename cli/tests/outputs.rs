@@ -2,8 +2,9 @@
 //! in one run: files read back equal the frame's buffers, ids map to the scene's objects, and
 //! orbit views equal separate renders of the same cameras.
 
-#[path = "common/binary.rs"]
+#[path = "support/binary.rs"]
 mod binary;
+#[path = "support/common.rs"]
 mod common;
 
 use binary::{exits_with, render_options, succeeds};

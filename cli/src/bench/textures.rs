@@ -6,15 +6,11 @@
 use super::report::{opt, threads_label};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchOptions};
-use crate::gpu::GpuRenderer;
-use crate::reference::Reference;
-use crate::scene::texture::Texture;
-use crate::scene::{
-    procedural, Camera, Light, MapKind, Material, Scene, TextureFilter, TextureMap,
-};
-use crate::Result;
-use glam::{Mat4, Vec2, Vec3};
-use std::sync::Arc;
+use fiatlux::gpu::GpuRenderer;
+use fiatlux::reference::Reference;
+use fiatlux::scene::presets::{checker_floor, textured_sphere};
+use fiatlux::scene::{Scene, TextureFilter};
+use fiatlux::Result;
 use std::time::Instant;
 
 /// Supersampling of the ground truth, per axis: 16x16 reference samples per pixel.
@@ -43,85 +39,6 @@ pub struct TextureRecord {
     pub rmse: Option<f64>,
     /// The same as a PSNR in dB.
     pub psnr: Option<f64>,
-}
-
-/// A checkerboard of `cells` x `cells` squares, `side` texels a side.
-pub fn checker_texture(side: u32, cells: u32) -> Arc<Texture> {
-    let mut texels = Vec::with_capacity((side * side) as usize);
-    for y in 0..side {
-        for x in 0..side {
-            let dark = (x * cells / side + y * cells / side) % 2 == 1;
-            texels.push(if dark {
-                [30, 30, 40, 255]
-            } else {
-                [235, 235, 225, 255]
-            });
-        }
-    }
-    Arc::new(
-        Texture::from_rgba("checker", side, side, texels)
-            .expect("a well-formed texture")
-            .0,
-    )
-}
-
-fn lit(camera: Camera) -> Scene {
-    let mut s = Scene::new(camera);
-    s.ambient = Vec3::splat(0.3);
-    s.lights = vec![
-        Light::point(Vec3::new(-4.0, 6.0, 6.0), Vec3::splat(0.9), Vec3::X),
-        Light::directional(Vec3::new(0.3, -1.0, -0.4), Vec3::splat(0.4)),
-    ];
-    s
-}
-
-/// The checkerboard plane receding to the horizon, `filter`ed; without `textured` the same
-/// plane in one colour.
-pub fn checker_floor(filter: TextureFilter, textured: bool) -> Scene {
-    let mut s = lit(Camera {
-        eye: Vec3::new(0.0, 0.6, 3.0),
-        target: Vec3::new(0.0, 0.3, -4.0),
-        far: 300.0,
-        ..Camera::default()
-    });
-    s.texture_filter = filter;
-    let mut m = Material::matte(Vec3::ONE);
-    if textured {
-        m.maps.set(
-            MapKind::Diffuse,
-            Some(TextureMap {
-                scale: Vec2::splat(25.0),
-                ..TextureMap::new(checker_texture(256, 8))
-            }),
-        );
-    }
-    let m = s.add_material(m);
-    s.add_object(
-        procedural::plane(200.0, 200.0, 16),
-        Mat4::from_translation(Vec3::new(0.0, 0.0, -95.0)),
-        m,
-    );
-    s
-}
-
-/// A sphere with a fine checkerboard, `filter`ed; without `textured` in one colour.
-pub fn textured_sphere(filter: TextureFilter, textured: bool) -> Scene {
-    let mut s = lit(Camera::default());
-    s.texture_filter = filter;
-    let mut m = Material::plastic(Vec3::ONE);
-    if textured {
-        m.maps.set(
-            MapKind::Diffuse,
-            Some(TextureMap::new(checker_texture(512, 48))),
-        );
-    }
-    let m = s.add_material(m);
-    s.add_object(
-        procedural::uv_sphere(1.6, 96, 48),
-        Mat4::from_rotation_x(0.4),
-        m,
-    );
-    s
 }
 
 /// The scene rendered by the reference at [`SUPERSAMPLE`] times the size per axis, averaged

@@ -1,6 +1,6 @@
 //! The shadow-map comparison (`fiatlux bench --shadows`): each configuration (map sizes 512 to
 //! 4096, the filter off and 3x3) timed on the GPU and its error against exact ray-cast shadows
-//! (the reference's BVH), and what shadows cost a frame of the default scene.
+//! ([`super::shadow_error`]), and what shadows cost a frame of the default scene.
 //!
 //! The error is the method's, measured with the reference's own shadow maps (the GPU's agree
 //! with them within the differential bound): over the pixels the light reaches, the pixels a
@@ -11,11 +11,12 @@
 
 use super::plot::{draw_png, legend, plot_font};
 use super::report::{io_error, opt, threads_label};
+use super::shadow_error::shadow_error;
 use super::{median, progress_bar, BenchOptions};
-use crate::gpu::GpuRenderer;
-use crate::reference::Reference;
-use crate::scene::{Light, Scene};
-use crate::{Outputs, Result};
+use fiatlux::gpu::GpuRenderer;
+use fiatlux::reference::Reference;
+use fiatlux::scene::{Light, Scene};
+use fiatlux::{Outputs, Result};
 use glam::Vec3;
 use std::path::Path;
 use std::time::Instant;
@@ -124,7 +125,7 @@ pub fn run_shadows(options: &BenchOptions) -> Result<Vec<ShadowRecord>> {
         s.shadows.pcf = pcf;
         let (first, frame_ms) = time(&mut gpu, &s, size, frames)?;
         let r = Reference::new(&s, ew, eh)?;
-        let e = r.shadow_error(&r.render(), 0);
+        let e = shadow_error(&r, &r.render(), 0);
         records.push(ShadowRecord {
             scene: "spot key light".into(),
             map_size,

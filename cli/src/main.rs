@@ -1,7 +1,5 @@
 //! `fiatlux`: render scenes and meshes with the compute rasterizer or the CPU reference.
 
-// The render command lives beside this file (a folder without main.rs is no binary target).
-#[path = "fiatlux/render.rs"]
 mod render;
 
 use anyhow::Result;
@@ -22,7 +20,6 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    #[cfg(feature = "bench")]
     /// Benchmark run time against error: the compute path, the CPU reference and the device's
     /// own graphics pipeline side by side, then the icosphere sweep against the analytic sphere.
     Bench(BenchArgs),
@@ -32,7 +29,6 @@ enum Command {
 }
 
 /// What `fiatlux bench` takes.
-#[cfg(feature = "bench")]
 #[derive(Args)]
 struct BenchArgs {
     /// OBJ (or scene) files; without any, the default set: three procedural scenes and the
@@ -52,7 +48,7 @@ struct BenchArgs {
     frames: u32,
     /// Backends, comma-separated: gpu, cpu, native (default: all three).
     #[arg(long, value_delimiter = ',')]
-    backends: Vec<fiatlux::bench::BenchBackend>,
+    backends: Vec<fiatlux_cli::bench::BenchBackend>,
     /// Write every record, with the device and environment, as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -112,7 +108,6 @@ struct BenchArgs {
 }
 
 /// Parses `WxH` with both sides positive.
-#[cfg(feature = "bench")]
 fn parse_size(text: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("expected WxH (such as 1920x1080), got \"{text}\"");
     let (w, h) = text.split_once('x').ok_or_else(bad)?;
@@ -124,11 +119,10 @@ fn parse_size(text: &str) -> std::result::Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-#[cfg(feature = "bench")]
 impl BenchArgs {
     /// The benchmark's options, the library's defaults where the command line has no say.
-    fn options(&self) -> fiatlux::bench::BenchOptions {
-        fiatlux::bench::BenchOptions {
+    fn options(&self) -> fiatlux_cli::bench::BenchOptions {
+        fiatlux_cli::bench::BenchOptions {
             meshes: self.meshes.clone(),
             width: self.width,
             height: self.height,
@@ -142,7 +136,7 @@ impl BenchArgs {
             samples: self.samples,
             sweep_samples: self.sweep_samples.clone(),
             scaling: {
-                let mut plan = fiatlux::bench::ScalingPlan::default();
+                let mut plan = fiatlux_cli::bench::ScalingPlan::default();
                 if !self.scaling_triangles.is_empty() {
                     plan.triangles = self.scaling_triangles.clone();
                     plan.triangles.sort_unstable();
@@ -161,19 +155,18 @@ impl BenchArgs {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        #[cfg(feature = "bench")]
         Command::Bench(args) => {
             let options = args.options();
             if args.shadows {
-                fiatlux::bench::run_shadows(&options)?;
+                fiatlux_cli::bench::run_shadows(&options)?;
             } else if args.textures {
-                fiatlux::bench::run_textures(&options)?;
+                fiatlux_cli::bench::run_textures(&options)?;
             } else if args.scaling {
-                fiatlux::bench::run_scaling(&options)?;
+                fiatlux_cli::bench::run_scaling(&options)?;
             } else if args.models {
-                fiatlux::bench::run_models(&options)?;
+                fiatlux_cli::bench::run_models(&options)?;
             } else if args.ablation {
-                let records = fiatlux::bench::run_ablation(&options)?;
+                let records = fiatlux_cli::bench::run_ablation(&options)?;
                 let changed: Vec<String> = records
                     .iter()
                     .filter(|r| !r.identical)
@@ -188,7 +181,7 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
             } else {
-                fiatlux::bench::run(&options)?;
+                fiatlux_cli::bench::run(&options)?;
             }
             Ok(())
         }

@@ -6,10 +6,10 @@ use super::area::{area_error, Disc};
 use super::records::{stage_medians, SweepFigures};
 use super::timing::{gpu_refuses, ms_since, time_gpu_native, Renderers, Timed};
 use super::{median, BenchOptions, Record, Summary};
-use crate::abi::NO_TRIANGLE;
-use crate::scene::presets::{sweep_scene, SWEEP_RADIUS};
-use crate::scene::{procedural, Scene, Shading};
-use crate::{raster, Frame, Result};
+use fiatlux::abi::NO_TRIANGLE;
+use fiatlux::scene::presets::{sweep_scene, SWEEP_RADIUS};
+use fiatlux::scene::{procedural, Scene, Shading};
+use fiatlux::{raster, Frame, Result};
 use glam::{DMat4, DVec3, DVec4};
 use indicatif::ProgressBar;
 use std::time::Instant;
@@ -31,7 +31,7 @@ pub(crate) fn analytic_sphere(
         p.truncate() / p.w
     };
     let material = &scene.materials[scene.objects[0].material];
-    let illumination = crate::reference::Illumination::new(scene);
+    let illumination = fiatlux::reference::Illumination::new(scene);
     let mut out = Vec::with_capacity(w as usize * h as usize);
     for py in 0..h {
         for px in 0..w {
@@ -155,7 +155,7 @@ pub(super) fn run_sweep(
                             });
                         }
                         let t = Instant::now();
-                        let frame = crate::reference::render(&scene, w, h)?;
+                        let frame = fiatlux::reference::render(&scene, w, h)?;
                         let ms = ms_since(t);
                         Some(Timed {
                             frame,

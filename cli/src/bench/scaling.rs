@@ -3,19 +3,20 @@
 //! pixel count (one scene at increasing resolutions), on the compute path and the native
 //! baseline, with the per-stage costs per input triangle and per pixel.
 //!
-//! [`scaling_torus`]: crate::scene::presets::scaling_torus
+//! [`scaling_torus`]: fiatlux::scene::presets::scaling_torus
 
 use super::loader::loader_table;
 use super::plot::{draw_png, legend, plot_font};
 use super::records::stage_medians;
 use super::report::{io_error, opt, threads_label, write_json, Sections};
+use super::scenes::{default_set, load};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchBackend, BenchOptions, Summary};
-use crate::gpu::native::NativeRenderer;
-use crate::gpu::{Context, GpuRenderer};
-use crate::scene::presets::{default_set, load, ring_lights, scaling_torus};
-use crate::scene::Scene;
-use crate::{FrameStats, Outputs, Result, Stage, StageTimes};
+use fiatlux::gpu::native::NativeRenderer;
+use fiatlux::gpu::{Context, GpuRenderer};
+use fiatlux::scene::presets::{ring_lights, scaling_torus};
+use fiatlux::scene::Scene;
+use fiatlux::{FrameStats, Outputs, Result, Stage, StageTimes};
 use indicatif::ProgressBar;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -287,8 +288,8 @@ fn aspect((w, h): (u32, u32)) -> f32 {
 /// JSON file (`scaling` beside an empty `records`) and the log-log plot if asked.  Of
 /// `options` it also uses `backends` (gpu and native; empty: both), `lights` and `progress`.
 ///
-/// [`scaling_torus`]: crate::scene::presets::scaling_torus
-/// [`Error::InvalidScene`]: crate::Error::InvalidScene
+/// [`scaling_torus`]: fiatlux::scene::presets::scaling_torus
+/// [`Error::InvalidScene`]: fiatlux::Error::InvalidScene
 pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
     let plan = &options.scaling;
     let wants = |b: BenchBackend| options.backends.is_empty() || options.backends.contains(&b);

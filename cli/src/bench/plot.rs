@@ -3,7 +3,7 @@
 
 use super::records::Record;
 use super::report::io_error;
-use crate::Result;
+use fiatlux::Result;
 use std::path::{Path, PathBuf};
 
 /// Draws a `w` x `h` plot with `draw` into an RGB buffer and saves it as a PNG at `path`

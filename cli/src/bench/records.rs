@@ -2,7 +2,7 @@
 //! reference and against the analytic sphere), and the statistics over a run's frames.
 
 use super::median;
-use crate::{compare, FrameStats, StageTimes};
+use fiatlux::{compare, FrameStats, StageTimes};
 use serde::Serialize;
 
 /// Error against the CPU reference (see [`compare::Agreement`]).
@@ -72,7 +72,7 @@ pub struct Record {
     pub width: u32,
     /// Image height.
     pub height: u32,
-    /// Samples per pixel ([`crate::scene::Antialias`]).
+    /// Samples per pixel ([`fiatlux::scene::Antialias`]).
     pub samples: u32,
     /// Shading model of the scene's materials ("phong", ..., "mixed").
     pub shading: String,
@@ -141,7 +141,7 @@ pub struct UnitCosts {
 impl UnitCosts {
     /// The costs of stage times `t` over the counters `c` of a frame with `lights` lights.
     pub fn of(t: &StageTimes, c: &FrameStats, lights: u32) -> UnitCosts {
-        use crate::Stage;
+        use fiatlux::Stage;
         let per = |stage: Stage, units: u64| (units > 0).then(|| t[stage] * 1e6 / units as f64);
         let px = c.pixels_shaded;
         UnitCosts {

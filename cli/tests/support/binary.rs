@@ -1,6 +1,4 @@
 //! Running the `fiatlux` binary, for the tests of the command line (`cli.rs`, `outputs.rs`).
-//! Not part of `common/mod.rs`: only test files that run the binary may name it, since it is
-//! built only with the default features.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};

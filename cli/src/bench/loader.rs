@@ -5,10 +5,10 @@
 
 use super::report::io_error;
 use super::timing::ms_since;
-use crate::scene::obj::load_obj;
-use crate::scene::presets::scaling_torus;
-use crate::scene::Mesh;
-use crate::Result;
+use fiatlux::scene::obj::load_obj;
+use fiatlux::scene::presets::scaling_torus;
+use fiatlux::scene::Mesh;
+use fiatlux::Result;
 use serde::Serialize;
 use std::io::Write as _;
 use std::path::Path;

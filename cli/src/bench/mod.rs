@@ -2,11 +2,11 @@
 //! rasterizer.
 //!
 //! [`run`] renders each scene with the chosen backends — the compute path
-//! ([`crate::gpu::GpuRenderer`]), the CPU reference ([`crate::reference`]) and the device's own
-//! graphics pipeline ([`crate::gpu::native::NativeRenderer`]) — and reports per run: the
+//! ([`fiatlux::gpu::GpuRenderer`]), the CPU reference ([`fiatlux::reference`]) and the device's own
+//! graphics pipeline ([`fiatlux::gpu::native::NativeRenderer`]) — and reports per run: the
 //! median, minimum and maximum frame time over the timed frames (after warm-up frames), the
 //! shader compile time on its own, the per-stage GPU times, the triangles in and drawn, the
-//! error against the CPU reference ([`crate::compare::compare`]) and, for native, how many
+//! error against the CPU reference ([`fiatlux::compare::compare`]) and, for native, how many
 //! pixels its coverage differs from the compute path's.
 //!
 //! Frame times (`ms_*`) are GPU timestamps where there are any: for the compute path the span
@@ -14,7 +14,7 @@
 //! native the render pass including its clears; read-back is in neither.  The CPU reference's are wall
 //! times of a whole render.  `wall_ms_median` is the wall time of the whole `render` call for
 //! every backend (upload, submission, wait, read-back).  The timed frames of both GPU backends
-//! ask for the colour only ([`crate::Outputs::COLOR`]), as a user who wants the image would:
+//! ask for the colour only ([`fiatlux::Outputs::COLOR`]), as a user who wants the image would:
 //! native then runs its plain pass, colour and depth attachments with back faces of one-sided
 //! materials culled, the pipeline a user would write; the triangle-id attachment that the
 //! coverage comparison needs is drawn in one more, untimed, frame of each backend.
@@ -54,21 +54,24 @@
 //! same scenes untextured, and measure each filter's error against the CPU reference rendered
 //! with 16x16 samples a pixel.
 //!
-//! The scenes are plain descriptions in [`crate::scene::presets`] ([`default_set`], [`load`],
-//! [`sweep_scene`], [`away_scene`], [`ring_lights`]), there without the benchmark.  This
-//! module holds the rest, one part per file: the records and the statistics over their frames,
-//! the renderers and the timed frames of one scene, the sweep, the tables and the JSON file,
-//! the plot, the ablation, and the shading-model comparison ([`run_models`]).  It and its
-//! dependencies (plotters, indicatif) come with the `bench` feature, on by default.
+//! The procedural scenes are plain descriptions in [`fiatlux::scene::presets`]
+//! ([`sweep_scene`], [`away_scene`], [`ring_lights`], ...), there without the benchmark; the
+//! default set ([`default_set`], built by [`load`]) adds the shared meshes beside the
+//! repository.  This module holds the rest, one part per file: the scene set, the records and
+//! the statistics over their frames, the renderers and the timed frames of one scene, the
+//! sweep, the tables and the JSON file, the plot, the ablation, the shading-model comparison
+//! ([`run_models`]) and the exact shadows that the shadow-map comparison measures against
+//! ([`shadow_error`]).
 //!
-//! [`away_scene`]: crate::scene::presets::away_scene
-//! [`scaling_torus`]: crate::scene::presets::scaling_torus
-//! [`sweep_scene`]: crate::scene::presets::sweep_scene
-//! [`Skips`]: crate::gpu::Skips
-//! [`Skips::each_off`]: crate::gpu::Skips::each_off
+//! [`away_scene`]: fiatlux::scene::presets::away_scene
+//! [`ring_lights`]: fiatlux::scene::presets::ring_lights
+//! [`scaling_torus`]: fiatlux::scene::presets::scaling_torus
+//! [`sweep_scene`]: fiatlux::scene::presets::sweep_scene
+//! [`Skips`]: fiatlux::gpu::Skips
+//! [`Skips::each_off`]: fiatlux::gpu::Skips::each_off
 //!
 //! ```no_run
-//! let records = fiatlux::bench::run(&fiatlux::bench::BenchOptions {
+//! let records = fiatlux_cli::bench::run(&fiatlux_cli::bench::BenchOptions {
 //!     frames: 3,
 //!     json: Some("bench.json".into()),
 //!     ..Default::default()
@@ -78,12 +81,15 @@
 
 mod ablation;
 mod area;
+mod bvh;
 mod loader;
 mod models;
 mod plot;
 mod records;
 mod report;
 mod scaling;
+mod scenes;
+mod shadow_error;
 mod shadows;
 mod sweep;
 mod textures;
@@ -96,6 +102,8 @@ pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures, UnitCosts};
 pub use report::table;
 pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
+pub use scenes::{default_set, load, SceneSource, SceneSpec};
+pub use shadow_error::{shadow_error, ShadowError};
 pub use shadows::{
     plot_shadows, run_shadows, spot_key_scene, ShadowRecord, SHADOW_BENCH_SIZE, SHADOW_ERROR_SIZE,
     SHADOW_MAP_SIZES, SHADOW_PCF,
@@ -104,17 +112,11 @@ pub use textures::{
     run_textures, TextureRecord, SUPERSAMPLE, TEXTURE_BENCH_SIZE, TEXTURE_ERROR_SIZE,
 };
 
-/// The textured scene of the ablation and of [`run_textures`]: a checkerboard plane receding to
-/// the horizon, trilinear.
-pub fn checker_floor_scene() -> crate::scene::Scene {
-    textures::checker_floor(crate::scene::TextureFilter::Trilinear, true)
-}
+pub use fiatlux::stats::{median, Summary};
 
-pub use crate::stats::{median, Summary};
-
-use crate::scene::presets::{default_set, load, ring_lights, SceneSpec};
-use crate::scene::procedural;
-use crate::Result;
+use fiatlux::scene::presets::ring_lights;
+use fiatlux::scene::procedural;
+use fiatlux::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use report::io_error;
 use std::path::PathBuf;
@@ -253,9 +255,9 @@ pub fn run(options: &BenchOptions) -> Result<Vec<Record>> {
             "the plot draws the sweep, which is switched off",
         ));
     }
-    crate::raster::check_samples(options.samples)?;
+    fiatlux::raster::check_samples(options.samples)?;
     for &n in &options.sweep_samples {
-        crate::raster::check_samples(n)?;
+        fiatlux::raster::check_samples(n)?;
     }
     let wanted: Vec<BenchBackend> = if options.backends.is_empty() {
         BenchBackend::ALL.to_vec()

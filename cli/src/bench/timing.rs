@@ -3,12 +3,12 @@
 
 use super::records::{stage_medians, ErrorFigures, Record, UnitCosts};
 use super::{BenchBackend, BenchOptions, Summary};
-use crate::compare;
-use crate::gpu::native::NativeRenderer;
-use crate::gpu::{Context, GpuRenderer};
-use crate::reference::Reference;
-use crate::scene::Scene;
-use crate::{Frame, Outputs, Result, StageTimes};
+use fiatlux::compare;
+use fiatlux::gpu::native::NativeRenderer;
+use fiatlux::gpu::{Context, GpuRenderer};
+use fiatlux::reference::Reference;
+use fiatlux::scene::Scene;
+use fiatlux::{Frame, Outputs, Result, StageTimes};
 use indicatif::ProgressBar;
 use std::sync::Arc;
 use std::time::Instant;
@@ -76,7 +76,7 @@ impl Renderers {
 
 /// The compute path's error for a scene it refuses at its sample count (before it renders
 /// several samples a pixel), from a tiny frame; `None` when it renders it or is absent.
-pub(super) fn gpu_refuses(r: &mut Renderers, scene: &Scene) -> Option<crate::Error> {
+pub(super) fn gpu_refuses(r: &mut Renderers, scene: &Scene) -> Option<fiatlux::Error> {
     match r.gpu.as_mut() {
         Some((g, _)) if scene.antialias.samples > 1 => {
             g.render_with(scene, 16, 16, Outputs::COLOR).err()

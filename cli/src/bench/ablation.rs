@@ -4,16 +4,16 @@
 
 use super::records::stage_medians;
 use super::report::{opt, threads_label, write_json, Sections};
+use super::scenes::{default_set, load, repository_root, SHARED_MESHES};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchOptions, Summary};
-use crate::gpu::{Context, GpuRenderer, Skips};
-use crate::scene::presets::{away_scene, default_set, load, ring_lights, SHARED_MESHES};
-use crate::scene::Scene;
-use crate::{Frame, FrameStats, Result, Stage, StageTimes};
+use fiatlux::gpu::{Context, GpuRenderer, Skips};
+use fiatlux::scene::presets::{away_scene, checker_floor, ring_lights};
+use fiatlux::scene::Scene;
+use fiatlux::{Frame, FrameStats, Result, Stage, StageTimes};
 use indicatif::ProgressBar;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -55,7 +55,7 @@ pub struct AblationRecord {
     pub wall_ms_min: f64,
     /// Slowest frame's wall time, ms.
     pub wall_ms_max: f64,
-    /// Median GPU time per frame, the sum of the stage timestamps ([`crate::StageTimes::total`]),
+    /// Median GPU time per frame, the sum of the stage timestamps ([`fiatlux::StageTimes::total`]),
     /// ms; `None` on a device without timestamps.
     pub gpu_ms_median: Option<f64>,
     /// `wall_ms_median` over that of every skip on.
@@ -96,7 +96,7 @@ pub fn ablation_configs() -> Vec<(&'static str, Skips)> {
 /// ```no_run
 /// let mut gpu = fiatlux::gpu::GpuRenderer::new()?;
 /// let scene = fiatlux::scene::presets::away_scene();
-/// let records = fiatlux::bench::ablate(&mut gpu, "away", &scene, (640, 360), 3, 1)?;
+/// let records = fiatlux_cli::bench::ablate(&mut gpu, "away", &scene, (640, 360), 3, 1)?;
 /// assert!(records.iter().all(|r| r.identical));
 /// # Ok::<(), fiatlux::Error>(())
 /// ```
@@ -354,7 +354,7 @@ pub fn ablation_table(records: &[AblationRecord]) -> String {
 
 /// Runs the ablation (`fiatlux bench --ablation`): for the Stanford bunny of the default set
 /// (skipped with a warning when the shared meshes are absent), [`away_scene`] and the textured
-/// floor of [`super::checker_floor_scene`], one
+/// floor of [`checker_floor`], one
 /// renderer each runs [`ablate`]; prints a header line and a markdown table per scene to
 /// stdout and writes the records to the JSON file if asked (the `ablation` array beside an
 /// empty `records`).  Of `options` it uses `width` and `height` (default 1920x1080),
@@ -385,9 +385,7 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
                 .map_or("../shared/meshes", |m| m.1);
             eprintln!(
                 "warning: {ABLATION_MESH} skipped: {} is absent",
-                Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join(relative)
-                    .display()
+                repository_root().join(relative).display()
             );
         }
     }
@@ -395,7 +393,7 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
     // Textured: the specialization skip then also compiles the filter and the map kinds in.
     scenes.push((
         "textured floor".into(),
-        super::textures::checker_floor(crate::scene::TextureFilter::Trilinear, true),
+        checker_floor(fiatlux::scene::TextureFilter::Trilinear, true),
     ));
     // Shadows from the default scene's key light: what the shadow-map cache and the culling of
     // cube faces that miss the scene save.
@@ -454,7 +452,7 @@ pub fn run_ablation(options: &BenchOptions) -> Result<Vec<AblationRecord>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::abi::NO_TRIANGLE;
+    use fiatlux::abi::NO_TRIANGLE;
 
     #[test]
     fn ablation_table_flags_a_changed_image_and_shows_the_counters_that_change() {

@@ -4,14 +4,14 @@
 use super::ablation::{ABLATION_MESH, ABLATION_SIZE};
 use super::records::ErrorFigures;
 use super::report::{opt, threads_label};
+use super::scenes::{default_set, load, SceneSpec};
 use super::timing::ms_since;
 use super::{median, progress_bar, BenchOptions};
-use crate::compare;
-use crate::gpu::GpuRenderer;
-use crate::reference::Reference;
-use crate::scene::presets::{default_set, load, SceneSpec};
-use crate::scene::{Scene, Shading};
-use crate::{Error, Frame, Result};
+use fiatlux::compare;
+use fiatlux::gpu::GpuRenderer;
+use fiatlux::reference::Reference;
+use fiatlux::scene::{Scene, Shading};
+use fiatlux::{Error, Frame, Result};
 use std::time::Instant;
 
 /// One shading model's figures in [`run_models`].
@@ -63,7 +63,7 @@ pub fn run_models(options: &BenchOptions) -> Result<Vec<ModelRecord>> {
                 m.shading = shading;
             }
         }
-        s.wireframe = wire.map(|alone| crate::scene::Wireframe {
+        s.wireframe = wire.map(|alone| fiatlux::scene::Wireframe {
             width: 1.0,
             color: glam::Vec3::ZERO,
             alone,

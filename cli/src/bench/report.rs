@@ -5,7 +5,7 @@ use super::loader::LoaderRecord;
 use super::records::Record;
 use super::scaling::ScalingRecord;
 use super::AblationRecord;
-use crate::{Error, Result, Stage};
+use fiatlux::{Error, Result, Stage};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;

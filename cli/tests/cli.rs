@@ -1,6 +1,6 @@
 //! The command line: images for good input, one-line errors and a non-zero exit for bad input.
 
-#[path = "common/binary.rs"]
+#[path = "support/binary.rs"]
 mod binary;
 
 use binary::{exits_with, render_options, succeeds, text};
@@ -112,7 +112,10 @@ fn impossible_resolutions_are_one_line_errors() {
 
 #[test]
 fn wireframe_alone_and_over_from_the_command_line() {
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lecture-specular.json");
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/lecture-specular.json"
+    );
     let size = ["--width", "160", "--height", "90", "--backend", "cpu"];
     let render = |extra: &[&str], name: &str| {
         let out = tmp(name);
