@@ -4,4 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export PATH="$HOME/.cargo/bin:$PATH"
-exec cargo run --quiet --release -- "$@"
+# The command line is the workspace member fiatlux-cli (cli/); its binary is `fiatlux`.
+exec cargo run --quiet --release --package fiatlux-cli --bin fiatlux -- "$@"

@@ -8,10 +8,11 @@ export PATH="$HOME/.cargo/bin:$PATH"
 export FIATLUX_VALIDATE=1
 # Mesa's shader cache would make compile times depend on earlier runs.
 export MESA_SHADER_CACHE_DISABLE=true
+# Both crates of the workspace: the library and the command line with its benchmark (cli/).
 # The shaders are compiled from the GLSL (feature compile-shaders), and a test checks that the
 # SPIR-V shipped in shaders/spirv/ for crates that depend on fiatlux is the same.
-cargo test --features compile-shaders --all-targets "$@"
-cargo test --features compile-shaders --doc
+cargo test --workspace --features compile-shaders --all-targets "$@"
+cargo test --workspace --features compile-shaders --doc
 # The examples, as a user runs them (shipped SPIR-V, default features); images go to target/.
 mkdir -p target/examples-out
 for example in render_obj custom_scene compare_backends; do

@@ -139,7 +139,9 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_rgb, value_name = "R,G,B")]
     wire_color: Option<glam::Vec3>,
     /// Samples per pixel, 1, 2, 4, 8 or 16 (multi-sample anti-aliasing at Vulkan's standard
-    /// positions, box-filter resolve) [default: the scene file's "samples", else 1]
+    /// positions, box-filter resolve) [default: the scene file's "samples", else 4 for smooth
+    /// edges; 1 when an output beside colour is asked for, since those are written at one
+    /// sample per pixel]
     #[arg(long, value_name = "N")]
     samples: Option<u32>,
     /// Shade every sample at its own position instead of once per pixel and visible
@@ -419,6 +421,32 @@ impl Renderer {
     }
 }
 
+/// Samples per pixel where neither the command line nor the scene file says: smooth edges,
+/// for about 1.3 to 1.4 times the GPU time of one sample (the default scene at 1280x720 and
+/// 1920x1080 on lavapipe: fill and the resolve work per sample, shading stays per pixel
+/// where one surface covers it).
+const DEFAULT_SAMPLES: u32 = 4;
+
+/// Whether the scene file at `path` (if any) sets "samples" itself: then its count, 1
+/// included, is the user's choice and [`DEFAULT_SAMPLES`] does not apply.  The loaded scene
+/// cannot tell (a count of 1 is also the model's default), so the file's top-level keys are
+/// read again, without its whole-line `//` comments as the loader reads it.
+fn scene_file_names_samples(path: Option<&Path>) -> Result<bool> {
+    let Some(path) = path else {
+        return Ok(false);
+    };
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let json: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let value: serde_json::Value = serde_json::from_str(&json)
+        .with_context(|| format!("{} is not a scene file", path.display()))?;
+    Ok(value.get("samples").is_some())
+}
+
 /// `fiatlux render`.
 pub fn run(args: RenderArgs) -> Result<()> {
     let log = Log {
@@ -436,11 +464,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if let Some(f) = args.texture_filter {
         scene.texture_filter = f.filter();
     }
-    if let Some(n) = args.samples {
-        scene.antialias.samples = n;
-    }
+    scene.antialias.samples = match args.samples {
+        Some(n) => n,
+        None if scene_file_names_samples(args.scene.as_deref())? => scene.antialias.samples,
+        None if aovs.is_empty() => DEFAULT_SAMPLES,
+        None => 1,
+    };
     scene.antialias.per_sample |= args.sample_shading;
-    fiatlux::raster::check_samples(scene.antialias.samples)?;
+    fiatlux::limits::check_samples(scene.antialias.samples)?;
     if scene.antialias.samples > 1 && !aovs.is_empty() {
         bail!("the outputs beside colour are written at one sample per pixel: render them without --samples (or \"samples\")");
     }

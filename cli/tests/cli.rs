@@ -402,6 +402,8 @@ fn a_partial_camera_takes_the_defaults() {
     let (mut s, _) = fiatlux::scene::file::load_scene(&scene).unwrap();
     assert_eq!(s.camera, fiatlux::scene::Camera::default());
     s.camera = fiatlux::scene::Camera::default();
+    // The file gives no "samples": the command line's default of 4.
+    s.antialias.samples = 4;
     let frame = fiatlux::reference::render(&s, 96, 64).unwrap();
     assert!(image::open(&out).unwrap().to_rgba8() == frame.color);
 }
@@ -429,6 +431,39 @@ fn samples_per_pixel() {
     assert!(
         changed > 20 && changed < 96 * 54 / 2,
         "{changed} px changed"
+    );
+    // Without --samples: 4 samples, unless the scene file gives its own count (1 included).
+    let default = tmp("samples-default.png");
+    succeeds(
+        &[
+            &["render"][..],
+            &render_options("cpu", "96", "54", &default),
+        ]
+        .concat(),
+    );
+    assert!(image::open(&default).unwrap().to_rgba8() == b);
+    let scene = tmp("samples-one.json");
+    std::fs::write(
+        &scene,
+        r#"{ "samples": 1, "objects": [ { "mesh": { "sphere": { "radius": 1 } } } ] }"#,
+    )
+    .unwrap();
+    let from_file = tmp("samples-from-file.png");
+    let explicit = tmp("samples-explicit-1.png");
+    for (out, extra) in [(&from_file, &[][..]), (&explicit, &["--samples", "1"][..])] {
+        let with_scene = ["render", "--scene", scene.to_str().unwrap()];
+        succeeds(
+            &[
+                &with_scene[..],
+                extra,
+                &render_options("cpu", "96", "54", out),
+            ]
+            .concat(),
+        );
+    }
+    assert_eq!(
+        std::fs::read(&from_file).unwrap(),
+        std::fs::read(&explicit).unwrap()
     );
     // Per-sample shading renders too.
     let each = tmp("samples-4-each.png");

@@ -21,6 +21,8 @@ fn determinism_across_lp_num_threads() {
         let run = std::process::Command::new(env!("CARGO_BIN_EXE_fiatlux"))
             .args([
                 "render",
+                "--samples",
+                "1",
                 "--backend",
                 "gpu",
                 "--width",

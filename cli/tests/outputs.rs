@@ -387,9 +387,12 @@ fn orbit_views_equal_separate_renders() {
         assert!(succeeds(&args).stdout.is_empty());
         // The single view equals view 0 file for file.
         let single = tmp(&format!("orbit-{backend}-single.png"));
+        // One sample, as the orbit's run with its ids takes by default.
         let mut args = vec![
             "render",
             mesh.to_str().unwrap(),
+            "--samples",
+            "1",
             "--backend",
             backend,
             "--out",

@@ -1,7 +1,8 @@
 //! The reference's answers about one triangle at one pixel, beside the frame it renders: for
 //! the tests (the depth and colour a visible triangle has there) and for tools that measure
-//! the renderers against other ground truths (the benchmark's exact shadows and mip-level
-//! boundaries), so that those keep their metrics to themselves and need no internals.
+//! the renderers against other ground truths or explain their differences (the benchmark's
+//! exact shadows, the texture tests' mip-level boundaries), so that those keep their metrics
+//! to themselves and need no internals.
 
 use super::{fill, shade, Reference};
 use crate::scene::texture::MapKind;
