@@ -422,9 +422,9 @@ impl Renderer {
 }
 
 /// Samples per pixel where neither the command line nor the scene file says: smooth edges,
-/// for about 1.3 to 1.4 times the GPU time of one sample (the default scene at 1280x720 and
-/// 1920x1080 on lavapipe: fill and the resolve work per sample, shading stays per pixel
-/// where one surface covers it).
+/// for about 1.35 times the GPU time of one sample (the default scene with its shadows at
+/// 1280x720 and 1920x1080 on lavapipe; 1.5 times without shadows): fill works per sample,
+/// while shading stays once per pixel where one surface covers it.
 const DEFAULT_SAMPLES: u32 = 4;
 
 /// Whether the scene file at `path` (if any) sets "samples" itself: then its count, 1
