@@ -49,7 +49,7 @@ pub use skips::Skips;
 
 use crate::frame::{Frame, FrameStats, Outputs};
 use crate::scene::Scene;
-use crate::{raster, Error, Result};
+use crate::{Error, Result};
 use pipeline::Pipelines;
 use plan::{MemoryLimits, SceneSize, ViewSize};
 use record::STAMPS_PER_PASS;
@@ -301,8 +301,7 @@ impl GpuRenderer {
         outputs: Outputs,
         frame: &mut Frame,
     ) -> Result<()> {
-        scene.validate()?;
-        raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        crate::limits::check(scene, width, height, self.ctx.info.max_viewport)?;
         let submissions = self.recorder.submissions();
         let result = self.frame(scene, width, height, outputs, frame);
         if result.is_err() {

@@ -411,8 +411,9 @@ impl NativeRenderer {
         outputs: Outputs,
     ) -> Result<Frame> {
         let ids = outputs != Outputs::COLOR;
-        scene.validate()?;
-        raster::check_resolution(width, height, self.ctx.info.max_viewport)?;
+        // No shadow maps here: the scene's limits and the frame's size only.
+        crate::limits::check_scene(scene)?;
+        crate::limits::check_resolution(width, height, self.ctx.info.max_viewport)?;
         self.check_antialias(scene, outputs)?;
         if scene.wireframe.is_some() {
             return Err(Error::InvalidScene(

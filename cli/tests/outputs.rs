@@ -2,8 +2,9 @@
 //! in one run: files read back equal the frame's buffers, ids map to the scene's objects, and
 //! orbit views equal separate renders of the same cameras.
 
-#[path = "common/binary.rs"]
+#[path = "support/binary.rs"]
 mod binary;
+#[path = "support/common.rs"]
 mod common;
 
 use binary::{exits_with, render_options, succeeds};
@@ -386,9 +387,12 @@ fn orbit_views_equal_separate_renders() {
         assert!(succeeds(&args).stdout.is_empty());
         // The single view equals view 0 file for file.
         let single = tmp(&format!("orbit-{backend}-single.png"));
+        // One sample, as the orbit's run with its ids takes by default.
         let mut args = vec![
             "render",
             mesh.to_str().unwrap(),
+            "--samples",
+            "1",
             "--backend",
             backend,
             "--out",
