@@ -150,12 +150,13 @@ pub(super) struct Rays {
 }
 
 impl Rays {
-    /// The camera of `scene` at the given resolution.  The f32 camera matrices are the ones
-    /// both backends start from; the product and the inverse are formed in f64.
-    pub(super) fn new(scene: &Scene, width: u32, height: u32) -> Self {
+    /// The camera of `scene` at the given resolution, or the orthographic view `ortho` (a
+    /// shadow map's).  The f32 camera matrices are the ones both backends start from; the
+    /// product and the inverse are formed in f64.
+    pub(super) fn new(scene: &Scene, width: u32, height: u32, ortho: Option<glam::Mat4>) -> Self {
         let cam = &scene.camera;
-        let (view_proj, eye) = match scene.light_view {
-            Some((m, ortho)) => (m.as_dmat4(), (!ortho).then(|| cam.eye.as_dvec3())),
+        let (view_proj, eye) = match ortho {
+            Some(m) => (m.as_dmat4(), None),
             None => {
                 let proj = cam.projection(width as f32 / height as f32).as_dmat4();
                 (proj * cam.view().as_dmat4(), Some(cam.eye.as_dvec3()))

@@ -119,8 +119,15 @@ struct Group {
 impl Reference {
     /// Checks `scene` and the resolution ([`crate::limits::check`]), then runs the vertex and setup stages.
     pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self> {
+        Self::through(scene, width, height, None)
+    }
+
+    /// [`Reference::new`] through the camera's projection, or through `ortho` (world ->
+    /// clip of an orthographic shadow map, whose rays start on its near plane) where given.
+    fn through(scene: &Scene, width: u32, height: u32, ortho: Option<glam::Mat4>) -> Result<Self> {
         crate::limits::check(scene, width, height, MAX_VIEWPORT)?;
-        let vertices = vertex::run(scene, width, height);
+        let view_proj = ortho.unwrap_or_else(|| scene.view_projection(width, height));
+        let vertices = vertex::run(scene, view_proj);
         let setup = setup::run(scene, &vertices, width, height);
         let bg = scene.background.to_array().map(|c| to_unorm8(c as f64));
         Ok(Reference {
@@ -128,7 +135,7 @@ impl Reference {
             height,
             triangles_in: scene.triangle_count() as u64,
             background: Rgba(bg),
-            rays: fill::Rays::new(scene, width, height),
+            rays: fill::Rays::new(scene, width, height, ortho),
             lighting: shade::Lighting::new(scene)
                 .with_shadows(shadows::Shadows::new(scene)?.map(std::sync::Arc::new)),
             surfaces: scene.materials.iter().map(shade::Surface::from).collect(),

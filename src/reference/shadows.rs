@@ -4,7 +4,7 @@
 //! percentage-closer filter written out again here.
 
 use super::fill;
-use crate::scene::shadow::{cube_face, depth_scene, light_views, ShadowView, MAX_SLOPE};
+use crate::scene::shadow::{cube_face, light_views, ShadowSettings, ShadowView, MAX_SLOPE};
 use crate::scene::Scene;
 use crate::Result;
 use glam::{DMat4, DVec3, DVec4};
@@ -88,7 +88,8 @@ impl Map {
         let depth = if view.empty {
             vec![f64::INFINITY; n * n]
         } else {
-            let r = super::Reference::new(&depth_scene(scene, view), size, size)?;
+            let ortho = view.ortho.then_some(view.view_proj);
+            let r = super::Reference::through(&depth_scene(scene, view), size, size, ortho)?;
             // depth_scene has one sample per pixel: a texel per map pixel.
             let target = fill::Target {
                 rays: &r.rays,
@@ -253,4 +254,23 @@ impl Shadows {
             tie,
         }
     }
+}
+
+/// The scene a shadow map of `view` is rendered from: the same objects, seen from the light's
+/// camera (an orthographic view's own projection is passed beside it), every material
+/// two-sided (a map holds the nearest surface whichever way it faces), no lights, no
+/// wireframe, no shadows of its own, one sample per texel.  The reference's own way; the
+/// compute path builds a shadow view's data directly (`SceneData::shadow_map`).
+fn depth_scene(scene: &Scene, view: &ShadowView) -> Scene {
+    let mut s = scene.clone();
+    s.camera = view.camera.clone();
+    s.lights.clear();
+    s.wireframe = None;
+    s.shadows = ShadowSettings::default();
+    // One sample per map texel: the lookup compares against one depth per texel.
+    s.antialias = crate::scene::Antialias::default();
+    for m in &mut s.materials {
+        m.two_sided = true;
+    }
+    s
 }

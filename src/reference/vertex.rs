@@ -2,7 +2,6 @@
 //! coverage and must match the GPU bit for bit) and world-space attributes in f64 (they only
 //! feed depth and shading, where the reference wants as much precision as it can get).
 
-use crate::raster::object_clip_matrix;
 use crate::scene::Scene;
 use glam::{DMat3, DVec3, Mat4, Vec3};
 
@@ -37,7 +36,7 @@ pub(super) fn clip_position(m: &Mat4, p: Vec3) -> [f32; 4] {
 }
 
 /// Runs the vertex stage for every object of `scene` at the given resolution.
-pub(super) fn run(scene: &Scene, width: u32, height: u32) -> Vertices {
+pub(super) fn run(scene: &Scene, view_proj: glam::Mat4) -> Vertices {
     let n = scene.vertex_count();
     let mut v = Vertices {
         clip: Vec::with_capacity(n),
@@ -45,9 +44,10 @@ pub(super) fn run(scene: &Scene, width: u32, height: u32) -> Vertices {
         normal: Vec::with_capacity(n),
         base: Vec::with_capacity(scene.objects.len()),
     };
-    for (i, object) in scene.objects.iter().enumerate() {
+    for object in &scene.objects {
         v.base.push(v.clip.len());
-        let clip = object_clip_matrix(scene, i, width, height);
+        // The f32 product of raster::object_clip_matrix, with the view the frame renders.
+        let clip = view_proj * object.transform;
         let model = object.transform.as_dmat4();
         // Normals transform by the inverse transpose so that they stay perpendicular to the
         // surface under non-uniform scaling; computed in f64 from the f64 model matrix.

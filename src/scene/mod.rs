@@ -317,9 +317,6 @@ pub struct Scene {
     pub texture_filter: TextureFilter,
     /// Which lights cast shadows, and the shadow maps' size, filter and bias.
     pub shadows: ShadowSettings,
-    /// A shadow map's view (world -> clip, orthographic) replacing the camera's projection
-    /// (see [`shadow::depth_scene`]).
-    pub(crate) light_view: Option<(Mat4, bool)>,
     /// Anti-aliasing: samples per pixel and where they are shaded.
     pub antialias: Antialias,
 }
@@ -431,17 +428,12 @@ impl Scene {
             texture_filter: TextureFilter::default(),
             antialias: Antialias::default(),
             shadows: ShadowSettings::default(),
-            light_view: None,
         }
     }
 
-    /// World -> clip of the camera for an image of `width` x `height` (or of the light, for a
-    /// shadow map's scene).
+    /// World -> clip of the camera for an image of `width` x `height`.
     pub fn view_projection(&self, width: u32, height: u32) -> Mat4 {
-        match self.light_view {
-            Some((m, _)) => m,
-            None => self.camera.projection(width as f32 / height as f32) * self.camera.view(),
-        }
+        self.camera.projection(width as f32 / height as f32) * self.camera.view()
     }
 
     /// Adds a material and returns its index.

@@ -320,26 +320,6 @@ pub fn light_views(scene: &Scene, light: usize) -> Vec<ShadowView> {
     }
 }
 
-/// The scene a shadow map of `view` is rendered from: the same objects, seen from the light,
-/// every material two-sided (a map holds the nearest surface whichever way it faces), no
-/// lights, no wireframe, no shadows of its own.
-pub fn depth_scene(scene: &Scene, view: &ShadowView) -> Scene {
-    let mut s = scene.clone();
-    s.camera = view.camera.clone();
-    // Perspective views are the camera's own projection (square maps); orthographic ones
-    // replace it.
-    s.light_view = view.ortho.then_some((view.view_proj, true));
-    s.lights.clear();
-    s.wireframe = None;
-    s.shadows = ShadowSettings::default();
-    // One sample per map texel: the lookup compares against one depth per texel.
-    s.antialias = crate::scene::Antialias::default();
-    for m in &mut s.materials {
-        m.two_sided = true;
-    }
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
