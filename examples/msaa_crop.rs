@@ -1,6 +1,6 @@
-//! The README's anti-aliasing comparison: a crop of the default scene's red sphere, where its
-//! silhouette meets the dark background and the floor's horizon, at 1, 4 and 16 samples per
-//! pixel, each magnified 8x by nearest neighbour, side by side (left to right) with a white
+//! The anti-aliasing comparison of docs/antialiasing.md: a crop of the default scene's red
+//! sphere, where its silhouette meets the dark background and the floor's horizon, at 1, 4 and
+//! 16 samples per pixel, each magnified 8x by nearest neighbour, side by side (left to right) with a white
 //! gap.  Rendered with the CPU reference, or with `--gpu` through the compute path.
 //!
 //! ```sh

@@ -4,7 +4,7 @@
 // of a material's maps (maps[], MAP_KINDS per material) at one pixel.  The reference sampler
 // (src/reference/texture.rs) implements the same filters in f64 on the same pyramid.
 //
-// Conventions (README, "Texture maps"): texture coordinates are transformed by the map's
+// Conventions (docs/textures.md): texture coordinates are transformed by the map's
 // -s / -o as uv * s + o; v = 0 is the bottom row of the image; a level of W x H texels has
 // texel centres at ((i + 0.5) / W, 1 - (j + 0.5) / H).  Texel values are used as stored (no
 // sRGB decoding), as k_d is.

@@ -203,7 +203,7 @@ fn wireframe_over_each_shading_model() {
 }
 
 mod textured {
-    //! Textured scenes (README, "Texture maps"), with procedural textures except Spot's.
+    //! Textured scenes (docs/textures.md), with procedural textures except Spot's.
     use super::golden;
     use crate::common::{lit, shared_mesh};
     use fiatlux::scene::texture::{Texture, TextureCache};

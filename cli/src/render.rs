@@ -93,7 +93,7 @@ fn parse_rgb(s: &str) -> std::result::Result<glam::Vec3, String> {
 pub struct RenderArgs {
     /// OBJ file; without it (and without --scene) the built-in default scene is rendered.
     mesh: Option<PathBuf>,
-    /// Scene description file (JSON with // comments; see README) [default: none]
+    /// Scene description file (JSON with // comments; see docs/scene-format.md) [default: none]
     #[arg(long, conflicts_with = "mesh")]
     scene: Option<PathBuf>,
     /// Which renderer to use.

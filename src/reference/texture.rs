@@ -1,7 +1,6 @@
 //! Texture maps in the reference: an f64 sampler of its own, on the shared mip pyramid
 //! ([`crate::scene::texture::Texture`], built once by the loader: it is data), with the same
-//! filters, wrap modes and map semantics as `shaders/texture.glsl` (see the README, "Texture
-//! maps"):
+//! filters, wrap modes and map semantics as `shaders/texture.glsl` (see docs/textures.md):
 //!
 //! * transformed coordinates `uv * s + o`; v = 0 is the bottom row; the texel centres of a
 //!   W x H level lie at ((i + 0.5) / W, 1 - (j + 0.5) / H);
