@@ -223,36 +223,57 @@ impl Descriptors {
         if self.written[addressed as usize] == ids {
             return Ok(());
         }
-        let infos = bindings
+        let buffers = bindings
             .iter()
             .map(|&b| {
-                Ok([vk::DescriptorBufferInfo::default()
-                    .buffer(table.get(b)?.raw)
-                    .offset(0)
-                    .range(vk::WHOLE_SIZE)])
+                let ty = if pipeline::is_uniform(b) {
+                    vk::DescriptorType::UNIFORM_BUFFER
+                } else {
+                    vk::DescriptorType::STORAGE_BUFFER
+                };
+                Ok((b, table.get(b)?.raw, ty))
             })
             .collect::<Result<Vec<_>>>()?;
-        let writes: Vec<_> = bindings
-            .iter()
-            .zip(&infos)
-            .map(|(&b, info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set)
-                    .dst_binding(b)
-                    .descriptor_type(if pipeline::is_uniform(b) {
-                        vk::DescriptorType::UNIFORM_BUFFER
-                    } else {
-                        vk::DescriptorType::STORAGE_BUFFER
-                    })
-                    .buffer_info(info)
-            })
-            .collect();
         // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
         // buffer is alive.
-        unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
+        unsafe { write_descriptors(ctx, set, &buffers) };
         self.written[addressed as usize] = ids;
         Ok(())
     }
+}
+
+/// Points each (binding, buffer, type) of `set` at the whole buffer: the one descriptor
+/// writing of both renderers.
+///
+/// # Safety
+/// The set must not be in use by a pending submission, and every buffer must be alive.
+pub(super) unsafe fn write_descriptors(
+    ctx: &Context,
+    set: vk::DescriptorSet,
+    bindings: &[(u32, vk::Buffer, vk::DescriptorType)],
+) {
+    let infos: Vec<_> = bindings
+        .iter()
+        .map(|&(_, buffer, _)| {
+            [vk::DescriptorBufferInfo::default()
+                .buffer(buffer)
+                .offset(0)
+                .range(vk::WHOLE_SIZE)]
+        })
+        .collect();
+    let writes: Vec<_> = bindings
+        .iter()
+        .zip(&infos)
+        .map(|(&(b, _, ty), info)| {
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(b)
+                .descriptor_type(ty)
+                .buffer_info(info)
+        })
+        .collect();
+    // SAFETY: forwarded to the caller.
+    unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
 }
 
 /// The frame's uploads: the host writes them into one host-visible staging buffer before the

@@ -60,6 +60,7 @@
 use super::buffer::Buffer;
 use super::context::{vk_err, Context};
 use super::recorder::Recorder;
+use super::resources::{grow, write_descriptors};
 use super::scene_data::{Geometry, SceneData};
 use super::Skips;
 use crate::abi::*;
@@ -90,29 +91,23 @@ struct SceneBuffers {
     objects: Option<Buffer>,
     materials: Option<Buffer>,
     lights: Option<Buffer>,
+    /// Buffers created so far.
+    allocations: u64,
 }
 
-/// Keeps `slot` at least `size` bytes large and writes `data` to it.
+/// Keeps `slot` at least `size` bytes large (the compute path's growth rule) and writes
+/// `data` to it: the baseline's buffers are host-visible uploads, as a plain pipeline's are.
 fn upload<T: bytemuck::Pod>(
     ctx: &Arc<Context>,
     slot: &mut Option<Buffer>,
-    name: &'static str,
-    usage: vk::BufferUsageFlags,
+    allocations: &mut u64,
+    (name, usage): (&'static str, vk::BufferUsageFlags),
     data: &[T],
 ) -> Result<()> {
     let size = std::mem::size_of_val(data) as u64;
-    if slot.as_ref().is_none_or(|b| b.size < size) {
-        // Drop the old buffer first so its memory can be reused.
-        *slot = None;
-        *slot = Some(Buffer::new(
-            ctx,
-            name,
-            size,
-            usage,
-            MemoryLocation::CpuToGpu,
-        )?);
-    }
-    slot.as_mut().expect("just created").write(data)
+    let location = MemoryLocation::CpuToGpu;
+    grow(ctx, slot, name, size, usage, location, |_| false, allocations)?;
+    slot.as_mut().expect("grown").write(data)
 }
 
 /// Renders scenes with the device's own graphics pipeline.  Create it once and render many
@@ -453,79 +448,37 @@ impl NativeRenderer {
     fn upload(&mut self, d: &SceneData, vertices: &[VertexIn], indices: &[u32]) -> Result<()> {
         let ctx = &self.ctx;
         let b = &mut self.buffers;
+        let n = &mut b.allocations;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        upload(
-            ctx,
-            &mut b.vertices,
-            "native vertices",
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-            vertices,
-        )?;
-        upload(
-            ctx,
-            &mut b.indices,
-            "native indices",
-            vk::BufferUsageFlags::INDEX_BUFFER,
-            indices,
-        )?;
-        upload(
-            ctx,
-            &mut b.frame,
-            "native frame",
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            std::slice::from_ref(&d.frame),
-        )?;
-        upload(ctx, &mut b.objects, "native objects", storage, &d.objects)?;
-        upload(
-            ctx,
-            &mut b.materials,
-            "native materials",
-            storage,
-            &d.materials,
-        )?;
-        upload(ctx, &mut b.lights, "native lights", storage, &d.lights)?;
+        let usage = |name, u| (name, u);
+        let vertex = usage("native vertices", vk::BufferUsageFlags::VERTEX_BUFFER);
+        upload(ctx, &mut b.vertices, n, vertex, vertices)?;
+        let index = usage("native indices", vk::BufferUsageFlags::INDEX_BUFFER);
+        upload(ctx, &mut b.indices, n, index, indices)?;
+        let frame = usage("native frame", vk::BufferUsageFlags::UNIFORM_BUFFER);
+        upload(ctx, &mut b.frame, n, frame, std::slice::from_ref(&d.frame))?;
+        let objects = usage("native objects", storage);
+        upload(ctx, &mut b.objects, n, objects, &d.objects)?;
+        let materials = usage("native materials", storage);
+        upload(ctx, &mut b.materials, n, materials, &d.materials)?;
+        upload(ctx, &mut b.lights, n, usage("native lights", storage), &d.lights)?;
         Ok(())
     }
 
     fn update_descriptors(&mut self) {
         let b = &self.buffers;
-        let slots = [
-            (NATIVE_BIND_FRAME, &b.frame),
-            (NATIVE_BIND_OBJECTS, &b.objects),
-            (NATIVE_BIND_MATERIALS, &b.materials),
-            (NATIVE_BIND_LIGHTS, &b.lights),
-        ]
-        .map(|(binding, buffer)| {
-            let ty = if binding == NATIVE_BIND_FRAME {
-                vk::DescriptorType::UNIFORM_BUFFER
-            } else {
-                vk::DescriptorType::STORAGE_BUFFER
-            };
-            (binding, buffer, ty)
-        });
-        let infos: Vec<_> = slots
-            .iter()
-            .map(|(_, buf, _)| {
-                [vk::DescriptorBufferInfo::default()
-                    .buffer(buf.as_ref().expect("uploaded").raw)
-                    .offset(0)
-                    .range(vk::WHOLE_SIZE)]
-            })
-            .collect();
-        let writes: Vec<_> = slots
-            .iter()
-            .zip(&infos)
-            .map(|((binding, _, ty), info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(self.set)
-                    .dst_binding(*binding)
-                    .descriptor_type(*ty)
-                    .buffer_info(info)
-            })
-            .collect();
+        let uniform = vk::DescriptorType::UNIFORM_BUFFER;
+        let storage = vk::DescriptorType::STORAGE_BUFFER;
+        let raw = |x: &Option<Buffer>| x.as_ref().expect("uploaded").raw;
+        let bindings = [
+            (NATIVE_BIND_FRAME, raw(&b.frame), uniform),
+            (NATIVE_BIND_OBJECTS, raw(&b.objects), storage),
+            (NATIVE_BIND_MATERIALS, raw(&b.materials), storage),
+            (NATIVE_BIND_LIGHTS, raw(&b.lights), storage),
+        ];
         // SAFETY: the set is not in use (the previous frame's fence was waited on) and every
         // buffer is alive.
-        unsafe { self.ctx.device.update_descriptor_sets(&writes, &[]) };
+        unsafe { write_descriptors(&self.ctx, self.set, &bindings) };
     }
 
     fn frame_ms(&self) -> Option<f64> {
