@@ -106,7 +106,16 @@ fn upload<T: bytemuck::Pod>(
 ) -> Result<()> {
     let size = std::mem::size_of_val(data) as u64;
     let location = MemoryLocation::CpuToGpu;
-    grow(ctx, slot, name, size, usage, location, |_| false, allocations)?;
+    grow(
+        ctx,
+        slot,
+        name,
+        size,
+        usage,
+        location,
+        |_| false,
+        allocations,
+    )?;
     slot.as_mut().expect("grown").write(data)
 }
 
@@ -461,7 +470,13 @@ impl NativeRenderer {
         upload(ctx, &mut b.objects, n, objects, &d.objects)?;
         let materials = usage("native materials", storage);
         upload(ctx, &mut b.materials, n, materials, &d.materials)?;
-        upload(ctx, &mut b.lights, n, usage("native lights", storage), &d.lights)?;
+        upload(
+            ctx,
+            &mut b.lights,
+            n,
+            usage("native lights", storage),
+            &d.lights,
+        )?;
         Ok(())
     }
 
