@@ -368,9 +368,7 @@ impl GpuRenderer {
                 chunks.len()
             )));
         }
-        let shadow =
-            self.shadows
-                .plan(&self.ctx, scene, skips, range, &mut self.res.allocations)?;
+        let shadow = self.shadows.plan(&mut self.res, scene, skips)?;
         let maps: Vec<View> = shadow
             .jobs
             .iter()

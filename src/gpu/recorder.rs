@@ -65,14 +65,7 @@ impl Recorder {
             r.fence = device
                 .create_fence(&vk::FenceCreateInfo::default(), None)
                 .map_err(vk_err("creating the fence"))?;
-            r.queries = device
-                .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default()
-                        .query_type(vk::QueryType::TIMESTAMP)
-                        .query_count(stamps),
-                    None,
-                )
-                .map_err(vk_err("creating the timestamp query pool"))?;
+            r.queries = query_pool(device, stamps)?;
         }
         Ok(r)
     }
@@ -89,14 +82,7 @@ impl Recorder {
         let device = &self.ctx.device;
         // SAFETY: the pool is idle (forwarded to the caller); the new one replaces it at once.
         unsafe {
-            let pool = device
-                .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default()
-                        .query_type(vk::QueryType::TIMESTAMP)
-                        .query_count(stamps),
-                    None,
-                )
-                .map_err(vk_err("creating the timestamp query pool"))?;
+            let pool = query_pool(device, stamps)?;
             device.destroy_query_pool(self.queries, None);
             self.queries = pool;
         }
@@ -192,6 +178,19 @@ impl Recorder {
                 .collect(),
         )
     }
+}
+
+/// A pool of `stamps` timestamp queries.
+///
+/// # Safety
+/// `device` must be valid.
+unsafe fn query_pool(device: &ash::Device, stamps: u32) -> Result<vk::QueryPool> {
+    let info = vk::QueryPoolCreateInfo::default()
+        .query_type(vk::QueryType::TIMESTAMP)
+        .query_count(stamps);
+    // SAFETY: forwarded to the caller; the create info is a local alive across the call.
+    unsafe { device.create_query_pool(&info, None) }
+        .map_err(vk_err("creating the timestamp query pool"))
 }
 
 impl Drop for Recorder {

@@ -47,7 +47,7 @@ pub(crate) fn grow(
 }
 
 /// Usage flags of the buffer of binding `b` (transfers are added by [`Buffer::new`]).
-pub(super) fn usage(b: u32) -> vk::BufferUsageFlags {
+fn usage(b: u32) -> vk::BufferUsageFlags {
     if pipeline::is_uniform(b) {
         vk::BufferUsageFlags::UNIFORM_BUFFER
     } else if b == BIND_COUNTERS {
@@ -100,6 +100,23 @@ impl Resources {
         size: u64,
         placement: Placement,
     ) -> Result<()> {
+        let mut slot = self.slots[b as usize].take();
+        let result = self.ensure_lent(&mut slot, b, name, size, placement);
+        self.slots[b as usize] = slot;
+        result
+    }
+
+    /// [`Resources::ensure`] for a buffer a component owns and lends to binding `b`
+    /// ([`BindingTable::with`]): the same limit, usage, placement and growth rule, counted
+    /// with this set's allocations.
+    pub(super) fn ensure_lent(
+        &mut self,
+        slot: &mut Option<Buffer>,
+        b: u32,
+        name: &'static str,
+        size: u64,
+        placement: Placement,
+    ) -> Result<()> {
         let (limit, what) = self.limit(b);
         if size > limit {
             return Err(Error::InvalidScene(format!(
@@ -115,7 +132,6 @@ impl Resources {
         // one: it would put the frame on the addressed variant (slower on lavapipe) only
         // because an earlier scene was larger.
         let range = self.binding_range;
-        let slot = &mut self.slots[b as usize];
         grow(
             &self.ctx,
             slot,

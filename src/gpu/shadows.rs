@@ -13,15 +13,14 @@
 //! looking away from everything) is not rendered: its slice is filled with "nothing drawn".
 
 use super::buffer::Buffer;
-use super::context::Context;
-use super::resources::grow;
+use super::plan::Placement;
+use super::resources::Resources;
 use super::skips::Skips;
 use crate::abi::*;
 use crate::scene::shadow::{light_views, ShadowView};
 use crate::scene::Scene;
 use crate::{Error, Result};
 use ash::vk;
-use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 /// What a light's maps depend on.
@@ -75,12 +74,11 @@ impl ShadowMaps {
     /// the frame succeeds; [`ShadowMaps::forget`] undoes that when it does not.
     pub(super) fn plan(
         &mut self,
-        ctx: &Arc<Context>,
+        res: &mut Resources,
         scene: &Scene,
         skips: Skips,
-        binding_range: u64,
-        allocations: &mut u64,
     ) -> Result<ShadowFrame> {
+        let binding_range = res.binding_range;
         let s = &scene.shadows;
         let casters: Vec<(usize, [f32; 16])> = scene
             .objects
@@ -108,30 +106,21 @@ impl ShadowMaps {
             )));
         }
         // The bindings always hold a buffer: every pass binds them.
-        let usage = vk::BufferUsageFlags::UNIFORM_BUFFER;
         let views_bytes = (MAX_SHADOW_VIEWS as usize * size_of::<ShadowViewGpu>()) as u64;
-        let gpu = MemoryLocation::GpuOnly;
-        let never = |_: &Buffer| false;
-        grow(
-            ctx,
+        let (up, gpu) = (Placement::Upload, Placement::Device);
+        res.ensure_lent(
             &mut self.views,
+            BIND_SHADOW_VIEWS,
             "shadow views",
             views_bytes,
-            usage,
-            gpu,
-            never,
-            allocations,
+            up,
         )?;
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        grow(
-            ctx,
+        res.ensure_lent(
             &mut self.maps,
+            BIND_SHADOW_MAPS,
             "shadow maps",
             bytes.max(16),
-            storage,
             gpu,
-            never,
-            allocations,
         )?;
         let buffer = self.maps.as_ref().expect("grown").id;
 

@@ -4,15 +4,15 @@
 //! device-free; [`Textures::sync`] uploads it when it changes.
 
 use super::buffer::Buffer;
+use super::plan::Placement;
 use super::recorder::Recorder;
-use super::resources::{grow, usage as resource_usage, Resources};
+use super::resources::Resources;
 use super::upload::upload_staged;
 use crate::abi::*;
 use crate::scene::texture::{MapKind, Texture};
 use crate::scene::{Material, Mesh, Object, Scene, Shading};
 use crate::Result;
 use ash::vk;
-use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 /// Whether `object`'s maps apply: its material has one, is shaded per pixel, and its mesh has
@@ -228,32 +228,16 @@ impl Textures {
             maps: one(&data.maps),
             levels: one(&data.levels),
         };
-        let ctx = res.ctx().clone();
-        let gpu = MemoryLocation::GpuOnly;
-        let never = |_: &Buffer| false;
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let maps = at_least_16(size_of_val(&frame.maps[..]));
         let levels = at_least_16(size_of_val(&frame.levels[..]));
-        let n = &mut res.allocations;
-        grow(
-            &ctx,
-            &mut self.maps,
-            "texture maps",
-            maps,
-            storage,
-            gpu,
-            never,
-            n,
-        )?;
-        grow(
-            &ctx,
+        let up = Placement::Upload;
+        res.ensure_lent(&mut self.maps, BIND_MAPS, "texture maps", maps, up)?;
+        res.ensure_lent(
             &mut self.levels,
+            BIND_TEX_LEVELS,
             "texture levels",
             levels,
-            storage,
-            gpu,
-            never,
-            n,
+            up,
         )?;
         let fresh = self.uvs.is_none() || self.texels.is_none();
         if !fresh && self.key.as_ref().is_some_and(|t| t.same_upload(&data)) {
@@ -261,40 +245,12 @@ impl Textures {
         }
         self.key = None;
         let (uvs, texels) = (data.uvs(), data.texels());
-        // Both are reached by address in the addressed variant.
-        let usage = resource_usage(BIND_UVS);
         let uv_bytes = at_least_16(uvs.len() * 8);
         let texel_bytes = at_least_16(texels.len() * 4);
-        for (name, bytes) in [("texture coordinates", uv_bytes), ("texels", texel_bytes)] {
-            let (limit, what) = res.limit(BIND_UVS);
-            if bytes > limit {
-                return Err(crate::Error::InvalidScene(format!(
-                    "buffer {name} needs {bytes} bytes, more than the device's {what} of \
-                     {limit} bytes"
-                )));
-            }
-        }
-        let n = &mut res.allocations;
-        grow(
-            &ctx,
-            &mut self.uvs,
-            "texture coordinates",
-            uv_bytes,
-            usage,
-            gpu,
-            never,
-            n,
-        )?;
-        grow(
-            &ctx,
-            &mut self.texels,
-            "texels",
-            texel_bytes,
-            usage,
-            gpu,
-            never,
-            n,
-        )?;
+        let (uv_name, texel_name) = ("texture coordinates", "texels");
+        res.ensure_lent(&mut self.uvs, BIND_UVS, uv_name, uv_bytes, up)?;
+        res.ensure_lent(&mut self.texels, BIND_TEXELS, texel_name, texel_bytes, up)?;
+        let ctx = res.ctx().clone();
         let raw = |b: &Option<Buffer>| b.as_ref().expect("grown").raw;
         upload_staged(
             &ctx,
