@@ -81,12 +81,12 @@ macro_rules! abi_structs {
 /// follow from the struct; only the names are given here, since the shaders use them.
 #[cfg(feature = "compile-shaders")]
 const WIDE_VIEWS: &[(&str, &str, &[&str])] = &[
+    ("TriRecordWide", "TriRecord", &["slots_info"]),
     (
-        "InterpWide",
-        "TriInterp",
-        &["origin_depth", "l0_l1", "l2_flat", "tail"],
+        "RasterWide",
+        "RasterTri",
+        &["coords_tri_flags", "bbox_depth"],
     ),
-    ("RasterWide", "RasterTri", &["coords_tri_flags", "bbox"]),
     (
         "ObjectWide",
         "ObjectGpu",

@@ -22,8 +22,8 @@ layout(std430, set = 0, binding = BIND_COLOR) buffer ColorBlock { uint color[]; 
 
 // The buffers whose size grows with the scene.  build.rs compiles every stage twice: with
 // ADDRESSES (x.addr.spv) they are reached by device address (FrameUniforms.addr_*), so that no
-// binding's range limits a scene (maxStorageBufferRange: 128 MiB on lavapipe, 1.2 M triangles
-// of interpolation planes), only the allocation; the renderer uses that variant only for scenes
+// binding's range limits a scene (maxStorageBufferRange: 128 MiB on lavapipe, 2 M raster
+// triangles), only the allocation; the renderer uses that variant only for scenes
 // that need it.  Each name reads like the array it replaces.
 #ifdef ADDRESSES
 // One buffer reached by address: its reference type NAME_t and this invocation's NAME_ref.
@@ -40,8 +40,10 @@ BUFFER_REF(, VertexOut, 16, world);
 #define world (world_ref.v)
 BUFFER_REF(, RasterTri, 16, raster);
 #define raster (raster_ref.v)
-BUFFER_REF(, TriInterp, 16, interp);
-#define interp (interp_ref.v)
+BUFFER_REF(, TriRecord, 16, tris);
+#define tris (tris_ref.v)
+BUFFER_REF(, uint, 4, clip_list);
+#define clip_list (clip_list_ref.v)
 BUFFER_REF(, uint, 4, large);
 #define large (large_ref.v)
 BUFFER_REF(, uvec2, 8, bins);
@@ -59,7 +61,8 @@ void load_addresses() {
     clip_ref = clip_t(frame.addr_clip);
     world_ref = world_t(frame.addr_world);
     raster_ref = raster_t(frame.addr_raster);
-    interp_ref = interp_t(frame.addr_interp);
+    tris_ref = tris_t(frame.addr_tris);
+    clip_list_ref = clip_list_t(frame.addr_clip_list);
     large_ref = large_t(frame.addr_large);
     bins_ref = bins_t(frame.addr_bins);
     edges_ref = edges_t(frame.addr_edges);
@@ -73,7 +76,8 @@ layout(std430, set = 0, binding = BIND_INDICES) readonly buffer IndicesBlock { u
 layout(std430, set = 0, binding = BIND_CLIP) buffer ClipBlock { vec4 clip[]; };
 layout(std430, set = 0, binding = BIND_WORLD) buffer WorldBlock { VertexOut world[]; };
 layout(std430, set = 0, binding = BIND_RASTER) buffer RasterBlock { RasterTri raster[]; };
-layout(std430, set = 0, binding = BIND_INTERP) buffer InterpBlock { TriInterp interp[]; };
+layout(std430, set = 0, binding = BIND_TRIS) buffer TrisBlock { TriRecord tris[]; };
+layout(std430, set = 0, binding = BIND_CLIP_LIST) buffer ClipListBlock { uint clip_list[]; };
 layout(std430, set = 0, binding = BIND_LARGE) buffer LargeBlock { uint large[]; };
 layout(std430, set = 0, binding = BIND_BINS) buffer BinsBlock { uvec2 bins[]; };
 layout(std430, set = 0, binding = BIND_EDGES) readonly buffer EdgesBlock { uint edges[]; };

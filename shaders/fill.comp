@@ -1,7 +1,8 @@
 #version 450
 // fill stage: one invocation per bin entry, i.e. per (triangle, tile) pair, then (mode
 // FILL_SMALL) one per raster triangle within one tile (small[], from binning).
-// Consumes: bins[] (from binning), raster[] (from setup), interp[] (depth planes, from setup).
+// Consumes: bins[] (from binning), raster[] (snapped triangles and their depth planes, from
+// setup).
 // Produces: depth_id[]: per sample the atomicMin of (depth bits << 32 | triangle id).  Depth is
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
 // and equal depths go to the smaller id, whatever order the invocations run in.  With several
@@ -74,10 +75,8 @@ void main() {
 // centre).
 void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
-    // The chunk's depth plane and its origin in one load (wide.glsl).
-    u64vec4 od = interp_wide[r.tri - push.triangle_base].origin_depth;
-    vec2 origin = as_vec4(od.xy).xy;
-    vec3 dp = as_vec4(od.zw).xyz;
+    vec2 origin = depth_origin(r);
+    vec3 dp = r.depth.xyz;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
@@ -125,9 +124,8 @@ ivec2 sample_step(uint s) {
 // is largest), then each sample of those pixels is tested with its exact edge values.
 void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
     Edges e = edges_of(r);
-    u64vec4 od = interp_wide[r.tri - push.triangle_base].origin_depth;
-    vec2 origin = as_vec4(od.xy).xy;
-    vec3 dp = as_vec4(od.zw).xyz;
+    vec2 origin = depth_origin(r);
+    vec3 dp = r.depth.xyz;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     uint n = frame.samples;

@@ -1,7 +1,8 @@
 #version 450
-// Helper of the binning and fill stages: turns a counter written by the previous pass into
+// Helper of the setup, binning and fill stages: turns a counter written by the previous pass into
 // indirect dispatch arguments, folding more than MAX_GROUPS_X workgroups into a second axis.
-// Consumes: counters.{raster_count, large_count, bin_total, tiles_nonempty}. Produces: counters.args_*.
+// Consumes: counters.{clip_count, raster_count, large_count, bin_total, tiles_nonempty}.
+// Produces: counters.args_*.
 #include "common.glsl"
 layout(local_size_x = 1) in;
 
@@ -22,6 +23,8 @@ void main() {
     } else if (push.mode == INDIRECT_SMALL) {
         uint n = min(counters.small_count, frame.raster_capacity);
         counters.args_small = fold((n + WG_SIZE - 1u) / WG_SIZE);
+    } else if (push.mode == INDIRECT_CLIP) {
+        counters.args_clip = fold((counters.clip_count + WG_SIZE - 1u) / WG_SIZE);
     } else if (push.mode == INDIRECT_SHADE) {
         counters.args_shade = fold(counters.tiles_nonempty);
     } else {

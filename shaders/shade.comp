@@ -1,10 +1,14 @@
 #version 450
 // shade stage: one workgroup per non-empty tile, one invocation per pixel, shading each visible
 // pixel exactly once.  Empty tiles cost nothing: the host clears the image to the background.
-// Consumes: tile_list[] (from binning), depth_id[] (from fill), interp[] (from setup), world[]
-// (from vertex), materials, lights; for textured materials the texture coordinates the vertex
-// stage put in world[], maps[], tex_levels[] and texels[] (texture.glsl).  Produces: color[]
-// (RGBA8, packUnorm4x8).
+// Consumes: tile_list[] (from binning), depth_id[] (from fill: the visibility buffer),
+// tris[] (from setup: each drawn triangle's vertex slots, material and flags), clip[] and
+// world[] (from vertex), materials, lights; for textured materials the texture coordinates the
+// vertex stage put in world[], maps[], tex_levels[] and texels[] (texture.glsl).  Produces:
+// color[] (RGBA8, packUnorm4x8).
+// The visible triangle is rebuilt at each shaded point from its vertices' clip positions
+// (barycentric_planes): nothing is evaluated per input triangle that only a visible pixel
+// needs.
 // The material's model picks where the equation (lighting.glsl) is evaluated; a wireframe is
 // blended over the result (or over the background) near the triangle's polygon edges.
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -40,8 +44,8 @@ MaterialGpu material_at(uint mi) {
 }
 
 vec3 shade_point(vec2 at, uint t);
-float wire_weight(uint t, vec3 l, uint flags);
-vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i);
+float wire_weight(vec3 l, vec2 g0, vec2 g1, vec2 g2, uint flags);
+vec3 shade_surface(vec3 b, vec3 l, vec2 g0, vec2 g1, vec2 g2, uint flags, uint mi, uvec3 i);
 void resolve_samples(uvec2 px, uint idx, bool inside);
 
 void main() {
@@ -62,24 +66,23 @@ void main() {
     // triangles when it is one chunk; the background's NO_TRIANGLE never is).
     uint id = inside ? uint(depth_id[idx] & 0xFFFFFFFFul) : NO_TRIANGLE;
     bool covered = id - push.first < push.count;
-    uint t = id - push.first;  // the chunk's interp[] slot
+    uint t = id - push.first;  // the chunk's tris[] entry
     // One atomic per subgroup: every lane takes part (no early return before this).
     uint shaded = subgroupAdd(covered ? 1u : 0u);
     if (subgroupElect() && shaded > 0u) atomicAdd(counters.pixels_shaded, shaded);
     if (covered) color[idx] = packUnorm4x8(vec4(shade_point(vec2(px) + 0.5, t), 1.0));
 }
 
-// The world[] slots of the vertices of the triangle in interp[t].
+// The clip[] and world[] slots of the vertices of the triangle in tris[t].
 uvec3 vertex_slots(uint t) {
-    u64vec4 tail = interp_wide[t].tail;
-    return uvec3(unpackUint2x32(tail.y), unpackUint2x32(tail.z).x);
+    return as_uvec4(tris_wide[t].slots_info).xyz;
 }
 
-// Whether the triangle in interp[t] is flat-shaded.
+// Whether the triangle in tris[t] is flat-shaded.
 bool flat_shaded(uint t) {
     if (!HAS_FLAT) return false;
     if (!HAS_GOURAUD && !HAS_PHONG) return true;  // flat is the scene's only model
-    uint mi = unpackUint2x32(interp_wide[t].tail.x).x;
+    uint mi = as_uvec4(tris_wide[t].slots_info).w >> TRI_MATERIAL_SHIFT;
     return (MATERIALS_VARY ? unpackUint2x32(materials_wide[mi].ks_mode.z).x : frame.material_mode.x) == SHADING_FLAT;
 }
 
@@ -207,52 +210,87 @@ void resolve_samples(uvec2 px, uint idx, bool inside) {
     if (covered != 0u) color[idx] = packUnorm4x8(vec4(sum / float(n), 1.0));
 }
 
-// The colour (clamped to [0, 1]) of triangle t (its interp[] slot) at the image point `at`
-// (pixel x's centre is x + 0.5).
+// The planes of the triangle with clip positions c0, c1, c2 at the image point `at` (pixel x's
+// centre is x + 0.5): l_i, proportional to b_i / w (b the perspective-correct barycentrics, w
+// the point's clip w), so b = l / (l.x + l.y + l.z), and each l_i's gradient g_i in pixels
+// (l_i is affine in screen space).  With n the point in normalised device coordinates,
+// l_i = det((n, 1), V_j, V_k) over the homogeneous 2D positions V = (x, y, w) of the other two
+// vertices: the 2D cross product of their offsets r = xy - n w from the point's ray (2D
+// homogeneous rasterization, Olano and Greer 1997).  It needs no division by w, so it holds for
+// triangles that cross the near plane too, and the offsets from the point keep f32
+// cancellation small.  Each vertex is first scaled by a power of two 2^-e_i to components of
+// at most 1 (so a vertex at 1e30 next to ones at 1 neither overflows nor underflows a product),
+// which multiplies l_i by 2^-(e_j + e_k); multiplying each l_i by 2^(E - e_i) (E the smallest
+// e, so the factor is at most 1) undoes it up to the common factor 2^(E - e_0 - e_1 - e_2),
+// which changes no ratio.  Setup's planes
+// were fitted through three points instead; the values agree to f32 rounding (the contract,
+// src/raster.rs, step 8).
+void barycentric_planes(vec4 c0, vec4 c1, vec4 c2, vec2 at, out vec3 l, out vec2 g0, out vec2 g1, out vec2 g2) {
+    vec3 x = vec3(c0.x, c1.x, c2.x), y = vec3(c0.y, c1.y, c2.y), w = vec3(c0.w, c1.w, c2.w);
+    ivec3 e;
+    frexp(max(max(abs(x), abs(y)), abs(w)), e);
+    x = ldexp(x, -e);
+    y = ldexp(y, -e);
+    w = ldexp(w, -e);
+    // The exponent of l_i's factor: E - e_i.
+    ivec3 back = min(e.x, min(e.y, e.z)) - e;
+    vec2 scale = 2.0 / vec2(frame.width, frame.height);
+    vec2 n = at * scale - 1.0;
+    vec3 rx = x - n.x * w, ry = y - n.y * w;
+    // Component i from vertices j = i + 1 and k = i + 2.
+    vec3 rxj = rx.yzx, ryj = ry.yzx, wj = w.yzx;
+    vec3 rxk = rx.zxy, ryk = ry.zxy, wk = w.zxy;
+    l = ldexp(rxj * ryk - ryj * rxk, back);
+    vec3 gx = ldexp((wk * ryj - wj * ryk) * scale.x, back);
+    vec3 gy = ldexp((wj * rxk - wk * rxj) * scale.y, back);
+    g0 = vec2(gx.x, gy.x);
+    g1 = vec2(gx.y, gy.y);
+    g2 = vec2(gx.z, gy.z);
+}
+
+// The colour (clamped to [0, 1]) of triangle t (its tris[] entry) at the image point `at`.
 vec3 shade_point(vec2 at, uint t) {
-    // The planes in three loads and (material, flags, vertex slots) in one: every load is paid
-    // per lane on lavapipe, and loads, not the arithmetic, dominate this stage.
-    vec2 origin = as_vec4(interp_wide[t].origin_depth.xy).xy;
-    u64vec4 l01 = interp_wide[t].l0_l1;
-    vec3 l0 = as_vec4(l01.xy).xyz, l1 = as_vec4(l01.zw).xyz;
-    vec3 l2 = as_vec4(interp_wide[t].l2_flat.xy).xyz;
-    u64vec4 tail = interp_wide[t].tail;
-    uvec2 material_flags = unpackUint2x32(tail.x);
-    uvec3 verts = uvec3(unpackUint2x32(tail.y), unpackUint2x32(tail.z).x);
-    vec3 d = vec3(at - origin, 1.0);
-    // b_i / w at this point; normalising gives the perspective-correct barycentrics.
-    vec3 l = vec3(dot(l0, d), dot(l1, d), dot(l2, d));
-    vec3 b = l / (l.x + l.y + l.z);
-    uint flags = material_flags.y;
-    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(t, b, l, flags, material_flags.x, verts);
-    if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(t, l, flags));
+    // The entry in one load, the three clip positions in three: every load is paid per lane on
+    // lavapipe, and loads, not the arithmetic, dominate this stage.
+    uvec4 entry = as_uvec4(tris_wide[t].slots_info);
+    uvec3 verts = entry.xyz;
+    uint flags = entry.w & ((1u << TRI_MATERIAL_SHIFT) - 1u);
+    uint mi = entry.w >> TRI_MATERIAL_SHIFT;
+    vec3 l;
+    vec2 g0, g1, g2;
+    barycentric_planes(clip[verts.x], clip[verts.y], clip[verts.z], at, l, g0, g1, g2);
+    float S = l.x + l.y + l.z;
+    // S is 0 only for a triangle of no projected area, which covers no pixel centre exactly;
+    // snapping may still give it one.
+    vec3 b = S != 0.0 ? l / S : vec3(1.0 / 3.0);
+    vec3 I = HAS_WIRE && frame.wire_mode == WIRE_ALONE ? frame.background.rgb : shade_surface(b, l, g0, g1, g2, flags, mi, verts);
+    if (HAS_WIRE && frame.wire_mode != WIRE_OFF) I = mix(clamp(I, 0.0, 1.0), frame.wire.rgb, wire_weight(l, g0, g1, g2, flags));
     return clamp(I, 0.0, 1.0);
 }
 
-// Weight of the wireframe colour at a pixel where the planes of triangle t have the values l
-// (b_i / w); t is its interp[] slot.  The edge opposite vertex j is the line l_j = 0, and l_j is affine in
-// screen space, so |l_j| / |grad l_j| is the pixel centre's distance to it in pixels, exactly
-// the distance to the projected input edge, however the triangle was clipped.
-float wire_weight(uint t, vec3 l, uint flags) {
-    uint bits = flags >> INTERP_EDGE_SHIFT;
+// Weight of the wireframe colour at a point where a triangle's planes have the values l and
+// gradients g (barycentric_planes).  The edge opposite vertex j is the line l_j = 0, and l_j is
+// affine in screen space, so |l_j| / |grad l_j| is the point's distance to it in pixels,
+// exactly the distance to the projected input edge, however the triangle was clipped.
+float wire_weight(vec3 l, vec2 g0, vec2 g1, vec2 g2, uint flags) {
+    uint bits = flags >> TRI_EDGE_SHIFT;
     float dist = 1e30;
     // Edge k runs from vertex k to k + 1: opposite vertex (k + 2) % 3.
-    vec2 g0 = interp[t].l0.xy, g1 = interp[t].l1.xy, g2 = interp[t].l2.xy;
     if ((bits & 2u) != 0u && dot(g0, g0) > 0.0) dist = min(dist, abs(l.x) / length(g0));
     if ((bits & 4u) != 0u && dot(g1, g1) > 0.0) dist = min(dist, abs(l.y) / length(g1));
     if ((bits & 1u) != 0u && dot(g2, g2) > 0.0) dist = min(dist, abs(l.z) / length(g2));
     return clamp(0.5 * frame.wire.w + 0.5 - dist, 0.0, 1.0);
 }
 
-// The lit colour of the triangle in interp[t], with interpolation flags `flags`, material mi
-// and its vertices in world[] slots i, at perspective-correct barycentrics b (plane values l).
-vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i) {
+// The lit colour of a triangle with TRI_* flags `flags`, material mi and its vertices in
+// world[] slots i, at perspective-correct barycentrics b (plane values l, gradients g).
+vec3 shade_surface(vec3 b, vec3 l, vec2 g0, vec2 g1, vec2 g2, uint flags, uint mi, uvec3 i) {
     uint i0 = i.x, i1 = i.y, i2 = i.z;
     // With one shading model in the scene the model is a constant and the others fold away.
     const bool one_model = int(HAS_FLAT) + int(HAS_GOURAUD) + int(HAS_PHONG) <= 1;
     const uint only_model = HAS_FLAT ? SHADING_FLAT : (HAS_GOURAUD ? SHADING_GOURAUD : SHADING_PHONG);
     uint shading = one_model ? only_model : unpackUint2x32(materials_wide[mi].ks_mode.z).x;  // mode.x
-    float side = (flags & INTERP_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
+    float side = (flags & TRI_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
     if (shading == SHADING_GOURAUD) {
         vec3 c0 = side > 0.0 ? world[i0].color_front.rgb : world[i0].color_back.rgb;
@@ -260,7 +298,12 @@ vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i) {
         vec3 c2 = side > 0.0 ? world[i2].color_front.rgb : world[i2].color_back.rgb;
         I = b.x * c0 + b.y * c1 + b.z * c2;
     } else if (shading == SHADING_FLAT) {
-        I = interp[t].flat_color.rgb;  // one colour per triangle, from setup
+        // One colour per triangle: the equation at the centroid with the face normal
+        // (counter-clockwise front; negated for back faces).
+        vec3 p0 = world[i0].position.xyz, p1 = world[i1].position.xyz, p2 = world[i2].position.xyz;
+        vec3 N = cross(p1 - p0, p2 - p0);
+        float len = length(N);
+        I = illuminate(material_at(mi), (p0 + p1 + p2) / 3.0, len > 0.0 ? side * N / len : vec3(0.0));
     } else {
         // Phong and toon: interpolated position and normal, the equation at the pixel.
         vec3 p0, p1, p2, n0, n1, n2;
@@ -281,7 +324,7 @@ vec3 shade_surface(uint t, vec3 b, vec3 l, uint flags, uint mi, uvec3 i) {
         if (HAS_TEXTURES && m.mode.w != 0u) {
             // Texture maps (texture.glsl) change a copy of the coefficients and the normal; the
             // texture coordinates ride in the w of the world position and normal.
-            apply_maps(t, mi, w0, w1, w2, p0, p1, p2, b, l, m, N);
+            apply_maps(mi, w0, w1, w2, p0, p1, p2, b, l, g0, g1, g2, m, N);
         }
         I = illuminate(m, P, N);
     }

@@ -167,18 +167,17 @@ vec2 bump_slope(uint slot, vec2 uv) {
 }
 
 // Applies the maps of material mi to the coefficients m and the unit normal N at the pixel of
-// the triangle in interp[t] with texture coordinates t0, t1, t2 at its vertices (world
-// positions p), perspective-correct barycentrics b and plane values l
-// (b = l / (l.x + l.y + l.z)).
-void apply_maps(uint t, uint mi, vec2 t0, vec2 t1, vec2 t2, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec3 l,
-                inout MaterialGpu m, inout vec3 N) {
+// a triangle with texture coordinates t0, t1, t2 at its vertices (world positions p),
+// perspective-correct barycentrics b and plane values l (b = l / (l.x + l.y + l.z)), whose
+// gradients in pixels are g0, g1, g2 (every l_k is affine in the pixel position).
+void apply_maps(uint mi, vec2 t0, vec2 t1, vec2 t2, vec3 p0, vec3 p1, vec3 p2, vec3 b, vec3 l,
+                vec2 g0, vec2 g1, vec2 g2, inout MaterialGpu m, inout vec3 N) {
     load_texture_addresses();
     uint used = m.mode.w;
     vec2 uv = b.x * t0 + b.y * t1 + b.z * t2;
     // Analytic screen derivatives: u = sum(l_k u_k) / sum(l_k) with every l_k affine in the
-    // pixel position (gradient interp[t].lk.xy), so du/dx = (sum(g_k.x u_k) - u sum(g_k.x)) / S.
+    // pixel position (gradient g_k), so du/dx = (sum(g_k.x u_k) - u sum(g_k.x)) / S.
     float S = l.x + l.y + l.z;
-    vec2 g0 = interp[t].l0.xy, g1 = interp[t].l1.xy, g2 = interp[t].l2.xy;
     vec2 dx = (g0.x * t0 + g1.x * t1 + g2.x * t2 - uv * (g0.x + g1.x + g2.x)) / S;
     vec2 dy = (g0.y * t0 + g1.y * t1 + g2.y * t2 - uv * (g0.y + g1.y + g2.y)) / S;
     uint base = mi * MAP_KINDS;

@@ -7,22 +7,22 @@
 // theirs.  Included after common.glsl.
 #extension GL_EXT_scalar_block_layout : require
 
-// InterpWide, RasterWide, ObjectWide, MaterialWide (one member per 32-byte word of TriInterp,
+// TriRecordWide, RasterWide, ObjectWide, MaterialWide (one member per 32-byte word of TriRecord,
 // RasterTri, ObjectGpu, MaterialGpu) and WORLD_WORDS, generated from src/abi_defs.rs.
 #include "wide_structs.glsl"
 #ifdef ADDRESSES
-layout(buffer_reference, scalar, buffer_reference_align = 8) buffer InterpWideRef { InterpWide v[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) buffer TrisWideRef { TriRecordWide v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) buffer WorldWideRef { u64vec4 v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer VerticesWideRef { u64vec4 v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 8) buffer RasterWideRef { RasterWide v[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer IndicesWideRef { uvec3 v[]; };
-#define interp_wide (InterpWideRef(frame.addr_interp).v)
+#define tris_wide (TrisWideRef(frame.addr_tris).v)
 #define world_wide (WorldWideRef(frame.addr_world).v)
 #define vertices_wide (VerticesWideRef(frame.addr_vertices).v)
 #define raster_wide (RasterWideRef(frame.addr_raster).v)
 #define tri_indices (IndicesWideRef(frame.addr_indices).v)
 #else
-layout(scalar, set = 0, binding = BIND_INTERP) buffer InterpWideBlock { InterpWide interp_wide[]; };
+layout(scalar, set = 0, binding = BIND_TRIS) buffer TrisWideBlock { TriRecordWide tris_wide[]; };
 layout(scalar, set = 0, binding = BIND_WORLD) buffer WorldWideBlock { u64vec4 world_wide[]; };
 // One word per VertexIn (wide_structs.glsl).
 layout(scalar, set = 0, binding = BIND_VERTICES) readonly buffer VerticesWideBlock { u64vec4 vertices_wide[]; };
@@ -54,8 +54,14 @@ u64vec2 as_words(uvec4 u) {
 // Raster triangle r, in two loads instead of one per member.
 RasterTri load_raster(uint r) {
     u64vec4 a = raster_wide[r].coords_tri_flags;
+    u64vec4 c = raster_wide[r].bbox_depth;
     uvec4 b = as_uvec4(a.zw);
     ivec4 xy = ivec4(as_uvec4(a.xy));
-    ivec4 bbox = ivec4(as_uvec4(raster_wide[r].bbox));
-    return RasterTri(xy.x, xy.y, xy.z, xy.w, int(b.x), int(b.y), b.z, b.w, bbox);
+    ivec4 bbox = ivec4(as_uvec4(c.xy));
+    return RasterTri(xy.x, xy.y, xy.z, xy.w, int(b.x), int(b.y), b.z, b.w, bbox, as_vec4(c.zw));
+}
+
+// The centre of raster triangle r's pixel box: the origin of its depth plane (exact in f32).
+vec2 depth_origin(RasterTri r) {
+    return 0.5 * vec2(r.bbox.xy + r.bbox.zw + 1);
 }

@@ -58,12 +58,18 @@ macro_rules! with_abi {
                 MAX_UBO_LIGHTS: u32 = 200;
                 /// ObjectGpu.flags bit: the material is one-sided, cull back faces.
                 OBJECT_CULL_BACK: u32 = 1;
-                /// TriInterp.flags bit: the triangle faces away (drawn because two-sided).
-                INTERP_BACK: u32 = 1;
-                /// TriInterp.flags: bits INTERP_EDGE_SHIFT + k are the triangle's polygon-edge
+                /// TriRecord.info bit: the triangle faces away (drawn because two-sided).
+                TRI_BACK: u32 = 1;
+                /// TriRecord.info: bits TRI_EDGE_SHIFT + k are the triangle's polygon-edge
                 /// bits (edge k runs from vertex k to vertex k + 1), copied from edges[] by
                 /// setup when a wireframe is drawn.
-                INTERP_EDGE_SHIFT: u32 = 1;
+                TRI_EDGE_SHIFT: u32 = 1;
+                /// TriRecord.info bit: the material is one-sided (back faces are culled), for
+                /// the clipping pass of setup.
+                TRI_CULL_BACK: u32 = 16;
+                /// TriRecord.info: the material index sits in the bits from this one up (so a
+                /// scene may hold 2^27 materials, far beyond what any device's buffers hold).
+                TRI_MATERIAL_SHIFT: u32 = 5;
                 /// FrameUniforms.skips bit: cull back faces of one-sided materials (else they
                 /// are binned and filled, and fill discards them).
                 SKIP_BACKFACE: u32 = 1;
@@ -252,8 +258,9 @@ macro_rules! with_abi {
                 BIND_WORLD: u32 = 7;
                 /// setup -> binning, fill: snapped triangles (RasterTri).
                 BIND_RASTER: u32 = 8;
-                /// setup -> fill, shade: per input triangle interpolation planes (TriInterp).
-                BIND_INTERP: u32 = 9;
+                /// setup -> shade: per input triangle, what shade needs to rebuild it
+                /// (TriRecord): the visibility buffer's triangle table.
+                BIND_TRIS: u32 = 9;
                 /// Counters and indirect dispatch arguments (Counters).
                 BIND_COUNTERS: u32 = 10;
                 /// binning: triangles per tile, then the scatter cursor per tile.
@@ -289,8 +296,11 @@ macro_rules! with_abi {
                 /// The shadow maps' texels: nearest depth z/w, one float each (infinity where
                 /// no triangle covers the texel), every map row-major, one after another.
                 BIND_SHADOW_MAPS: u32 = 25;
+                /// setup -> its clipping pass: the triangles (their TriRecord index) that cross
+                /// the near or far plane or the guard band, one uint each.
+                BIND_CLIP_LIST: u32 = 26;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 26;
+                BINDING_COUNT: u32 = 27;
 
                 /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
                 /// native.frag, set 0): the frame's uniforms (FrameUniforms).
@@ -314,6 +324,8 @@ macro_rules! with_abi {
                 INDIRECT_SHADE: u32 = 3;
                 /// Push constant of indirect.comp: fill Counters.args_small.
                 INDIRECT_SMALL: u32 = 4;
+                /// Push constant of indirect.comp: fill Counters.args_clip.
+                INDIRECT_CLIP: u32 = 5;
                 /// Push constant of the binning passes: count entries per tile.
                 BINNING_COUNT: u32 = 0;
                 /// Push constant of the binning passes: scatter entries into bins.
@@ -416,8 +428,12 @@ macro_rules! with_abi {
                     addr_world: uint64_t,
                     /// setup -> binning, fill: snapped triangles (RasterTri).
                     addr_raster: uint64_t,
-                    /// setup -> fill, shade: interpolation planes (TriInterp).
-                    addr_interp: uint64_t,
+                    /// setup -> shade: the triangle table (TriRecord).
+                    addr_tris: uint64_t,
+                    /// setup -> its clipping pass: triangles to clip (uint).
+                    addr_clip_list: uint64_t,
+                    /// Unused (keeps the struct a multiple of 16 bytes).
+                    addr_pad: uint64_t,
                     /// binning: raster triangles too large for one invocation (uint).
                     addr_large: uint64_t,
                     /// binning -> fill: bin entries (uvec2).
@@ -639,41 +655,25 @@ macro_rules! with_abi {
                     /// Pixel bounding box of the covered pixel centres, inclusive,
                     /// clamped to the viewport: (xmin, ymin, xmax, ymax).
                     bbox: ivec4,
-                }
-                /// Interpolation planes of one input triangle, in pixel coordinates
-                /// relative to `origin`.  For a pixel centre p, l_i . (dx, dy, 1) is
-                /// b_i / w: the perspective-correct barycentric over clip w.  All four
-                /// planes are affine in screen space; setup fits them through the
-                /// largest fan triangle of the clipped polygon.
-                struct TriInterp {
-                    /// Reference point (x, y) in pixels; z, w unused.
-                    origin: vec4,
-                    /// Depth plane: z/w = d.x dx + d.y dy + d.z.
+                    /// Depth plane in pixels relative to the box's centre
+                    /// o = (bbox.xy + bbox.zw + 1) / 2: z/w = x (px - o.x) + y (py - o.y) + z;
+                    /// w unused.  Fitted by setup through the input triangle (or the largest
+                    /// fan triangle of its clipped polygon).
                     depth: vec4,
-                    /// Plane of b_0 / w.
-                    l0: vec4,
-                    /// Plane of b_1 / w.
-                    l1: vec4,
-                    /// Plane of b_2 / w.
-                    l2: vec4,
-                    /// Flat shading: the triangle's one colour (rgb), computed once in setup.
-                    flat_color: vec4,
-                    /// Index of the material, so shade needs no object lookup.
-                    material: uint,
-                    /// INTERP_* flags.
-                    flags: uint,
-                    /// Chunk slot (world[]) of vertex 0 of the input triangle.
+                }
+                /// What shade needs of a visible input triangle (the visibility buffer's
+                /// triangle table, indexed by triangle id - StagePush.triangle_base): the chunk
+                /// slots of its vertices in clip[] and world[], from which shade rebuilds the
+                /// perspective-correct barycentrics at each pixel, and its material and flags.
+                struct TriRecord {
+                    /// Chunk slot of vertex 0 of the input triangle.
                     v0: uint,
                     /// Chunk slot of vertex 1.
                     v1: uint,
                     /// Chunk slot of vertex 2.
                     v2: uint,
-                    /// Unused.
-                    pad0: uint,
-                    /// Unused.
-                    pad1: uint,
-                    /// Unused.
-                    pad2: uint,
+                    /// TRI_* flags, and the material index from TRI_MATERIAL_SHIFT up.
+                    info: uint,
                 }
                 /// Counters written by the GPU stages and read back by the host.
                 struct Counters {
@@ -697,8 +697,8 @@ macro_rules! with_abi {
                     pixels_shaded: uint,
                     /// Raster triangles in the small-triangle list.
                     small_count: uint,
-                    /// Unused.
-                    pad1: uint,
+                    /// Triangles in the clip list (at most the chunk's triangles).
+                    clip_count: uint,
                     /// Unused.
                     pad2: uint,
                     /// Indirect dispatch of the small-triangle binning passes.
@@ -711,6 +711,8 @@ macro_rules! with_abi {
                     args_shade: uvec4,
                     /// Indirect dispatch of fill over the small-triangle list.
                     args_small: uvec4,
+                    /// Indirect dispatch of setup's clipping pass.
+                    args_clip: uvec4,
                 }
             }
         }

@@ -22,8 +22,10 @@ pub const PUSH_BYTES: u32 = std::mem::size_of::<crate::abi::StagePush>() as u32;
 pub struct Lit {
     /// vertex stage (Gouraud colours).
     pub vertex: vk::Pipeline,
-    /// setup stage (flat colours, wireframe edges).
+    /// setup stage, first pass (one object or several, wireframe edges).
     pub setup: vk::Pipeline,
+    /// setup stage, clipping pass (shaders/setup_clip.comp).
+    pub setup_clip: vk::Pipeline,
     /// shade stage.
     pub shade: vk::Pipeline,
 }
@@ -37,14 +39,15 @@ pub fn is_uniform(b: u32) -> bool {
 /// them by device address (FrameUniforms.addr_*, shaders/common.glsl), not through the
 /// descriptor set, so that no binding's range (maxStorageBufferRange) limits a scene; there
 /// their BIND_* numbers only name the renderer's buffer slots.
-pub const ADDRESSED: [u32; 12] = [
+pub const ADDRESSED: [u32; 13] = [
     BIND_VERTICES,
     BIND_INDICES,
     BIND_EDGES,
     BIND_CLIP,
     BIND_WORLD,
     BIND_RASTER,
-    BIND_INTERP,
+    BIND_TRIS,
+    BIND_CLIP_LIST,
     BIND_LARGE,
     BIND_BINS,
     BIND_SMALL,
@@ -173,12 +176,19 @@ impl Pipelines {
             setup: self
                 .create(Stage::Setup.name(), Some(&info))
                 .inspect_err(|_| self.destroy(&[vertex]))?,
+            setup_clip: vk::Pipeline::null(),
             shade: vk::Pipeline::null(),
+        };
+        let lit = Lit {
+            setup_clip: self
+                .create("setup_clip", Some(&info))
+                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
+            ..lit
         };
         let lit = Lit {
             shade: self
                 .create(Stage::Shade.name(), Some(&info))
-                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
+                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup, lit.setup_clip]))?,
             ..lit
         };
         self.variants.insert(key, lit);
@@ -380,7 +390,7 @@ impl Drop for Pipelines {
                 device.destroy_pipeline(p, None);
             }
             for v in self.variants.values() {
-                for p in [v.vertex, v.setup, v.shade] {
+                for p in [v.vertex, v.setup, v.setup_clip, v.shade] {
                     device.destroy_pipeline(p, None);
                 }
             }

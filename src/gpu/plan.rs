@@ -93,7 +93,7 @@ pub(super) enum Placement {
 pub(super) fn frame_buffers(
     sizes: &[PassSize],
     caps: Capacities,
-) -> [(u32, &'static str, u64, Placement); 13] {
+) -> [(u32, &'static str, u64, Placement); 14] {
     let bytes = |n: u64, each: usize| n.saturating_mul(each as u64);
     let most = |f: &dyn Fn(&PassSize) -> u64| sizes.iter().map(f).max().unwrap_or(0);
     let pixels = most(&|s| s.width as u64 * s.rows as u64);
@@ -123,11 +123,12 @@ pub(super) fn frame_buffers(
             Device,
         ),
         (
-            BIND_INTERP,
-            "interpolation planes",
-            bytes(t, size_of::<TriInterp>()),
+            BIND_TRIS,
+            "triangle table",
+            bytes(t, size_of::<TriRecord>()),
             Device,
         ),
+        (BIND_CLIP_LIST, "clip list", bytes(t, 4), Device),
         (
             BIND_COUNTERS,
             "counters",

@@ -295,6 +295,12 @@ impl Recording<'_> {
                 self.dispatch_groups(seg.triangles.div_ceil(WG_SIZE));
             }
             self.barrier();
+            // The triangles that cross the near or far plane or the guard band, from every
+            // segment of the chunk, in a pipeline of their own.
+            indirect(INDIRECT_CLIP);
+            bind(lit.setup_clip, Some(0));
+            device.cmd_dispatch_indirect(cmd, b.counters, args(5));
+            self.barrier();
             stamp(Stage::Setup);
 
             indirect(INDIRECT_RASTER);

@@ -16,23 +16,22 @@ mod tests {
     use super::*;
     use std::path::Path;
 
-    /// shaders/wide.glsl reads these structs through views of 64-bit words (InterpWide,
+    /// shaders/wide.glsl reads these structs through views of 64-bit words (TriRecordWide,
     /// RasterWide, MaterialWide, two 32-byte words per vertex): a change of their layout must
     /// change those views.
     #[test]
     fn wide_views_match_the_structs() {
-        use crate::abi::{MaterialGpu, ObjectGpu, RasterTri, TriInterp, VertexIn, VertexOut};
+        use crate::abi::{MaterialGpu, ObjectGpu, RasterTri, TriRecord, VertexIn, VertexOut};
         use std::mem::size_of;
         assert_eq!(size_of::<VertexIn>(), 32, "vertices_wide in wide.glsl");
         assert_eq!(size_of::<ObjectGpu>(), 192, "ObjectWide in wide.glsl");
         assert_eq!(std::mem::offset_of!(ObjectGpu, material), 176);
-        assert_eq!(size_of::<RasterTri>(), 48, "RasterWide in wide.glsl");
+        assert_eq!(size_of::<RasterTri>(), 64, "RasterWide in wide.glsl");
         assert_eq!(std::mem::offset_of!(RasterTri, bbox), 32);
-        assert_eq!(size_of::<TriInterp>(), 128, "InterpWide in wide.glsl");
+        assert_eq!(std::mem::offset_of!(RasterTri, depth), 48);
+        assert_eq!(size_of::<TriRecord>(), 16, "TriRecordWide in wide.glsl");
         assert_eq!(size_of::<MaterialGpu>(), 64, "MaterialWide in wide.glsl");
         assert_eq!(size_of::<VertexOut>(), 64, "WORLD_WORDS in wide.glsl");
-        assert_eq!(std::mem::offset_of!(TriInterp, material), 96);
-        assert_eq!(std::mem::offset_of!(TriInterp, flags), 100);
     }
 
     /// With `compile-shaders`, the SPIR-V in `shaders/spirv/` must equal what this build
