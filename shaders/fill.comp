@@ -100,13 +100,9 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
             span(e.A.y, R.y, SUB_HALF, x0, x1);
             span(e.A.z, R.z, SUB_HALF, x0, x1);
         }
-        float row = dp.y * (float(y) + 0.5 - origin.y) + dp.z;
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
-            float d = dp.x * (float(x) + 0.5 - origin.x) + row;
-            // Rounding may push depth a hair outside [0, 1] at the clip planes; NaN goes last.
-            d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
-            uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
+            uint64_t key = depth_key(dp, origin, x, y, id);
             if (write) atomicMin(depth_id[base + uint(x)], key);
         }
     }

@@ -23,6 +23,7 @@ layout(constant_id = SPEC_LIGHTS_SSBO) const bool LIGHTS_SSBO = true;
 layout(constant_id = SPEC_MATERIALS_VARY) const bool MATERIALS_VARY = true;
 layout(constant_id = SPEC_OBJECTS_VARY) const bool OBJECTS_VARY = true;
 layout(constant_id = SPEC_MULTISAMPLE) const bool MULTISAMPLE = true;
+layout(constant_id = SPEC_MICRO) const bool MICRO = true;
 // The native pipeline (LIGHTING_NO_SHADOWS) has no shadow maps.
 #ifndef LIGHTING_NO_SHADOWS
 layout(constant_id = SPEC_SHADOWS) const bool HAS_SHADOWS = true;

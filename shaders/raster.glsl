@@ -20,6 +20,17 @@ ivec4 pixel_bbox(ivec2 a, ivec2 b, ivec2 c) {
     return ivec4(plo, phi);
 }
 
+// The depth key of pixel (x, y)'s centre on a triangle with depth plane dp anchored at o
+// (RasterTri.depth): (depth bits << 32 | id).  One expression for fill and setup's
+// micro-triangle path, so that both give the same bits.  Rounding may push depth a hair outside
+// [0, 1] at the clip planes; NaN goes last.
+uint64_t depth_key(vec3 dp, vec2 o, int x, int y, uint64_t id) {
+    precise float row = dp.y * (float(y) + 0.5 - o.y) + dp.z;
+    precise float d = dp.x * (float(x) + 0.5 - o.x) + row;
+    d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
+    return (uint64_t(floatBitsToUint(d)) << 32) | id;
+}
+
 // Component i belongs to the edge from vertex i to vertex i+1.  (Vectors, not arrays: Mesa
 // 22.3's lavapipe miscompiles dynamically indexed local arrays of 64-bit integers.)
 struct Edges {

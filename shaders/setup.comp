@@ -15,6 +15,40 @@
 #include "setup.glsl"
 layout(local_size_x = WG_SIZE) in;
 
+// The micro-triangle path (MICRO, one sample per pixel): a drawn triangle (a, b, c), oriented,
+// whose pixel box `box` spans at most 2x2 pixels of one tile and whose vertices lie within
+// MICRO_SPAN of each other is filled here, as fill would (the same edge functions and fill
+// rule, the same depth key), with no raster triangle, bin entry or fill invocation; its tile is
+// marked for shade.  Returns whether it took the path.  The edge values are taken relative to
+// the edge's first vertex, below 2^23 within MICRO_SPAN, so 32-bit integers are exact.
+bool micro_triangle(uint t, ivec2 a, ivec2 b, ivec2 c, ivec4 box, vec3 dp) {
+    ivec2 lo = min(a, min(b, c)), hi = max(a, max(b, c));
+    ivec2 tile_lo = (box.xy - ivec2(0, int(frame.band_y0))) / int(TILE_SIZE);
+    ivec2 tile_hi = (box.zw - ivec2(0, int(frame.band_y0))) / int(TILE_SIZE);
+    if (box.z - box.x > 1 || box.w - box.y > 1 || any(greaterThan(hi - lo, ivec2(MICRO_SPAN))) ||
+        tile_lo != tile_hi) return false;
+    // Every invocation stores the same value, and binning's atomics come after: no atomic.
+    tile_count[uint(tile_lo.y) * frame.tiles_x + uint(tile_lo.x)] = TILE_HAS_SMALL;
+    atomicAdd(counters.micro_count, 1u);
+    if (push.mode == SETUP_TILES_ONLY) return true;  // visibility is in the depth buffer
+    ivec3 x = ivec3(a.x, b.x, c.x), y = ivec3(a.y, b.y, c.y);
+    ivec3 A = y - y.yzx;
+    ivec3 B = x.yzx - x;
+    // Vulkan's top-left rule, as edges_of (raster.glsl): > 0 becomes >= 0 on top and left edges.
+    ivec3 top_left = ivec3(greaterThan(A, ivec3(0))) | (ivec3(equal(A, ivec3(0))) & ivec3(greaterThan(B, ivec3(0))));
+    ivec3 bias = top_left - 1;
+    vec2 o = box_centre(box);
+    for (uint k = 0u; k < 4u; ++k) {
+        ivec2 p = box.xy + ivec2(k & 1u, k >> 1u);
+        ivec2 P = p * SUBPIXEL_ONE + SUBPIXEL_HALF;
+        ivec3 e = A * (P.x - x) + B * (P.y - y) + bias;
+        if (p.x <= box.z && p.y <= box.w && all(greaterThanEqual(e, ivec3(0)))) {
+            atomicMin(depth_id[uint(p.y - int(frame.band_y0)) * frame.width + uint(p.x)], depth_key(dp, o, p.x, p.y, uint64_t(t)));
+        }
+    }
+    return true;
+}
+
 // Sets up input triangle t, stored as triangle s, and returns its OUTCOME_*; `clipped` tells
 // whether it went to the clipping pass.
 uint setup_triangle(uint t, uint s, out bool clipped) {
@@ -66,8 +100,11 @@ uint setup_triangle(uint t, uint s, out bool clipped) {
     uint reason = OUTCOME_DEGENERATE, flags;
     ivec4 box = classify(a, b, c, cull_back, back, flags, reason);
     if (box.x > box.z) return reason;
-    store_raster(t, a, b, c, box, flags, depth_plane(c0, c1, c2, box_centre(box)));
-    if (flags != 0u) return reason;  // measured only: shade never sees it
+    vec3 dp = depth_plane(c0, c1, c2, box_centre(box));
+    if (!(MICRO && !MULTISAMPLE && flags == 0u && micro_triangle(t, a, b, c, box, dp))) {
+        store_raster(t, a, b, c, box, flags, dp);
+        if (flags != 0u) return reason;  // measured only: shade never sees it
+    }
     store_record(local, slot, info | (back ? TRI_BACK : 0u));
     return OUTCOME_DRAWN;
 }

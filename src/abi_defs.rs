@@ -168,7 +168,10 @@ macro_rules! with_abi {
                 /// Bit 1 of the constant filter radius.
                 SPEC_SHADOW_PCF_R2: u32 = 29;
                 /// Number of specialization constants (the last one + 1).
-                SPEC_COUNT: u32 = 30;
+                /// The micro-triangle path of setup (setup.comp): triangles of at most 2x2
+                /// pixels are filled there, with no raster triangle, bins or fill invocation.
+                SPEC_MICRO: u32 = 30;
+                SPEC_COUNT: u32 = 31;
                 /// Shadow map views held in the views' uniform buffer (ShadowViewGpu, 96 bytes
                 /// each: 9216 bytes, within the 16 KiB every device allows): six per point
                 /// light, so at most 16 casting lights.
@@ -326,6 +329,13 @@ macro_rules! with_abi {
                 INDIRECT_SMALL: u32 = 4;
                 /// Push constant of indirect.comp: fill Counters.args_clip.
                 INDIRECT_CLIP: u32 = 5;
+                /// Push constant of setup: a chunked frame's shading pass, whose visibility is
+                /// already in the depth buffer (the micro-triangle path only marks tiles).
+                SETUP_TILES_ONLY: u32 = 1;
+                /// Most extent in sub-pixel steps (4 px) of a triangle taking the
+                /// micro-triangle path: its edge values relative to a vertex then stay below
+                /// 2^23, exact in 32-bit integers.
+                MICRO_SPAN: i32 = 1024;
                 /// Push constant of the binning passes: count entries per tile.
                 BINNING_COUNT: u32 = 0;
                 /// Push constant of the binning passes: scatter entries into bins.
@@ -699,8 +709,8 @@ macro_rules! with_abi {
                     small_count: uint,
                     /// Triangles in the clip list (at most the chunk's triangles).
                     clip_count: uint,
-                    /// Unused.
-                    pad2: uint,
+                    /// Triangles filled by setup's micro-triangle path.
+                    micro_count: uint,
                     /// Indirect dispatch of the small-triangle binning passes.
                     args_raster: uvec4,
                     /// Indirect dispatch of the large-triangle binning passes.

@@ -40,6 +40,14 @@
 //! 8. **Shading** (f32 on the GPU, f64 in the reference): perspective-correct interpolation of
 //!    the world position and of the world normal, then the Phong equation of
 //!    [`crate::reference`]'s docs.  Back faces of two-sided materials use the negated normal.
+//!    The barycentrics are those of the *input* triangle at the shaded point, however it was
+//!    clipped.  The GPU rebuilds them at each shaded point from the triangle's three clip
+//!    positions (b_i proportional to the 2D homogeneous determinant of the point's ray and the
+//!    other two vertices: no division by w, so triangles through the near plane need no special
+//!    case); the reference casts a ray against the triangle in f64.  Both are the exact
+//!    barycentrics, so the reference needs no rule of its own: the two agree to f32 rounding.
+//!    Depth for visibility (step 7) is not rebuilt: it comes from the plane setup fits through
+//!    the (clipped) triangle, anchored at the centre of each raster triangle's pixel box.
 //!    With several samples, a pixel's covered samples are shaded in groups.  Taking the lowest
 //!    sample not yet grouped, with triangle `T`, its group is every ungrouped sample showing
 //!    `T` and, when surfaces are merged ([`crate::scene::Antialias::merge_surfaces`]) and `T`

@@ -121,6 +121,11 @@ fn bins_beyond_one_binding_match_the_reference() {
         m,
     );
     let mut renderer = gpu();
+    // Dense enough for the micro-triangle path, which would bin almost nothing.
+    renderer.set_skips(fiatlux::gpu::Skips {
+        micro_triangles: false,
+        ..fiatlux::gpu::Skips::DEFAULT
+    });
     let limit = 256 << 10;
     renderer.set_binding_limit(Some(limit));
     let both = check_with(

@@ -43,6 +43,7 @@ fn identical_without_each_skip(gpu: &mut GpuRenderer, name: &str, scene: &Scene,
             "empty tiles",
             "covered tiles",
             "small triangles",
+            "micro triangles",
             "specialization",
             "geometry cache",
         ]
@@ -174,6 +175,54 @@ fn mixed_scene_with_a_wireframe_in_bands() {
         alone: false,
     });
     identical_without_each_skip(&mut gpu, "skips_wire_banded", &s, 200, 120);
+}
+
+/// A dense view (a torus of 60 k triangles and a sphere of 9 k in 192x108 pixels): most
+/// triangles cover at most 2x2 pixels, so setup's micro-triangle path fills them, with no bin
+/// entry.  Turning it off, or any other skip, changes no pixel, and the frame matches the
+/// reference whole, in bands (the path's band offsets) and in chunks (its tiles-only mode in
+/// the shading pass).
+#[test]
+fn dense_scene_takes_the_micro_path() {
+    let mut s = common::lit(Camera::default());
+    let a = s.add_material(Material::plastic(Vec3::new(0.8, 0.5, 0.2)));
+    let mut flat = Material::matte(Vec3::new(0.3, 0.5, 0.9));
+    flat.shading = fiatlux::scene::Shading::Flat;
+    let b = s.add_material(common::two_sided(flat));
+    s.add_object(
+        procedural::torus(1.2, 0.45, 300, 100),
+        Mat4::from_rotation_x(0.7),
+        a,
+    );
+    s.add_object(procedural::uv_sphere(0.5, 96, 48), Mat4::IDENTITY, b);
+    let (w, h) = (192, 108);
+    let mut gpu = common::gpu();
+    let on = gpu.render(&s, w, h).unwrap().stats;
+    gpu.set_skips(Skips {
+        micro_triangles: false,
+        ..Skips::DEFAULT
+    });
+    let off = gpu.render(&s, w, h).unwrap().stats;
+    assert_eq!(on.triangles_drawn, off.triangles_drawn);
+    assert!(
+        on.bin_entries * 10 < off.bin_entries,
+        "the micro-triangle path was not taken: {} bin entries ({} without the path)",
+        on.bin_entries,
+        off.bin_entries
+    );
+    identical_without_each_skip(&mut gpu, "skips_dense", &s, w, h);
+    let whole = gpu.render(&s, w, h).unwrap();
+    gpu.set_band_rows(Some(32));
+    let banded = gpu.render(&s, w, h).unwrap();
+    assert_eq!(
+        banded.differing_pixels(&whole),
+        0,
+        "bands change the dense frame"
+    );
+    gpu.set_band_rows(None);
+    gpu.set_max_chunk_triangles(Some(16_384));
+    common::check_with(&mut gpu, "dense_chunked", &s, w, h, Bounds::USUAL);
+    assert!(gpu.last_frame_chunks() > 1);
 }
 
 #[test]

@@ -222,6 +222,15 @@ impl Recording<'_> {
         unsafe {
             self.fill(b.counters, 0, vk::WHOLE_SIZE, 0);
             self.fill(b.tile_count, 0, vk::WHOLE_SIZE, 0);
+            // The shading pass of a chunked frame needs the chunk's non-empty tiles only: its
+            // visibility is already in the depth buffer.
+            let visibility = d.pass != Pass::Shade;
+            if visibility && d.clear {
+                // All ones: the largest (depth, id) key, "no triangle".  Once per band: chunks
+                // after the first add to it.  Before setup, whose micro-triangle path writes
+                // depth too.
+                self.fill(b.depth, 0, vk::WHOLE_SIZE, u32::MAX);
+            }
             self.barrier();
             // Timestamp 0 opens the pass; timestamp k + 1 closes stage k.
             let stamp_at = |i: u32| {
@@ -290,6 +299,7 @@ impl Recording<'_> {
                     vertex_split: seg.vertex_split(),
                     vertex_delta_high: seg.high_delta(),
                     triangle_base: chunk.first_triangle,
+                    mode: if visibility { 0 } else { SETUP_TILES_ONLY },
                     ..Default::default()
                 });
                 self.dispatch_groups(seg.triangles.div_ceil(WG_SIZE));
@@ -314,9 +324,6 @@ impl Recording<'_> {
             bind(p.binning_scan, None);
             device.cmd_dispatch(cmd, 1, 1, 1);
             self.barrier();
-            // The shading pass of a chunked frame needs the chunk's non-empty tiles only: its
-            // visibility is already in the depth buffer.
-            let visibility = d.pass != Pass::Shade;
             if visibility {
                 indirect(INDIRECT_FILL);
                 bind(p.binning, Some(BINNING_SCATTER));
@@ -329,13 +336,6 @@ impl Recording<'_> {
             stamp(Stage::Binning);
 
             if visibility {
-                // The per-pixel clears are timed with the stage they serve, as the native
-                // pass's clears are with its frame.  All ones: the largest (depth, id) key, "no
-                // triangle".  Once per band: chunks after the first add to it.
-                if d.clear {
-                    self.fill(b.depth, 0, vk::WHOLE_SIZE, u32::MAX);
-                    self.barrier();
-                }
                 let fill = if d.multisample { p.fill_multi } else { p.fill };
                 bind(fill, Some(FILL_BINS));
                 device.cmd_dispatch_indirect(cmd, b.counters, args(2));

@@ -2,6 +2,11 @@
 //! that the benchmark can turn it off and show what it saves (the ablation), and check that the
 //! image does not change.
 
+/// The micro-triangle path ([`Skips::micro_triangles`]) is specialised in when a view has at
+/// least one input triangle per this many pixels: measured on lavapipe at 1920x1080 (docs/
+/// performance.md), it pays from about 1 M triangles and costs ~5% at 69 k.
+pub const MICRO_PIXELS_PER_TRIANGLE: u64 = 4;
+
 /// Which skips are on.  [`Skips::DEFAULT`] (every skip but the small-triangle path) is the
 /// renderer's default; turning one off makes the renderer do that work anyway and throw its
 /// result away as late as possible, so that the image stays byte-identical and only the time
@@ -27,6 +32,12 @@ pub struct Skips {
     /// default: on lavapipe it does not pay, since fill loses more time than binning saves
     /// (bin entries sorted by tile keep fill's depth atomics local; the list is in mesh order).
     pub small_triangles: bool,
+    /// In dense views (at least one input triangle per [`MICRO_PIXELS_PER_TRIANGLE`] pixels,
+    /// one sample per pixel), setup fills triangles of at most 2x2 pixels itself: no raster
+    /// triangle, bin entry or fill invocation.  Off: they take the binned path like the others.
+    /// Sparser views never take it: the path's code runs (masked) for every triangle on
+    /// lavapipe, where it pays only if most triangles take it.
+    pub micro_triangles: bool,
     /// Fill takes a tile that a triangle covers entirely without solving each row's span.
     /// Off: every row's span is solved from the edge functions.
     pub covered_tiles: bool,
@@ -60,6 +71,7 @@ impl Skips {
         degenerate: true,
         empty_tiles: true,
         small_triangles: true,
+        micro_triangles: true,
         covered_tiles: true,
         specialization: true,
         geometry_cache: true,
@@ -75,6 +87,7 @@ impl Skips {
         degenerate: false,
         empty_tiles: false,
         small_triangles: false,
+        micro_triangles: false,
         covered_tiles: false,
         specialization: false,
         geometry_cache: false,
@@ -87,7 +100,7 @@ impl Skips {
     /// ```
     /// use fiatlux::gpu::Skips;
     /// let each = Skips::each_off();
-    /// assert_eq!(each.len(), 11);
+    /// assert_eq!(each.len(), 12);
     /// assert!(each.iter().all(|(_, s)| *s != Skips::ALL));
     /// ```
     pub fn each_off() -> Vec<(&'static str, Skips)> {
@@ -132,6 +145,13 @@ impl Skips {
                 "small triangles",
                 Skips {
                     small_triangles: false,
+                    ..all
+                },
+            ),
+            (
+                "micro triangles",
+                Skips {
+                    micro_triangles: false,
                     ..all
                 },
             ),

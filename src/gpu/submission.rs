@@ -432,7 +432,7 @@ pub(super) fn add_results(s: &mut FrameStats, results: &[PassResult]) {
             continue;
         }
         if r.pass != Pass::Shade {
-            s.triangles_drawn += c.raster_count as u64;
+            s.triangles_drawn += c.raster_count as u64 + c.micro_count as u64;
             s.culled_backface += c.culled_backface as u64;
             s.culled_frustum += c.culled_frustum as u64;
             s.culled_degenerate += c.culled_degenerate as u64;

@@ -259,7 +259,14 @@ impl SceneData {
             culled_triangles,
             culled_objects,
             spec: if skips.specialization {
-                spec_key(scene, depth_only) | mask([(one.is_none(), 1 << SPEC_MATERIALS_VARY)])
+                let dense = scene.triangle_count() as u64
+                    * crate::gpu::skips::MICRO_PIXELS_PER_TRIANGLE
+                    >= width as u64 * height as u64;
+                spec_key(scene, depth_only)
+                    | mask([
+                        (one.is_none(), 1 << SPEC_MATERIALS_VARY),
+                        (skips.micro_triangles && dense, 1 << SPEC_MICRO),
+                    ])
             } else {
                 GENERAL
             },
