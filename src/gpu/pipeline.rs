@@ -30,6 +30,11 @@ pub struct Lit {
     pub shade: vk::Pipeline,
 }
 
+/// The specialization constants the setup stage reads (setup.glsl): objects that vary, the
+/// wireframe's edge bits, the micro-triangle path and the samples that rule it out.
+pub const SETUP_SPEC_BITS: SpecKey =
+    (1 << SPEC_OBJECTS_VARY) | (1 << SPEC_WIRE) | (1 << SPEC_MICRO) | (1 << SPEC_MULTISAMPLE);
+
 /// Whether binding `b` of the compute stages is a uniform buffer (else a storage buffer).
 pub fn is_uniform(b: u32) -> bool {
     b == BIND_FRAME || b == BIND_LIGHTS_UBO || b == BIND_SHADOW_VIEWS
@@ -72,8 +77,13 @@ pub struct Pipelines {
     pub(crate) layout: vk::PipelineLayout,
     pool: vk::DescriptorPool,
     pub(crate) set: vk::DescriptorSet,
-    /// vertex, setup and shade per specialization key, created at first use.
+    /// vertex, setup and shade per specialization key, created at first use (copies of the
+    /// handles owned by `lighting` and `setups`).
     variants: HashMap<SpecKey, Lit>,
+    /// The vertex and shade pipelines per key without SPEC_MICRO.
+    lighting: HashMap<SpecKey, (vk::Pipeline, vk::Pipeline)>,
+    /// The setup pipelines (first pass, clipping pass) per key of [`SETUP_SPEC_BITS`].
+    setups: HashMap<SpecKey, (vk::Pipeline, vk::Pipeline)>,
     /// binning, small triangles.
     pub binning: vk::Pipeline,
     /// binning, large triangles.
@@ -117,6 +127,8 @@ impl Pipelines {
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
             variants: HashMap::new(),
+            setups: HashMap::new(),
+            lighting: HashMap::new(),
             binning: vk::Pipeline::null(),
             binning_large: vk::Pipeline::null(),
             binning_scan: vk::Pipeline::null(),
@@ -159,6 +171,50 @@ impl Pipelines {
         if let Some(v) = self.variants.get(&key) {
             return Ok(*v);
         }
+        let (setup, setup_clip) = self.setup_passes(key & SETUP_SPEC_BITS)?;
+        let (vertex, shade) = self.lighting_passes(key & !(1 << SPEC_MICRO))?;
+        let lit = Lit {
+            vertex,
+            setup,
+            setup_clip,
+            shade,
+        };
+        self.variants.insert(key, lit);
+        Ok(lit)
+    }
+
+    /// The two setup pipelines specialised to `key` (its [`SETUP_SPEC_BITS`] only), shared
+    /// by every lighting variant with those bits: each pipeline is a compiled shader on the
+    /// device, and llvmpipe evicts and recompiles its shaders once their total size passes a
+    /// limit, so variants that differ only in what setup never reads must not multiply it.
+    fn setup_passes(&mut self, key: SpecKey) -> Result<(vk::Pipeline, vk::Pipeline)> {
+        if let Some(p) = self.setups.get(&key) {
+            return Ok(*p);
+        }
+        let setup = self.specialized(Stage::Setup.name(), key)?;
+        let clip = self
+            .specialized("setup_clip", key)
+            .inspect_err(|_| self.destroy(&[setup]))?;
+        self.setups.insert(key, (setup, clip));
+        Ok((setup, clip))
+    }
+
+    /// The vertex and shade pipelines specialised to `key` (which setup's bits alone do not
+    /// change), shared by the variants that differ in those only (see [`Pipelines::setup_passes`]).
+    fn lighting_passes(&mut self, key: SpecKey) -> Result<(vk::Pipeline, vk::Pipeline)> {
+        if let Some(p) = self.lighting.get(&key) {
+            return Ok(*p);
+        }
+        let vertex = self.specialized(Stage::Vertex.name(), key)?;
+        let shade = self
+            .specialized(Stage::Shade.name(), key)
+            .inspect_err(|_| self.destroy(&[vertex]))?;
+        self.lighting.insert(key, (vertex, shade));
+        Ok((vertex, shade))
+    }
+
+    /// The pipeline of shader `name` with every SPEC_* constant taken from `key`'s bits.
+    fn specialized(&self, name: &str, key: SpecKey) -> Result<vk::Pipeline> {
         let values: Vec<u32> = (0..SPEC_COUNT).map(|i| (key >> i) & 1).collect();
         let entries: Vec<_> = (0..SPEC_COUNT)
             .map(|i| vk::SpecializationMapEntry {
@@ -170,29 +226,7 @@ impl Pipelines {
         let info = vk::SpecializationInfo::default()
             .map_entries(&entries)
             .data(bytemuck::cast_slice(&values));
-        let vertex = self.create(Stage::Vertex.name(), Some(&info))?;
-        let lit = Lit {
-            vertex,
-            setup: self
-                .create(Stage::Setup.name(), Some(&info))
-                .inspect_err(|_| self.destroy(&[vertex]))?,
-            setup_clip: vk::Pipeline::null(),
-            shade: vk::Pipeline::null(),
-        };
-        let lit = Lit {
-            setup_clip: self
-                .create("setup_clip", Some(&info))
-                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup]))?,
-            ..lit
-        };
-        let lit = Lit {
-            shade: self
-                .create(Stage::Shade.name(), Some(&info))
-                .inspect_err(|_| self.destroy(&[lit.vertex, lit.setup, lit.setup_clip]))?,
-            ..lit
-        };
-        self.variants.insert(key, lit);
-        Ok(lit)
+        self.create(name, Some(&info))
     }
 
     fn destroy(&self, pipelines: &[vk::Pipeline]) {
@@ -389,10 +423,13 @@ impl Drop for Pipelines {
             ] {
                 device.destroy_pipeline(p, None);
             }
-            for v in self.variants.values() {
-                for p in [v.vertex, v.setup, v.setup_clip, v.shade] {
-                    device.destroy_pipeline(p, None);
-                }
+            for &(vertex, shade) in self.lighting.values() {
+                device.destroy_pipeline(vertex, None);
+                device.destroy_pipeline(shade, None);
+            }
+            for &(setup, clip) in self.setups.values() {
+                device.destroy_pipeline(setup, None);
+                device.destroy_pipeline(clip, None);
             }
             device.destroy_descriptor_pool(self.pool, None);
             device.destroy_pipeline_layout(self.layout, None);

@@ -57,12 +57,9 @@ pub struct Skips {
 
 impl Skips {
     /// The renderer's default: every skip that pays on the devices measured, i.e. all but
-    /// `small_triangles`, and but `micro_triangles`, which pays in dense views but is off
-    /// until a growth of the driver's memory seen with it on lavapipe is understood
-    /// (docs/notes.md).
+    /// `small_triangles`.
     pub const DEFAULT: Skips = Skips {
         small_triangles: false,
-        micro_triangles: false,
         ..Skips::ALL
     };
 
