@@ -51,7 +51,7 @@ bool micro_triangle(uint t, ivec2 a, ivec2 b, ivec2 c, ivec4 box, vec3 dp) {
 
 // Sets up input triangle t, stored as triangle s, and returns its OUTCOME_*; `clipped` tells
 // whether it went to the clipping pass.
-uint setup_triangle(uint t, uint s, out bool clipped) {
+uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped) {
     clipped = false;
     uvec3 corners = tri_indices[s];  // one load (wide.glsl)
     // Stored vertex index -> the chunk slot where the vertex stage put this instance's copy.
@@ -73,13 +73,16 @@ uint setup_triangle(uint t, uint s, out bool clipped) {
         return OUTCOME_FRUSTUM;
     }
     // With one object in the scene, its material and flags are uniforms (OBJECTS_VARY off);
-    // else per-lane loads.
+    // with a segment of one object, loaded once per subgroup by main; else per-lane loads.
     uint object_flags, material;
     if (!OBJECTS_VARY) {
         material = frame.object_info.x;
         object_flags = frame.object_info.y;
+    } else if (push.object != OBJECT_OF_VERTEX) {
+        material = segment_object.x;
+        object_flags = segment_object.y;
     } else {
-        uint object = push.object == OBJECT_OF_VERTEX ? vertices[corners.x].object : push.object;
+        uint object = vertices[corners.x].object;
         object_flags = objects[object].flags;
         material = objects[object].material;
     }
@@ -111,11 +114,15 @@ uint setup_triangle(uint t, uint s, out bool clipped) {
 
 void main() {
     load_addresses();
+    // The segment's object's material and flags, loaded before any branch at an index from
+    // push constants alone, which lavapipe loads once per subgroup (see vertex.comp).
+    uint segment = push.object == OBJECT_OF_VERTEX ? 0u : push.object;
+    uvec2 segment_object = OBJECTS_VARY ? uvec2(objects[segment].material, objects[segment].flags) : uvec2(0u);
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     // A segment of the scene (see StagePush): triangle id push.first + k, stored at
     // push.source + k.
     bool clipped = false;
-    uint outcome = k < push.count ? setup_triangle(push.first + k, push.source + k, clipped) : OUTCOME_NONE;
+    uint outcome = k < push.count ? setup_triangle(push.first + k, push.source + k, segment_object, clipped) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
     count_outcome(outcome, clipped);
 }

@@ -9,15 +9,40 @@
 #include "wide.glsl"
 layout(local_size_x = WG_SIZE) in;
 
+// Object `object`'s matrices in six loads (wide.glsl): lavapipe pays per load instruction,
+// whatever its width.  The bits are the std430 structs'.
+void object_matrices(uint object, out mat4 m, out mat4 model, out mat3 nm) {
+    u64vec4 m01 = objects_wide[object].mvp01, m23 = objects_wide[object].mvp23;
+    m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
+    u64vec4 w01 = objects_wide[object].model01, w23 = objects_wide[object].model23;
+    model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
+    u64vec4 n01 = objects_wide[object].normal01, n2 = objects_wide[object].normal2_material;
+    nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2.xy).xyz);
+}
+
 void main() {
     load_addresses();
+    // The object's matrices.  With one object in the scene they are uniforms (OBJECTS_VARY
+    // off).  With many, a segment of one object (push.object) has them loaded here, before
+    // any branch, at an index from push constants alone: lavapipe then loads them once per
+    // subgroup, where a load in control flow or at a per-lane index is a loop over the lanes
+    // (6 such loads made the vertex stage 4x slower with 64 objects).  A segment of many
+    // small objects (OBJECT_OF_VERTEX) loads each vertex's own below.
+    mat4 m, model;
+    mat3 nm;
+    if (!OBJECTS_VARY) {
+        m = frame.object_mvp;
+        model = frame.object_model;
+        nm = mat3(frame.object_normal0.xyz, frame.object_normal1.xyz, frame.object_normal2.xyz);
+    } else {
+        object_matrices(push.object == OBJECT_OF_VERTEX ? 0u : push.object, m, model, nm);
+    }
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     if (k >= push.count) return;
     // A segment of the scene (see StagePush): stored vertex push.source + k goes to the
     // chunk's slot push.first + k, transformed by the segment's object.
     uint i = push.first + k;
-    // The vertex in one load and the object's matrices in six (wide.glsl): lavapipe pays per
-    // load instruction, whatever its width.  The bits are the std430 structs'.
+    // The vertex in one load (wide.glsl).
     u64vec4 vw = vertices_wide[push.source + k];
     VertexIn v;
     v.px = as_vec4(vw.xy).x;
@@ -28,22 +53,7 @@ void main() {
     v.ny = as_vec4(vw.zw).y;
     v.nz = as_vec4(vw.zw).z;
     uint object = push.object == OBJECT_OF_VERTEX ? v.object : push.object;
-    // With one object in the scene its matrices are uniforms (OBJECTS_VARY off): read once
-    // per subgroup, not lane by lane.
-    mat4 m, model;
-    mat3 nm;
-    if (!OBJECTS_VARY) {
-        m = frame.object_mvp;
-        model = frame.object_model;
-        nm = mat3(frame.object_normal0.xyz, frame.object_normal1.xyz, frame.object_normal2.xyz);
-    } else {
-        u64vec4 m01 = objects_wide[object].mvp01, m23 = objects_wide[object].mvp23;
-        m = mat4(as_vec4(m01.xy), as_vec4(m01.zw), as_vec4(m23.xy), as_vec4(m23.zw));
-        u64vec4 w01 = objects_wide[object].model01, w23 = objects_wide[object].model23;
-        model = mat4(as_vec4(w01.xy), as_vec4(w01.zw), as_vec4(w23.xy), as_vec4(w23.zw));
-        u64vec4 n01 = objects_wide[object].normal01, n2 = objects_wide[object].normal2_material;
-        nm = mat3(as_vec4(n01.xy).xyz, as_vec4(n01.zw).xyz, as_vec4(n2.xy).xyz);
-    }
+    if (OBJECTS_VARY && push.object == OBJECT_OF_VERTEX) object_matrices(object, m, model, nm);
     // Written out in the order of the rasterization contract (src/raster.rs, step 1) and
     // `precise`, so no multiply-add is fused: the CPU reference computes the same bits, and
     // coverage, decided by these values alone, matches exactly.
@@ -64,8 +74,9 @@ void main() {
     }
     // Position and normal in one store (VertexOut's first 32 bytes).
     world_wide[WORLD_WORDS * i] = u64vec4(as_words(vec4(wp.xyz, uv.x)), as_words(vec4(wn, uv.y)));
+    if (!HAS_GOURAUD) return;
     uint material = objects[object].material;
-    if (HAS_GOURAUD && materials[material].mode.x == SHADING_GOURAUD) {
+    if (materials[material].mode.x == SHADING_GOURAUD) {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.
         vec3 n = normalize(wn);

@@ -100,6 +100,34 @@ fn thousands_of_small_triangles() {
     common::check("small_triangles", &s, 640, 480);
 }
 
+/// Objects of every kind at once: large ones (a segment of their own, whose matrices vertex
+/// and setup load once per subgroup), small ones (merged into runs, each vertex naming its
+/// object) and instances, with many materials: the torus cut into 8 parts of about 8,000
+/// vertices and 24 parts of about 500, under 12 materials, beside a row of cubes.
+#[test]
+fn many_objects_of_every_size_and_many_materials() {
+    let mut s = fiatlux::scene::presets::split_torus(131_072, 8, 6, 4.0 / 3.0);
+    let small = fiatlux::scene::presets::split_torus(24_576, 24, 6, 4.0 / 3.0);
+    let base = s.materials.len();
+    s.materials.extend(small.materials.iter().cloned());
+    let lift = Mat4::from_translation(Vec3::new(0.0, 0.0, 0.4));
+    for o in &small.objects {
+        s.add_object(o.mesh.clone(), lift * o.transform, base + o.material);
+    }
+    let cube = s.add_object(
+        procedural::cube(0.3),
+        Mat4::from_translation(Vec3::new(-1.2, -0.6, 0.5)),
+        0,
+    );
+    for k in 1..5 {
+        let offset = Vec3::new(-1.2 + 0.6 * k as f32, -0.6, 0.5);
+        s.add_instance(&cube, Mat4::from_translation(offset), k % s.materials.len());
+    }
+    assert!(s.objects.len() > 32 && s.materials.len() == 12);
+    let a = common::check("many_objects", &s, 400, 300).agreement;
+    assert!(a.colour_px > 10_000, "{a}");
+}
+
 #[test]
 fn default_scene() {
     common::check("default_scene", &Scene::default_scene(), 640, 360);

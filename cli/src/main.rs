@@ -93,6 +93,10 @@ struct BenchArgs {
     /// 7680x4320).
     #[arg(long, value_delimiter = ',', value_parser = parse_size, requires = "scaling")]
     scaling_sizes: Vec<(u32, u32)>,
+    /// Triangles of the scaling's objects series: the torus as one object against the same
+    /// torus cut into 64 objects with 16 materials (default 1 M; 0: none).
+    #[arg(long, requires = "scaling")]
+    scaling_objects: Option<u64>,
     /// Run only the texture-filter comparison: a checkerboard plane receding to the horizon
     /// and a textured sphere with each filter and untextured, each filter's shade time and
     /// its error at 240x136 against a 16x16 supersampled CPU reference (timed at 1920x1080 by
@@ -140,6 +144,9 @@ impl BenchArgs {
                 if !self.scaling_triangles.is_empty() {
                     plan.triangles = self.scaling_triangles.clone();
                     plan.triangles.sort_unstable();
+                }
+                if let Some(t) = self.scaling_objects {
+                    plan.objects_triangles = t;
                 }
                 if !self.scaling_sizes.is_empty() {
                     plan.sizes = self.scaling_sizes.clone();

@@ -14,6 +14,9 @@ fn tiny_scaling_run_gives_complete_records() {
             triangle_size: (64, 36),
             sizes: vec![(32, 18), (64, 36)],
             loader_triangles: vec![3_000],
+            objects_triangles: 800,
+            objects: 8,
+            object_materials: 3,
             ..Default::default()
         },
         json: Some(
@@ -22,11 +25,18 @@ fn tiny_scaling_run_gives_complete_records() {
         ..Default::default()
     };
     let records = run_scaling(&options).unwrap();
-    // Two triangle counts and two sizes, gpu and native each.
-    assert_eq!(records.len(), 8, "{records:#?}");
+    // Two triangle counts, one torus whole and cut into 8 objects, and two sizes, gpu and
+    // native each.
+    assert_eq!(records.len(), 12, "{records:#?}");
     let series: Vec<&str> = records.iter().map(|r| r.series.as_str()).collect();
     assert_eq!(series[..4], ["triangles"; 4]);
-    assert_eq!(series[4..], ["pixels"; 4]);
+    assert_eq!(series[4..8], ["objects"; 4]);
+    assert_eq!(series[8..], ["pixels"; 4]);
+    let objects: Vec<&str> = records[4..8].iter().map(|r| r.scene.as_str()).collect();
+    assert_eq!(objects, ["torus", "torus", "torus 8/3", "torus 8/3"]);
+    assert!(records[4..8]
+        .iter()
+        .all(|r| r.triangles == records[4].triangles));
 
     for r in &records {
         assert_eq!(r.refused, None, "{r:?}");
@@ -56,10 +66,10 @@ fn tiny_scaling_run_gives_complete_records() {
     assert_eq!((tris[0], tris[2]), (tris[1], tris[3]));
     assert!(tris[2] > tris[0], "{tris:?}");
     assert!(records[..4].iter().all(|r| (r.width, r.height) == (64, 36)));
-    assert!(records[4].pixels < records[6].pixels);
-    assert!(records[4..]
+    assert!(records[8].pixels < records[10].pixels);
+    assert!(records[8..]
         .iter()
-        .all(|r| r.triangles == records[4].triangles));
+        .all(|r| r.triangles == records[8].triangles));
 
     let table = scaling_table(&records);
     assert_eq!(table.lines().count(), 1 + records.len(), "{table}");

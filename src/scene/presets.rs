@@ -1,7 +1,8 @@
 //! Ready-made scenes: the default scene, framing and lighting for a loaded mesh, and the
 //! procedural scenes of the benchmark: a grid of spheres ([`sphere_grid`]), a triangle soup
 //! ([`triangle_soup`]), the icosphere of its sweep ([`sweep_scene`]), the scene of its ablation
-//! ([`away_scene`]), the torus of its scaling ([`scaling_torus`]), the textured scenes of its
+//! ([`away_scene`]), the torus of its scaling ([`scaling_torus`], cut into
+//! many objects by [`split_torus`]), the textured scenes of its
 //! filter comparison ([`checker_floor`], [`textured_sphere`]) and the ring of lights that
 //! replaces a scene's own ([`ring_lights`]).  They are plain scene descriptions, built from
 //! nothing but code, so the tests use them as fixtures without the benchmark (which lives in
@@ -288,6 +289,70 @@ pub fn scaling_torus(triangles: u64, aspect: f32) -> Scene {
         m,
     );
     s.frame_bounding_sphere(SET_VIEW_DIR, aspect);
+    s
+}
+
+/// The torus of [`scaling_torus`] cut into `objects` objects of contiguous triangle ranges,
+/// each with its own vertices (relative to its own centre) and transform (the torus's tilt
+/// times a translation to that centre), and `materials` plastic materials of different
+/// colours assigned in turn: the same surface and lights as the one-object torus, for
+/// measuring what many objects and materials cost against one.  `objects` and `materials` are
+/// clamped to at least 1, `objects` to at most the torus's triangle count.
+///
+/// ```
+/// use fiatlux::scene::presets::{scaling_torus, split_torus};
+/// let one = scaling_torus(10_000, 1.0);
+/// let split = split_torus(10_000, 64, 16, 1.0);
+/// assert_eq!((split.objects.len(), split.materials.len()), (64, 16));
+/// assert_eq!(split.triangle_count(), one.triangle_count());
+/// ```
+pub fn split_torus(triangles: u64, objects: usize, materials: usize, aspect: f32) -> Scene {
+    let whole = scaling_torus(triangles, aspect);
+    let mut s = Scene::new(whole.camera);
+    s.lights = whole.lights.clone();
+    s.ambient = whole.ambient;
+    let tilt = whole.objects[0].transform;
+    let mesh = &whole.objects[0].mesh;
+    let materials: Vec<usize> = (0..materials.max(1))
+        .map(|i| {
+            // Hues around the colour wheel, so that the parts are told apart in an image.
+            let h = i as f32 / materials.max(1) as f32 * std::f32::consts::TAU;
+            let c = Vec3::new(h.cos(), (h + 2.1).cos(), (h + 4.2).cos()) * 0.3 + 0.55;
+            s.add_material(Material::plastic(c))
+        })
+        .collect();
+    let n = mesh.triangles.len();
+    let parts = objects.clamp(1, n.max(1));
+    for p in 0..parts {
+        let range = p * n / parts..(p + 1) * n / parts;
+        let mut remap = std::collections::HashMap::new();
+        let mut part = Mesh::default();
+        for i in range {
+            let tri = mesh.triangles[i].map(|v| {
+                *remap.entry(v).or_insert_with(|| {
+                    part.positions.push(mesh.positions[v as usize]);
+                    part.normals.push(mesh.normals[v as usize]);
+                    if let Some(&uv) = mesh.uvs.get(v as usize) {
+                        part.uvs.push(uv);
+                    }
+                    part.positions.len() as u32 - 1
+                })
+            });
+            part.triangles.push(tri);
+            if let Some(&edges) = mesh.polygon_edges.get(i) {
+                part.polygon_edges.push(edges);
+            }
+        }
+        let centre = part.positions.iter().copied().sum::<Vec3>() / part.positions.len() as f32;
+        for q in &mut part.positions {
+            *q -= centre;
+        }
+        s.add_object(
+            part,
+            tilt * Mat4::from_translation(centre),
+            materials[p % materials.len()],
+        );
+    }
     s
 }
 

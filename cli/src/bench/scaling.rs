@@ -14,7 +14,7 @@ use super::timing::ms_since;
 use super::{median, progress_bar, BenchBackend, BenchOptions, Summary};
 use fiatlux::gpu::native::NativeRenderer;
 use fiatlux::gpu::{Context, GpuRenderer};
-use fiatlux::scene::presets::{ring_lights, scaling_torus};
+use fiatlux::scene::presets::{ring_lights, scaling_torus, split_torus};
 use fiatlux::scene::Scene;
 use fiatlux::{FrameStats, Outputs, Result, Stage, StageTimes};
 use indicatif::ProgressBar;
@@ -50,6 +50,16 @@ pub struct ScalingPlan {
     /// Triangle counts of the OBJ files the loader measurement writes and loads
     /// ([`LoaderRecord`](crate::bench::LoaderRecord)); empty: none.
     pub loader_triangles: Vec<u64>,
+    /// Triangles of the objects series: the torus at this count as one object, then cut into
+    /// `objects` objects with `object_materials` materials ([`split_torus`]), at
+    /// `triangle_size`; 0: no objects series.
+    ///
+    /// [`split_torus`]: fiatlux::scene::presets::split_torus
+    pub objects_triangles: u64,
+    /// Objects of the objects series' cut torus.
+    pub objects: usize,
+    /// Materials of the objects series' cut torus.
+    pub object_materials: usize,
 }
 
 impl Default for ScalingPlan {
@@ -70,6 +80,9 @@ impl Default for ScalingPlan {
             few_frames_pixels: 30_000_000,
             few_frames: 2,
             loader_triangles: vec![1_100_000, 4_400_000],
+            objects_triangles: 1_000_000,
+            objects: 64,
+            object_materials: 16,
         }
     }
 }
@@ -77,8 +90,8 @@ impl Default for ScalingPlan {
 /// One run of the scaling: a scene at one triangle count and one resolution, on one backend.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ScalingRecord {
-    /// "triangles" (the torus at increasing counts) or "pixels" (one scene at increasing
-    /// resolutions).
+    /// "triangles" (the torus at increasing counts), "pixels" (one scene at increasing
+    /// resolutions) or "objects" (one torus as one object and cut into many).
     pub series: String,
     /// Scene name.
     pub scene: String,
@@ -279,8 +292,9 @@ fn aspect((w, h): (u32, u32)) -> f32 {
 }
 
 /// Runs the scaling (`fiatlux bench --scaling`): the triangle series of `options.scaling`
-/// (the torus of [`scaling_torus`] at each count, at `triangle_size`) and its pixel series (the
-/// Stanford bunny, or a torus without the shared meshes, at each size), each run after
+/// (the torus of [`scaling_torus`] at each count, at `triangle_size`), its objects series (one
+/// torus as one object and as many, with many materials, [`split_torus`]) and its pixel series
+/// (the Stanford bunny, or a torus without the shared meshes, at each size), each run after
 /// `warmup` untimed frames with `frames` timed ones (at most `few_frames` for the largest),
 /// gpu and native interleaved.  A scene a backend refuses (an error from its render, such as
 /// [`Error::InvalidScene`] for buffers beyond the device's memory) is a record with the error
@@ -289,13 +303,15 @@ fn aspect((w, h): (u32, u32)) -> f32 {
 /// `options` it also uses `backends` (gpu and native; empty: both), `lights` and `progress`.
 ///
 /// [`scaling_torus`]: fiatlux::scene::presets::scaling_torus
+/// [`split_torus`]: fiatlux::scene::presets::split_torus
 /// [`Error::InvalidScene`]: fiatlux::Error::InvalidScene
 pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
     let plan = &options.scaling;
     let wants = |b: BenchBackend| options.backends.is_empty() || options.backends.contains(&b);
     let bar = progress_bar(
         options.progress,
-        (plan.triangles.len() + plan.sizes.len()) as u64,
+        (plan.triangles.len() + plan.sizes.len() + 2 * (plan.objects_triangles > 0) as usize)
+            as u64,
     );
     bar.set_message("compiling shaders");
     let ctx = Arc::new(Context::new()?);
@@ -359,6 +375,19 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
     for &wanted in &plan.triangles {
         let scene = scaling_torus(wanted, aspect(size));
         measure(&mut renderers, "triangles", "torus", scene, size);
+    }
+    if plan.objects_triangles > 0 {
+        let t = plan.objects_triangles;
+        measure(
+            &mut renderers,
+            "objects",
+            "torus",
+            scaling_torus(t, aspect(size)),
+            size,
+        );
+        let scene = split_torus(t, plan.objects, plan.object_materials, aspect(size));
+        let name = format!("torus {}/{}", scene.objects.len(), scene.materials.len());
+        measure(&mut renderers, "objects", &name, scene, size);
     }
     if !plan.sizes.is_empty() {
         // A fresh renderer, so that the buffers kept from the largest torus do not count as

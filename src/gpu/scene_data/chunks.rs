@@ -68,6 +68,13 @@ impl Window {
     }
 }
 
+/// Objects with fewer vertices than this that own their stored vertices are merged into one
+/// segment with their neighbours (each vertex names its object); larger ones are a segment
+/// of their own.  A segment costs a dispatch of vertex and of setup (a few microseconds on
+/// lavapipe), a merged one per-lane loads of each vertex's object (about 80 ns a vertex
+/// more there): at 4096 vertices the dispatch is the smaller cost.
+const MERGE_VERTICES: u32 = 4096;
+
 /// A piece of the scene that vertex and setup process in one dispatch each (see StagePush):
 /// a run of objects, an instance, or the part of an object that lies in one chunk.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -188,7 +195,14 @@ impl Geometry {
         };
         for &i in visible {
             let r = &self.objects[i];
-            let object = if r.owner { OBJECT_OF_VERTEX } else { i as u32 };
+            // Small objects that own their vertices merge into runs (one dispatch for many);
+            // larger ones keep their index, which lets vertex load their matrices once per
+            // subgroup (vertex.comp).
+            let object = if r.owner && r.vertices < MERGE_VERTICES {
+                OBJECT_OF_VERTEX
+            } else {
+                i as u32
+            };
             let whole = Segment {
                 object,
                 vertex_source: r.stored_vertex,
