@@ -19,7 +19,7 @@ layout(local_size_x = WG_SIZE) in;
 // whose pixel box `box` spans at most 2x2 pixels of one tile and whose vertices lie within
 // MICRO_SPAN of each other is filled here, as fill would (the same edge functions and fill
 // rule, the same depth key), with no raster triangle, bin entry or fill invocation; its tile is
-// marked for shade.  Returns whether it took the path.  The edge values are taken relative to
+// marked for shade.  Returns whether it took the path (counted by count_outcome).  The edge values are taken relative to
 // the edge's first vertex, below 2^23 within MICRO_SPAN, so 32-bit integers are exact.
 bool micro_triangle(uint t, ivec2 a, ivec2 b, ivec2 c, ivec4 box, vec3 dp) {
     ivec2 lo = min(a, min(b, c)), hi = max(a, max(b, c));
@@ -29,7 +29,6 @@ bool micro_triangle(uint t, ivec2 a, ivec2 b, ivec2 c, ivec4 box, vec3 dp) {
         tile_lo != tile_hi) return false;
     // Every invocation stores the same value, and binning's atomics come after: no atomic.
     tile_count[uint(tile_lo.y) * frame.tiles_x + uint(tile_lo.x)] = TILE_HAS_SMALL;
-    atomicAdd(counters.micro_count, 1u);
     if (push.mode == SETUP_TILES_ONLY) return true;  // visibility is in the depth buffer
     ivec3 x = ivec3(a.x, b.x, c.x), y = ivec3(a.y, b.y, c.y);
     ivec3 A = y - y.yzx;
@@ -50,9 +49,10 @@ bool micro_triangle(uint t, ivec2 a, ivec2 b, ivec2 c, ivec4 box, vec3 dp) {
 }
 
 // Sets up input triangle t, stored as triangle s, and returns its OUTCOME_*; `clipped` tells
-// whether it went to the clipping pass.
-uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped) {
+// whether it went to the clipping pass, `micro` whether the micro path filled it.
+uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped, out bool micro) {
     clipped = false;
+    micro = false;
     uvec3 corners = tri_indices[s];  // one load (wide.glsl)
     // Stored vertex index -> the chunk slot where the vertex stage put this instance's copy.
     // Indices from push.vertex_split on lie beyond a seam, in the segment's second range.
@@ -104,7 +104,8 @@ uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped) {
     ivec4 box = classify(a, b, c, cull_back, back, flags, reason);
     if (box.x > box.z) return reason;
     vec3 dp = depth_plane(c0, c1, c2, box_centre(box));
-    if (!(MICRO && !MULTISAMPLE && flags == 0u && micro_triangle(t, a, b, c, box, dp))) {
+    micro = MICRO && !MULTISAMPLE && flags == 0u && micro_triangle(t, a, b, c, box, dp);
+    if (!micro) {
         store_raster(t, a, b, c, box, flags, dp);
         if (flags != 0u) return reason;  // measured only: shade never sees it
     }
@@ -121,8 +122,8 @@ void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     // A segment of the scene (see StagePush): triangle id push.first + k, stored at
     // push.source + k.
-    bool clipped = false;
-    uint outcome = k < push.count ? setup_triangle(push.first + k, push.source + k, segment_object, clipped) : OUTCOME_NONE;
+    bool clipped = false, micro = false;
+    uint outcome = k < push.count ? setup_triangle(push.first + k, push.source + k, segment_object, clipped, micro) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
-    count_outcome(outcome, clipped);
+    count_outcome(outcome, clipped, micro);
 }

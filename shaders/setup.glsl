@@ -153,6 +153,11 @@ void store_record(uint local, uvec3 slot, uint info) {
     tris_wide[local].slots_info = as_words(uvec4(slot, info));
 }
 
+// What count() adds to besides the culling outcomes (OUTCOME_BACKFACE, _FRUSTUM and
+// _DEGENERATE): triangles sent to the clipping pass, and triangles the micro path filled.
+const uint COUNT_CLIPPED = OUTCOME_DRAWN;
+const uint COUNT_MICRO = OUTCOME_NONE;
+
 // Adds this subgroup's total to a counter with one atomic: a single hot counter hit by every
 // lane costs ~24 ns per atomic on lavapipe.
 void count(uint value, uint which) {
@@ -161,15 +166,18 @@ void count(uint value, uint which) {
         if (which == OUTCOME_BACKFACE) atomicAdd(counters.culled_backface, total);
         else if (which == OUTCOME_FRUSTUM) atomicAdd(counters.culled_frustum, total);
         else if (which == OUTCOME_DEGENERATE) atomicAdd(counters.culled_degenerate, total);
+        else if (which == COUNT_MICRO) atomicAdd(counters.micro_count, total);
         else atomicAdd(counters.clipped, total);
     }
 }
 
 // Counts a lane's outcome (every lane of the subgroup must reach here, so that the sums are
-// complete); `clipped`: the triangle went to the clipping pass.
-void count_outcome(uint outcome, bool clipped) {
+// complete); `clipped`: the triangle went to the clipping pass; `micro`: the micro path
+// filled it.
+void count_outcome(uint outcome, bool clipped, bool micro) {
     count(outcome == OUTCOME_BACKFACE ? 1u : 0u, OUTCOME_BACKFACE);
     count(outcome == OUTCOME_FRUSTUM ? 1u : 0u, OUTCOME_FRUSTUM);
     count(outcome == OUTCOME_DEGENERATE ? 1u : 0u, OUTCOME_DEGENERATE);
-    count(clipped ? 1u : 0u, OUTCOME_DRAWN);
+    count(clipped ? 1u : 0u, COUNT_CLIPPED);
+    if (MICRO) count(micro ? 1u : 0u, COUNT_MICRO);
 }

@@ -99,5 +99,5 @@ void main() {
     uint k = linear_group() * WG_SIZE + gl_LocalInvocationID.x;
     uint outcome = k < counters.clip_count ? clip_triangle(clip_list[k]) : OUTCOME_NONE;
     // Every lane reaches here (no early return above), so the subgroup sums are complete.
-    count_outcome(outcome, false);
+    count_outcome(outcome, false, false);
 }

@@ -197,14 +197,17 @@ fn dense_scene_takes_the_micro_path() {
     s.add_object(procedural::uv_sphere(0.5, 96, 48), Mat4::IDENTITY, b);
     let (w, h) = (192, 108);
     let mut gpu = common::gpu();
-    let micro = Skips {
-        micro_triangles: true,
-        ..Skips::DEFAULT
-    };
-    gpu.set_skips(micro);
+    assert!(
+        Skips::DEFAULT.micro_triangles,
+        "the micro path is on by default"
+    );
     let on = gpu.render(&s, w, h).unwrap().stats;
-    gpu.set_skips(Skips::DEFAULT);
+    gpu.set_skips(Skips {
+        micro_triangles: false,
+        ..Skips::DEFAULT
+    });
     let off = gpu.render(&s, w, h).unwrap().stats;
+    gpu.set_skips(Skips::DEFAULT);
     assert_eq!(on.triangles_drawn, off.triangles_drawn);
     assert!(
         on.bin_entries * 10 < off.bin_entries,
@@ -213,7 +216,7 @@ fn dense_scene_takes_the_micro_path() {
         off.bin_entries
     );
     identical_without_each_skip(&mut gpu, "skips_dense", &s, w, h);
-    gpu.set_skips(micro);
+    gpu.set_skips(Skips::DEFAULT);
     let whole = gpu.render(&s, w, h).unwrap();
     gpu.set_band_rows(Some(32));
     let banded = gpu.render(&s, w, h).unwrap();
@@ -225,7 +228,6 @@ fn dense_scene_takes_the_micro_path() {
     gpu.set_band_rows(None);
     gpu.set_max_chunk_triangles(Some(16_384));
     common::check_with(&mut gpu, "dense_chunked", &s, w, h, Bounds::USUAL);
-    gpu.set_skips(Skips::DEFAULT);
     assert!(gpu.last_frame_chunks() > 1);
 }
 
