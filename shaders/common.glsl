@@ -38,6 +38,8 @@ BUFFER_REF(, vec4, 16, clip);
 #define clip (clip_ref.v)
 BUFFER_REF(, VertexOut, 16, world);
 #define world (world_ref.v)
+BUFFER_REF(, GouraudColors, 16, gouraud);
+#define gouraud (gouraud_ref.v)
 BUFFER_REF(, RasterTri, 16, raster);
 #define raster (raster_ref.v)
 BUFFER_REF(, TriRecord, 16, tris);
@@ -60,6 +62,7 @@ void load_addresses() {
     indices_ref = indices_t(frame.addr_indices);
     clip_ref = clip_t(frame.addr_clip);
     world_ref = world_t(frame.addr_world);
+    gouraud_ref = gouraud_t(frame.addr_gouraud);
     raster_ref = raster_t(frame.addr_raster);
     tris_ref = tris_t(frame.addr_tris);
     clip_list_ref = clip_list_t(frame.addr_clip_list);
@@ -75,6 +78,7 @@ layout(std430, set = 0, binding = BIND_VERTICES) readonly buffer VerticesBlock {
 layout(std430, set = 0, binding = BIND_INDICES) readonly buffer IndicesBlock { uint indices[]; };
 layout(std430, set = 0, binding = BIND_CLIP) buffer ClipBlock { vec4 clip[]; };
 layout(std430, set = 0, binding = BIND_WORLD) buffer WorldBlock { VertexOut world[]; };
+layout(std430, set = 0, binding = BIND_GOURAUD) buffer GouraudBlock { GouraudColors gouraud[]; };
 layout(std430, set = 0, binding = BIND_RASTER) buffer RasterBlock { RasterTri raster[]; };
 layout(std430, set = 0, binding = BIND_TRIS) buffer TrisBlock { TriRecord tris[]; };
 layout(std430, set = 0, binding = BIND_CLIP_LIST) buffer ClipListBlock { uint clip_list[]; };

@@ -293,9 +293,9 @@ vec3 shade_surface(vec3 b, vec3 l, vec2 g0, vec2 g1, vec2 g2, uint flags, uint m
     float side = (flags & TRI_BACK) != 0u ? -1.0 : 1.0;  // back face, two-sided
     vec3 I;
     if (shading == SHADING_GOURAUD) {
-        vec3 c0 = side > 0.0 ? world[i0].color_front.rgb : world[i0].color_back.rgb;
-        vec3 c1 = side > 0.0 ? world[i1].color_front.rgb : world[i1].color_back.rgb;
-        vec3 c2 = side > 0.0 ? world[i2].color_front.rgb : world[i2].color_back.rgb;
+        vec3 c0 = side > 0.0 ? gouraud[i0].front.rgb : gouraud[i0].back.rgb;
+        vec3 c1 = side > 0.0 ? gouraud[i1].front.rgb : gouraud[i1].back.rgb;
+        vec3 c2 = side > 0.0 ? gouraud[i2].front.rgb : gouraud[i2].back.rgb;
         I = b.x * c0 + b.y * c1 + b.z * c2;
     } else if (shading == SHADING_FLAT) {
         // One colour per triangle: the equation at the centroid with the face normal

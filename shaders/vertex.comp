@@ -80,7 +80,7 @@ void main() {
         MaterialGpu mat = materials[material];
         // Scene validation guarantees unit object normals and an invertible transform.
         vec3 n = normalize(wn);
-        world[i].color_front = vec4(illuminate(mat, wp.xyz, n), 1.0);
-        world[i].color_back = vec4(illuminate(mat, wp.xyz, -n), 1.0);
+        gouraud[i].front = vec4(illuminate(mat, wp.xyz, n), 1.0);
+        gouraud[i].back = vec4(illuminate(mat, wp.xyz, -n), 1.0);
     }
 }

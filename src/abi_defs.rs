@@ -302,8 +302,11 @@ macro_rules! with_abi {
                 /// setup -> its clipping pass: the triangles (their TriRecord index) that cross
                 /// the near or far plane or the guard band, one uint each.
                 BIND_CLIP_LIST: u32 = 26;
+                /// vertex -> shade: Gouraud colours per vertex (GouraudColors), written only in
+                /// scenes with a Gouraud material (a minimal buffer otherwise).
+                BIND_GOURAUD: u32 = 27;
                 /// Number of bindings.
-                BINDING_COUNT: u32 = 27;
+                BINDING_COUNT: u32 = 28;
 
                 /// Descriptor bindings of the native graphics pipeline (shaders/native.vert and
                 /// native.frag, set 0): the frame's uniforms (FrameUniforms).
@@ -442,8 +445,8 @@ macro_rules! with_abi {
                     addr_tris: uint64_t,
                     /// setup -> its clipping pass: triangles to clip (uint).
                     addr_clip_list: uint64_t,
-                    /// Unused (keeps the struct a multiple of 16 bytes).
-                    addr_pad: uint64_t,
+                    /// vertex -> shade: Gouraud colours (GouraudColors).
+                    addr_gouraud: uint64_t,
                     /// binning: raster triangles too large for one invocation (uint).
                     addr_large: uint64_t,
                     /// binning -> fill: bin entries (uvec2).
@@ -638,10 +641,16 @@ macro_rules! with_abi {
                     position: vec4,
                     /// World normal (xyz, not normalised, w = 0).
                     normal: vec4,
-                    /// Gouraud: the illumination at this vertex, front side (rgb, clamped).
-                    color_front: vec4,
-                    /// Gouraud: the same with the negated normal (back faces, two-sided).
-                    color_back: vec4,
+                }
+                /// Gouraud colours of a vertex, written by the vertex stage beside its
+                /// VertexOut (in a buffer of their own, so that scenes without Gouraud
+                /// materials do not hold them, and each buffer fits one binding twice as
+                /// long).
+                struct GouraudColors {
+                    /// The illumination at this vertex, front side (rgb, clamped).
+                    front: vec4,
+                    /// The same with the negated normal (back faces, two-sided).
+                    back: vec4,
                 }
                 /// A snapped triangle ready for binning and fill, oriented so that its
                 /// interior has positive edge functions.

@@ -231,6 +231,42 @@ fn dense_scene_takes_the_micro_path() {
     assert!(gpu.last_frame_chunks() > 1);
 }
 
+/// A dense view of triangles too large for the micro path (20 k triangles of about 20 pixels
+/// in 64x48 pixels): the raster buffer sized for a dense view (a quarter of the triangles and
+/// of the pixels) overflows, the frame runs again with room for all of them, and it matches
+/// the reference, then and on the next frame, and the frame without the micro path.
+#[test]
+fn a_dense_view_of_large_triangles_outgrows_the_dense_estimate() {
+    let mut s = common::lit(Camera::default());
+    let m = s.add_material(common::two_sided(Material::plastic(Vec3::new(
+        0.3, 0.6, 0.9,
+    ))));
+    s.add_object(
+        procedural::triangle_soup(20_000, 11, 3.0, 1.0),
+        Mat4::IDENTITY,
+        m,
+    );
+    let mut gpu = common::gpu();
+    let first = common::check_with(&mut gpu, "dense_large", &s, 64, 48, Bounds::USUAL);
+    let dense_estimate = 20_000 / 4 + 64 * 48 / 4 + 64;
+    assert!(
+        first.got.stats.triangles_drawn > 2 * dense_estimate,
+        "{} triangles drawn: the dense estimate did not overflow",
+        first.got.stats.triangles_drawn
+    );
+    let again = gpu.render(&s, 64, 48).unwrap();
+    assert!(again.identical(&first.got), "the next frame differs");
+    gpu.set_skips(Skips {
+        micro_triangles: false,
+        ..Skips::DEFAULT
+    });
+    let without = gpu.render(&s, 64, 48).unwrap();
+    assert!(
+        without.identical(&first.got),
+        "the micro path changed the frame"
+    );
+}
+
 #[test]
 fn large_triangles_cover_whole_tiles() {
     // A few big quads: most (triangle, tile) pairs are fully covered.

@@ -44,12 +44,13 @@ pub fn is_uniform(b: u32) -> bool {
 /// them by device address (FrameUniforms.addr_*, shaders/common.glsl), not through the
 /// descriptor set, so that no binding's range (maxStorageBufferRange) limits a scene; there
 /// their BIND_* numbers only name the renderer's buffer slots.
-pub const ADDRESSED: [u32; 13] = [
+pub const ADDRESSED: [u32; 14] = [
     BIND_VERTICES,
     BIND_INDICES,
     BIND_EDGES,
     BIND_CLIP,
     BIND_WORLD,
+    BIND_GOURAUD,
     BIND_RASTER,
     BIND_TRIS,
     BIND_CLIP_LIST,

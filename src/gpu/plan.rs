@@ -29,6 +29,29 @@ impl Capacities {
         }
     }
 
+    /// The estimate for a pass whose setup takes the micro-triangle path (a dense view, at
+    /// least MICRO_PIXELS_PER_TRIANGLE triangles per pixel): most triangles are then filled by
+    /// setup and need no raster triangle or bin entry, so a quarter of the triangles (back
+    /// faces are half of a closed mesh) plus one per four pixels is room for those that do;
+    /// `held`, the raster triangles the buffers already hold, is kept, so that a view that
+    /// needed more re-runs once, not every frame.  A raster buffer of 64 bytes a triangle
+    /// sized for every triangle would exceed one 128 MiB binding from 1.9 M triangles and turn
+    /// the addressed variant on (4.4 M triangles: 317 MB).
+    pub(super) fn estimate_dense(triangles: u32, tiles: u32, pixels: u64, held: u32) -> Self {
+        let full = Capacities::estimate(triangles, tiles);
+        let dense = (triangles / 4).saturating_add((pixels / 4).min(u32::MAX as u64) as u32);
+        let raster = dense.saturating_add(64).max(held).min(full.raster);
+        Capacities {
+            raster,
+            large: (raster / 16 + 64).min(full.large),
+            bins: raster
+                .saturating_mul(2)
+                .saturating_add(tiles)
+                .max(1024)
+                .min(full.bins),
+        }
+    }
+
     /// The larger of each capacity.
     pub(super) fn max(self, other: Capacities) -> Capacities {
         Capacities {
@@ -65,6 +88,8 @@ pub(super) struct PassSize {
     /// Vertex slots and triangle ids of the largest chunk.
     pub(super) vertices: u32,
     pub(super) triangles: u32,
+    /// Whether the vertex stage writes Gouraud colours (the view's HAS_GOURAUD).
+    pub(super) gouraud: bool,
 }
 
 impl PassSize {
@@ -93,13 +118,14 @@ pub(super) enum Placement {
 pub(super) fn frame_buffers(
     sizes: &[PassSize],
     caps: Capacities,
-) -> [(u32, &'static str, u64, Placement); 14] {
+) -> [(u32, &'static str, u64, Placement); 15] {
     let bytes = |n: u64, each: usize| n.saturating_mul(each as u64);
     let most = |f: &dyn Fn(&PassSize) -> u64| sizes.iter().map(f).max().unwrap_or(0);
     let pixels = most(&|s| s.width as u64 * s.rows as u64);
     let samples = most(&|s| (s.width as u64 * s.rows as u64).saturating_mul(s.samples as u64));
     let tiles = most(&|s| s.tiles() as u64);
     let v = most(&|s| s.vertices as u64);
+    let gouraud = most(&|s| if s.gouraud { s.vertices as u64 } else { 0 });
     let t = most(&|s| s.triangles as u64);
     use Placement::*;
     [
@@ -114,6 +140,12 @@ pub(super) fn frame_buffers(
             BIND_WORLD,
             "world attributes",
             bytes(v, size_of::<VertexOut>()),
+            Device,
+        ),
+        (
+            BIND_GOURAUD,
+            "Gouraud colours",
+            bytes(gouraud, size_of::<GouraudColors>()).max(16),
             Device,
         ),
         (
@@ -201,6 +233,8 @@ pub(super) struct SceneSize {
     /// Bytes of the texture coordinates and texels.
     pub(super) uv_bytes: u64,
     pub(super) texel_bytes: u64,
+    /// Whether a material is shaded Gouraud (the vertex stage then writes colours).
+    pub(super) gouraud: bool,
 }
 
 impl SceneSize {
@@ -216,6 +250,10 @@ impl SceneSize {
             stored_triangles: st,
             uv_bytes: super::textures::uv_bytes(scene),
             texel_bytes: super::textures::texel_bytes(scene),
+            gouraud: scene
+                .materials
+                .iter()
+                .any(|m| m.shading == crate::scene::Shading::Gouraud),
         }
     }
 }
@@ -266,6 +304,7 @@ pub(super) fn plan_memory(
                 samples: view.samples,
                 vertices: clamp(vertices),
                 triangles: clamp(triangles),
+                gouraud: scene.gouraud,
             })
             .collect();
         let tiles = sizes.iter().map(PassSize::tiles).max().unwrap_or(0);
@@ -355,6 +394,7 @@ mod tests {
             stored_triangles: triangles,
             uv_bytes: 16,
             texel_bytes: 16,
+            gouraud: false,
         }
     }
 
@@ -390,6 +430,16 @@ mod tests {
         };
         let grown = caps.grown(&over).expect("the bins overflowed");
         assert!(grown.bins >= caps.bins * 3 && grown.raster >= caps.raster);
+        // A dense view's estimate is smaller, never larger, keeps what is held, and grows
+        // the same way.
+        let full = Capacities::estimate(4_000_000, 8160);
+        let dense = Capacities::estimate_dense(4_000_000, 8160, 1920 * 1080, 0);
+        assert!(dense.raster < full.raster / 2 && dense.bins < full.bins);
+        assert!(dense.raster >= 1_000_000 + 1920 * 1080 / 4);
+        let held = Capacities::estimate_dense(4_000_000, 8160, 1920 * 1080, 3_000_000);
+        assert_eq!(held.raster, 3_000_000);
+        let huge = Capacities::estimate_dense(1000, 1, 1 << 40, u32::MAX);
+        assert_eq!(huge, Capacities::estimate(1000, 1));
     }
 
     #[test]
@@ -442,6 +492,7 @@ mod tests {
                 samples: 1,
                 vertices: 10,
                 triangles: 10,
+                gouraud: false,
             },
             PassSize {
                 width: 4096,
@@ -449,6 +500,7 @@ mod tests {
                 samples: 1,
                 vertices: 10,
                 triangles: 10,
+                gouraud: false,
             },
         ];
         let buffers = frame_buffers(&sizes, Capacities::estimate(10, 1));

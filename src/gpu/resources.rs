@@ -164,6 +164,14 @@ impl Resources {
         self.slots.iter().flatten().map(|b| b.size).sum()
     }
 
+    /// Raster triangles the raster buffer holds now (0 before the first frame).
+    pub(super) fn raster_capacity(&self) -> u32 {
+        let bytes = self.slots[BIND_RASTER as usize]
+            .as_ref()
+            .map_or(0, |b| b.size);
+        (bytes / size_of::<RasterTri>() as u64).min(u32::MAX as u64) as u32
+    }
+
     pub(super) fn ctx(&self) -> &Arc<Context> {
         &self.ctx
     }

@@ -31,7 +31,7 @@ mod tests {
         assert_eq!(std::mem::offset_of!(RasterTri, depth), 48);
         assert_eq!(size_of::<TriRecord>(), 16, "TriRecordWide in wide.glsl");
         assert_eq!(size_of::<MaterialGpu>(), 64, "MaterialWide in wide.glsl");
-        assert_eq!(size_of::<VertexOut>(), 64, "WORLD_WORDS in wide.glsl");
+        assert_eq!(size_of::<VertexOut>(), 32, "WORLD_WORDS in wide.glsl");
     }
 
     /// With `compile-shaders`, the SPIR-V in `shaders/spirv/` must equal what this build

@@ -85,6 +85,7 @@ impl Band<'_> {
             samples: d.samples.max(1),
             vertices: d.vertex_count,
             triangles: d.triangle_count,
+            gouraud: self.view.data.spec & (1 << SPEC_GOURAUD) != 0,
         }
     }
 }
@@ -140,13 +141,21 @@ impl Submission<'_> {
         shared: &Shared,
         outputs: Outputs,
     ) -> Result<(Vec<PassResult>, bool)> {
+        let held = self.res.raster_capacity();
         let mut caps = bands
             .iter()
             .flat_map(|b| {
-                let tiles = b.size().tiles();
-                b.passes()
-                    .into_iter()
-                    .map(move |(c, ..)| Capacities::estimate(c.span, tiles))
+                let size = b.size();
+                let tiles = size.tiles();
+                let pixels = size.width as u64 * size.rows as u64;
+                let micro = b.view.data.spec & (1 << SPEC_MICRO) != 0 && size.samples == 1;
+                b.passes().into_iter().map(move |(c, ..)| {
+                    if micro {
+                        Capacities::estimate_dense(c.span, tiles, pixels, held)
+                    } else {
+                        Capacities::estimate(c.span, tiles)
+                    }
+                })
             })
             .reduce(Capacities::max)
             .unwrap_or(Capacities::estimate(0, 0));
@@ -281,6 +290,7 @@ impl Submission<'_> {
                     addr_raster: addr(BIND_RASTER),
                     addr_tris: addr(BIND_TRIS),
                     addr_clip_list: addr(BIND_CLIP_LIST),
+                    addr_gouraud: addr(BIND_GOURAUD),
                     addr_large: addr(BIND_LARGE),
                     addr_bins: addr(BIND_BINS),
                     addr_small: addr(BIND_SMALL),
