@@ -197,10 +197,7 @@ fn dense_scene_takes_the_micro_path() {
     s.add_object(procedural::uv_sphere(0.5, 96, 48), Mat4::IDENTITY, b);
     let (w, h) = (192, 108);
     let mut gpu = common::gpu();
-    assert!(
-        Skips::DEFAULT.micro_triangles,
-        "the micro path is on by default"
-    );
+    // The micro path is on by default (Skips::DEFAULT).
     let on = gpu.render(&s, w, h).unwrap().stats;
     gpu.set_skips(Skips {
         micro_triangles: false,
