@@ -97,6 +97,10 @@ struct BenchArgs {
     /// torus cut into 64 objects with 16 materials (default 1 M; 0: none).
     #[arg(long, requires = "scaling")]
     scaling_objects: Option<u64>,
+    /// The JSON (--json) of an earlier --scaling run: --plot draws its compute path beside
+    /// this run's, as "gpu before".
+    #[arg(long, requires = "scaling")]
+    scaling_before: Option<PathBuf>,
     /// Run only the texture-filter comparison: a checkerboard plane receding to the horizon
     /// and a textured sphere with each filter and untextured, each filter's shade time and
     /// its error at 240x136 against a 16x16 supersampled CPU reference (timed at 1920x1080 by
@@ -148,6 +152,7 @@ impl BenchArgs {
                 if let Some(t) = self.scaling_objects {
                     plan.objects_triangles = t;
                 }
+                plan.before = self.scaling_before.clone();
                 if !self.scaling_sizes.is_empty() {
                     plan.sizes = self.scaling_sizes.clone();
                     plan.sizes

@@ -101,7 +101,9 @@ pub use models::{run_models, ModelRecord};
 pub use plot::plot;
 pub use records::{ErrorFigures, Record, SweepFigures, UnitCosts};
 pub use report::table;
-pub use scaling::{plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord};
+pub use scaling::{
+    before_records, plot_scaling, run_scaling, scaling_table, ScalingPlan, ScalingRecord, BEFORE,
+};
 pub use scenes::{default_set, load, SceneSource, SceneSpec};
 pub use shadow_error::{shadow_error, ShadowError};
 pub use shadows::{

@@ -60,6 +60,9 @@ pub struct ScalingPlan {
     pub objects: usize,
     /// Materials of the objects series' cut torus.
     pub object_materials: usize,
+    /// The JSON of an earlier scaling run (`--json`), whose compute-path frame times the plot
+    /// draws beside this run's as "gpu before" (the table and the JSON hold this run only).
+    pub before: Option<std::path::PathBuf>,
 }
 
 impl Default for ScalingPlan {
@@ -83,6 +86,7 @@ impl Default for ScalingPlan {
             objects_triangles: 1_000_000,
             objects: 64,
             object_materials: 16,
+            before: None,
         }
     }
 }
@@ -436,10 +440,49 @@ pub fn run_scaling(options: &BenchOptions) -> Result<Vec<ScalingRecord>> {
         )?;
     }
     if let Some(path) = &options.plot {
-        plot_scaling(&records, path)?;
+        let mut drawn = records.clone();
+        if let Some(before) = &plan.before {
+            drawn.extend(before_records(before)?);
+        }
+        plot_scaling(&drawn, path)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(records)
+}
+
+/// Backend name of an earlier run's compute-path records in the plot ([`ScalingPlan::before`]).
+pub const BEFORE: &str = "gpu before";
+
+/// The compute path's records of an earlier scaling run's JSON file (its `scaling` section),
+/// renamed [`BEFORE`], with what the plot draws: series, scene, size, triangles and median.
+pub fn before_records(path: &Path) -> Result<Vec<ScalingRecord>> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+    let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| io_error(path, e))?;
+    let Some(runs) = json.get("scaling").and_then(|s| s.as_array()) else {
+        return Err(io_error(
+            path,
+            "no \"scaling\" section (a --scaling run's --json)",
+        ));
+    };
+    let text_of =
+        |r: &serde_json::Value, k: &str| r.get(k).and_then(|v| v.as_str()).map(String::from);
+    let int_of = |r: &serde_json::Value, k: &str| r.get(k).and_then(|v| v.as_u64()).unwrap_or(0);
+    Ok(runs
+        .iter()
+        .filter(|r| text_of(r, "backend").as_deref() == Some("gpu"))
+        .map(|r| ScalingRecord {
+            series: text_of(r, "series").unwrap_or_default(),
+            scene: text_of(r, "scene").unwrap_or_default(),
+            backend: BEFORE.into(),
+            triangles: int_of(r, "triangles"),
+            width: int_of(r, "width") as u32,
+            height: int_of(r, "height") as u32,
+            pixels: int_of(r, "pixels"),
+            ms_median: r.get("ms_median").and_then(|v| v.as_f64()),
+            refused: text_of(r, "refused"),
+            ..Default::default()
+        })
+        .collect())
 }
 
 /// The scaling records as a text table, one line per run; a refused run shows its error.
@@ -496,7 +539,8 @@ pub fn scaling_table(records: &[ScalingRecord]) -> String {
 }
 
 /// Draws the scaling records as a PNG: frame time against triangles (left) and against pixels
-/// (right), both axes logarithmic, a line per backend; refused runs are left out.
+/// (right), both axes logarithmic, a line per backend (and one for [`BEFORE`] records, an
+/// earlier run's compute path); refused runs are left out.
 pub fn plot_scaling(records: &[ScalingRecord], path: &Path) -> Result<()> {
     let text = plot_font();
     draw_scaling(records, path, text)
@@ -506,12 +550,10 @@ pub fn plot_scaling(records: &[ScalingRecord], path: &Path) -> Result<()> {
 fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()> {
     use plotters::prelude::*;
     let err = |e: String| io_error(path, format!("drawing the plot: {e}"));
-    let colour = |backend: &str| {
-        if backend == "gpu" {
-            RGBColor(200, 60, 40)
-        } else {
-            RGBColor(40, 110, 200)
-        }
+    let colour = |backend: &str| match backend {
+        "gpu" => RGBColor(200, 60, 40),
+        BEFORE => RGBColor(235, 165, 140),
+        _ => RGBColor(40, 110, 200),
     };
     // Per panel: (series, x of a record, axis title).
     type XOf = fn(&ScalingRecord) -> f64;
@@ -532,7 +574,7 @@ fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()
     draw_png(path, (1400, 560), |root| {
         let areas = root.split_evenly((1, 2));
         for (area, (series, x, title)) in areas.iter().zip(panels) {
-            let all: Vec<(f64, f64)> = ["gpu", "native"]
+            let all: Vec<(f64, f64)> = ["gpu", "native", BEFORE]
                 .iter()
                 .flat_map(|b| points(series, b, x))
                 .collect();
@@ -587,7 +629,7 @@ fn draw_scaling(records: &[ScalingRecord], path: &Path, text: bool) -> Result<()
                     .draw()
                     .map_err(|e| err(e.to_string()))?;
             }
-            for backend in ["gpu", "native"] {
+            for backend in [BEFORE, "gpu", "native"] {
                 let pts = points(series, backend, x);
                 if pts.is_empty() {
                     continue;
@@ -692,7 +734,7 @@ mod tests {
             1000,
             (100, 10),
             [
-                ("gpu", Some(run(&[15.0], Some(stages), None))),
+                ("gpu", Some(run(&[15.0], Some(stages.clone()), None))),
                 ("native", Some(run(&[5.0], None, None))),
             ],
         );
@@ -724,6 +766,34 @@ mod tests {
         let png = dir.join("scaling.png");
         draw_scaling(&r, &png, false).unwrap();
         assert_eq!(image::open(&png).unwrap().width(), 1400);
+        // An earlier run's JSON adds its compute path as "gpu before".
+        let json = dir.join("before.json");
+        let earlier = records_of(
+            "triangles",
+            "torus",
+            1000,
+            (100, 10),
+            [
+                ("gpu", Some(run(&[30.0], Some(stages), None))),
+                ("native", Some(run(&[5.0], None, None))),
+            ],
+        );
+        let sections = Sections {
+            scaling: &earlier,
+            ..Default::default()
+        };
+        super::super::report::write_json(&json, "test", (1, 1), sections).unwrap();
+        let before = before_records(&json).unwrap();
+        assert_eq!(before.len(), 1);
+        assert_eq!(
+            (before[0].backend.as_str(), before[0].ms_median),
+            (BEFORE, Some(30.0))
+        );
+        assert_eq!((before[0].triangles, before[0].width), (1000, 100));
+        let mut with_before = r.clone();
+        with_before.extend(before);
+        draw_scaling(&with_before, &png, false).unwrap();
+        assert!(before_records(&png).is_err(), "not JSON");
         plot_scaling(&r, &png).unwrap();
         assert!(
             draw_scaling(&r[..1], &png, false).is_err(),
