@@ -3,6 +3,7 @@
 //! A [`Scene`] is plain data.  Build one in code from the procedural meshes in
 //! [`procedural`], or load an OBJ file with [`Scene::from_obj`].
 
+pub mod asset_path;
 pub mod camera;
 pub mod file;
 pub mod mesh;

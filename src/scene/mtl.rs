@@ -2,8 +2,11 @@
 //! about missing files, bad values and unsupported properties, and the conversion of their
 //! materials to Phong [`Material`]s.
 
+use super::asset_path;
 use super::mtl_maps::{map_kind, parse_map};
+use super::obj::BumpReading;
 use super::obj_scan::{decode_text, parse_num};
+use super::texture::MapKind;
 use super::texture::{MaterialMaps, TextureCache, TextureMap};
 use super::Material;
 use glam::Vec3;
@@ -24,20 +27,35 @@ pub(super) struct MtlLibraries {
     pub(super) textures: RefCell<TextureCache>,
     /// The maps of each material, by name.
     pub(super) maps: RefCell<HashMap<String, MaterialMaps>>,
+    /// How `bump` / `map_Bump` images are read.
+    pub(super) bump: BumpReading,
 }
 
 impl MtlLibraries {
     pub(super) fn load(&self, name: &Path) -> tobj::MTLLoadResult {
-        let full = self.dir.join(name);
-        let mut files = vec![full.clone()];
+        // As written, or as another system's archive wrote it (asset_path).
+        let text = name.to_string_lossy();
+        let (full, note) = asset_path::find(&self.dir, &text);
+        let mut files = vec![(full.clone(), note)];
         // `mtllib a.mtl b.mtl` names several files; tobj passes them on as one name.
         if !full.exists() {
-            let text = name.to_string_lossy();
-            let parts: Vec<PathBuf> = text.split_whitespace().map(|p| self.dir.join(p)).collect();
-            if parts.len() > 1 && parts.iter().any(|p| p.exists()) {
+            let parts: Vec<(PathBuf, Option<String>)> = text
+                .split_whitespace()
+                .map(|p| asset_path::find(&self.dir, p))
+                .collect();
+            if parts.len() > 1 && parts.iter().any(|(p, _)| p.exists()) {
                 files = parts;
             }
         }
+        let files: Vec<PathBuf> = files
+            .into_iter()
+            .map(|(file, note)| {
+                if let Some(note) = note {
+                    self.warnings.borrow_mut().push(format!("`mtllib`: {note}"));
+                }
+                file
+            })
+            .collect();
         // Checked texts of several files concatenate into one library.
         let mut text = String::new();
         let mut any = false;
@@ -167,10 +185,9 @@ impl MtlLibraries {
                                 ));
                             }
                             let mut warnings = Vec::new();
-                            let loaded = self
-                                .textures
-                                .borrow_mut()
-                                .load(&dir.join(&statement.file), &mut warnings);
+                            let (path, note) = asset_path::find(&dir, &statement.file);
+                            warnings.extend(note);
+                            let loaded = self.textures.borrow_mut().load(&path, &mut warnings);
                             for w in warnings {
                                 self.warnings
                                     .borrow_mut()
@@ -181,6 +198,20 @@ impl MtlLibraries {
                                     "{file} line {number}: `{key}`: {e}; material `{material}` keeps its colour"
                                 )),
                                 Ok(texture) => {
+                                    let mean = texture.mean_rgb();
+                                    let kind = if kind == MapKind::Bump
+                                        && self.bump.is_normal_map(mean)
+                                    {
+                                        if self.bump == BumpReading::Auto {
+                                            self.warnings.borrow_mut().push(format!(
+                                                "{file} line {number}: `{key} {}` looks like a tangent-space normal map (mean colour {:.2} {:.2} {:.2}); it is used as one",
+                                                statement.file, mean[0], mean[1], mean[2]
+                                            ));
+                                        }
+                                        MapKind::Normal
+                                    } else {
+                                        kind
+                                    };
                                     let map = TextureMap {
                                         scale: statement.scale,
                                         offset: statement.offset,
@@ -339,6 +370,74 @@ mod tests {
             .warnings
             .iter()
             .any(|w| w.contains("p.mtl line 3") && w.contains("`d`")));
+    }
+
+    /// Archives made on other systems: an MTL library and maps named in another letter case,
+    /// with backslashes or with an extension of which only a PNG ships, a normal map under
+    /// `map_Bump`, and a `usemtl` before the first group.  Every map loads, with one warning
+    /// naming each file used and one for the normal map, and none for the empty object.
+    #[test]
+    fn packs_from_other_systems_load_every_map() {
+        use crate::scene::obj::{load_obj_with, BumpReading, LoadOptions};
+        use crate::scene::MapKind;
+        let dir = TempDir::new("wild");
+        std::fs::create_dir_all(dir.0.join("Tex")).unwrap();
+        image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]))
+            .save(dir.0.join("Tex/prozor1.JPG").with_extension("png"))
+            .unwrap();
+        std::fs::rename(dir.0.join("Tex/prozor1.png"), dir.0.join("Tex/prozor1.JPG")).ok();
+        image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]))
+            .save(dir.0.join("Tex/wood.png"))
+            .unwrap();
+        image::RgbImage::from_pixel(4, 4, image::Rgb([128, 128, 255]))
+            .save(dir.0.join("Tex/flat_n.png"))
+            .unwrap();
+        image::RgbImage::from_pixel(4, 4, image::Rgb([90, 90, 90]))
+            .save(dir.0.join("Tex/height.png"))
+            .unwrap();
+        dir.write(
+            "pack.mtl",
+            "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd TEX\\PROZOR1.JPG\nmap_Bump Tex\\flat_n.tga\n\
+             newmtl b\nmap_Kd tex/wood.tga\nbump Tex/height.png\n",
+        );
+        let obj = "mtllib Pack.MTL\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n\
+                   usemtl a\ng quad\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 2/2 3/3\n";
+        let path = dir.write("pack.obj", obj);
+        let model = load_obj_with(&path, &LoadOptions::default()).unwrap();
+        let w = model.warnings.join("\n");
+        assert!(!w.contains("no faces"), "{w}");
+        assert!(!w.contains("keeps its colour"), "a map was lost: {w}");
+        assert!(w.contains("`Pack.MTL` not found; using `pack.mtl`"), "{w}");
+        assert!(
+            w.contains("using `Tex/prozor1.JPG`, in another letter case"),
+            "{w}"
+        );
+        assert!(
+            w.contains("using `Tex/flat_n.png`, with another extension"),
+            "{w}"
+        );
+        assert!(w.contains("using `Tex/wood.png`"), "{w}");
+        assert_eq!(w.matches("normal map").count(), 1, "{w}");
+        assert_eq!(model.warnings.len(), 5, "{w}");
+        let (a, b) = (&model.materials[0], &model.materials[1]);
+        assert!(a.maps.get(MapKind::Diffuse).is_some());
+        assert!(a.maps.get(MapKind::Normal).is_some() && a.maps.get(MapKind::Bump).is_none());
+        assert!(b.maps.get(MapKind::Diffuse).is_some() && b.maps.get(MapKind::Bump).is_some());
+        // Read as the MTL specification says, `map_Bump` is a height map whatever it holds.
+        let height = LoadOptions {
+            bump: BumpReading::Height,
+            ..Default::default()
+        };
+        let model = load_obj_with(&path, &height).unwrap();
+        let a = &model.materials[0];
+        assert!(a.maps.get(MapKind::Bump).is_some() && a.maps.get(MapKind::Normal).is_none());
+        assert!(!model.warnings.join("\n").contains("normal map"));
+        let normal = LoadOptions {
+            bump: BumpReading::Normal,
+            ..Default::default()
+        };
+        let b = &load_obj_with(&path, &normal).unwrap().materials[1];
+        assert!(b.maps.get(MapKind::Normal).is_some() && b.maps.get(MapKind::Bump).is_none());
     }
 
     #[test]

@@ -50,6 +50,9 @@ impl ObjModel {
     }
 }
 
+/// The name tobj gives the object it opens for the lines before the first `o` or `g`.
+const TOBJ_UNNAMED: &str = "unnamed_object";
+
 /// What [`load_obj_with`] does beyond parsing.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoadOptions {
@@ -58,6 +61,45 @@ pub struct LoadOptions {
     /// [`NormalKind::AngleWeighted`].  `Some(kind)`: every mesh's normals are computed with
     /// `kind`, whatever the file says ([`NormalKind::Crease`] may then add vertices).
     pub normals: Option<NormalKind>,
+    /// How `bump` / `map_Bump` images are read ([`BumpReading`]).
+    pub bump: BumpReading,
+}
+
+/// How an MTL file's `bump` / `map_Bump` image is read.  Blender's OBJ exporter and many
+/// model packs write tangent-space normal maps there, which the MTL specification reserves
+/// for height maps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BumpReading {
+    /// A normal map when the image looks like one (three channels whose mean colour is
+    /// within 0.1 of (0.5, 0.5) in red and green and at least 0.75 in blue, which no grey
+    /// height map is), with one warning; else a height map.
+    #[default]
+    Auto,
+    /// Always a height map, as the MTL specification says.
+    Height,
+    /// Always a tangent-space normal map.
+    Normal,
+}
+
+impl BumpReading {
+    /// Whether an image of mean colour `mean` (0..1 per channel) is read as a normal map.
+    ///
+    /// ```
+    /// use fiatlux::scene::obj::BumpReading;
+    /// assert!(BumpReading::Auto.is_normal_map([0.5, 0.5, 1.0]));
+    /// assert!(!BumpReading::Auto.is_normal_map([0.5, 0.5, 0.5]));
+    /// assert!(BumpReading::Normal.is_normal_map([0.5, 0.5, 0.5]));
+    /// assert!(!BumpReading::Height.is_normal_map([0.5, 0.5, 1.0]));
+    /// ```
+    pub fn is_normal_map(self, mean: [f32; 3]) -> bool {
+        match self {
+            BumpReading::Height => false,
+            BumpReading::Normal => true,
+            BumpReading::Auto => {
+                (mean[0] - 0.5).abs() <= 0.1 && (mean[1] - 0.5).abs() <= 0.1 && mean[2] >= 0.75
+            }
+        }
+    }
 }
 
 /// Loads an OBJ file and the MTL libraries it names (relative to the OBJ file's folder), with
@@ -93,7 +135,7 @@ pub fn load_obj(path: &Path) -> Result<ObjModel> {
 /// assert!(model.warnings.is_empty());
 ///
 /// use fiatlux::scene::{mesh::NormalKind, obj::LoadOptions};
-/// let flat = LoadOptions { normals: Some(NormalKind::Crease { degrees: 30.0 }) };
+/// let flat = LoadOptions { normals: Some(NormalKind::Crease { degrees: 30.0 }), ..Default::default() };
 /// let model = fiatlux::scene::obj::load_obj_with(&path, &flat)?;
 /// assert_eq!(model.meshes[0].0.positions.len(), 4); // a flat quad needs no split
 ///
@@ -120,6 +162,7 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         failed: Cell::new(false),
         textures: RefCell::new(super::texture::TextureCache::new()),
         maps: RefCell::new(Default::default()),
+        bump: options.bump,
     };
     // Polygons come back whole, so that `fan_triangulate` knows which triangle edges are
     // the polygon's.
@@ -170,7 +213,11 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         };
         let m = model.mesh;
         if m.indices.is_empty() {
-            warnings.push(format!("object `{name}` has no faces and was skipped"));
+            // tobj opens an object of this name for lines before the first `o` or `g`; a
+            // `usemtl` there leaves it empty, with nothing lost.
+            if model.name != TOBJ_UNNAMED {
+                warnings.push(format!("object `{name}` has no faces and was skipped"));
+            }
             continue;
         }
         let positions: Vec<Vec3> = m
@@ -394,6 +441,7 @@ mod tests {
         let path = path.write("mixed.obj", text);
         let flat = LoadOptions {
             normals: Some(NormalKind::Crease { degrees: 0.0 }),
+            ..Default::default()
         };
         for options in [LoadOptions::default(), flat] {
             let mesh = &load_obj_with(&path, &options).unwrap().meshes[0].0;
@@ -512,6 +560,7 @@ mod tests {
 
         let options = LoadOptions {
             normals: Some(NormalKind::Crease { degrees: 30.0 }),
+            ..Default::default()
         };
         let model = load_obj_with(&path, &options).unwrap();
         let mesh = &model.meshes[0].0;
@@ -526,6 +575,7 @@ mod tests {
 
         let options = LoadOptions {
             normals: Some(NormalKind::AngleWeighted),
+            ..Default::default()
         };
         let mesh = &load_obj_with(&path, &options).unwrap().meshes[0].0;
         for (p, n) in mesh.positions.iter().zip(&mesh.normals) {

@@ -123,6 +123,17 @@ impl Texture {
         Ok(())
     }
 
+    /// The mean colour of the image, 0..1 per channel: its pyramid's last, 1 x 1 level.
+    pub fn mean_rgb(&self) -> [f32; 3] {
+        let texel = self
+            .levels
+            .last()
+            .and_then(|l| l.texels.first())
+            .copied()
+            .unwrap_or_default();
+        [0, 1, 2].map(|c| texel[c] as f32 / 255.0)
+    }
+
     /// Side lengths of level 0.
     pub fn size(&self) -> (u32, u32) {
         (self.levels[0].width, self.levels[0].height)

@@ -171,6 +171,7 @@ pub fn options(rng: &mut SplitMix64) -> Option<LoadOptions> {
     };
     Some(LoadOptions {
         normals: Some(normals),
+        ..Default::default()
     })
 }
 

@@ -13,7 +13,8 @@
 //!     { "type": "point", "position": [3, 4, 5], "intensity": [1, 1, 1], "attenuation": [1, 0, 0.01] }
 //!   ],
 //!   "objects": [ { "mesh": { "sphere": { "radius": 1 } }, "material": "red" },
-//!                // "normals": "average" | "area" | "angle" | { "crease": degrees }
+//!                // "normals": "average" | "area" | "angle" | { "crease": degrees };
+//!                // an OBJ's "bump": "auto" | "height" | "normal"
 //!                { "mesh": { "cube": { "size": 1 } }, "normals": { "crease": 30 } },
 //!                // One mesh placed several times, stored once.
 //!                { "mesh": { "torus": { "major": 1, "minor": 0.3 } },
@@ -40,8 +41,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 use types::{
-    generated_triangles, placement, CameraFile, LightFile, MeshFile, NormalsFile, SceneFile,
-    SceneShadingFile,
+    generated_triangles, placement, BumpFile, CameraFile, LightFile, MeshFile, NormalsFile,
+    SceneFile, SceneShadingFile,
 };
 
 /// Most triangles the procedural meshes of one scene file may ask for: a file is user input,
@@ -318,8 +319,12 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             unreachable!("every generated mesh continued above")
         };
         let obj_path = path.parent().unwrap_or(Path::new(".")).join(relative);
-        let model = obj::load_obj_with(&obj_path, &obj::LoadOptions { normals })
-            .map_err(|e| err(format!("object {i}: {e}")))?;
+        let options = obj::LoadOptions {
+            normals,
+            bump: o.bump.map(BumpFile::reading).unwrap_or_default(),
+        };
+        let model =
+            obj::load_obj_with(&obj_path, &options).map_err(|e| err(format!("object {i}: {e}")))?;
         warnings.extend(model.warnings);
         let base = scene.materials.len();
         if placements.iter().any(|(_, m)| m.is_none()) {

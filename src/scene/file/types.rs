@@ -353,6 +353,28 @@ pub(super) enum NormalsFile {
     Crease(#[cfg_attr(feature = "schema", schemars(range(min = 0, max = 180)))] f32),
 }
 
+/// How `bump` / `map_Bump` images are read (see `ObjectFile::bump`).
+#[derive(Clone, Copy, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub(super) enum BumpFile {
+    Auto,
+    Height,
+    Normal,
+}
+
+impl BumpFile {
+    /// The loader's reading.
+    pub(super) fn reading(self) -> crate::scene::obj::BumpReading {
+        use crate::scene::obj::BumpReading;
+        match self {
+            BumpFile::Auto => BumpReading::Auto,
+            BumpFile::Height => BumpReading::Height,
+            BumpFile::Normal => BumpReading::Normal,
+        }
+    }
+}
+
 impl NormalsFile {
     /// The kind, or why the file's value is unusable.  `Mesh::compute_normals` would clamp a
     /// crease angle outside 0..=180, but in a hand-written file that is more likely a typo
@@ -386,6 +408,10 @@ pub(super) struct ObjectFile {
     /// analytic normals and OBJ files their own (computed, angle-weighted, where they have
     /// none).
     pub(super) normals: Option<NormalsFile>,
+    /// How an OBJ file's `bump` / `map_Bump` images are read: "auto" (a normal map when the
+    /// image looks like one, the default), "height" (the MTL specification's reading) or
+    /// "normal" (a tangent-space normal map, as Blender writes them).
+    pub(super) bump: Option<BumpFile>,
     /// Translation, applied last.
     #[serde(default)]
     pub(super) translate: [f32; 3],
