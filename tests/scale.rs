@@ -28,17 +28,23 @@ fn torus(segments: u32, sides: u32, colour: Vec3) -> Scene {
     scene
 }
 
-/// Interpolation planes take 128 bytes per input triangle: 2.5 M triangles need 280 MB, more
-/// than twice lavapipe's 128 MiB binding, and the clip positions, world attributes, raster
-/// triangles and small-triangle list of the 1.25 M vertices and 2.5 M triangles exceed it too.
+/// Raster triangles take 64 bytes each, sized for every input triangle and an eighth more
+/// when the micro-triangle path is off: 2.5 M triangles need 180 MB, beyond lavapipe's
+/// 128 MiB binding, and all the frame's buffers together more than two bindings.
 #[test]
 fn a_mesh_beyond_two_bindings_matches_the_reference() {
     let scene = torus(1250, 1000, Vec3::new(0.8, 0.5, 0.2));
     assert_eq!(scene.triangle_count(), 2_500_000);
     let mut renderer = gpu();
+    // With the micro path (a dense view) most triangles need no raster triangle, and the
+    // buffers of this scene fit one binding each.
+    renderer.set_skips(fiatlux::gpu::Skips {
+        micro_triangles: false,
+        ..fiatlux::gpu::Skips::DEFAULT
+    });
     let binding = renderer.device().max_storage_buffer_range;
-    let interp_bytes = scene.triangle_count() as u64 * 128;
-    if interp_bytes <= 2 * binding {
+    let raster_bytes = scene.triangle_count() as u64 * 9 / 8 * 64;
+    if raster_bytes <= binding {
         eprintln!("skipping: this device's bindings ({binding} bytes) hold the whole scene");
         return;
     }
