@@ -637,9 +637,10 @@ macro_rules! with_abi {
                 }
                 /// World-space vertex attributes written by the vertex stage.
                 struct VertexOut {
-                    /// World position (xyz, w = 1).
+                    /// World position (xyz) and the texture coordinate u (w; 0 without
+                    /// texture maps).
                     position: vec4,
-                    /// World normal (xyz, not normalised, w = 0).
+                    /// World normal (xyz, not normalised) and the texture coordinate v (w).
                     normal: vec4,
                 }
                 /// Gouraud colours of a vertex, written by the vertex stage beside its
