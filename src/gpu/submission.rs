@@ -148,7 +148,9 @@ impl Submission<'_> {
                 let size = b.size();
                 let tiles = size.tiles();
                 let pixels = size.width as u64 * size.rows as u64;
-                let micro = b.view.data.spec & (1 << SPEC_MICRO) != 0 && size.samples == 1;
+                // As setup.comp decides: MICRO && !MULTISAMPLE (GENERAL has both bits).
+                let spec = b.view.data.spec;
+                let micro = spec & (1 << SPEC_MICRO) != 0 && spec & (1 << SPEC_MULTISAMPLE) == 0;
                 b.passes().into_iter().map(move |(c, ..)| {
                     if micro {
                         Capacities::estimate_dense(c.span, tiles, pixels, held)

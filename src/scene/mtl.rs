@@ -35,8 +35,8 @@ impl MtlLibraries {
     pub(super) fn load(&self, name: &Path) -> tobj::MTLLoadResult {
         // As written, or as another system's archive wrote it (asset_path).
         let text = name.to_string_lossy();
-        let (full, note) = asset_path::find(&self.dir, &text);
-        let mut files = vec![(full.clone(), note)];
+        let mut found = vec![asset_path::find(&self.dir, &text)];
+        let full = found[0].0.clone();
         // `mtllib a.mtl b.mtl` names several files; tobj passes them on as one name.
         if !full.exists() {
             let parts: Vec<(PathBuf, Option<String>)> = text
@@ -44,18 +44,16 @@ impl MtlLibraries {
                 .map(|p| asset_path::find(&self.dir, p))
                 .collect();
             if parts.len() > 1 && parts.iter().any(|(p, _)| p.exists()) {
-                files = parts;
+                found = parts;
             }
         }
-        let files: Vec<PathBuf> = files
-            .into_iter()
-            .map(|(file, note)| {
-                if let Some(note) = note {
-                    self.warnings.borrow_mut().push(format!("`mtllib`: {note}"));
-                }
-                file
-            })
-            .collect();
+        let mut files = Vec::new();
+        for (file, note) in found {
+            if let Some(note) = note {
+                self.warnings.borrow_mut().push(format!("`mtllib`: {note}"));
+            }
+            files.push(file);
+        }
         // Checked texts of several files concatenate into one library.
         let mut text = String::new();
         let mut any = false;
@@ -202,6 +200,7 @@ impl MtlLibraries {
                                     let kind = if kind == MapKind::Bump
                                         && self.bump.is_normal_map(mean)
                                     {
+                                        // A reading forced by the caller needs no warning.
                                         if self.bump == BumpReading::Auto {
                                             self.warnings.borrow_mut().push(format!(
                                                 "{file} line {number}: `{key} {}` looks like a tangent-space normal map (mean colour {:.2} {:.2} {:.2}); it is used as one",
@@ -382,19 +381,16 @@ mod tests {
         use crate::scene::MapKind;
         let dir = TempDir::new("wild");
         std::fs::create_dir_all(dir.0.join("Tex")).unwrap();
-        image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]))
-            .save(dir.0.join("Tex/prozor1.JPG").with_extension("png"))
-            .unwrap();
-        std::fs::rename(dir.0.join("Tex/prozor1.png"), dir.0.join("Tex/prozor1.JPG")).ok();
-        image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]))
-            .save(dir.0.join("Tex/wood.png"))
-            .unwrap();
-        image::RgbImage::from_pixel(4, 4, image::Rgb([128, 128, 255]))
-            .save(dir.0.join("Tex/flat_n.png"))
-            .unwrap();
-        image::RgbImage::from_pixel(4, 4, image::Rgb([90, 90, 90]))
-            .save(dir.0.join("Tex/height.png"))
-            .unwrap();
+        // 4 x 4 texels of one colour, as PNG whatever the file's extension.
+        let solid = |name: &str, rgb: [u8; 3]| {
+            image::RgbImage::from_pixel(4, 4, image::Rgb(rgb))
+                .save_with_format(dir.0.join(name), image::ImageFormat::Png)
+                .unwrap();
+        };
+        solid("Tex/prozor1.JPG", [200, 100, 50]);
+        solid("Tex/wood.png", [200, 100, 50]);
+        solid("Tex/flat_n.png", [128, 128, 255]);
+        solid("Tex/height.png", [90, 90, 90]);
         dir.write(
             "pack.mtl",
             "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd TEX\\PROZOR1.JPG\nmap_Bump Tex\\flat_n.tga\n\
