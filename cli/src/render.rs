@@ -91,8 +91,16 @@ fn parse_rgb(s: &str) -> std::result::Result<glam::Vec3, String> {
 /// absence means in `[default: ...]`, so that `--help` lists a default for each.
 #[derive(Args)]
 pub struct RenderArgs {
-    /// OBJ file; without it (and without --scene) the built-in default scene is rendered.
+    /// OBJ or glTF 2.0 file (.gltf, .glb); without it (and without --scene) the built-in
+    /// default scene is rendered.
     mesh: Option<PathBuf>,
+    /// A glTF file's scene to render [default: the file's default scene]
+    #[arg(long, value_name = "N", requires = "mesh")]
+    gltf_scene: Option<usize>,
+    /// A glTF file's camera to render from [default: its first camera; without any, the
+    /// model is framed as an OBJ is]
+    #[arg(long, value_name = "N", requires = "mesh")]
+    camera: Option<usize>,
     /// Scene description file (JSON with // comments; see docs/scene-format.md) [default: none]
     #[arg(long, conflicts_with = "mesh")]
     scene: Option<PathBuf>,
@@ -255,12 +263,29 @@ fn load(args: &RenderArgs, log: &Log) -> Result<(Scene, Vec<View>)> {
         (loaded.scene, loaded.cameras, false)
     } else if let Some(path) = &args.mesh {
         let aspect = args.width.max(1) as f32 / args.height.max(1) as f32;
-        let (scene, warnings) = Scene::from_obj(path, aspect)?;
+        let gltf = fiatlux::scene::gltf::is_gltf(path);
+        if !gltf && (args.gltf_scene.is_some() || args.camera.is_some()) {
+            bail!(
+                "--gltf-scene and --camera apply to glTF files; {} is read as OBJ",
+                path.display()
+            );
+        }
+        // The light rig a framed mesh gets turns with an orbit; a file's own lights stay.
+        let (scene, warnings, rig) = if gltf {
+            let options = fiatlux::scene::gltf::GltfOptions {
+                scene: args.gltf_scene,
+                ..Default::default()
+            };
+            Scene::from_gltf(path, aspect, &options, args.camera)?
+        } else {
+            let (scene, warnings) = Scene::from_obj(path, aspect)?;
+            (scene, warnings, true)
+        };
         for w in &warnings {
             log.line(&format!("warning: {w}"));
         }
         let camera = scene.camera.clone();
-        (scene, vec![camera], true)
+        (scene, vec![camera], rig)
     } else {
         let scene = Scene::default_scene();
         let camera = scene.camera.clone();

@@ -6,6 +6,7 @@
 pub mod asset_path;
 pub mod camera;
 pub mod file;
+pub mod gltf;
 pub mod mesh;
 mod mtl;
 mod mtl_maps;

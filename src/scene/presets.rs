@@ -115,6 +115,75 @@ impl Scene {
         Ok((scene, model.warnings))
     }
 
+    /// Loads a glTF 2.0 file ([`gltf::load_gltf`]) as a scene: its objects, materials and
+    /// lights.  The camera is the file's camera `camera` (`None`: its first camera), or, when
+    /// the file has none, one that frames the scene as [`Scene::from_obj`] does; without
+    /// lights in the file, [`light_rig`] lights it.  Returns the scene and the loader's
+    /// warnings, and whether the lights are the rig (not the file's own).  An index past the
+    /// file's cameras, or an orthographic camera, is an error.
+    ///
+    /// ```no_run
+    /// use fiatlux::scene::{gltf::GltfOptions, Scene};
+    /// let (scene, warnings, rig) =
+    ///     Scene::from_gltf("Duck.glb".as_ref(), 4.0 / 3.0, &GltfOptions::default(), None)?;
+    /// # Ok::<(), fiatlux::Error>(())
+    /// ```
+    pub fn from_gltf(
+        path: &std::path::Path,
+        aspect: f32,
+        options: &gltf::GltfOptions,
+        camera: Option<usize>,
+    ) -> Result<(Scene, Vec<String>, bool)> {
+        let fail = |message: String| Error::Load {
+            path: path.to_path_buf(),
+            message,
+        };
+        let model = gltf::load_gltf(path, options)?;
+        let mut scene = Scene::new(Camera::default());
+        scene.materials = model.materials;
+        let mut default_material = None;
+        for o in model.objects {
+            let m = match o.material {
+                Some(m) => m,
+                None => {
+                    *default_material.get_or_insert_with(|| scene.add_material(Material::default()))
+                }
+            };
+            scene.add_instance(&o.mesh, o.transform, m);
+        }
+        scene
+            .frame_bounding_sphere(views::MESH_VIEW_DIRECTION, aspect)
+            .ok_or_else(|| fail("no vertices".into()))?;
+        let rig = model.lights.is_empty();
+        if !rig {
+            scene.lights = model.lights;
+        }
+        let chosen = match camera {
+            Some(i) => Some(model.cameras.get(i).ok_or_else(|| {
+                fail(format!(
+                    "has {} camera(s); camera {i} does not exist",
+                    model.cameras.len()
+                ))
+            })?),
+            None => model.cameras.first(),
+        };
+        if let Some(c) = chosen {
+            scene.camera = c.camera(scene.bounds()).map_err(fail)?;
+        }
+        scene.validate().map_err(|e| fail(e.to_string()))?;
+        Ok((scene, model.warnings, rig))
+    }
+
+    /// Loads a mesh file as a framed and lit scene: glTF ([`gltf::is_gltf`]) with
+    /// [`Scene::from_gltf`] and its defaults, anything else as OBJ with [`Scene::from_obj`].
+    pub fn from_mesh_file(path: &std::path::Path, aspect: f32) -> Result<(Scene, Vec<String>)> {
+        if gltf::is_gltf(path) {
+            Scene::from_gltf(path, aspect, &Default::default(), None).map(|(s, w, _)| (s, w))
+        } else {
+            Scene::from_obj(path, aspect)
+        }
+    }
+
     /// Frames the scene's bounding sphere for an image of aspect `aspect`: the camera looks at
     /// it along `view_dir` (from eye to centre, [`Camera::framing`]) and [`light_rig`] lights
     /// it.  Returns the sphere, or `None`, leaving the scene as it is, when it has no vertices.

@@ -398,20 +398,33 @@ fn read_texture(path: &Path, warnings: &mut Vec<String>) -> Result<Texture, Stri
     let decoded = reader
         .decode()
         .map_err(|e| format!("cannot decode texture {shown}: {e}"))?;
-    let rgba = decoded.to_rgba8();
-    let (w, h) = rgba.dimensions();
-    let texels: Vec<[u8; 4]> = rgba.pixels().map(|p| p.0).collect();
     let name = path
         .file_name()
         .map_or_else(|| shown.to_string(), |f| f.to_string_lossy().into_owned());
-    let (texture, halved) = Texture::from_rgba(&name, w, h, texels)?;
-    if halved > 0 {
-        let (nw, nh) = texture.size();
-        warnings.push(format!(
-            "texture {shown} is {w} x {h}, larger than the {MAX_TEXTURE_SIZE} texels a side the renderer accepts: downscaled to {nw} x {nh}"
-        ));
+    Texture::from_image(&name, &shown.to_string(), &decoded, warnings)
+}
+
+impl Texture {
+    /// A texture from a decoded image (any pixel format, taken to RGBA8), called `name`;
+    /// `warnings` gets one line, naming the image as `shown`, when it had to be downscaled.
+    pub(crate) fn from_image(
+        name: &str,
+        shown: &str,
+        decoded: &image::DynamicImage,
+        warnings: &mut Vec<String>,
+    ) -> Result<Texture, String> {
+        let rgba = decoded.to_rgba8();
+        let (w, h) = rgba.dimensions();
+        let texels: Vec<[u8; 4]> = rgba.pixels().map(|p| p.0).collect();
+        let (texture, halved) = Texture::from_rgba(name, w, h, texels)?;
+        if halved > 0 {
+            let (nw, nh) = texture.size();
+            warnings.push(format!(
+                "texture {shown} is {w} x {h}, larger than the {MAX_TEXTURE_SIZE} texels a side the renderer accepts: downscaled to {nw} x {nh}"
+            ));
+        }
+        Ok(texture)
     }
-    Ok(texture)
 }
 
 #[cfg(test)]

@@ -34,7 +34,7 @@ mod tests;
 mod types;
 
 use super::texture::{TextureCache, TextureFilter};
-use super::{obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
+use super::{gltf, obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
 use crate::{Error, Result};
 use glam::{Mat4, Vec3, Vec4};
 use std::collections::BTreeMap;
@@ -299,7 +299,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 segments,
                 sides,
             } => Some(procedural::torus(major, minor, segments, sides)),
-            MeshFile::Obj(_) => None,
+            MeshFile::Obj(_) | MeshFile::Gltf(_) => None,
         };
         if let Some(mut mesh) = generated {
             if let Some(kind) = normals {
@@ -315,31 +315,56 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
             warnings.dedup();
             continue;
         }
-        let MeshFile::Obj(relative) = &o.mesh else {
-            unreachable!("every generated mesh continued above")
+        let dir = path.parent().unwrap_or(Path::new("."));
+        // (mesh, transform within the file, the file's material) of every mesh the file holds.
+        let (meshes, materials): (Vec<FileMesh>, Vec<Material>) = match &o.mesh {
+            MeshFile::Obj(relative) => {
+                let options = obj::LoadOptions {
+                    normals,
+                    bump: o.bump.map(BumpFile::reading).unwrap_or_default(),
+                };
+                let model = obj::load_obj_with(&dir.join(relative), &options)
+                    .map_err(|e| err(format!("object {i}: {e}")))?;
+                warnings.extend(model.warnings);
+                let meshes = model
+                    .meshes
+                    .into_iter()
+                    .map(|(mesh, material)| (Arc::new(mesh), Mat4::IDENTITY, material))
+                    .collect();
+                (meshes, model.materials)
+            }
+            MeshFile::Gltf(relative) => {
+                if o.bump.is_some() {
+                    return Err(err(format!(
+                        "object {i}: \"bump\" applies to OBJ files (glTF names its normal maps)"
+                    )));
+                }
+                let options = gltf::GltfOptions {
+                    scene: None,
+                    normals,
+                };
+                let model = gltf::load_gltf(&dir.join(relative), &options)
+                    .map_err(|e| err(format!("object {i}: {e}")))?;
+                warnings.extend(model.warnings);
+                let meshes = model
+                    .objects
+                    .into_iter()
+                    .map(|g| (g.mesh, g.transform, g.material))
+                    .collect();
+                (meshes, model.materials)
+            }
+            _ => unreachable!("every generated mesh continued above"),
         };
-        let obj_path = path.parent().unwrap_or(Path::new(".")).join(relative);
-        let options = obj::LoadOptions {
-            normals,
-            bump: o.bump.map(BumpFile::reading).unwrap_or_default(),
-        };
-        let model =
-            obj::load_obj_with(&obj_path, &options).map_err(|e| err(format!("object {i}: {e}")))?;
-        warnings.extend(model.warnings);
         let base = scene.materials.len();
         if placements.iter().any(|(_, m)| m.is_none()) {
-            for mut m in model.materials {
+            for mut m in materials {
                 m.shading = default_shading;
                 scene.materials.push(m);
             }
         }
-        let meshes: Vec<_> = model
-            .meshes
-            .into_iter()
-            .map(|(mesh, material)| (Arc::new(mesh), material))
-            .collect();
         for &(t, named) in &placements {
-            for (mesh, material) in &meshes {
+            for (mesh, within, material) in &meshes {
+                let t = t * *within;
                 let m = match (named, *material) {
                     (Some(m), _) => m,
                     (None, Some(k)) => base + k,
@@ -360,6 +385,9 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
         warnings,
     })
 }
+
+/// A mesh of an OBJ or glTF file: its transform within the file and the file's material.
+type FileMesh = (Arc<Mesh>, Mat4, Option<usize>);
 
 /// Warns when object `i`'s material `m` has texture maps but `mesh` no texture coordinates.
 fn no_uv_warning(scene: &Scene, i: usize, mesh: &Mesh, m: usize, warnings: &mut Vec<String>) {

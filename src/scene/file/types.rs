@@ -324,6 +324,11 @@ pub(super) enum MeshFile {
     /// An OBJ file, relative to the scene file.  Its MTL materials are used unless the object
     /// names a material.
     Obj(String),
+    /// A glTF 2.0 file (.gltf or .glb), relative to the scene file: every mesh its default
+    /// scene places, with the nodes' transforms under the object's own.  Its materials are
+    /// used unless the object names one; its cameras and lights are not (the scene file's
+    /// are).
+    Gltf(String),
 }
 
 fn default_segments() -> u32 {
@@ -474,6 +479,6 @@ pub(super) fn generated_triangles(mesh: &MeshFile) -> u64 {
         MeshFile::Torus {
             segments, sides, ..
         } => m(segments, sides),
-        MeshFile::Obj(_) => 0,
+        MeshFile::Obj(_) | MeshFile::Gltf(_) => 0,
     }
 }
