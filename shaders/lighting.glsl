@@ -92,7 +92,8 @@ vec3 light_term(uint k, MaterialGpu m, vec3 P, vec3 N, vec3 V, bool blinn, bool 
 
 // At world point P with unit normal N, for material m.
 vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
-    vec3 V = normalize(frame.eye.xyz - P);
+    // eye.w = 0: an orthographic camera, V the same direction everywhere.
+    vec3 V = normalize(frame.eye.xyz - P * frame.eye.w);
     vec3 I = frame.ambient.rgb * m.ka.rgb;
     bool blinn = HAS_BLINN && (m.mode.y & MATERIAL_BLINN) != 0u;
     for (uint k = 0u; k < frame.light_count; ++k) {

@@ -46,7 +46,7 @@ void main() {
     } else {
         float g = length(G);
         N = g > 0.0 ? G / g : vec3(0.0);
-        if (dot(N, frame.eye.xyz - P) < 0.0) N = -N;
+        if (dot(N, frame.eye.xyz - P * frame.eye.w) < 0.0) N = -N;
     }
     MaterialGpu m = materials[objects[pc.object].material];
     out_color = vec4(illuminate(m, P, N), 1.0);

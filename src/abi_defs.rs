@@ -388,7 +388,9 @@ macro_rules! with_abi {
                     ambient: vec4,
                     /// Background colour (rgba, 0..1).
                     background: vec4,
-                    /// Camera position in world space (xyz).
+                    /// Where the view vector points (`Camera::viewer`): the camera position
+                    /// (xyz, w = 1), or for an orthographic camera the unit direction towards
+                    /// it (w = 0).
                     eye: vec4,
                     /// Wireframe colour (rgb, 0..1) and line width in pixels (w).
                     wire: vec4,

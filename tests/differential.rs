@@ -134,6 +134,24 @@ fn default_scene() {
 }
 
 #[test]
+fn orthographic_camera_with_shadows_textures_and_multisampling() {
+    // The default scene seen with parallel rays: the view vector is one direction everywhere,
+    // depth is linear, and the shadow maps, the checker texture and 4 samples per pixel see the
+    // same projection on both renderers.
+    let mut s = Scene::default_scene();
+    s.camera.ortho_half_height = Some(2.2);
+    s.camera.near = 1.0;
+    s.camera.far = 20.0;
+    common::check("orthographic", &s, 320, 180);
+    for l in 0..s.lights.len() {
+        s.shadows.set(l, true);
+    }
+    s.antialias.samples = 4;
+    let a = common::check("orthographic_shadows_4spp", &s, 320, 180).agreement;
+    assert!(a.colour_px > 10_000, "{a}");
+}
+
+#[test]
 fn gpu_output_is_deterministic() {
     let s = Scene::default_scene();
     let mut gpu = common::gpu();

@@ -83,6 +83,7 @@ fn cornell_box(shadows: bool) -> Scene {
         fov_y: 38f32.to_radians(),
         near: 0.1,
         far: 20.0,
+        ortho_half_height: None,
     });
     s.ambient = Vec3::splat(0.15);
     s.background = glam::Vec4::new(0.0, 0.0, 0.0, 1.0);

@@ -41,6 +41,7 @@ fn scene(pcf: u32) -> Scene {
         fov_y: 55f32.to_radians(),
         near: 0.1,
         far: 50.0,
+        ortho_half_height: None,
     });
     s.ambient = Vec3::splat(0.3);
     let floor = s.add_material(Material::matte(Vec3::new(0.7, 0.7, 0.65)));

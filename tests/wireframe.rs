@@ -93,6 +93,7 @@ fn grid(width: f32) -> Scene {
         fov_y: 2.0 * (0.5f32 / d).atan(), // the view spans y in [-0.5, 0.5] at z = 0
         near: 1.0,
         far: 200.0,
+        ortho_half_height: None,
     });
     s.background = glam::Vec4::new(0.0, 0.0, 0.0, 1.0);
     let m = s.add_material(Material::matte(Vec3::ONE));

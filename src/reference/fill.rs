@@ -138,8 +138,8 @@ pub(super) struct Hit {
 
 /// The camera in f64, for ray casting.
 pub(super) struct Rays {
-    /// The camera position, where every ray starts; `None` for an orthographic shadow map's
-    /// view, whose rays are parallel.
+    /// The camera position, where every ray starts; `None` for an orthographic view (a
+    /// camera's or a shadow map's), whose rays are parallel.
     eye: Option<DVec3>,
     /// projection * view, f64.
     view_proj: DMat4,
@@ -159,7 +159,8 @@ impl Rays {
             Some(m) => (m.as_dmat4(), None),
             None => {
                 let proj = cam.projection(width as f32 / height as f32).as_dmat4();
-                (proj * cam.view().as_dmat4(), Some(cam.eye.as_dvec3()))
+                let eye = cam.ortho_half_height.is_none().then(|| cam.eye.as_dvec3());
+                (proj * cam.view().as_dmat4(), eye)
             }
         };
         Rays {

@@ -68,7 +68,9 @@ enum RefLight {
 /// [`super::Reference`] does not borrow it.
 #[derive(Clone, Debug)]
 pub(super) struct Lighting {
-    eye: DVec3,
+    /// [`crate::scene::Camera::viewer`]: the eye (w = 1) or the direction towards an
+    /// orthographic camera (w = 0).
+    viewer: glam::DVec4,
     ambient: DVec3,
     lights: Vec<RefLight>,
     /// The casting lights' shadow maps, if any light casts.
@@ -116,7 +118,7 @@ impl Lighting {
             })
             .collect();
         Lighting {
-            eye: scene.camera.eye.as_dvec3(),
+            viewer: scene.camera.viewer().as_dvec4(),
             ambient: scene.ambient.as_dvec3(),
             lights,
             shadows: None,
@@ -231,7 +233,7 @@ pub(super) fn illuminate(
 ) -> [f64; 3] {
     // The visible point is never at the eye (it lies beyond the near plane), but a zero V
     // would only zero the specular term rather than produce a NaN.
-    let view = (lighting.eye - pos).normalize_or_zero();
+    let view = (lighting.viewer.truncate() - pos * lighting.viewer.w).normalize_or_zero();
     let mut color = lighting.ambient * surface.ka;
     for (index, light) in lighting.lights.iter().enumerate() {
         // Direction to the light, and the factor f_att (times the spot falloff).

@@ -14,6 +14,7 @@ fn camera(eye: Vec3, target: Vec3) -> Camera {
         fov_y: 90f32.to_radians(),
         near: 0.1,
         far: 100.0,
+        ortho_half_height: None,
     }
 }
 

@@ -34,8 +34,8 @@
 //!   warning.  Filters are the scene's [`super::TextureFilter`], not the sampler's.
 //!   KHR_texture_transform's offset and scale apply; a rotation is ignored with a warning.
 //! - **KHR_lights_punctual**: see [`convert_light`].
-//! - **Cameras**: perspective cameras ([`GltfCamera`]); the image's aspect ratio is used, not
-//!   the camera's `aspectRatio`.  Orthographic cameras are listed but not rendered yet.
+//! - **Cameras**: perspective and orthographic ([`GltfCamera`]); the image's aspect ratio is
+//!   used, not the camera's `aspectRatio` or `xmag`.
 //! - **Extensions**: a file that *requires* an extension other than KHR_lights_punctual and
 //!   KHR_texture_transform is refused with one line naming it; optional ones that are not
 //!   read get one warning listing them.
@@ -134,7 +134,8 @@ pub enum GltfProjection {
 impl GltfCamera {
     /// The project's camera for this one.  `bounds` (the scene's world box) sets the far
     /// plane of an infinite projection: just beyond the box corner farthest along the view.
-    /// Orthographic cameras are refused (not rendered yet).
+    /// An orthographic camera keeps `ymag` as its half-height; its `xmag` gives way to the
+    /// image's aspect ratio, as a perspective camera's `aspectRatio` does.
     pub fn camera(&self, bounds: Option<(Vec3, Vec3)>) -> std::result::Result<Camera, String> {
         match self.projection {
             GltfProjection::Perspective { yfov, znear, zfar } => {
@@ -160,12 +161,20 @@ impl GltfCamera {
                     fov_y: yfov,
                     near: znear,
                     far,
+                    ortho_half_height: None,
                 })
             }
-            GltfProjection::Orthographic { .. } => Err(format!(
-                "camera `{}` is orthographic, which the renderers do not support yet",
-                self.name
-            )),
+            GltfProjection::Orthographic {
+                ymag, znear, zfar, ..
+            } => Ok(Camera {
+                eye: self.eye,
+                target: self.eye + self.forward,
+                up: self.up,
+                near: znear,
+                far: zfar,
+                ortho_half_height: Some(ymag),
+                ..Camera::default()
+            }),
         }
     }
 }

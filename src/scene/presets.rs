@@ -49,6 +49,7 @@ impl Scene {
             fov_y: 40f32.to_radians(),
             near: 0.1,
             far: 50.0,
+            ortho_half_height: None,
         };
         let mut s = Scene::new(camera);
         s.ambient = Vec3::splat(0.25);
@@ -445,6 +446,7 @@ pub fn away_scene() -> Scene {
         fov_y: 40f32.to_radians(),
         near: 0.1,
         far: 40.0,
+        ortho_half_height: None,
     });
     s.ambient = Vec3::splat(0.2);
     let materials = [

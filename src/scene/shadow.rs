@@ -232,6 +232,7 @@ fn perspective(eye: Vec3, dir: Vec3, fov_y: f32, bounds: (Vec3, Vec3), size: u32
         fov_y,
         near,
         far,
+        ortho_half_height: None,
     };
     let view_proj = camera.projection(1.0) * camera.view();
     ShadowView {
@@ -287,6 +288,7 @@ pub fn light_views(scene: &Scene, light: usize) -> Vec<ShadowView> {
                 fov_y: 1.0,
                 near: 0.1,
                 far: 1.0,
+                ortho_half_height: None,
             };
             let view = camera.view();
             let (mut vlo, mut vhi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));

@@ -36,6 +36,7 @@ impl Screen {
             fov_y: std::f32::consts::FRAC_PI_2,
             near: Self::NEAR,
             far: Self::FAR,
+            ortho_half_height: None,
         }
     }
 

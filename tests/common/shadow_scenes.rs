@@ -22,6 +22,7 @@ pub fn floor_and_sphere(light: Light, gap: f32) -> Scene {
         fov_y: 45f32.to_radians(),
         near: 0.1,
         far: 50.0,
+        ortho_half_height: None,
     });
     s.ambient = Vec3::splat(0.2);
     let floor = s.add_material(Material::matte(Vec3::new(0.7, 0.7, 0.65)));

@@ -136,6 +136,7 @@ fn depth_near_1e_3_far_1e5() {
         fov_y: 60f32.to_radians(),
         near: 1e-3,
         far: 1e5,
+        ortho_half_height: None,
     };
     let mut s = lit(camera);
     s.lights[0] = Light::point(

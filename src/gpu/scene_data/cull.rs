@@ -50,6 +50,7 @@ mod tests {
             fov_y: 90f32.to_radians(),
             near: 1.0,
             far: 10.0,
+            ortho_half_height: None,
         };
         camera.projection(1.0) * camera.view()
     }

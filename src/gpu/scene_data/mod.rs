@@ -87,7 +87,7 @@ impl SceneData {
             Some(v) if v.ortho => v.view_proj,
             Some(v) => v.camera.projection(width as f32 / height as f32) * v.camera.view(),
         };
-        let eye = map.map_or(scene.camera.eye, |v| v.camera.eye);
+        let viewer = map.map_or(scene.camera.viewer(), |v| v.camera.eye.extend(1.0));
         let depth_only = map.is_some();
         let no_lights: &[crate::scene::Light] = &[];
         let scene_lights = if depth_only {
@@ -200,7 +200,7 @@ impl SceneData {
             ndc_scale: raster::ndc_scale(width, height),
             ambient: v4(scene.ambient, 0.0),
             background: scene.background.to_array(),
-            eye: v4(eye, 1.0),
+            eye: viewer.to_array(),
             wire_mode: match wireframe {
                 None => WIRE_OFF,
                 Some(w) if w.alone => WIRE_ALONE,

@@ -95,6 +95,9 @@ pub(super) struct CameraFile {
     pub(super) near: Option<f32>,
     /// Distance of the far plane, beyond the near plane.
     pub(super) far: Option<f32>,
+    /// An orthographic camera: half the height of its view volume in world units (above 0);
+    /// "fov_y_degrees" is then unused.  Absent: perspective.
+    pub(super) ortho_half_height: Option<f32>,
 }
 
 impl CameraFile {
@@ -107,6 +110,7 @@ impl CameraFile {
             fov_y: self.fov_y_degrees.map_or(d.fov_y, f32::to_radians),
             near: self.near.unwrap_or(d.near),
             far: self.far.unwrap_or(d.far),
+            ortho_half_height: self.ortho_half_height,
         }
     }
 }
