@@ -178,7 +178,8 @@ fn lights_and_cameras_come_from_their_nodes() {
     assert_eq!(scene.camera.fov_y, 0.7);
     assert_eq!(scene.camera.eye, model.cameras[0].eye);
     // The orthographic camera: the plane seen with parallel rays, alike on both renderers.
-    let (ortho, _, _) = Scene::from_gltf(&path, 4.0 / 3.0, &GltfOptions::default(), Some(1)).unwrap();
+    let (ortho, _, _) =
+        Scene::from_gltf(&path, 4.0 / 3.0, &GltfOptions::default(), Some(1)).unwrap();
     assert_eq!(ortho.camera.ortho_half_height, Some(1.0));
     common::check("gltf_Cameras_orthographic", &ortho, 160, 120);
     let missing = Scene::from_gltf(&path, 1.0, &GltfOptions::default(), Some(7)).unwrap_err();

@@ -26,8 +26,9 @@
 //!   weights and morph targets are ignored with one warning each.
 //! - **Materials**: see [`metallic_roughness`] for the rule that maps metallic-roughness
 //!   factors onto the lecture's Phong coefficients; baseColorTexture multiplies k_d and k_a,
-//!   normalTexture is a tangent-space normal map.  metallicRoughness, occlusion and emissive
-//!   textures, and alpha modes other than OPAQUE, are not applied yet (one warning each).
+//!   normalTexture is a tangent-space normal map, a metallicRoughnessTexture scales the
+//!   factors by its mean (with a warning).  Occlusion and emission, and alpha modes other
+//!   than OPAQUE, are not applied yet (one warning each).
 //!   `doubleSided` is the project's two-sided flag.
 //! - **Samplers**: REPEAT and CLAMP_TO_EDGE map onto the project's repeat and clamp;
 //!   MIRRORED_REPEAT is read as REPEAT and different modes on the two axes as REPEAT, with a
@@ -774,12 +775,23 @@ fn convert_material(
     );
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _] = pbr.base_color_factor();
-    let mut material = metallic_roughness(
-        &name,
-        Vec3::new(r, g, b),
-        pbr.metallic_factor(),
-        pbr.roughness_factor(),
-    );
+    let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+    // A metallicRoughnessTexture scales the factors texel by texel (roughness in green,
+    // metallic in blue); the Phong coefficients are per material, so its mean does.
+    let mut unused = Vec::new();
+    if let Some(info) = pbr.metallic_roughness_texture() {
+        match textures.map(&info.texture(), info.tex_coord(), None) {
+            Some(map) => {
+                let [_, g, b] = map.texture.mean_rgb();
+                (metallic, roughness) = (metallic * b, roughness * g);
+                warnings.push(format!(
+                    "material `{name}`: metallicRoughnessTexture is applied as its mean (metallic {metallic:.2}, roughness {roughness:.2})"
+                ));
+            }
+            None => unused.push("metallicRoughnessTexture"),
+        }
+    }
+    let mut material = metallic_roughness(&name, Vec3::new(r, g, b), metallic, roughness);
     material.two_sided = m.double_sided();
     if let Some(info) = pbr.base_color_texture() {
         let map = textures.map(&info.texture(), info.tex_coord(), info.texture_transform());
@@ -795,10 +807,6 @@ fn convert_material(
         }
         let map = textures.map(&normal.texture(), normal.tex_coord(), None);
         material.maps.set(MapKind::Normal, map);
-    }
-    let mut unused = Vec::new();
-    if pbr.metallic_roughness_texture().is_some() {
-        unused.push("metallicRoughnessTexture");
     }
     if m.occlusion_texture().is_some() {
         unused.push("occlusionTexture");
