@@ -1,4 +1,4 @@
-// The illumination equation, shared by vertex (Gouraud) and shade (flat, Phong):
+// The illumination equation, shared by vertex (Gouraud) and shade (flat, Phong, pbr):
 // I = I_a k_a + sum_i f_att,i I_p,i [k_d (N.L_i) + k_s (R_i.V)^n], per channel, clamped to [0, 1];
 // Blinn-Phong replaces R.V by N.H.  Spot lights multiply f_att by the falloff (s.v_s)^e inside
 // their cone; directional lights have no attenuation.  No specular where N.L <= 0.
@@ -24,6 +24,7 @@ layout(constant_id = SPEC_MATERIALS_VARY) const bool MATERIALS_VARY = true;
 layout(constant_id = SPEC_OBJECTS_VARY) const bool OBJECTS_VARY = true;
 layout(constant_id = SPEC_MULTISAMPLE) const bool MULTISAMPLE = true;
 layout(constant_id = SPEC_MICRO) const bool MICRO = true;
+layout(constant_id = SPEC_PBR) const bool HAS_PBR = true;
 // The native pipeline (LIGHTING_NO_SHADOWS) has no shadow maps.
 #ifndef LIGHTING_NO_SHADOWS
 layout(constant_id = SPEC_SHADOWS) const bool HAS_SHADOWS = true;
@@ -33,6 +34,41 @@ layout(constant_id = SPEC_SHADOWS) const bool HAS_SHADOWS = true;
 // x^n with 0^0 = 1 (n = 0 is a constant term; GLSL's pow(0, 0) is undefined).
 float power(float x, float n) {
     return n == 0.0 ? 1.0 : pow(x, n);
+}
+
+// pi f_r (N.L) of the metallic-roughness BRDF of glTF 2.0 (Appendix B) for material m
+// (SHADING_PBR: kd.rgb the base colour, ka.w the metalness, kd.w the roughness), unit N, L, V and
+// ndl = N.L > 0, in the specification's form:
+//   f_r = (1 - metallic) [(1 - F_d) base / pi + F_d S] + metallic F_m S,   S = D V_GGX,
+//   F_d = 0.04 + 0.96 (1 - |V.H|)^5,  F_m = base + (1 - base) (1 - |V.H|)^5,
+//   D = alpha^2 X(N.H) / (pi ((N.H)^2 (alpha^2 - 1) + 1)^2),  alpha = roughness^2,
+//   V_GGX = X(H.L) X(H.V) / (2 (|N.L| sqrt((N.V)^2 (1 - alpha^2) + alpha^2)
+//                               + |N.V| sqrt((N.L)^2 (1 - alpha^2) + alpha^2)))
+// with X(x) = 1 for x > 0, else 0 (V_GGX is Smith's height-correlated form).  The reference's
+// metallic_roughness (src/reference/shade.rs) is the same in f64.
+vec3 pbr_term(MaterialGpu m, vec3 N, vec3 L, vec3 V, float ndl) {
+    vec3 base = m.kd.rgb;
+    float metallic = m.ka.w;
+    vec3 H = L + V;
+    float hl = length(H);
+    H = hl > 0.0 ? H / hl : vec3(0.0);
+    float vdh = dot(V, H);
+    float s = 1.0 - abs(vdh);
+    float s5 = s * s * s * s * s;
+    float fd = 0.04 + 0.96 * s5;
+    vec3 fm = base + (vec3(1.0) - base) * s5;
+    float ndh = dot(N, H);
+    float sv = 0.0;  // pi D V_GGX: the pi of the distribution cancels the light's
+    if (ndh > 0.0 && vdh > 0.0 && dot(L, H) > 0.0) {
+        float a = m.kd.w * m.kd.w;
+        float a2 = a * a;
+        float ndv = abs(dot(N, V));
+        float d = ndh * ndh * (a2 - 1.0) + 1.0;
+        sv = a2 / (d * d) * 0.5
+            / (ndl * sqrt(ndv * ndv * (1.0 - a2) + a2) + ndv * sqrt(ndl * ndl * (1.0 - a2) + a2));
+    }
+    vec3 dielectric = (1.0 - fd) * base + fd * sv;
+    return mix(dielectric, fm * sv, metallic) * ndl;
 }
 
 // The term of light k at world point P with unit normal N for material m, V towards the eye:
@@ -75,6 +111,7 @@ vec3 light_term(uint k, MaterialGpu m, vec3 P, vec3 N, vec3 V, bool blinn, bool 
         f *= s;
     }
 #endif
+    if (HAS_PBR && m.mode.x == SHADING_PBR) return f * LIGHT(k, intensity.rgb) * pbr_term(m, N, L, V, ndl);
     float spec = 0.0;  // every k_s is 0 without HAS_SPECULAR, so the term is 0 exactly
     if (HAS_SPECULAR) {
         float base = blinn ? max(dot(N, normalize(L + V)), 0.0) : max(dot(2.0 * ndl * N - L, V), 0.0);
@@ -95,7 +132,9 @@ vec3 illuminate(MaterialGpu m, vec3 P, vec3 N) {
     // eye.w = 0: an orthographic camera, V the same direction everywhere.
     vec3 V = normalize(frame.eye.xyz - P * frame.eye.w);
     vec3 I = frame.ambient.rgb * m.ka.rgb;
-    bool blinn = HAS_BLINN && (m.mode.y & MATERIAL_BLINN) != 0u;
+    bool pbr = HAS_PBR && m.mode.x == SHADING_PBR;
+    if (pbr) I += m.ks.rgb;  // the emission
+    bool blinn = HAS_BLINN && !pbr && (m.mode.y & MATERIAL_BLINN) != 0u;
     for (uint k = 0u; k < frame.light_count; ++k) {
 #ifndef LIGHTING_NO_SHADOWS
         // Casting lights are added by the loop below (only their number of times: lavapipe

@@ -109,7 +109,7 @@ macro_rules! with_abi {
                 SPEC_FLAT: u32 = 5;
                 /// Some material is Gouraud-shaded.
                 SPEC_GOURAUD: u32 = 6;
-                /// Some material is Phong- or toon-shaded (interpolated normals).
+                /// Some material is Phong-, toon- or pbr-shaded (interpolated normals).
                 SPEC_PHONG: u32 = 7;
                 /// Some material is toon-shaded.
                 SPEC_TOON: u32 = 8;
@@ -171,7 +171,9 @@ macro_rules! with_abi {
                 /// The micro-triangle path of setup (setup.comp): triangles of at most 2x2
                 /// pixels are filled there, with no raster triangle, bins or fill invocation.
                 SPEC_MICRO: u32 = 30;
-                SPEC_COUNT: u32 = 31;
+                /// Some material is pbr-shaded (the metallic-roughness BRDF).
+                SPEC_PBR: u32 = 31;
+                SPEC_COUNT: u32 = 32;
                 /// Shadow map views held in the views' uniform buffer (ShadowViewGpu, 96 bytes
                 /// each: 9216 bytes, within the 16 KiB every device allows): six per point
                 /// light, so at most 16 casting lights.
@@ -209,6 +211,10 @@ macro_rules! with_abi {
                 SHADING_PHONG: u32 = 2;
                 /// MaterialGpu.mode.x: toon shading, with mode.z bands.
                 SHADING_TOON: u32 = 3;
+                /// MaterialGpu.mode.x: the metallic-roughness BRDF per pixel; kd.rgb is then
+                /// the base colour, ka.w the metalness, kd.w the roughness and ks.rgb the
+                /// emission.
+                SHADING_PBR: u32 = 4;
                 /// MaterialGpu.mode.y bit: Blinn-Phong specular with the half vector.
                 MATERIAL_BLINN: u32 = 1;
                 /// Largest texture side in texels: larger images are halved on loading

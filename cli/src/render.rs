@@ -58,6 +58,8 @@ enum ShadingArg {
     Phong,
     /// Toon (cel) shading with 4 bands.
     Toon,
+    /// The metallic-roughness BRDF of glTF 2.0 (a glTF material's own model).
+    Pbr,
     /// The polygon edges alone, hidden lines removed (see --wire-width, --wire-color).
     Wireframe,
 }
@@ -70,6 +72,7 @@ impl ShadingArg {
             ShadingArg::Gouraud => Some(Shading::Gouraud),
             ShadingArg::Phong => Some(Shading::Phong),
             ShadingArg::Toon => Some(Shading::Toon { bands: 4 }),
+            ShadingArg::Pbr => Some(Shading::Pbr),
             ShadingArg::Wireframe => None,
         }
     }

@@ -9,10 +9,10 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Specialization key: bit i is the value of specialization constant i (SPEC_*).
-pub type SpecKey = u32;
+pub type SpecKey = u64;
 
 /// The key of the general variant: every constant true, which handles every scene.
-pub const GENERAL: SpecKey = (1 << SPEC_COUNT) - 1;
+pub const GENERAL: SpecKey = (1 << SPEC_COUNT as u64) - 1;
 
 /// Bytes of push constants: one [`StagePush`].
 pub const PUSH_BYTES: u32 = std::mem::size_of::<crate::abi::StagePush>() as u32;
@@ -216,7 +216,7 @@ impl Pipelines {
 
     /// The pipeline of shader `name` with every SPEC_* constant taken from `key`'s bits.
     fn specialized(&self, name: &str, key: SpecKey) -> Result<vk::Pipeline> {
-        let values: Vec<u32> = (0..SPEC_COUNT).map(|i| (key >> i) & 1).collect();
+        let values: Vec<u32> = (0..SPEC_COUNT).map(|i| ((key >> i) & 1) as u32).collect();
         let entries: Vec<_> = (0..SPEC_COUNT)
             .map(|i| vk::SpecializationMapEntry {
                 constant_id: i,

@@ -10,7 +10,7 @@ use super::resources::Resources;
 use super::upload::upload_staged;
 use crate::abi::*;
 use crate::scene::texture::{MapKind, Texture};
-use crate::scene::{Material, Mesh, Object, Scene, Shading};
+use crate::scene::{Material, Mesh, Object, Scene};
 use crate::Result;
 use ash::vk;
 use std::sync::Arc;
@@ -18,9 +18,7 @@ use std::sync::Arc;
 /// Whether `object`'s maps apply: its material has one, is shaded per pixel, and its mesh has
 /// texture coordinates.
 pub(super) fn maps_apply(object: &Object, material: &Material) -> bool {
-    material.maps.any()
-        && !object.mesh.uvs.is_empty()
-        && matches!(material.shading, Shading::Phong | Shading::Toon { .. })
+    material.maps.any() && !object.mesh.uvs.is_empty() && material.shading.per_pixel()
 }
 
 /// Whether any object of `scene` is drawn with texture maps.

@@ -128,7 +128,7 @@ impl Reference {
         }
         let back = self.back_at(triangle, x, y)?;
         let surface = &self.surfaces[self.setup.tris[triangle as usize].material];
-        if !matches!(surface.shading, Shading::Phong | Shading::Toon { .. }) {
+        if !surface.shading.per_pixel() {
             return None;
         }
         let p = self.world(triangle);

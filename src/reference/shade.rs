@@ -1,9 +1,9 @@
 //! Shade stage of the reference: the Phong illumination equation in f64 (see the module docs
 //! of [`crate::reference`] for the equation and its conventions), evaluated where the
 //! material's shading model says: at the centroid (flat), at the vertices (Gouraud) or at the
-//! pixel (Phong).
+//! pixel (Phong, toon and the metallic-roughness BRDF of pbr).
 
-use crate::scene::{Light, Material, Scene, Shading};
+use crate::scene::{Light, Material, Scene, Shading, PBR_MIN_ROUGHNESS};
 use glam::DVec3;
 
 /// Length under which an interpolated normal is treated as zero.
@@ -24,17 +24,28 @@ pub(super) struct Surface {
     pub shading: Shading,
     /// Blinn-Phong half-vector specular.
     pub blinn: bool,
+    /// [`Shading::Pbr`]: metalness, and roughness raised to [`PBR_MIN_ROUGHNESS`]; `kd` is
+    /// then the base colour.
+    pub metallic: f64,
+    /// See `metallic`.
+    pub roughness: f64,
+    /// [`Shading::Pbr`]: the emission added to the lit colour.
+    pub emission: DVec3,
 }
 
 impl From<&Material> for Surface {
     fn from(m: &Material) -> Self {
+        let pbr = m.shading == Shading::Pbr;
         Surface {
             ka: m.ambient.as_dvec3(),
-            kd: m.diffuse.as_dvec3(),
+            kd: if pbr { m.pbr.base_color } else { m.diffuse }.as_dvec3(),
             ks: m.specular.as_dvec3(),
             n: m.shininess as f64,
             shading: m.shading,
             blinn: m.blinn,
+            metallic: m.pbr.metallic as f64,
+            roughness: m.pbr.roughness.max(PBR_MIN_ROUGHNESS) as f64,
+            emission: m.pbr.emission.as_dvec3(),
         }
     }
 }
@@ -234,7 +245,11 @@ pub(super) fn illuminate(
     // The visible point is never at the eye (it lies beyond the near plane), but a zero V
     // would only zero the specular term rather than produce a NaN.
     let view = (lighting.viewer.truncate() - pos * lighting.viewer.w).normalize_or_zero();
+    let pbr = surface.shading == Shading::Pbr;
     let mut color = lighting.ambient * surface.ka;
+    if pbr {
+        color += surface.emission;
+    }
     for (index, light) in lighting.lights.iter().enumerate() {
         // Direction to the light, and the factor f_att (times the spot falloff).
         let (l, factor, intensity) = match *light {
@@ -298,6 +313,13 @@ pub(super) fn illuminate(
             continue;
         }
         let factor = factor * shadow;
+        if pbr {
+            let term = metallic_roughness(surface, normal, l, view, ndl);
+            for k in 0..3 {
+                color[k] += finite_or_zero(factor * intensity[k] * term[k]);
+            }
+            continue;
+        }
         let specular_base = if surface.blinn {
             normal.dot((l + view).normalize_or_zero()).max(0.0)
         } else {
@@ -317,6 +339,42 @@ pub(super) fn illuminate(
         }
     }
     color.to_array().map(|c| finite_or_zero(c).clamp(0.0, 1.0))
+}
+
+/// pi f_r (N.L) of [`Shading::Pbr`] for unit normal `n`, unit direction `l` to the light and
+/// `v` to the viewer, with `ndl` = N.L > 0: glTF 2.0's Appendix B in its own form,
+/// f_r = (1 - metallic) [(1 - F_d) base / pi + F_d S] + metallic F_m S with S = D V_GGX,
+/// F_d = 0.04 + 0.96 (1 - |V.H|)^5, F_m = base + (1 - base) (1 - |V.H|)^5,
+/// D = alpha^2 X(N.H) / (pi ((N.H)^2 (alpha^2 - 1) + 1)^2) with alpha = roughness^2, and
+/// Smith's height-correlated V_GGX = X(H.L) X(H.V) / (2 (|N.L| sqrt((N.V)^2 (1 - alpha^2) +
+/// alpha^2) + |N.V| sqrt((N.L)^2 (1 - alpha^2) + alpha^2))), X(x) = 1 for x > 0, else 0.
+pub(super) fn metallic_roughness(
+    surface: &Surface,
+    n: DVec3,
+    l: DVec3,
+    v: DVec3,
+    ndl: f64,
+) -> DVec3 {
+    let base = surface.kd;
+    let metallic = surface.metallic;
+    let h = (l + v).normalize_or_zero();
+    let vdh = v.dot(h);
+    let s5 = (1.0 - vdh.abs()).powi(5);
+    let fd = 0.04 + 0.96 * s5;
+    let fm = base + (DVec3::ONE - base) * s5;
+    let ndh = n.dot(h);
+    // pi D V_GGX: the pi of the distribution cancels the light's.
+    let mut sv = 0.0;
+    if ndh > 0.0 && vdh > 0.0 && l.dot(h) > 0.0 {
+        let a2 = surface.roughness.powi(4);
+        let ndv = n.dot(v).abs();
+        let d = ndh * ndh * (a2 - 1.0) + 1.0;
+        sv = a2 / (d * d) * 0.5
+            / (ndl * (ndv * ndv * (1.0 - a2) + a2).sqrt()
+                + ndv * (ndl * ndl * (1.0 - a2) + a2).sqrt());
+    }
+    let dielectric = base * (1.0 - fd) + DVec3::splat(fd * sv);
+    (dielectric * (1.0 - metallic) + fm * (sv * metallic)) * ndl
 }
 
 /// Whether a shadow lookup of some casting light at world point `pos` with unit normal
@@ -359,7 +417,7 @@ pub(super) fn shading_points(
         Shading::Gouraud => (0..3)
             .map(|i| (p[i], n[i].normalize_or_zero() * side))
             .collect(),
-        Shading::Phong | Shading::Toon { .. } => vec![(
+        Shading::Phong | Shading::Toon { .. } | Shading::Pbr => vec![(
             p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2],
             interpolated_normal(p, n, bary) * side,
         )],
@@ -412,7 +470,7 @@ pub(super) fn shade(
                 (c[0][k] * bary[0] + c[1][k] * bary[1] + c[2][k] * bary[2]).clamp(0.0, 1.0)
             })
         }
-        Shading::Phong | Shading::Toon { .. } => {
+        Shading::Phong | Shading::Toon { .. } | Shading::Pbr => {
             let pos = p[0] * bary[0] + p[1] * bary[1] + p[2] * bary[2];
             illuminate(
                 lighting,

@@ -291,6 +291,9 @@ fn shading_guards_degenerate_inputs() {
         n: 0.0,
         shading: crate::scene::Shading::Phong,
         blinn: false,
+        metallic: 0.0,
+        roughness: 1.0,
+        emission: DVec3::ZERO,
     };
     let p = [
         DVec3::new(-1.0, -1.0, 0.0),

@@ -52,12 +52,7 @@ pub(super) struct RefMaps {
 impl RefMaps {
     /// The maps of `m`; `None` when it has none or its shading is not per pixel.
     pub(super) fn of(m: &Material) -> Option<RefMaps> {
-        if !m.maps.any()
-            || !matches!(
-                m.shading,
-                crate::scene::Shading::Phong | crate::scene::Shading::Toon { .. }
-            )
-        {
+        if !m.maps.any() || !m.shading.per_pixel() {
             return None;
         }
         let mut out = RefMaps::default();

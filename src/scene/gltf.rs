@@ -27,8 +27,9 @@
 //! - **Materials**: see [`metallic_roughness`] for the rule that maps metallic-roughness
 //!   factors onto the lecture's Phong coefficients; baseColorTexture multiplies k_d and k_a,
 //!   normalTexture is a tangent-space normal map, a metallicRoughnessTexture scales the
-//!   factors by its mean (with a warning).  Occlusion and emission, and alpha modes other
-//!   than OPAQUE, are not applied yet (one warning each).
+//!   factors by its mean (with a warning), emissiveFactor is the emission.  Occlusion and
+//!   emissive textures, and alpha modes other than OPAQUE, are not applied yet (one warning
+//!   each).
 //!   `doubleSided` is the project's two-sided flag.
 //! - **Samplers**: REPEAT and CLAMP_TO_EDGE map onto the project's repeat and clamp;
 //!   MIRRORED_REPEAT is read as REPEAT and different modes on the two axes as REPEAT, with a
@@ -45,7 +46,7 @@
 
 use super::mesh::NormalKind;
 use super::texture::{MapKind, Texture, TextureCache, TextureMap};
-use super::{asset_path, Camera, Light, Material, Mesh, Shading};
+use super::{asset_path, Camera, Light, Material, Mesh, Pbr, Shading};
 use crate::{Error, Result};
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::mesh::{Mode, Semantic};
@@ -722,8 +723,8 @@ fn assemble(mode: Mode, order: &[u32]) -> Vec<[u32; 3]> {
     }
 }
 
-/// The lecture's Phong coefficients for a metallic-roughness material, until the pbr model
-/// renders it as such:
+/// A glTF metallic-roughness material: [`Shading::Pbr`] with these parameters, and the
+/// lecture's Phong coefficients that the other models (`--shading phong`, ...) use instead:
 /// - k_d = base (1 - metallic): metals have no diffuse reflection;
 /// - k_a = base: the ambient term stands in for image-based lighting, whose integral over a
 ///   uniform environment is close to the base colour for metals and dielectrics alike;
@@ -741,6 +742,8 @@ fn assemble(mode: Mode, order: &[u32]) -> Vec<[u32; 3]> {
 /// assert_eq!(gold.specular, Vec3::new(1.0, 0.8, 0.3));
 /// assert_eq!(gold.shininess, 30.0); // 2 / 0.0625 - 2
 /// assert!(gold.blinn);
+/// assert_eq!(gold.shading, fiatlux::scene::Shading::Pbr);
+/// assert_eq!((gold.pbr.metallic, gold.pbr.roughness), (1.0, 0.5));
 /// ```
 pub fn metallic_roughness(name: &str, base: Vec3, metallic: f32, roughness: f32) -> Material {
     let metallic = metallic.clamp(0.0, 1.0);
@@ -752,7 +755,13 @@ pub fn metallic_roughness(name: &str, base: Vec3, metallic: f32, roughness: f32)
     };
     Material {
         blinn: true,
-        shading: Shading::Phong,
+        shading: Shading::Pbr,
+        pbr: Pbr {
+            base_color: base,
+            metallic,
+            roughness: roughness.clamp(0.0, 1.0),
+            emission: Vec3::ZERO,
+        },
         ..Material::new(
             name,
             base,
@@ -811,8 +820,9 @@ fn convert_material(
     if m.occlusion_texture().is_some() {
         unused.push("occlusionTexture");
     }
-    if m.emissive_texture().is_some() || m.emissive_factor() != [0.0; 3] {
-        unused.push("emission");
+    material.pbr.emission = Vec3::from(m.emissive_factor());
+    if m.emissive_texture().is_some() {
+        unused.push("emissiveTexture");
     }
     if !unused.is_empty() {
         warnings.push(format!(

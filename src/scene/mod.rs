@@ -41,6 +41,9 @@ pub struct Material {
     pub specular: Vec3,
     /// Specular exponent n.
     pub shininess: f32,
+    /// The metallic-roughness parameters [`Shading::Pbr`] evaluates instead of the Phong
+    /// coefficients (k_a still gives the ambient term).
+    pub pbr: Pbr,
     /// Two-sided materials are drawn from both sides, back faces lit with the negated normal;
     /// one-sided ones cull back faces.
     pub two_sided: bool,
@@ -72,16 +75,77 @@ pub enum Shading {
         /// Number of levels, at least 1.
         bands: u32,
     },
+    /// The metallic-roughness BRDF of glTF 2.0 (its Appendix B) per pixel, from the
+    /// material's [`Pbr`] parameters: GGX (Trowbridge-Reitz) distribution, Smith
+    /// height-correlated visibility, Schlick's Fresnel on a dielectric (F0 = 0.04) over a
+    /// Lambertian base, mixed by metalness with a conductor of F0 = base colour.  A light adds
+    /// pi f_r I_p (N.L), so that a white Lambertian surface facing it shows I_p as the
+    /// lecture's diffuse term does; the ambient term is I_a k_a and the emission is added.
+    Pbr,
+}
+
+/// Smallest roughness [`Shading::Pbr`] evaluates (smaller values are raised to it): below it
+/// the GGX lobe is narrower than f32 resolves at its peak, and the renderers would disagree.
+pub const PBR_MIN_ROUGHNESS: f32 = 0.03;
+
+/// The parameters of [`Shading::Pbr`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pbr {
+    /// Base colour (linear RGB, 0..1); the diffuse map multiplies it.
+    pub base_color: Vec3,
+    /// Metalness in [0, 1].
+    pub metallic: f32,
+    /// Perceptual roughness in [0, 1] (alpha = roughness^2), at least [`PBR_MIN_ROUGHNESS`]
+    /// when evaluated.
+    pub roughness: f32,
+    /// Emitted radiance (RGB), added to the lit colour.
+    pub emission: Vec3,
+}
+
+impl Pbr {
+    /// Parameters that look like the Phong coefficients: the base colour k_d, not metallic,
+    /// the roughness whose Blinn lobe has the shininess n (the inverse of
+    /// [`gltf::metallic_roughness`]'s rule: roughness = (2 / (n + 2))^(1/4)), no emission.
+    pub fn from_phong(diffuse: Vec3, shininess: f32) -> Pbr {
+        Pbr {
+            base_color: diffuse,
+            metallic: 0.0,
+            roughness: (2.0 / (shininess.max(0.0) + 2.0)).powf(0.25),
+            emission: Vec3::ZERO,
+        }
+    }
+
+    /// Checks the ranges; `Err` says what is wrong.
+    fn check(&self) -> std::result::Result<(), String> {
+        let unit = |x: f32| (0.0..=1.0).contains(&x);
+        if !(self.base_color.is_finite() && self.emission.is_finite()) {
+            Err("has a non-finite base colour or emission".into())
+        } else if !(unit(self.metallic) && unit(self.roughness)) {
+            Err(format!(
+                "has metallic {} and roughness {}; both must lie in [0, 1]",
+                self.metallic, self.roughness
+            ))
+        } else {
+            Ok(())
+        }
+    }
 }
 
 impl Shading {
-    /// Every model, in the order of the lecture (toon with 4 bands).
-    pub const ALL: [Shading; 4] = [
+    /// Every model, in the order of the lecture (toon with 4 bands), then pbr.
+    pub const ALL: [Shading; 5] = [
         Shading::Flat,
         Shading::Gouraud,
         Shading::Phong,
         Shading::Toon { bands: 4 },
+        Shading::Pbr,
     ];
+
+    /// Whether the model is evaluated per pixel from interpolated normals (Phong, toon,
+    /// pbr): the models that apply texture maps.
+    pub fn per_pixel(self) -> bool {
+        matches!(self, Shading::Phong | Shading::Toon { .. } | Shading::Pbr)
+    }
 
     /// Lower-case name, as the command line spells it.
     pub fn name(self) -> &'static str {
@@ -90,6 +154,7 @@ impl Shading {
             Shading::Gouraud => "gouraud",
             Shading::Phong => "phong",
             Shading::Toon { .. } => "toon",
+            Shading::Pbr => "pbr",
         }
     }
 }
@@ -103,6 +168,7 @@ impl Material {
             diffuse,
             specular,
             shininess,
+            pbr: Pbr::from_phong(diffuse, shininess),
             two_sided: false,
             shading: Shading::Phong,
             blinn: false,
@@ -134,6 +200,7 @@ impl Material {
             && self.shininess.is_finite()
             && self.shininess >= 0.0;
         if usable {
+            self.pbr.check()?;
             self.maps.check()
         } else {
             Err("has a non-finite or negative coefficient".into())

@@ -26,7 +26,7 @@ use super::skips::Skips;
 use crate::abi::*;
 use crate::raster;
 use crate::scene::shadow::ShadowView;
-use crate::scene::{Antialias, Scene, Shading, TextureFilter};
+use crate::scene::{Antialias, Scene, Shading, TextureFilter, PBR_MIN_ROUGHNESS};
 
 /// The per-frame part of the scene: what the shaders read besides the geometry.
 pub(super) struct SceneData {
@@ -159,15 +159,31 @@ impl SceneData {
             .map(|m| (m, super::textures::map_bits(m)))
             .chain(untextured.iter().map(|&(m, _)| (&scene.materials[m], 0)))
             .map(|(m, map_bits)| MaterialGpu {
-                ka: v4(m.ambient, 0.0),
-                kd: v4(m.diffuse, 0.0),
-                ks: v4(m.specular, m.shininess),
+                // pbr: the base colour, metalness, roughness and emission where Phong's k_d, k_s
+                // and n would be (SHADING_PBR).
+                ka: v4(
+                    m.ambient,
+                    if m.shading == Shading::Pbr {
+                        m.pbr.metallic
+                    } else {
+                        0.0
+                    },
+                ),
+                kd: match m.shading {
+                    Shading::Pbr => v4(m.pbr.base_color, m.pbr.roughness.max(PBR_MIN_ROUGHNESS)),
+                    _ => v4(m.diffuse, 0.0),
+                },
+                ks: match m.shading {
+                    Shading::Pbr => v4(m.pbr.emission, 0.0),
+                    _ => v4(m.specular, m.shininess),
+                },
                 mode: [
                     match m.shading {
                         Shading::Flat => SHADING_FLAT,
                         Shading::Gouraud => SHADING_GOURAUD,
                         Shading::Phong => SHADING_PHONG,
                         Shading::Toon { .. } => SHADING_TOON,
+                        Shading::Pbr => SHADING_PBR,
                     },
                     if m.blinn { MATERIAL_BLINN } else { 0 },
                     match m.shading {
@@ -175,11 +191,7 @@ impl SceneData {
                         _ => 0,
                     },
                     // Only per-pixel shading applies maps.
-                    if matches!(m.shading, Shading::Phong | Shading::Toon { .. }) {
-                        map_bits
-                    } else {
-                        0
-                    },
+                    if m.shading.per_pixel() { map_bits } else { 0 },
                 ],
             })
             .collect();
@@ -264,8 +276,8 @@ impl SceneData {
                     >= width as u64 * height as u64;
                 spec_key(scene, depth_only)
                     | mask([
-                        (one.is_none(), 1 << SPEC_MATERIALS_VARY),
-                        (skips.micro_triangles && dense, 1 << SPEC_MICRO),
+                        (one.is_none(), 1u64 << SPEC_MATERIALS_VARY),
+                        (skips.micro_triangles && dense, 1u64 << SPEC_MICRO),
                     ])
             } else {
                 GENERAL

@@ -32,7 +32,7 @@ pub(crate) fn spec_key(scene: &Scene, depth_only: bool) -> SpecKey {
         ),
         (
             SPEC_SPECULAR,
-            materials(&|m| m.specular != glam::Vec3::ZERO),
+            materials(&|m| m.specular != glam::Vec3::ZERO && m.shading != Shading::Pbr),
         ),
         (
             SPEC_ATTENUATION,
@@ -45,16 +45,17 @@ pub(crate) fn spec_key(scene: &Scene, depth_only: bool) -> SpecKey {
         ),
         (SPEC_FLAT, materials(&|m| m.shading == Shading::Flat)),
         (SPEC_GOURAUD, materials(&|m| m.shading == Shading::Gouraud)),
-        (
-            SPEC_PHONG,
-            materials(&|m| matches!(m.shading, Shading::Phong | Shading::Toon { .. })),
-        ),
+        (SPEC_PHONG, materials(&|m| m.shading.per_pixel())),
         (
             SPEC_TOON,
             materials(&|m| matches!(m.shading, Shading::Toon { .. })),
         ),
         (SPEC_WIRE, !depth_only && scene.wireframe.is_some()),
-        (SPEC_BLINN, materials(&|m| m.blinn)),
+        (
+            SPEC_BLINN,
+            materials(&|m| m.blinn && m.shading != Shading::Pbr),
+        ),
+        (SPEC_PBR, materials(&|m| m.shading == Shading::Pbr)),
         (SPEC_TEXTURES, crate::gpu::textures::scene_textured(scene)),
         (
             SPEC_FILTER_NEAREST,
@@ -83,7 +84,7 @@ pub(crate) fn spec_key(scene: &Scene, depth_only: bool) -> SpecKey {
         (SPEC_SHADOW_PCF_R2, shadows.radius() & 2 != 0),
     ];
     let kinds = crate::gpu::textures::map_kinds_applied(scene);
-    mask(bits.map(|(id, on)| (on, 1 << id))) | kinds << SPEC_MAP_FIRST
+    mask(bits.map(|(id, on)| (on, 1u64 << id))) | (kinds as u64) << SPEC_MAP_FIRST
 }
 
 /// The material every object draws with (ObjectGpu.material, which names an untextured copy
@@ -95,11 +96,14 @@ pub(crate) fn one_material(objects: &[ObjectGpu]) -> Option<u32> {
 }
 
 /// The union of the masks whose flag is set.
-pub(crate) fn mask<const N: usize>(flags: [(bool, u32); N]) -> u32 {
+pub(crate) fn mask<T, const N: usize>(flags: [(bool, T); N]) -> T
+where
+    T: Copy + Default + std::ops::BitOr<Output = T>,
+{
     flags
         .iter()
         .filter(|(on, _)| *on)
-        .fold(0, |bits, (_, bit)| bits | bit)
+        .fold(T::default(), |bits, &(_, bit)| bits | bit)
 }
 
 #[cfg(test)]

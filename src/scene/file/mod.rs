@@ -34,7 +34,7 @@ mod tests;
 mod types;
 
 use super::texture::{TextureCache, TextureFilter};
-use super::{gltf, obj, procedural, Camera, Light, Material, Mesh, Scene, Shading};
+use super::{gltf, obj, procedural, Camera, Light, Material, Mesh, Pbr, Scene, Shading};
 use crate::{Error, Result};
 use glam::{Mat4, Vec3, Vec4};
 use std::collections::BTreeMap;
@@ -162,12 +162,21 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
         let maps = m
             .maps(name, &dir, &mut textures, &mut warnings)
             .map_err(|e| err(e.to_string()))?;
+        let diffuse = m.diffuse.map_or(d.diffuse, Vec3::from);
+        let shininess = m.shininess.unwrap_or(d.shininess);
+        let phong_like = Pbr::from_phong(diffuse, shininess);
         let material = Material {
             name: name.clone(),
             ambient: m.ambient.map_or(d.ambient, Vec3::from),
-            diffuse: m.diffuse.map_or(d.diffuse, Vec3::from),
+            diffuse,
             specular: m.specular.map_or(d.specular, Vec3::from),
-            shininess: m.shininess.unwrap_or(d.shininess),
+            shininess,
+            pbr: Pbr {
+                base_color: m.base_color.map_or(phong_like.base_color, Vec3::from),
+                metallic: m.metallic.unwrap_or(0.0),
+                roughness: m.roughness.unwrap_or(phong_like.roughness),
+                emission: m.emission.map_or(Vec3::ZERO, Vec3::from),
+            },
             two_sided: m.two_sided,
             shading: match (
                 m.shading.map_or(default_shading, Shading::from),

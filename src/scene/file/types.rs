@@ -116,7 +116,8 @@ impl CameraFile {
 }
 
 /// A surface shading model: "flat" (once per triangle), "gouraud" (per vertex), "phong" (per
-/// pixel) or "toon" (Phong quantised into bands).
+/// pixel), "toon" (Phong quantised into bands) or "pbr" (the metallic-roughness BRDF per
+/// pixel).
 #[derive(Clone, Copy, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
@@ -125,6 +126,7 @@ pub(super) enum ShadingFile {
     Gouraud,
     Phong,
     Toon,
+    Pbr,
 }
 
 /// The scene-wide "shading": a surface model, or "wireframe" for the polygon edges alone.
@@ -163,6 +165,7 @@ impl From<ShadingFile> for Shading {
             ShadingFile::Gouraud => Shading::Gouraud,
             ShadingFile::Phong => Shading::Phong,
             ShadingFile::Toon => Shading::Toon { bands: 4 },
+            ShadingFile::Pbr => Shading::Pbr,
         }
     }
 }
@@ -189,6 +192,15 @@ pub(super) struct MaterialFile {
     pub(super) blinn: bool,
     /// Levels of toon shading (default 4).
     pub(super) toon_bands: Option<u32>,
+    /// "pbr" shading: the base colour (default: "diffuse", or its default).
+    pub(super) base_color: Option<[f32; 3]>,
+    /// "pbr" shading: metalness in [0, 1] (default 0).
+    pub(super) metallic: Option<f32>,
+    /// "pbr" shading: perceptual roughness in [0, 1] (default: the roughness whose lobe has
+    /// the "shininess", (2 / (n + 2))^(1/4)).
+    pub(super) roughness: Option<f32>,
+    /// "pbr" shading: emitted radiance per RGB channel (default 0).
+    pub(super) emission: Option<[f32; 3]>,
     /// Multiplies k_d per channel.
     pub(super) diffuse_map: Option<MapFile>,
     /// Multiplies k_a per channel.
