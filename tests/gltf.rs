@@ -469,6 +469,37 @@ fn hostile_files_get_one_line_errors() {
         "reached twice",
     );
 
+    // Found by the fuzzer (tests/fuzz_loaders): the glTF crate's own validation reads a
+    // POSITION accessor before checking that it exists, and a count near 2^64 overflowed a
+    // bounds check in 64 bits.
+    refused(
+        &dir,
+        "position_accessor_missing",
+        &with("meshes/0/primitives/0/attributes/POSITION", json!(9)),
+        &bin,
+        "POSITION names accessor 9",
+    );
+    refused(
+        &dir,
+        "count_overflow",
+        &with("accessors/0/count", json!(u64::MAX)),
+        &bin,
+        "do not fit",
+    );
+    let mut sourceless = json.clone();
+    sourceless["images"] = json!([{}]);
+    sourceless["textures"] = json!([{ "source": 0 }]);
+    sourceless["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({ "index": 0 });
+    let model = load_glb(&dir, "image_without_source", &sourceless, &bin).unwrap();
+    assert!(
+        model
+            .warnings
+            .iter()
+            .any(|w| w.contains("neither a uri nor a bufferView")),
+        "{:?}",
+        model.warnings
+    );
+
     let mut out_of_range = bin.clone();
     out_of_range[48..50].copy_from_slice(&9u16.to_le_bytes());
     refused(

@@ -23,7 +23,7 @@ enum Command {
     /// Benchmark run time against error: the compute path, the CPU reference and the device's
     /// own graphics pipeline side by side, then the icosphere sweep against the analytic sphere.
     Bench(BenchArgs),
-    /// Render a mesh (OBJ + MTL), or the built-in default scene, to a PNG: one view or
+    /// Render a mesh (OBJ + MTL, glTF), or the built-in default scene, to a PNG: one view or
     /// several, with depth, normals and ids beside the colour if asked.
     Render(render::RenderArgs),
 }
@@ -31,7 +31,7 @@ enum Command {
 /// What `fiatlux bench` takes.
 #[derive(Args)]
 struct BenchArgs {
-    /// OBJ (or scene) files; without any, the default set: three procedural scenes and the
+    /// OBJ, glTF (or scene) files; without any, the default set: three procedural scenes and the
     /// shared meshes that are present.
     meshes: Vec<PathBuf>,
     /// Image width (default: each scene's own, 1920x1080 for the bunny, 1280x720 otherwise).

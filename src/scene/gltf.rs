@@ -257,8 +257,27 @@ fn load_bytes(
     if !bytes.starts_with(b"glTF") && first != Some(b'{') {
         return Err("not a glTF 2.0 file (neither the binary container nor JSON)".into());
     }
+    let invalid = |e: ::gltf::Error| format!("not a valid glTF 2.0 file: {e}");
     let ::gltf::Gltf { document, blob } =
-        ::gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a valid glTF 2.0 file: {e}"))?;
+        ::gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    // The crate's validation reads each primitive's POSITION accessor (for its min and max)
+    // before it has checked that the accessor exists: check that first.
+    let json = document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = ::gltf::json::validation::Checked::Valid(Semantic::Positions);
+            if let Some(index) = primitive.attributes.get(&position) {
+                if index.value() >= json.accessors.len() {
+                    return Err(format!(
+                        "mesh {m} primitive {p}: POSITION names accessor {}, but the file has {}",
+                        index.value(),
+                        json.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    let document = ::gltf::Document::from_json(document.into_json()).map_err(invalid)?;
     let mut warnings = Vec::new();
     check_extensions(&document, &mut warnings)?;
     let buffers = read_buffers(&document, blob, dir, &mut warnings)?;
@@ -287,7 +306,7 @@ fn load_bytes(
         warnings,
     };
     let mut model = GltfModel::default();
-    let mut textures = Textures::new(dir, &buffers);
+    let mut textures = Textures::new(document.as_json(), dir, &buffers);
     model.materials = document
         .materials()
         .map(|m| convert_material(&m, &mut textures, &mut loader.warnings))
@@ -450,8 +469,8 @@ fn check_views(
     buffers: &[Vec<u8>],
 ) -> std::result::Result<(), String> {
     for view in document.views() {
-        let len = buffers[view.buffer().index()].len() as u64;
-        let end = view.offset() as u64 + view.length() as u64;
+        let len = buffers[view.buffer().index()].len() as u128;
+        let end = view.offset() as u128 + view.length() as u128;
         if end > len {
             return Err(format!(
                 "bufferView {} (bytes {}..{end}) lies outside buffer {} ({len} bytes)",
@@ -483,9 +502,11 @@ fn check_accessor(
     if a.count() == 0 {
         return Err(format!("accessor {i} ({what}) has no elements"));
     }
+    // In u128: a count or stride from the file must not overflow the arithmetic.
     let element = a.size() as u64;
     let fits = |offset: usize, stride: u64, count: u64, view: &::gltf::buffer::View| {
-        offset as u64 + stride * (count - 1) + element <= view.length() as u64
+        offset as u128 + stride as u128 * (count as u128 - 1) + element as u128
+            <= view.length() as u128
     };
     match a.view() {
         Some(view) => {
@@ -516,10 +537,13 @@ fn check_accessor(
             ::gltf::accessor::sparse::IndexType::U16 => 2,
             ::gltf::accessor::sparse::IndexType::U32 => 4,
         };
+        let fits_view = |offset: usize, size: u64, view: ::gltf::buffer::View| {
+            offset as u128 + n as u128 * size as u128 <= view.length() as u128
+        };
         let ok = n >= 1
             && n <= a.count() as u64
-            && indices.offset() as u64 + n * index_size <= indices.view().length() as u64
-            && values.offset() as u64 + n * element <= values.view().length() as u64;
+            && fits_view(indices.offset(), index_size, indices.view())
+            && fits_view(values.offset(), element, values.view());
         if !ok {
             return Err(format!(
                 "accessor {i} ({what}): its sparse part does not fit its bufferViews"
@@ -841,6 +865,8 @@ fn convert_material(
 
 /// The images of a file, decoded once each, and the maps made of them.
 struct Textures<'a> {
+    /// The document's JSON, for the checks the crate's image accessor leaves out.
+    json: &'a ::gltf::json::Root,
     dir: &'a Path,
     buffers: &'a [Vec<u8>],
     /// By image index: the texture, `None` when it could not be read (reported once).
@@ -850,8 +876,9 @@ struct Textures<'a> {
 }
 
 impl<'a> Textures<'a> {
-    fn new(dir: &'a Path, buffers: &'a [Vec<u8>]) -> Self {
+    fn new(json: &'a ::gltf::json::Root, dir: &'a Path, buffers: &'a [Vec<u8>]) -> Self {
         Textures {
+            json,
             dir,
             buffers,
             decoded: HashMap::new(),
@@ -935,6 +962,14 @@ impl<'a> Textures<'a> {
         let name = image
             .name()
             .map_or_else(|| format!("image {}", image.index()), str::to_string);
+        // The crate's `source()` unwraps these: an image needs a URI or a bufferView, and a
+        // bufferView needs a mimeType.
+        let json = &self.json.images[image.index()];
+        match (&json.uri, &json.buffer_view, &json.mime_type) {
+            (None, None, _) => return Err("has neither a uri nor a bufferView".into()),
+            (_, Some(_), None) => return Err("names a bufferView but no mimeType".into()),
+            _ => {}
+        }
         match image.source() {
             ::gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
                 let (_, data) = uri.split_once(',').ok_or("its data URI has no data")?;
@@ -949,7 +984,7 @@ impl<'a> Textures<'a> {
             ::gltf::image::Source::View { view, .. } => {
                 let data = &self.buffers[view.buffer().index()];
                 let bytes = data
-                    .get(view.offset()..view.offset() + view.length())
+                    .get(view.offset()..view.offset().saturating_add(view.length()))
                     .ok_or("its bufferView lies outside the buffer")?;
                 self.decode_bytes(&name, bytes)
             }

@@ -1,5 +1,6 @@
-//! A deterministic mutation fuzzer for the two file loaders: the OBJ + MTL loader
-//! (`scene::obj::load_obj`) and the scene description loader (`scene::file::load_scene`).
+//! A deterministic mutation fuzzer for the file loaders: the OBJ + MTL loader
+//! (`scene::obj::load_obj`), the scene description loader (`scene::file::load_scene`) and the
+//! glTF 2.0 loader (`Scene::from_gltf`).
 //!
 //! cargo-fuzz needs a nightly toolchain and a fuzzing crate, neither of which the project
 //! has, so this is a plain integration test: a seeded PRNG mutates a corpus of valid inputs
@@ -32,12 +33,13 @@
 //! default run skips (see [`scene::known_scene_failure`]).
 //!
 //! One module per loader, with its corpus and its contract ([`obj`] for OBJ + MTL, [`scene`]
-//! for scene files), one for the [`mutate`]ions and one for the [`worker`] thread that runs the
+//! for scene files, [`gltf`] for glTF), one for the [`mutate`]ions and one for the [`worker`] thread that runs the
 //! loads; the fuzz loop and the harness's self check are here.
 
 #[path = "../common/mod.rs"]
 mod common;
 
+mod gltf;
 mod mutate;
 mod obj;
 mod scene;
@@ -81,10 +83,22 @@ struct Case {
 }
 
 /// Which loader a case is for: the mutations pick their dictionaries by it.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq, Debug)]
 enum Kind {
     Obj,
     Scene,
+    Gltf,
+}
+
+impl Kind {
+    /// The loader's name in reports and folder names.
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Obj => "obj",
+            Kind::Scene => "scene",
+            Kind::Gltf => "gltf",
+        }
+    }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -208,10 +222,7 @@ fn run_case(
     label: &str,
     stats: &mut Stats,
 ) {
-    let loader = match kind {
-        Kind::Obj => "obj",
-        Kind::Scene => "scene",
-    };
+    let loader = kind.name();
     let path = write_case(dir, case);
     let text = case.files[0].1.clone();
     let job: Job = match kind {
@@ -223,6 +234,7 @@ fn run_case(
             obj::check(&path, result)
         }),
         Kind::Scene => Box::new(move || scene::check(&path, &text, load_scene(&path))),
+        Kind::Gltf => Box::new(move || gltf::check(&path)),
     };
     let want_backtrace = stats.failures.len() < MAX_REPORTED;
     stats.inputs += 1;
@@ -282,6 +294,7 @@ fn fuzz(kind: Kind) {
     let (loader, corpus) = match kind {
         Kind::Obj => ("obj", obj::corpus()),
         Kind::Scene => ("scene", scene::corpus()),
+        Kind::Gltf => ("gltf", gltf::corpus()),
     };
     let iterations =
         env_number("FIATLUX_FUZZ_ITERATIONS").map_or(DEFAULT_ITERATIONS, |n| n as usize);
@@ -328,7 +341,7 @@ fn fuzz(kind: Kind) {
         let case = mutant(&base, &other, kind, &mut rng);
         let options = match kind {
             Kind::Obj => obj::options(&mut rng),
-            Kind::Scene => None,
+            Kind::Scene | Kind::Gltf => None,
         };
         if kind == Kind::Scene && !no_skip && known_scene_failure(&case.files[0].1) {
             stats.inputs += 1;
@@ -398,10 +411,7 @@ fn fuzz(kind: Kind) {
 /// Loads one fixed input through the fuzz harness and fails on anything the fuzzer would
 /// report.
 fn regression(kind: Kind, label: &str, files: Vec<(&'static str, Vec<u8>)>) {
-    let loader = match kind {
-        Kind::Obj => "obj",
-        Kind::Scene => "scene",
-    };
+    let loader = kind.name();
     let dir = tmp_root().join(format!("{loader}-{label}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let worker = Worker::new(label);

@@ -442,7 +442,7 @@ fn mutate_once(data: &mut Vec<u8>, other: &[u8], kind: Kind, rng: &mut SplitMix6
             Kind::Obj => {
                 mutate_face_index(data, rng);
             }
-            Kind::Scene => {
+            Kind::Scene | Kind::Gltf => {
                 let spans = string_spans(data);
                 if spans.is_empty() {
                     return;
@@ -466,7 +466,7 @@ fn mutate_once(data: &mut Vec<u8>, other: &[u8], kind: Kind, rng: &mut SplitMix6
             let i = at(rng);
             let word = match kind {
                 Kind::Obj => rng.pick(OBJ_WORDS),
-                Kind::Scene => rng.pick(JSON_WORDS),
+                Kind::Scene | Kind::Gltf => rng.pick(JSON_WORDS),
             };
             data.splice(i..i, word.bytes());
         }

@@ -169,7 +169,7 @@ impl std::str::FromStr for BenchBackend {
 /// What to benchmark.
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
-    /// OBJ files (or scene files, `.json`); empty: the default set ([`default_set`]).
+    /// OBJ or glTF files (or scene files, `.json`); empty: the default set ([`default_set`]).
     pub meshes: Vec<PathBuf>,
     /// Image width; `None`: each scene's own (1920 for the bunny, 1280 otherwise).
     pub width: Option<u32>,

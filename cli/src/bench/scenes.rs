@@ -44,10 +44,10 @@ impl SceneSpec {
     }
 }
 
-/// The shared meshes of the default set, relative to the repository's root, with their names
-/// and sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under
+/// The shared meshes of the default set (OBJ, and one glTF file), relative to the repository's
+/// root, with their names and sizes.  The bunny is the one scene rendered at 1920x1080, so the set stays well under
 /// 10 minutes on a 2-core machine.
-pub(crate) const SHARED_MESHES: [(&str, &str, (u32, u32)); 3] = [
+pub(crate) const SHARED_MESHES: [(&str, &str, (u32, u32)); 4] = [
     (
         "stanford-bunny",
         "../shared/meshes/stanford_bunny/stanford-bunny.obj",
@@ -61,6 +61,12 @@ pub(crate) const SHARED_MESHES: [(&str, &str, (u32, u32)); 3] = [
     (
         "spot",
         "../shared/meshes/spot/spot_triangulated.obj",
+        (1280, 720),
+    ),
+    // A glTF file: textured, pbr-shaded.
+    (
+        "duck-gltf",
+        "../shared/meshes/gltf/Duck/glTF-Binary/Duck.glb",
         (1280, 720),
     ),
 ];
@@ -115,8 +121,8 @@ pub fn load(spec: &SceneSpec, aspect: f32) -> Result<(Scene, Vec<String>)> {
                 .extension()
                 .and_then(|e| e.to_str())
                 .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-            if is_obj {
-                Scene::from_obj(path, aspect)
+            if is_obj || fiatlux::scene::gltf::is_gltf(path) {
+                Scene::from_mesh_file(path, aspect)
             } else {
                 file::load_scene(path)
             }

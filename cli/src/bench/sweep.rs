@@ -97,8 +97,9 @@ fn sweep_error(level: u32, frame: &Frame, truth: &[Option<[u8; 3]>], disc: &Disc
 }
 
 /// Runs the sweep: every level at each sample count of `options.sweep_samples`; at one
-/// sample the compute path with each shading model and native (Phong), at more the compute
-/// path with Phong.  Native's multi-sampled frames give colour only (no coverage to measure),
+/// sample the compute path with each shading model (flat, Gouraud, Phong, pbr: pbr against its
+/// own equation on the analytic sphere) and native (Phong), at more the compute path with
+/// Phong.  Native's multi-sampled frames give colour only (no coverage to measure),
 /// so it runs at one sample.  Where the compute path refuses a sample count, the CPU
 /// reference stands in for it (backend "cpu", its wall time) so that the error is measured,
 /// with a note on stderr.
@@ -115,14 +116,27 @@ pub(super) fn run_sweep(
         bar.set_message(format!("sweep: icosphere level {level} {w}x{h}"));
         let phong = sweep_scene(level, Shading::Phong, options.lights);
         let truth = analytic_sphere(&phong, DVec3::ZERO, SWEEP_RADIUS, w, h);
+        // The pbr model has a true image of its own: its equation on the analytic sphere.
+        let pbr = sweep_scene(level, Shading::Pbr, options.lights);
+        let truth_pbr = analytic_sphere(&pbr, DVec3::ZERO, SWEEP_RADIUS, w, h);
         let disc = Disc::of_sphere(&phong, DVec3::ZERO, SWEEP_RADIUS, w, h);
         for &samples in &options.sweep_samples {
             let models: &[Shading] = if samples == 1 {
-                &[Shading::Flat, Shading::Gouraud, Shading::Phong]
+                &[
+                    Shading::Flat,
+                    Shading::Gouraud,
+                    Shading::Phong,
+                    Shading::Pbr,
+                ]
             } else {
                 &[Shading::Phong]
             };
             for &shading in models {
+                let truth = if shading == Shading::Pbr {
+                    &truth_pbr
+                } else {
+                    &truth
+                };
                 let mut scene = sweep_scene(level, shading, options.lights);
                 scene.antialias.samples = samples;
                 // Only the compute path evaluates flat and Gouraud shading.
@@ -193,7 +207,7 @@ pub(super) fn run_sweep(
                         ms_max: s.max,
                         wall_ms_median: median(&t.wall).unwrap_or(f64::NAN),
                         stage_ms: stage_medians(&t.stages),
-                        sweep: Some(sweep_error(level, &t.frame, &truth, &disc)),
+                        sweep: Some(sweep_error(level, &t.frame, truth, &disc)),
                         ..base.clone()
                     });
                 }
