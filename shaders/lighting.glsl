@@ -90,9 +90,16 @@ vec3 light_term(uint k, MaterialGpu m, vec3 P, vec3 N, vec3 V, bool blinn, bool 
         float d = length(Lv);
         if (!(d > 0.0)) return vec3(0.0);  // light on the surface: no direction
         L = Lv / d;
-        if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0): f = 1 exactly
-            vec3 att = LIGHT(k, attenuation.xyz);
+        if (HAS_ATTENUATION) {  // else every light's is (1, 0, 0) with no range: f = 1 exactly
+            vec4 att = LIGHT(k, attenuation);
             f = 1.0 / (att.x + att.y * d + att.z * d * d);
+            if (att.w > 0.0) {
+                // A light of range r: the window clamp(1 - (d/r)^4, 0, 1)^2.
+                float q = d / att.w;
+                q *= q;
+                float win = clamp(1.0 - q * q, 0.0, 1.0);
+                f *= win * win;
+            }
         }
         if (kind == LIGHT_SPOT) {
             vec4 axis = LIGHT(k, direction);

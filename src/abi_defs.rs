@@ -103,7 +103,7 @@ macro_rules! with_abi {
                 SPEC_DIRECTIONAL: u32 = 2;
                 /// Some material has a non-zero k_s.
                 SPEC_SPECULAR: u32 = 3;
-                /// Some point or spot light has an attenuation other than (1, 0, 0).
+                /// Some point or spot light has an attenuation other than (1, 0, 0) or a range.
                 SPEC_ATTENUATION: u32 = 4;
                 /// Some material is flat-shaded.
                 SPEC_FLAT: u32 = 5;
@@ -612,7 +612,9 @@ macro_rules! with_abi {
                     direction: vec4,
                     /// RGB intensity I_p; w = the spot falloff exponent e.
                     intensity: vec4,
-                    /// Attenuation 1/(a + b d + c d^2): (a, b, c, unused).
+                    /// Attenuation 1/(a + b d + c d^2): (a, b, c), and in w the range r of a
+                    /// light that reaches only so far (window clamp(1 - (d/r)^4, 0, 1)^2), 0
+                    /// for none.
                     attenuation: vec4,
                     /// LIGHT_* kind.
                     kind: uint,

@@ -195,3 +195,46 @@ fn hundreds_of_lights_without_rebuilding_shaders() {
         Bounds::USUAL,
     );
 }
+
+#[test]
+fn lights_with_a_range_fade_to_nothing_at_it() {
+    // A point and a spot light whose ranges end inside the scene: the window
+    // clamp(1 - (d/r)^4, 0, 1)^2 falls across the floor on both renderers, and beyond the
+    // ranges only the ambient term is left.
+    let lights = vec![
+        point().with_range(4.5),
+        Light::spot(
+            Vec3::new(-2.0, 3.0, 2.0),
+            Vec3::new(0.5, -1.0, -0.5),
+            0.6,
+            2.0,
+            Vec3::splat(0.8),
+            Vec3::new(1.0, 0.0, 0.0),
+        )
+        .with_range(4.0),
+    ];
+    let mut gpu = common::gpu();
+    for shading in [Shading::Phong, Shading::Pbr] {
+        let s = scene(lights.clone(), shading, false);
+        let both = common::check_with(
+            &mut gpu,
+            &format!("range_{}", shading.name()),
+            &s,
+            320,
+            240,
+            Bounds::USUAL,
+        );
+        // Somewhere on the floor every light is out of reach: there the colour is ambient only.
+        let ambient = scene(vec![], shading, false);
+        let dark = fiatlux::reference::render(&ambient, 320, 240).unwrap();
+        let same = both
+            .want
+            .color
+            .pixels()
+            .zip(dark.color.pixels())
+            .zip(&both.want.triangle)
+            .filter(|((a, b), &t)| t != fiatlux::abi::NO_TRIANGLE && a == b)
+            .count();
+        assert!(same > 1000, "{same} covered pixels beyond every range");
+    }
+}

@@ -27,11 +27,13 @@ fn pbr(base: Vec3, metallic: f32, roughness: f32) -> Material {
 /// The lights of the checks: a point, a spot and a directional light.
 fn lights() -> Vec<Light> {
     vec![
+        // Its range ends just beyond the sphere: the window's fall shows across it.
         Light::point(
             Vec3::new(2.0, 3.0, 3.0),
             Vec3::new(1.0, 0.9, 0.8),
             Vec3::new(1.0, 0.05, 0.02),
-        ),
+        )
+        .with_range(5.0),
         Light::spot(
             Vec3::new(-2.0, 3.0, 2.0),
             Vec3::new(0.5, -1.0, -0.5),
@@ -74,6 +76,14 @@ fn appendix_b(base: DVec3, metallic: f64, roughness: f64, n: DVec3, l: DVec3, v:
     f * PI * nl
 }
 
+/// KHR_lights_punctual's range window at distance `d`: clamp(1 - (d / r)^4, 0, 1)^2.
+fn window(d: f64, range: Option<f32>) -> f64 {
+    range.map_or(1.0, |r| {
+        let x = d / r as f64;
+        (1.0 - x * x * x * x).clamp(0.0, 1.0).powi(2)
+    })
+}
+
 /// The whole equation at point `p` with normal `n` for `m`, independently: ambient plus every
 /// light's term with its attenuation and spot falloff, clamped.
 fn expected(scene: &Scene, m: &Material, p: DVec3, n: DVec3) -> [f64; 3] {
@@ -91,11 +101,13 @@ fn expected(scene: &Scene, m: &Material, p: DVec3, n: DVec3) -> [f64; 3] {
                 position,
                 intensity,
                 attenuation,
+                range,
             } => {
                 let to = position.as_dvec3() - p;
                 let d = to.length();
                 let a = attenuation.as_dvec3();
-                (to / d, 1.0 / (a.x + a.y * d + a.z * d * d), intensity)
+                let f = window(d, range) / (a.x + a.y * d + a.z * d * d);
+                (to / d, f, intensity)
             }
             Light::Spot {
                 position,
@@ -104,6 +116,7 @@ fn expected(scene: &Scene, m: &Material, p: DVec3, n: DVec3) -> [f64; 3] {
                 exponent,
                 intensity,
                 attenuation,
+                range,
             } => {
                 let to = position.as_dvec3() - p;
                 let d = to.length();
@@ -113,7 +126,8 @@ fn expected(scene: &Scene, m: &Material, p: DVec3, n: DVec3) -> [f64; 3] {
                     continue;
                 }
                 let a = attenuation.as_dvec3();
-                let f = cos.powf(exponent as f64) / (a.x + a.y * d + a.z * d * d);
+                let f =
+                    cos.powf(exponent as f64) * window(d, range) / (a.x + a.y * d + a.z * d * d);
                 (l, f, intensity)
             }
         };

@@ -58,6 +58,8 @@ enum RefLight {
         intensity: DVec3,
         /// (a, b, c) of f_att = 1 / (a + b d + c d^2).
         attenuation: DVec3,
+        /// The reach r (window clamp(1 - (d/r)^4, 0, 1)^2); infinite for none.
+        range: f64,
     },
     Spot {
         position: DVec3,
@@ -67,6 +69,7 @@ enum RefLight {
         exponent: f64,
         intensity: DVec3,
         attenuation: DVec3,
+        range: f64,
     },
     Directional {
         /// Unit direction of travel.
@@ -99,10 +102,12 @@ impl Lighting {
                     position,
                     intensity,
                     attenuation,
+                    range,
                 } => RefLight::Point {
                     position: position.as_dvec3(),
                     intensity: intensity.as_dvec3(),
                     attenuation: attenuation.as_dvec3(),
+                    range: range.map_or(f64::INFINITY, f64::from),
                 },
                 Light::Spot {
                     position,
@@ -111,6 +116,7 @@ impl Lighting {
                     exponent,
                     intensity,
                     attenuation,
+                    range,
                 } => RefLight::Spot {
                     position: position.as_dvec3(),
                     axis: direction.as_dvec3().normalize(),
@@ -118,6 +124,7 @@ impl Lighting {
                     exponent: exponent as f64,
                     intensity: intensity.as_dvec3(),
                     attenuation: attenuation.as_dvec3(),
+                    range: range.map_or(f64::INFINITY, f64::from),
                 },
                 Light::Directional {
                     direction,
@@ -261,11 +268,13 @@ pub(super) fn illuminate(
                 position,
                 intensity,
                 attenuation,
+                range,
             }
             | RefLight::Spot {
                 position,
                 intensity,
                 attenuation,
+                range,
                 ..
             } => {
                 let lvec = position - pos;
@@ -280,6 +289,10 @@ pub(super) fn illuminate(
                 // > 0 for d > 0 (it may only underflow, giving an infinite f_att: see
                 // finite_or_zero).
                 let mut f = 1.0 / (a + b * d + c * d * d);
+                if range.is_finite() {
+                    let window = (1.0 - (d / range).powi(4)).clamp(0.0, 1.0);
+                    f *= window * window;
+                }
                 if let RefLight::Spot {
                     axis,
                     cos_cutoff,

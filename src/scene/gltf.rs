@@ -336,9 +336,7 @@ fn load_bytes(
             model.cameras.push(convert_camera(&camera, world));
         }
         if let Some(light) = node.light() {
-            model
-                .lights
-                .push(convert_light(&light, world, &mut loader.warnings));
+            model.lights.push(convert_light(&light, world));
         }
         let children: Vec<_> = node.children().collect();
         for child in children.into_iter().rev() {
@@ -1071,27 +1069,18 @@ fn convert_camera(camera: &::gltf::Camera, world: Mat4) -> GltfCamera {
 ///   k_d / pi, while the lecture's diffuse term is k_d I_p (N.L), so the 1/pi moves into
 ///   the light;
 /// - point and spot lights fall off with the inverse square of distance (attenuation
-///   (0, 0, 1)); `range` is ignored with a warning;
+///   (0, 0, 1)), times the specification's recommended window clamp(1 - (d/range)^4, 0, 1)^2
+///   when they have a `range` ([`Light::with_range`]);
 /// - a spot's cone is `outerConeAngle`, and its smooth falloff between the inner and outer
 ///   angles becomes the lecture's (s . v_s)^e with e chosen so that the intensity is half at
 ///   the angle midway between them.
-pub fn convert_light(
-    light: &::gltf::khr_lights_punctual::Light,
-    world: Mat4,
-    warnings: &mut Vec<String>,
-) -> Light {
+pub fn convert_light(light: &::gltf::khr_lights_punctual::Light, world: Mat4) -> Light {
     use ::gltf::khr_lights_punctual::Kind;
     let intensity = Vec3::from(light.color()) * light.intensity() / std::f32::consts::PI;
     let position = world.transform_point3(Vec3::ZERO);
     let direction = world.transform_vector3(-Vec3::Z).normalize_or(-Vec3::Z);
-    if light.range().is_some() {
-        warnings.push(format!(
-            "light {}: its range is ignored (the falloff is the inverse square everywhere)",
-            light.index()
-        ));
-    }
     let inverse_square = Vec3::new(0.0, 0.0, 1.0);
-    match light.kind() {
+    let placed = match light.kind() {
         Kind::Directional => Light::directional(direction, intensity),
         Kind::Point => Light::point(position, intensity, inverse_square),
         Kind::Spot {
@@ -1114,6 +1103,11 @@ pub fn convert_light(
                 inverse_square,
             )
         }
+    };
+    // A range that is not a finite positive number is taken as none.
+    match light.range() {
+        Some(r) if r.is_finite() && r > 0.0 => placed.with_range(r),
+        _ => placed,
     }
 }
 

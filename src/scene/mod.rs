@@ -231,6 +231,10 @@ pub enum Light {
         intensity: Vec3,
         /// (a, b, c) of the attenuation.
         attenuation: Vec3,
+        /// `Some(r)`: the light reaches only to distance r, f_att multiplied by the window
+        /// clamp(1 - (d / r)^4, 0, 1)^2 (KHR_lights_punctual's recommendation), which falls
+        /// smoothly to 0 at r.  `None`: no limit.
+        range: Option<f32>,
     },
     /// A spot light: a point light restricted to the cone of half-angle `cutoff` around
     /// `direction`, with the soft falloff (s . v_s)^exponent inside it (s: from the light to
@@ -248,6 +252,8 @@ pub enum Light {
         intensity: Vec3,
         /// (a, b, c) of the attenuation.
         attenuation: Vec3,
+        /// The reach, as for [`Light::Point`].
+        range: Option<f32>,
     },
     /// A parallel (directional) light: the same direction everywhere, no attenuation.
     Directional {
@@ -265,6 +271,7 @@ impl Light {
             position,
             intensity,
             attenuation,
+            range: None,
         }
     }
 
@@ -292,6 +299,58 @@ impl Light {
             exponent,
             intensity,
             attenuation,
+            range: None,
+        }
+    }
+
+    /// The same light reaching only to distance `range` (see [`Light::Point`]'s `range`); a
+    /// directional light is returned as it is.
+    ///
+    /// ```
+    /// use fiatlux::scene::Light;
+    /// use glam::Vec3;
+    /// let lamp = Light::point(Vec3::Y, Vec3::ONE, Vec3::Z).with_range(4.0);
+    /// assert!(matches!(lamp, Light::Point { range: Some(r), .. } if r == 4.0));
+    /// ```
+    pub fn with_range(self, reach: f32) -> Self {
+        match self {
+            Light::Point {
+                position,
+                intensity,
+                attenuation,
+                ..
+            } => Light::Point {
+                position,
+                intensity,
+                attenuation,
+                range: Some(reach),
+            },
+            Light::Spot {
+                position,
+                direction,
+                cutoff,
+                exponent,
+                intensity,
+                attenuation,
+                ..
+            } => Light::Spot {
+                position,
+                direction,
+                cutoff,
+                exponent,
+                intensity,
+                attenuation,
+                range: Some(reach),
+            },
+            directional => directional,
+        }
+    }
+
+    /// The reach of a point or spot light, if limited.
+    pub fn range(&self) -> Option<f32> {
+        match *self {
+            Light::Point { range, .. } | Light::Spot { range, .. } => range,
+            Light::Directional { .. } => None,
         }
     }
 
@@ -308,11 +367,17 @@ impl Light {
             }
         };
         let direction_ok = |d: &Vec3| d.is_finite() && d.length() > 0.0;
+        if let Some(r) = self.range() {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!("range {r} must be finite and > 0"));
+            }
+        }
         match self {
             Light::Point {
                 position,
                 intensity,
                 attenuation,
+                ..
             } => placed(position, intensity, attenuation)?,
             Light::Spot {
                 position,
@@ -321,6 +386,7 @@ impl Light {
                 exponent,
                 intensity,
                 attenuation,
+                ..
             } => {
                 placed(position, intensity, attenuation)?;
                 if !direction_ok(direction) {

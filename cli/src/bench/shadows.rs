@@ -62,6 +62,7 @@ pub fn spot_key_scene() -> Scene {
         position,
         intensity,
         attenuation,
+        ..
     } = s.lights[0]
     {
         let target = Vec3::new(0.0, 0.0, 0.0);

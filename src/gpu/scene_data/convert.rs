@@ -13,10 +13,11 @@ pub(crate) fn light_gpu(light: &Light) -> LightGpu {
             position,
             intensity,
             attenuation,
+            range,
         } => LightGpu {
             position: v4(position, 1.0),
             intensity: v4(intensity, 0.0),
-            attenuation: v4(attenuation, 0.0),
+            attenuation: v4(attenuation, range.unwrap_or(0.0)),
             kind: LIGHT_POINT,
             shadow: NO_SHADOW,
             ..Default::default()
@@ -28,11 +29,12 @@ pub(crate) fn light_gpu(light: &Light) -> LightGpu {
             exponent,
             intensity,
             attenuation,
+            range,
         } => LightGpu {
             position: v4(position, 1.0),
             direction: v4(direction.normalize(), cutoff.cos()),
             intensity: v4(intensity, exponent),
-            attenuation: v4(attenuation, 0.0),
+            attenuation: v4(attenuation, range.unwrap_or(0.0)),
             kind: LIGHT_SPOT,
             shadow: NO_SHADOW,
             ..Default::default()
@@ -64,6 +66,7 @@ mod tests {
             exponent: 4.0,
             intensity: Vec3::splat(0.5),
             attenuation: Vec3::new(1.0, 0.1, 0.01),
+            range: None,
         });
         assert_eq!(spot.kind, LIGHT_SPOT);
         assert_eq!(spot.position, [1.0, 2.0, 3.0, 1.0]);

@@ -37,9 +37,12 @@ pub(crate) fn spec_key(scene: &Scene, depth_only: bool) -> SpecKey {
         (
             SPEC_ATTENUATION,
             lights(|l| match l {
-                Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } => {
-                    *attenuation != glam::Vec3::X
+                Light::Point {
+                    attenuation, range, ..
                 }
+                | Light::Spot {
+                    attenuation, range, ..
+                } => *attenuation != glam::Vec3::X || range.is_some(),
                 Light::Directional { .. } => false,
             }),
         ),

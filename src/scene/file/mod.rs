@@ -198,8 +198,14 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 position,
                 intensity,
                 attenuation,
+                range,
                 ..
-            } => Light::point(position.into(), intensity.into(), attenuation.into()),
+            } => Light::Point {
+                position: position.into(),
+                intensity: intensity.into(),
+                attenuation: attenuation.into(),
+                range,
+            },
             LightFile::Spot {
                 position,
                 direction,
@@ -207,15 +213,17 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 exponent,
                 intensity,
                 attenuation,
+                range,
                 ..
-            } => Light::spot(
-                position.into(),
-                direction.into(),
-                cutoff_degrees.to_radians(),
+            } => Light::Spot {
+                position: position.into(),
+                direction: direction.into(),
+                cutoff: cutoff_degrees.to_radians(),
                 exponent,
-                intensity.into(),
-                attenuation.into(),
-            ),
+                intensity: intensity.into(),
+                attenuation: attenuation.into(),
+                range,
+            },
             LightFile::Directional {
                 direction,
                 intensity,

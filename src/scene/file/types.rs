@@ -255,6 +255,9 @@ pub(super) enum LightFile {
         /// [a, b, c] of f_att = 1 / (a + b d + c d²) (default [1, 0, 0]).
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
+        /// The distance beyond which it gives no light: f_att is multiplied by
+        /// clamp(1 - (d / range)^4, 0, 1)^2 (default: no limit).
+        range: Option<f32>,
         /// Whether the light casts shadows.
         #[serde(default)]
         shadows: bool,
@@ -276,6 +279,8 @@ pub(super) enum LightFile {
         /// [a, b, c] of f_att = 1 / (a + b d + c d²) (default [1, 0, 0]).
         #[serde(default = "no_attenuation")]
         attenuation: [f32; 3],
+        /// The distance beyond which it gives no light, as for point lights (default: no limit).
+        range: Option<f32>,
         /// Whether the light casts shadows.
         #[serde(default)]
         shadows: bool,
