@@ -43,17 +43,28 @@ layout(std430, set = 0, binding = BIND_TEXELS) readonly buffer TexelsBlock { uin
 void load_texture_addresses() {}
 #endif
 
-// Index i in [-1, n] brought into [0, n): by one period (repeat) or to the edge (clamp).
-int wrap_index(int i, int n, bool clamped) {
-    if (clamped) return clamp(i, 0, n - 1);
+// Index i in [-1, n] brought into [0, n) by the WRAP_* mode: by one period (repeat), to the
+// edge (clamp, and mirror, whose neighbour beyond an edge is the edge texel itself).
+int wrap_index(int i, int n, uint mode) {
+    if (mode != WRAP_REPEAT) return clamp(i, 0, n - 1);
     return i < 0 ? i + n : (i >= n ? i - n : i);
 }
 
-// Texture coordinates as the level lookups take them: the fractional part when repeating
-// (so that texel indices stay within one period of the level), bounded when clamping (the
-// edge texel is taken anyway; the bound keeps the int conversion in range).
-vec2 wrap_uv(vec2 uv, bool clamped) {
-    return clamped ? clamp(uv, vec2(-1.0), vec2(2.0)) : uv - floor(uv);
+// A texture coordinate as the level lookups take it: the fractional part when repeating (so
+// that texel indices stay within one period of the level), folded into [0, 1] when mirrored,
+// bounded when clamping (the edge texel is taken anyway; the bound keeps the int conversion
+// in range).
+float wrap_coord(float t, uint mode) {
+    if (mode == WRAP_CLAMP) return clamp(t, -1.0, 2.0);
+    if (mode == WRAP_MIRROR) {
+        float m = t - 2.0 * floor(t * 0.5);
+        return m > 1.0 ? 2.0 - m : m;
+    }
+    return t - floor(t);
+}
+
+vec2 wrap_uv(vec2 uv, uvec2 mode) {
+    return vec2(wrap_coord(uv.x, mode.x), wrap_coord(uv.y, mode.y));
 }
 
 vec4 fetch(uint off, int w, int x, int y) {
@@ -67,7 +78,7 @@ struct MapTex {
     uint first;
     uint levels;
     ivec2 size;
-    bool clamped;
+    uvec2 wrap;  // WRAP_* of u and v
 };
 
 MapTex map_tex(uint slot) {
@@ -75,7 +86,8 @@ MapTex map_tex(uint slot) {
     t.first = maps[slot].first_level;
     t.levels = maps[slot].levels;
     t.size = ivec2(int(maps[slot].width), int(maps[slot].height));
-    t.clamped = (maps[slot].flags & MAP_CLAMP) != 0u;
+    uint flags = maps[slot].flags;
+    t.wrap = uvec2(flags & 3u, (flags >> MAP_WRAP_V_SHIFT) & 3u);
     return t;
 }
 
@@ -87,9 +99,9 @@ ivec2 level_size(MapTex t, uint k) {
 vec4 sample_nearest(MapTex t, uint k, vec2 uv) {
     uint off = tex_levels[t.first + k].offset;
     ivec2 s = level_size(t, k);
-    vec2 st = wrap_uv(uv, t.clamped);
-    int x = wrap_index(int(floor(st.x * float(s.x))), s.x, t.clamped);
-    int y = wrap_index(int(floor((1.0 - st.y) * float(s.y))), s.y, t.clamped);
+    vec2 st = wrap_uv(uv, t.wrap);
+    int x = wrap_index(int(floor(st.x * float(s.x))), s.x, t.wrap.x);
+    int y = wrap_index(int(floor((1.0 - st.y) * float(s.y))), s.y, t.wrap.y);
     return fetch(off, s.x, x, y);
 }
 
@@ -98,13 +110,13 @@ vec4 sample_bilinear(MapTex t, uint k, vec2 uv) {
     uint off = tex_levels[t.first + k].offset;
     ivec2 s = level_size(t, k);
     int w = s.x, h = s.y;
-    bool clamped = t.clamped;
-    vec2 st = wrap_uv(uv, clamped);
+    uvec2 wrap = t.wrap;
+    vec2 st = wrap_uv(uv, wrap);
     vec2 p = vec2(st.x * float(w), (1.0 - st.y) * float(h)) - 0.5;
     vec2 p0 = floor(p);
     vec2 f = p - p0;
-    int x0 = wrap_index(int(p0.x), w, clamped), x1 = wrap_index(int(p0.x) + 1, w, clamped);
-    int y0 = wrap_index(int(p0.y), h, clamped), y1 = wrap_index(int(p0.y) + 1, h, clamped);
+    int x0 = wrap_index(int(p0.x), w, wrap.x), x1 = wrap_index(int(p0.x) + 1, w, wrap.x);
+    int y0 = wrap_index(int(p0.y), h, wrap.y), y1 = wrap_index(int(p0.y) + 1, h, wrap.y);
     vec4 top = mix(fetch(off, w, x0, y0), fetch(off, w, x1, y0), f.x);
     vec4 bottom = mix(fetch(off, w, x0, y1), fetch(off, w, x1, y1), f.x);
     return mix(top, bottom, f.y);

@@ -238,8 +238,15 @@ macro_rules! with_abi {
                 MAP_NORMAL: u32 = 5;
                 /// Map slots per material.
                 MAP_KINDS: u32 = 6;
-                /// MapGpu.flags bit: clamp texture coordinates to the edge texels (else repeat).
-                MAP_CLAMP: u32 = 1;
+                /// A texture axis's wrap mode (MapGpu.flags, bits 0-1 for u, 2-3 for v):
+                /// coordinates repeat with period 1.
+                WRAP_REPEAT: u32 = 0;
+                /// ... coordinates outside [0, 1] take the edge texel.
+                WRAP_CLAMP: u32 = 1;
+                /// ... the texture repeats mirrored every other period (GL's MIRRORED_REPEAT).
+                WRAP_MIRROR: u32 = 2;
+                /// Shift of v's wrap mode in MapGpu.flags.
+                MAP_WRAP_V_SHIFT: u32 = 2;
                 /// FrameUniforms.texture_filter: nearest texel of level 0.
                 FILTER_NEAREST: u32 = 0;
                 /// Bilinear on level 0.
@@ -579,7 +586,7 @@ macro_rules! with_abi {
                     first_level: uint,
                     /// Number of mip levels.
                     levels: uint,
-                    /// MAP_CLAMP.
+                    /// The WRAP_* mode of u (bits 0-1) and of v (bits 2-3, MAP_WRAP_V_SHIFT).
                     flags: uint,
                     /// Bump maps: the slope of a height step of 1 per texel (MTL -bm).
                     strength: float,

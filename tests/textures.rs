@@ -7,7 +7,9 @@ mod common;
 
 use common::{gpu, lit, output_dir, render_both, say};
 use fiatlux::scene::texture::Texture;
-use fiatlux::scene::{procedural, Camera, MapKind, Material, Scene, TextureFilter, TextureMap};
+use fiatlux::scene::{
+    procedural, Camera, MapKind, Material, Scene, TextureFilter, TextureMap, Wrap,
+};
 use glam::{Mat4, Vec2, Vec3};
 use std::sync::Arc;
 
@@ -167,25 +169,38 @@ fn ambient_specular_and_shininess_maps() {
 }
 
 #[test]
-fn clamped_and_offset_maps() {
+fn clamped_mirrored_and_offset_maps() {
+    // Every wrap mode, the same on both axes and different on each, with coordinates that
+    // run several periods beyond [0, 1] in both directions.
     let tex = checker(33, 17, 3, [20, 200, 60, 255], [250, 250, 250, 255]);
-    let mut m = Material::plastic(Vec3::ONE);
-    m.maps.set(
-        MapKind::Diffuse,
-        Some(TextureMap {
-            scale: Vec2::new(3.0, -2.0),
-            offset: Vec2::new(-1.0, 0.25),
-            clamp: true,
-            ..TextureMap::new(tex)
-        }),
-    );
-    for filter in [TextureFilter::Bilinear, TextureFilter::Anisotropic] {
-        check_textured(
-            &format!("tex_clamped_{}", filter.name()),
-            &floor_and_sphere(m.clone(), filter),
-            320,
-            240,
+    for (name, wrap) in [
+        ("clamped", [Wrap::Clamp; 2]),
+        ("mirrored", [Wrap::Mirror; 2]),
+        ("mirror_clamp", [Wrap::Mirror, Wrap::Clamp]),
+        ("repeat_mirror", [Wrap::Repeat, Wrap::Mirror]),
+    ] {
+        let mut m = Material::plastic(Vec3::ONE);
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap {
+                scale: Vec2::new(3.0, -2.0),
+                offset: Vec2::new(-1.0, 0.25),
+                wrap,
+                ..TextureMap::new(tex.clone())
+            }),
         );
+        for filter in [
+            TextureFilter::Nearest,
+            TextureFilter::Bilinear,
+            TextureFilter::Anisotropic,
+        ] {
+            check_textured(
+                &format!("tex_{name}_{}", filter.name()),
+                &floor_and_sphere(m.clone(), filter),
+                320,
+                240,
+            );
+        }
     }
 }
 

@@ -126,7 +126,7 @@ impl TextureData {
                             transform: [map.scale.x, map.scale.y, map.offset.x, map.offset.y],
                             first_level: first_level[k],
                             levels: map.texture.levels.len() as u32,
-                            flags: if map.clamp { MAP_CLAMP } else { 0 },
+                            flags: map.wrap[0].code() | map.wrap[1].code() << MAP_WRAP_V_SHIFT,
                             strength: map.strength,
                             width: map.texture.size().0,
                             height: map.texture.size().1,

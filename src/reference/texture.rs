@@ -19,7 +19,7 @@
 
 use super::fill::Rays;
 use super::shade::Surface;
-use crate::scene::texture::{MapKind, Texture, TextureLevel};
+use crate::scene::texture::{MapKind, Texture, TextureLevel, Wrap};
 use crate::scene::{Material, TextureFilter};
 use glam::{DVec2, DVec3, DVec4};
 use std::sync::Arc;
@@ -39,7 +39,7 @@ pub(super) struct RefMap {
     texture: Arc<Texture>,
     scale: DVec2,
     offset: DVec2,
-    clamp: bool,
+    wrap: [Wrap; 2],
     strength: f64,
 }
 
@@ -61,7 +61,7 @@ impl RefMaps {
                 texture: map.texture.clone(),
                 scale: map.scale.as_dvec2(),
                 offset: map.offset.as_dvec2(),
-                clamp: map.clamp,
+                wrap: map.wrap,
                 strength: map.strength as f64,
             });
         }
@@ -94,46 +94,61 @@ fn texel(level: &TextureLevel, x: i64, y: i64) -> DVec4 {
     DVec4::new(t[0] as f64, t[1] as f64, t[2] as f64, t[3] as f64) / 255.0
 }
 
-/// Index `i` (within one period of [0, n)) brought into [0, n).
-fn wrap_index(i: i64, n: i64, clamp: bool) -> i64 {
-    if clamp {
-        i.clamp(0, n - 1)
-    } else {
-        i.rem_euclid(n)
+/// Index `i` (in [-1, n], from coordinates [`wrap_uv`] brought into one period) brought into
+/// [0, n): by one period (repeat), to the edge (clamp, and mirror, whose neighbour beyond an
+/// edge is the edge texel itself).
+fn wrap_index(i: i64, n: i64, wrap: Wrap) -> i64 {
+    match wrap {
+        Wrap::Repeat => i.rem_euclid(n),
+        Wrap::Clamp | Wrap::Mirror => i.clamp(0, n - 1),
     }
 }
 
-fn wrap_uv(uv: DVec2, clamp: bool) -> DVec2 {
-    if clamp {
-        uv.clamp(DVec2::splat(-1.0), DVec2::splat(2.0))
-    } else {
-        uv - uv.floor()
+/// One coordinate brought into the period the lookups index: its fraction (repeat), folded
+/// into [0, 1] (mirror), or bounded (clamp: the edge texel is taken anyway; the bound keeps
+/// the integer conversion in range).
+fn wrap_coord(t: f64, wrap: Wrap) -> f64 {
+    match wrap {
+        Wrap::Repeat => t - t.floor(),
+        Wrap::Clamp => t.clamp(-1.0, 2.0),
+        Wrap::Mirror => {
+            let m = t - 2.0 * (t * 0.5).floor();
+            if m > 1.0 {
+                2.0 - m
+            } else {
+                m
+            }
+        }
     }
 }
 
-fn nearest(level: &TextureLevel, uv: DVec2, clamp: bool) -> DVec4 {
-    let st = wrap_uv(uv, clamp);
+fn wrap_uv(uv: DVec2, wrap: [Wrap; 2]) -> DVec2 {
+    DVec2::new(wrap_coord(uv.x, wrap[0]), wrap_coord(uv.y, wrap[1]))
+}
+
+fn nearest(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
+    let st = wrap_uv(uv, wrap);
     let (w, h) = (level.width as i64, level.height as i64);
-    let x = wrap_index((st.x * w as f64).floor() as i64, w, clamp);
-    let y = wrap_index(((1.0 - st.y) * h as f64).floor() as i64, h, clamp);
+    let x = wrap_index((st.x * w as f64).floor() as i64, w, wrap[0]);
+    let y = wrap_index(((1.0 - st.y) * h as f64).floor() as i64, h, wrap[1]);
     texel(level, x, y)
 }
 
-fn bilinear(level: &TextureLevel, uv: DVec2, clamp: bool) -> DVec4 {
-    let st = wrap_uv(uv, clamp);
+fn bilinear(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
+    let st = wrap_uv(uv, wrap);
     let (w, h) = (level.width as i64, level.height as i64);
     let p = DVec2::new(st.x * w as f64, (1.0 - st.y) * h as f64) - 0.5;
     let p0 = p.floor();
     let f = p - p0;
     let (x0, y0) = (p0.x as i64, p0.y as i64);
-    let (xa, xb) = (wrap_index(x0, w, clamp), wrap_index(x0 + 1, w, clamp));
-    let (ya, yb) = (wrap_index(y0, h, clamp), wrap_index(y0 + 1, h, clamp));
+    let (xa, xb) = (wrap_index(x0, w, wrap[0]), wrap_index(x0 + 1, w, wrap[0]));
+    let (ya, yb) = (wrap_index(y0, h, wrap[1]), wrap_index(y0 + 1, h, wrap[1]));
     let top = texel(level, xa, ya) * (1.0 - f.x) + texel(level, xb, ya) * f.x;
     let bottom = texel(level, xa, yb) * (1.0 - f.x) + texel(level, xb, yb) * f.x;
     top * (1.0 - f.y) + bottom * f.y
 }
 
-fn trilinear(texture: &Texture, uv: DVec2, lod: f64, clamp: bool) -> DVec4 {
+fn trilinear(texture: &Texture, uv: DVec2, lod: f64, wrap: [Wrap; 2]) -> DVec4 {
     let top = (texture.levels.len() - 1) as f64;
     // NaN (no footprint at all) counts as level 0, like the GPU's clamp.
     let lod = if lod.is_nan() {
@@ -143,9 +158,9 @@ fn trilinear(texture: &Texture, uv: DVec2, lod: f64, clamp: bool) -> DVec4 {
     };
     let lo = lod.floor();
     let t = lod - lo;
-    let a = bilinear(&texture.levels[lo as usize], uv, clamp);
+    let a = bilinear(&texture.levels[lo as usize], uv, wrap);
     if t > 0.0 {
-        let b = bilinear(&texture.levels[lo as usize + 1], uv, clamp);
+        let b = bilinear(&texture.levels[lo as usize + 1], uv, wrap);
         a * (1.0 - t) + b * t
     } else {
         a
@@ -186,10 +201,10 @@ fn sample(map: &RefMap, filter: TextureFilter, uv: DVec2, dx: DVec2, dy: DVec2) 
     let (uv, dx, dy) = (uv * map.scale + map.offset, dx * map.scale, dy * map.scale);
     let t = &*map.texture;
     match filter {
-        TextureFilter::Nearest => nearest(&t.levels[0], uv, map.clamp),
-        TextureFilter::Bilinear => bilinear(&t.levels[0], uv, map.clamp),
+        TextureFilter::Nearest => nearest(&t.levels[0], uv, map.wrap),
+        TextureFilter::Bilinear => bilinear(&t.levels[0], uv, map.wrap),
         TextureFilter::Trilinear => {
-            trilinear(t, uv, lod(t, filter, dx, dy).unwrap_or(0.0), map.clamp)
+            trilinear(t, uv, lod(t, filter, dx, dy).unwrap_or(0.0), map.wrap)
         }
         TextureFilter::Anisotropic => {
             let (w, h) = t.size();
@@ -201,7 +216,7 @@ fn sample(map: &RefMap, filter: TextureFilter, uv: DVec2, dx: DVec2, dy: DVec2) 
             let mut sum = DVec4::ZERO;
             for k in 0..n as u32 {
                 let at = uv + axis * ((k as f64 + 0.5) / n - 0.5);
-                sum += trilinear(t, at, lod, map.clamp);
+                sum += trilinear(t, at, lod, map.wrap);
             }
             sum / n
         }
@@ -214,7 +229,7 @@ fn bump_slope(map: &RefMap, uv: DVec2) -> DVec2 {
     let uv = uv * map.scale + map.offset;
     let level = &map.texture.levels[0];
     let step = DVec2::new(1.0 / level.width as f64, 1.0 / level.height as f64);
-    let h = |d: DVec2| bilinear(level, uv + d, map.clamp).x;
+    let h = |d: DVec2| bilinear(level, uv + d, map.wrap).x;
     let hu = h(DVec2::new(step.x, 0.0)) - h(DVec2::new(-step.x, 0.0));
     let hv = h(DVec2::new(0.0, step.y)) - h(DVec2::new(0.0, -step.y));
     map.strength * 0.5 * DVec2::new(hu, hv)

@@ -31,9 +31,8 @@
 //!   emissive textures, and alpha modes other than OPAQUE, are not applied yet (one warning
 //!   each).
 //!   `doubleSided` is the project's two-sided flag.
-//! - **Samplers**: REPEAT and CLAMP_TO_EDGE map onto the project's repeat and clamp;
-//!   MIRRORED_REPEAT is read as REPEAT and different modes on the two axes as REPEAT, with a
-//!   warning.  Filters are the scene's [`super::TextureFilter`], not the sampler's.
+//! - **Samplers**: REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT per axis ([`Wrap`]).  Filters
+//!   are the scene's [`super::TextureFilter`], not the sampler's.
 //!   KHR_texture_transform's offset and scale apply; a rotation is ignored with a warning.
 //! - **KHR_lights_punctual**: see [`convert_light`].
 //! - **Cameras**: perspective and orthographic ([`GltfCamera`]); the image's aspect ratio is
@@ -45,7 +44,7 @@
 //! Animations and skins are not played: a file renders in its rest pose.
 
 use super::mesh::NormalKind;
-use super::texture::{MapKind, Texture, TextureCache, TextureMap};
+use super::texture::{MapKind, Texture, TextureCache, TextureMap, Wrap};
 use super::{asset_path, Camera, Light, Material, Mesh, Pbr, Shading};
 use crate::{Error, Result};
 use ::gltf::accessor::{DataType, Dimensions};
@@ -925,19 +924,12 @@ impl<'a> Textures<'a> {
         };
         let mut map = TextureMap::new(decoded?);
         let sampler = texture.sampler();
-        let (s, t) = (sampler.wrap_s(), sampler.wrap_t());
-        map.clamp = s == WrappingMode::ClampToEdge && t == WrappingMode::ClampToEdge;
-        if s == WrappingMode::MirroredRepeat || t == WrappingMode::MirroredRepeat {
-            self.warnings.push(format!(
-                "texture {}: MIRRORED_REPEAT is read as REPEAT",
-                texture.index()
-            ));
-        } else if s != t {
-            self.warnings.push(format!(
-                "texture {}: different wrap modes on the two axes are read as REPEAT",
-                texture.index()
-            ));
-        }
+        let wrap = |mode| match mode {
+            WrappingMode::ClampToEdge => Wrap::Clamp,
+            WrappingMode::MirroredRepeat => Wrap::Mirror,
+            WrappingMode::Repeat => Wrap::Repeat,
+        };
+        map.wrap = [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())];
         if let Some(tt) = transform {
             // glTF's v runs down the image, the project's up: v_project = 1 - v_gltf, so
             // v' = 1 - (v sy + oy) becomes v_project sy + (1 - sy - oy).

@@ -22,7 +22,7 @@ pub mod views;
 pub use camera::Camera;
 pub use mesh::{Mesh, NormalKind};
 pub use shadow::ShadowSettings;
-pub use texture::{MapKind, MaterialMaps, TextureFilter, TextureMap};
+pub use texture::{MapKind, MaterialMaps, TextureFilter, TextureMap, Wrap};
 
 use crate::{Error, Result};
 use glam::{Mat3, Mat4, Vec3, Vec4};

@@ -7,7 +7,7 @@ use super::mtl_maps::{map_kind, parse_map};
 use super::obj::BumpReading;
 use super::obj_scan::{decode_text, parse_num};
 use super::texture::MapKind;
-use super::texture::{MaterialMaps, TextureCache, TextureMap};
+use super::texture::{MaterialMaps, TextureCache, TextureMap, Wrap};
 use super::Material;
 use glam::Vec3;
 use std::cell::{Cell, RefCell};
@@ -214,7 +214,7 @@ impl MtlLibraries {
                                     let map = TextureMap {
                                         scale: statement.scale,
                                         offset: statement.offset,
-                                        clamp: statement.clamp,
+                                        wrap: Wrap::both(statement.clamp),
                                         strength: statement.strength,
                                         ..TextureMap::new(texture)
                                     };
@@ -458,8 +458,12 @@ mod tests {
         let (a, b) = (&model.materials[0], &model.materials[1]);
         let kd = a.maps.get(MapKind::Diffuse).unwrap();
         assert_eq!(
-            (kd.scale, kd.offset, kd.clamp),
-            (glam::Vec2::new(2.0, 3.0), glam::Vec2::new(0.5, 0.0), true)
+            (kd.scale, kd.offset, kd.wrap),
+            (
+                glam::Vec2::new(2.0, 3.0),
+                glam::Vec2::new(0.5, 0.0),
+                Wrap::both(true)
+            )
         );
         assert_eq!(a.maps.get(MapKind::Bump).unwrap().strength, 0.5);
         assert_eq!(a.maps.get(MapKind::Normal).unwrap().texture.size(), (4, 4));

@@ -282,8 +282,9 @@ pub struct TextureMap {
     pub scale: Vec2,
     /// `-o`: ... then this is added.
     pub offset: Vec2,
-    /// `-clamp on`: coordinates outside [0, 1] take the edge texel; else the texture repeats.
-    pub clamp: bool,
+    /// How coordinates outside [0, 1] read the texture, for u and for v (`-clamp on`: both
+    /// [`Wrap::Clamp`]; the default repeats).
+    pub wrap: [Wrap; 2],
     /// Bump maps: `-bm`, the slope that a height step of 1 (the red channel, 0..1) from one
     /// level-0 texel to the next gives the surface.  Other maps: unused (1).
     pub strength: f32,
@@ -296,7 +297,7 @@ impl TextureMap {
             texture,
             scale: Vec2::ONE,
             offset: Vec2::ZERO,
-            clamp: false,
+            wrap: [Wrap::Repeat; 2],
             strength: 1.0,
         }
     }
@@ -308,8 +309,37 @@ impl PartialEq for TextureMap {
         Arc::ptr_eq(&self.texture, &other.texture)
             && self.scale == other.scale
             && self.offset == other.offset
-            && self.clamp == other.clamp
+            && self.wrap == other.wrap
             && self.strength == other.strength
+    }
+}
+
+/// How a texture coordinate outside [0, 1] reads a texture, per axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    /// The texture repeats with period 1.
+    #[default]
+    Repeat,
+    /// Coordinates take the edge texel.
+    Clamp,
+    /// The texture repeats mirrored every other period: coordinate t reads t mod 2 when that
+    /// is at most 1, else 2 - (t mod 2) (GL's and glTF's MIRRORED_REPEAT).
+    Mirror,
+}
+
+impl Wrap {
+    /// Both axes clamped or both repeating, as MTL's `-clamp` and scene files say.
+    pub fn both(clamp: bool) -> [Wrap; 2] {
+        [if clamp { Wrap::Clamp } else { Wrap::Repeat }; 2]
+    }
+
+    /// The WRAP_* code of the GPU's MapGpu.flags.
+    pub fn code(self) -> u32 {
+        match self {
+            Wrap::Repeat => crate::abi::WRAP_REPEAT,
+            Wrap::Clamp => crate::abi::WRAP_CLAMP,
+            Wrap::Mirror => crate::abi::WRAP_MIRROR,
+        }
     }
 }
 

@@ -1,6 +1,6 @@
 //! A material's texture maps as a scene file names them, loaded relative to the file.
 
-use super::super::texture::{MapKind, MaterialMaps, TextureCache, TextureMap};
+use super::super::texture::{MapKind, MaterialMaps, TextureCache, TextureMap, Wrap};
 use super::types::{MapFile, MaterialFile};
 use crate::{Error, Result};
 use std::path::Path;
@@ -44,7 +44,7 @@ impl MaterialFile {
             if let Some(o) = options {
                 map.scale = o.scale.map_or(map.scale, glam::Vec2::from);
                 map.offset = o.offset.map_or(map.offset, glam::Vec2::from);
-                map.clamp = o.clamp;
+                map.wrap = Wrap::both(o.clamp);
                 map.strength = o.strength.unwrap_or(map.strength);
                 let finite =
                     map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite();

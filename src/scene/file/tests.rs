@@ -2,6 +2,7 @@ use super::*;
 use crate::scene::normals::tests::corner_normals;
 use crate::scene::obj::test_files::TempDir;
 use crate::scene::texture::MapKind;
+use crate::scene::texture::Wrap;
 
 /// Writes `files` into a fresh temporary folder and loads `scene.json` from it.
 fn load(files: &[(&str, &str)]) -> Result<(Scene, Vec<String>)> {
@@ -199,13 +200,13 @@ fn texture_maps_from_the_scene_file() {
         std::sync::Arc::ptr_eq(&kd.texture, &bump.texture),
         "one file, one texture"
     );
-    assert_eq!((kd.scale, kd.clamp), (glam::Vec2::ONE, false));
+    assert_eq!((kd.scale, kd.wrap), (glam::Vec2::ONE, Wrap::both(false)));
     assert_eq!(
-        (bump.scale, bump.offset, bump.clamp, bump.strength),
+        (bump.scale, bump.offset, bump.wrap, bump.strength),
         (
             glam::Vec2::new(2.0, 3.0),
             glam::Vec2::new(0.5, 0.0),
-            true,
+            Wrap::both(true),
             0.25
         )
     );
