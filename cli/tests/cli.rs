@@ -499,3 +499,38 @@ fn samples_per_pixel() {
         assert!(line.contains("1, 2, 4, 8, 16"), "{flag}: {line}");
     }
 }
+
+#[test]
+fn renders_gltf_files_and_refuses_their_options_elsewhere() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/meshes/gltf");
+    let cameras = root.join("Cameras/glTF/Cameras.gltf");
+    if !cameras.exists() {
+        eprintln!("skipping: {} is absent", cameras.display());
+        return;
+    }
+    let cameras = cameras.to_str().unwrap();
+    // Both cameras of the file, perspective and orthographic, on both backends.
+    for camera in ["0", "1"] {
+        for backend in ["gpu", "cpu"] {
+            let out = tmp(&format!("cameras-{camera}-{backend}.png"));
+            let args = [
+                &["render", cameras, "--camera", camera][..],
+                &render_options(backend, "96", "72", &out),
+            ]
+            .concat();
+            succeeds(&args);
+            assert_eq!(image::open(&out).unwrap().to_rgba8().dimensions(), (96, 72));
+        }
+    }
+    let x = tmp("x.png");
+    let x = x.to_str().unwrap();
+    let line = refused(&["render", cameras, "--camera", "9", "--out", x]);
+    assert!(line.contains("camera 9 does not exist"), "{line}");
+    let line = refused(&["render", cameras, "--gltf-scene", "4", "--out", x]);
+    assert!(line.contains("scene 4 does not exist"), "{line}");
+    // A glTF option on an OBJ file is a mistake worth saying.
+    let obj = tmp("tri.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let line = refused(&["render", obj.to_str().unwrap(), "--camera", "0", "--out", x]);
+    assert!(line.contains("glTF"), "{line}");
+}
