@@ -14,6 +14,8 @@ export MESA_SHADER_CACHE_DISABLE=true
 # The scene format's JSON Schema is checked too (the library's feature schema, tests/schema.rs).
 cargo test --workspace --features compile-shaders,fiatlux/schema --all-targets "$@"
 cargo test --workspace --features compile-shaders,fiatlux/schema --doc
+# The API documentation builds without a warning (broken or ambiguous links fail).
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --features compile-shaders
 # The examples, as a user runs them (shipped SPIR-V, default features); images go to target/.
 mkdir -p target/examples-out
 for example in render_obj custom_scene compare_backends; do

@@ -191,7 +191,7 @@ pub fn to_unorm8(c: f64) -> u8 {
 }
 
 /// The depth of a visibility key (depth bits << 32 | triangle id, fill's atomic minimum):
-/// infinity where no triangle was drawn (id [`NO_TRIANGLE`]).  The host's one decoder of the
+/// infinity where no triangle was drawn (id [`crate::abi::NO_TRIANGLE`]).  The host's one decoder of the
 /// keys; `shaders/shadow_resolve.comp` is the device's.
 pub fn depth_of_key(key: u64) -> f32 {
     if key as u32 == crate::abi::NO_TRIANGLE {

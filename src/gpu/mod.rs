@@ -16,11 +16,11 @@
 //! (visibility of every chunk first, then each chunk shades the pixels it won).
 //!
 //! The modules, by what they own:
-//! - [`plan`]: the frame's bands, chunks and memory, computed before any allocation;
-//! - [`resources`]: the buffers, their growth, the descriptor sets, uploads and read-back;
-//! - [`submission`] and [`record`]: one submission's passes, and their command recording;
-//! - [`shadows`] and [`textures`]: components that own their buffers;
-//! - [`scene_data`]: the scene converted into what the shaders read (no device);
+//! - `plan`: the frame's bands, chunks and memory, computed before any allocation;
+//! - `resources`: the buffers, their growth, the descriptor sets, uploads and read-back;
+//! - `submission` and `record`: one submission's passes, and their command recording;
+//! - `shadows` and `textures`: components that own their buffers;
+//! - `scene_data`: the scene converted into what the shaders read (no device);
 //! - [`native`]: the same scene through an ordinary graphics pipeline on the same device,
 //!   the benchmark's baseline and an external check of coverage.
 

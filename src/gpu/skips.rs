@@ -32,7 +32,7 @@ pub struct Skips {
     /// default: on lavapipe it does not pay, since fill loses more time than binning saves
     /// (bin entries sorted by tile keep fill's depth atomics local; the list is in mesh order).
     pub small_triangles: bool,
-    /// In dense views (at least one input triangle per [`MICRO_PIXELS_PER_TRIANGLE`] pixels,
+    /// In dense views (at least one input triangle per `MICRO_PIXELS_PER_TRIANGLE` pixels,
     /// one sample per pixel), setup fills triangles of at most 2x2 pixels itself: no raster
     /// triangle, bin entry or fill invocation.  Off: they take the binned path like the others.
     /// Sparser views never take it: the path's code runs (masked) for every triangle on

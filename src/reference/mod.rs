@@ -403,8 +403,8 @@ impl Reference {
     }
 
     /// Whether the shading of `triangle` at pixel (x, y) makes a shadow lookup that is a near
-    /// tie: a depth comparison within [`shadows::SHADOW_TIE_DEPTH`] of the map's depth, or a
-    /// texel coordinate within [`shadows::SHADOW_TIE_TEXEL`] of a texel boundary, where the
+    /// tie: a depth comparison within `SHADOW_TIE_DEPTH` of the map's depth, or a
+    /// texel coordinate within `SHADOW_TIE_TEXEL` of a texel boundary, where the
     /// GPU's f32 lookup may decide otherwise (like a depth tie in visibility).  Texture maps
     /// that perturb the normal are not applied here.
     pub fn shadow_tie_at(&self, triangle: u32, x: u32, y: u32) -> bool {

@@ -11,7 +11,7 @@ const IMAGE_EXTENSIONS: [&str; 5] = ["png", "jpg", "jpeg", "tga", "bmp"];
 /// The file `written` names relative to `dir`: the path as written (with `\` read as `/`) when
 /// it exists; else the same path with each component matched to the directory's entries
 /// regardless of letter case; else, in the folder so found, a file of the same stem (any case)
-/// with an image extension, the first of [`IMAGE_EXTENSIONS`].  The second value is a warning
+/// with an image extension, the first of `IMAGE_EXTENSIONS` (png, jpg, jpeg, tga, bmp).  The second value is a warning
 /// naming the file used when it is not the one written; when nothing matches, the path as
 /// written comes back (so that opening it reports it missing) with no warning.
 ///
