@@ -225,28 +225,9 @@ impl Dir {
     }
 }
 
-/// A binary glTF container of `json` and `bin`, each chunk padded to 4 bytes.
+/// The binary container of the document `json` and the chunk `bin`.
 fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut text = serde_json::to_vec(json).unwrap();
-    while !text.len().is_multiple_of(4) {
-        text.push(b' ');
-    }
-    let mut data = bin.to_vec();
-    while !data.len().is_multiple_of(4) {
-        data.push(0);
-    }
-    let total = 12 + 8 + text.len() + 8 + data.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&data);
-    out
+    common::glb(&serde_json::to_vec(json).unwrap(), bin)
 }
 
 /// A unit quad in the x-y plane facing +z (four vertices, six u16 indices), as the binary

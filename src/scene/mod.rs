@@ -312,38 +312,11 @@ impl Light {
     /// let lamp = Light::point(Vec3::Y, Vec3::ONE, Vec3::Z).with_range(4.0);
     /// assert!(matches!(lamp, Light::Point { range: Some(r), .. } if r == 4.0));
     /// ```
-    pub fn with_range(self, reach: f32) -> Self {
-        match self {
-            Light::Point {
-                position,
-                intensity,
-                attenuation,
-                ..
-            } => Light::Point {
-                position,
-                intensity,
-                attenuation,
-                range: Some(reach),
-            },
-            Light::Spot {
-                position,
-                direction,
-                cutoff,
-                exponent,
-                intensity,
-                attenuation,
-                ..
-            } => Light::Spot {
-                position,
-                direction,
-                cutoff,
-                exponent,
-                intensity,
-                attenuation,
-                range: Some(reach),
-            },
-            directional => directional,
+    pub fn with_range(mut self, reach: f32) -> Self {
+        if let Light::Point { range, .. } | Light::Spot { range, .. } = &mut self {
+            *range = Some(reach);
         }
+        self
     }
 
     /// The reach of a point or spot light, if limited.

@@ -121,7 +121,7 @@ impl Scene {
     /// the file has none, one that frames the scene as [`Scene::from_obj`] does; without
     /// lights in the file, [`light_rig`] lights it.  Returns the scene and the loader's
     /// warnings, and whether the lights are the rig (not the file's own).  An index past the
-    /// file's cameras, or an orthographic camera, is an error.
+    /// file's cameras is an error, as is a camera the scene's validation refuses.
     ///
     /// ```no_run
     /// use fiatlux::scene::{gltf::GltfOptions, Scene};
@@ -169,7 +169,7 @@ impl Scene {
             None => model.cameras.first(),
         };
         if let Some(c) = chosen {
-            scene.camera = c.camera(scene.bounds()).map_err(fail)?;
+            scene.camera = c.camera(scene.bounds());
         }
         scene.validate().map_err(|e| fail(e.to_string()))?;
         Ok((scene, model.warnings, rig))

@@ -245,3 +245,28 @@ pub fn two_sided(m: Material) -> Material {
         ..m
     }
 }
+
+/// A binary glTF container (`.glb`) of the JSON document `json` and the binary chunk `bin`,
+/// each chunk padded to 4 bytes as the format requires (JSON with spaces, data with zeros).
+pub fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let mut text = json.to_vec();
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    let mut data = bin.to_vec();
+    while !data.len().is_multiple_of(4) {
+        data.push(0);
+    }
+    let total = 12 + 8 + text.len() + 8 + data.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&data);
+    out
+}

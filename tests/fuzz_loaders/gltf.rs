@@ -3,6 +3,7 @@
 //! as "the glTF parser failed") counts as a failure: its own checks must stop every hostile
 //! input before the parser's readers see it.
 
+use crate::obj::texture_png;
 use crate::worker::Verdict;
 use crate::{check_error, fuzz, Case, Kind};
 use fiatlux::scene::gltf::GltfOptions;
@@ -107,40 +108,6 @@ fn base64(data: &[u8]) -> String {
     out
 }
 
-/// A binary container of `json` and `bin`.
-fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
-    let mut text = json.as_bytes().to_vec();
-    while !text.len().is_multiple_of(4) {
-        text.push(b' ');
-    }
-    let mut data = bin.to_vec();
-    while !data.len().is_multiple_of(4) {
-        data.push(0);
-    }
-    let total = 28 + text.len() + data.len();
-    let mut out = b"glTF".to_vec();
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&data);
-    out
-}
-
-/// A small texture.
-fn texture_png() -> Vec<u8> {
-    let img = image::RgbaImage::from_fn(4, 4, |x, y| {
-        image::Rgba([x as u8 * 60, y as u8 * 60, 200, 255])
-    });
-    let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png)
-        .expect("encode the corpus texture");
-    out.into_inner()
-}
-
 /// The corpus: the quad with its buffer as a data URI, as a file beside it, and in a binary
 /// container; each with its texture as a file.
 pub fn corpus() -> Vec<Case> {
@@ -168,7 +135,10 @@ pub fn corpus() -> Vec<Case> {
         },
         Case {
             files: vec![
-                ("quad.glb", glb(&quad_json(None, "tex.png"), &bin)),
+                (
+                    "quad.glb",
+                    crate::common::glb(quad_json(None, "tex.png").as_bytes(), &bin),
+                ),
                 ("tex.png", texture_png()),
             ],
         },

@@ -94,8 +94,9 @@ pub fn corpus() -> Vec<Case> {
         .collect()
 }
 
-/// A small odd-sized PNG for the texture maps (mutants corrupt it too).
-fn texture_png() -> Vec<u8> {
+/// A small odd-sized PNG for the texture maps (mutants corrupt it too); the glTF corpus
+/// uses it as well.
+pub fn texture_png() -> Vec<u8> {
     let img = image::RgbaImage::from_fn(5, 3, |x, y| {
         image::Rgba([x as u8 * 50, y as u8 * 80, 128, 255])
     });
