@@ -8,6 +8,9 @@ export PATH="$HOME/.cargo/bin:$PATH"
 export FIATLUX_VALIDATE=1
 # Mesa's shader cache would make compile times depend on earlier runs.
 export MESA_SHADER_CACHE_DISABLE=true
+# One clean build: incremental state would only add to the disk it needs (set it to 1 to keep it).
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
+echo "disk free before the build: $(df -h . | awk 'NR==2 {print $4}')"
 # Both crates of the workspace: the library and the command line with its benchmark (cli/).
 # The shaders are compiled from the GLSL (feature compile-shaders), and a test checks that the
 # SPIR-V shipped in shaders/spirv/ for crates that depend on fiatlux is the same.
@@ -21,3 +24,4 @@ mkdir -p target/examples-out
 for example in render_obj custom_scene compare_backends; do
     (cd target/examples-out && cargo run --quiet --manifest-path ../../Cargo.toml --example "$example")
 done
+echo "target/ after the suite: $(du -sh target | cut -f1)"

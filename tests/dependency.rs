@@ -42,6 +42,9 @@ fn scratch_cargo(dir: &Path, target: &Path, args: &[&str]) -> std::process::Outp
         }
     }
     cmd.env("CARGO_TARGET_DIR", target);
+    // Without debug info the scratch build is a few hundred MB instead of over 1 GB; what is
+    // tested (it builds, runs, and has no shader compiler) does not depend on it.
+    cmd.env("CARGO_PROFILE_DEV_DEBUG", "false");
     cmd.output().expect("cargo runs")
 }
 
