@@ -7,10 +7,14 @@
 // a non-negative float, whose bits order like the values, so the minimum is the nearest surface
 // and equal depths go to the smaller id, whatever order the invocations run in.  With several
 // samples per pixel (FrameUniforms.samples) a pixel's samples are contiguous in the buffer,
-// and each is tested like a pixel centre, at its own position.
+// and each is tested like a pixel centre, at its own position.  A cut-out's covered samples
+// are kept only where its alpha test passes (cutout.glsl).
 #include "common.glsl"
 #include "raster.glsl"
 #include "wide.glsl"
+#include "texture.glsl"
+#include "barycentric.glsl"
+#include "cutout.glsl"
 layout(local_size_x = WG_SIZE) in;
 // Several samples per pixel (the renderer creates both variants: lavapipe runs both sides of a
 // branch, so a branch on FrameUniforms.samples would cost the one-sample path the other's code).
@@ -79,6 +83,7 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     vec3 dp = r.depth.xyz;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
+    bool cut = ALPHA_TEST && (r.flags & RASTER_CUTOUT) != 0u;
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
     // minimum over the pixel rectangle [lo, hi] is at a corner.
     bool covered = false;
@@ -103,6 +108,7 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
             uint64_t key = depth_key(dp, origin, x, y, id);
+            if (cut && !cutout_keeps(r.tri, vec2(x, y) + 0.5)) continue;
             if (write) atomicMin(depth_id[base + uint(x)], key);
         }
     }
@@ -124,6 +130,7 @@ void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
     vec3 dp = r.depth.xyz;
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
+    bool cut = ALPHA_TEST && (r.flags & RASTER_CUTOUT) != 0u;
     uint n = frame.samples;
     ivec4 sb = frame.sample_box;
     // Every sample of the pixels [lo, hi] inside: the edge functions' minimum over the box of
@@ -165,6 +172,7 @@ void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
                 float d = dp.x * (float(x) + at.x - origin.x) + (dp.y * (float(y) + at.y - origin.y) + dp.z);
                 d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
                 uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
+                if (cut && !cutout_keeps(r.tri, vec2(x, y) + at)) continue;
                 if (write) atomicMin(depth_id[(base + uint(x)) * n + s], key);
             }
             corner += e.A * SUB_ONE;

@@ -88,7 +88,9 @@ uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped, out 
     }
     bool cull_back = (object_flags & OBJECT_CULL_BACK) != 0u;
     uint edge_bits = HAS_WIRE && frame.wire_mode != WIRE_OFF ? edges[s] << TRI_EDGE_SHIFT : 0u;
-    uint info = (material << TRI_MATERIAL_SHIFT) | edge_bits | (cull_back ? TRI_CULL_BACK : 0u);
+    bool cutout = (object_flags & OBJECT_CUTOUT) != 0u;
+    uint info = (material << TRI_MATERIAL_SHIFT) | edge_bits | (cull_back ? TRI_CULL_BACK : 0u) |
+        (cutout ? TRI_CUTOUT : 0u);
     uint local = t - push.triangle_base;
     if ((o0 | o1 | o2) != 0u) {
         // Crosses a plane: the clipping pass finishes it from its entry.
@@ -104,9 +106,10 @@ uint setup_triangle(uint t, uint s, uvec2 segment_object, out bool clipped, out 
     ivec4 box = classify(a, b, c, cull_back, back, flags, reason);
     if (box.x > box.z) return reason;
     vec3 dp = depth_plane(c0, c1, c2, box_centre(box));
-    micro = MICRO && !MULTISAMPLE && flags == 0u && micro_triangle(t, a, b, c, box, dp);
+    // A cut-out's coverage needs its alpha test, which fill runs: never the micro path.
+    micro = MICRO && !MULTISAMPLE && flags == 0u && !cutout && micro_triangle(t, a, b, c, box, dp);
     if (!micro) {
-        store_raster(t, a, b, c, box, flags, dp);
+        store_raster(t, a, b, c, box, flags | (cutout ? RASTER_CUTOUT : 0u), dp);
         if (flags != 0u) return reason;  // measured only: shade never sees it
     }
     store_record(local, slot, info | (back ? TRI_BACK : 0u));

@@ -86,7 +86,8 @@ uint clip_triangle(uint local) {
         s1 = s2;
         if (box.x > box.z) continue;
         vec2 of = box_centre(box);
-        store_raster(t, s0, b, c, box, flags, vec3(dp.xy, dp.z + dp.x * (of.x - o.x) + dp.y * (of.y - o.y)));
+        uint cut = (info & TRI_CUTOUT) != 0u ? RASTER_CUTOUT : 0u;
+        store_raster(t, s0, b, c, box, flags | cut, vec3(dp.xy, dp.z + dp.x * (of.x - o.x) + dp.y * (of.y - o.y)));
         drawn = drawn || flags == 0u;
     }
     if (!drawn) return reason;  // nothing drawn: shade never sees the entry

@@ -58,6 +58,10 @@ macro_rules! with_abi {
                 MAX_UBO_LIGHTS: u32 = 200;
                 /// ObjectGpu.flags bit: the material is one-sided, cull back faces.
                 OBJECT_CULL_BACK: u32 = 1;
+                /// ObjectGpu.flags bit: the material is a cut-out (its MATERIAL_ALPHA_SHIFT
+                /// threshold is above 0): setup marks its triangles TRI_CUTOUT and
+                /// RASTER_CUTOUT.
+                OBJECT_CUTOUT: u32 = 2;
                 /// TriRecord.info bit: the triangle faces away (drawn because two-sided).
                 TRI_BACK: u32 = 1;
                 /// TriRecord.info: bits TRI_EDGE_SHIFT + k are the triangle's polygon-edge
@@ -68,8 +72,11 @@ macro_rules! with_abi {
                 /// the clipping pass of setup.
                 TRI_CULL_BACK: u32 = 16;
                 /// TriRecord.info: the material index sits in the bits from this one up (so a
-                /// scene may hold 2^27 materials, far beyond what any device's buffers hold).
-                TRI_MATERIAL_SHIFT: u32 = 5;
+                /// scene may hold 2^26 materials, far beyond what any device's buffers hold).
+                TRI_MATERIAL_SHIFT: u32 = 6;
+                /// TriRecord.info bit: the material is a cut-out (OBJECT_CUTOUT), for the
+                /// clipping pass of setup.
+                TRI_CUTOUT: u32 = 32;
                 /// FrameUniforms.skips bit: cull back faces of one-sided materials (else they
                 /// are binned and filled, and fill discards them).
                 SKIP_BACKFACE: u32 = 1;
@@ -95,6 +102,10 @@ macro_rules! with_abi {
                 FILL_SMALL: u32 = 1;
                 /// RasterTri.flags bit: work done only to measure a skip; fill writes nothing.
                 RASTER_DISCARD: u32 = 1;
+                /// RasterTri.flags bit: the triangle's material is a cut-out; fill tests the
+                /// alpha at each covered sample (SPEC_ALPHA_TEST), and the micro path leaves it
+                /// to fill.
+                RASTER_CUTOUT: u32 = 2;
                 /// Specialization constant ids: the scene has point lights.
                 SPEC_POINT: u32 = 0;
                 /// The scene has spot lights.
@@ -167,13 +178,16 @@ macro_rules! with_abi {
                 SPEC_SHADOW_PCF_R1: u32 = 28;
                 /// Bit 1 of the constant filter radius.
                 SPEC_SHADOW_PCF_R2: u32 = 29;
-                /// Number of specialization constants (the last one + 1).
                 /// The micro-triangle path of setup (setup.comp): triangles of at most 2x2
                 /// pixels are filled there, with no raster triangle, bins or fill invocation.
                 SPEC_MICRO: u32 = 30;
                 /// Some material is pbr-shaded (the metallic-roughness BRDF).
                 SPEC_PBR: u32 = 31;
-                SPEC_COUNT: u32 = 32;
+                /// Some drawn object has a cut-out material (OBJECT_CUTOUT): fill tests the
+                /// alpha of RASTER_CUTOUT triangles at each covered sample.
+                SPEC_ALPHA_TEST: u32 = 32;
+                /// Number of specialization constants (the last one + 1).
+                SPEC_COUNT: u32 = 33;
                 /// Shadow map views held in the views' uniform buffer (ShadowViewGpu, 96 bytes
                 /// each: 9216 bytes, within the 16 KiB every device allows): six per point
                 /// light, so at most 16 casting lights.
@@ -217,6 +231,11 @@ macro_rules! with_abi {
                 SHADING_PBR: u32 = 4;
                 /// MaterialGpu.mode.y bit: Blinn-Phong specular with the half vector.
                 MATERIAL_BLINN: u32 = 1;
+                /// MaterialGpu.mode.y, the bits from this one up: a cut-out's smallest kept
+                /// texel alpha, 0..=256 (raster::alpha_threshold; 0 keeps every sample, 256
+                /// none).  A sample is kept when the alpha map's nearest level-0 texel at its
+                /// texture coordinates (255 without the map) has at least this alpha.
+                MATERIAL_ALPHA_SHIFT: u32 = 8;
                 /// Largest texture side in texels: larger images are halved on loading
                 /// until they fit.  8192^2 texels are 256 MiB, with the pyramid 341 MiB,
                 /// which keeps one texture within the allocations every device we run on
@@ -236,8 +255,13 @@ macro_rules! with_abi {
                 MAP_BUMP: u32 = 4;
                 /// Tangent-space normal map slot.
                 MAP_NORMAL: u32 = 5;
+                /// Alpha (cut-out) map slot, read by fill alone (MATERIAL_ALPHA_SHIFT).
+                MAP_ALPHA: u32 = 6;
+                /// Map slots that shade samples (those below MAP_ALPHA): each has its
+                /// specialization constant SPEC_MAP_FIRST + k.
+                MAP_SHADED_KINDS: u32 = 6;
                 /// Map slots per material.
-                MAP_KINDS: u32 = 6;
+                MAP_KINDS: u32 = 7;
                 /// A texture axis's wrap mode (MapGpu.flags, bits 0-1 for u, 2-3 for v):
                 /// coordinates repeat with period 1.
                 WRAP_REPEAT: u32 = 0;

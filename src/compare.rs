@@ -23,6 +23,9 @@ pub struct Agreement {
     /// a near tie ([`Reference::shadow_tie_in_pixel`]): reported, not errors, and left out of the
     /// colour figures.
     pub shadow_tie_px: u64,
+    /// Pixels whose samples differ only where a cut-out's alpha test is a near tie
+    /// ([`Reference::alpha_tie_at`]): reported, not errors.
+    pub alpha_tie_px: u64,
     /// Largest colour difference, in 1/255 steps, over pixels where the triangles agree.
     pub max_abs: u8,
     /// Root mean square colour difference, in 1/255 steps, over the same pixels and channels.
@@ -51,6 +54,9 @@ impl std::fmt::Display for Agreement {
         if self.shadow_tie_px > 0 {
             write!(f, ", shadow ties {} px", self.shadow_tie_px)?;
         }
+        if self.alpha_tie_px > 0 {
+            write!(f, ", alpha ties {} px", self.alpha_tie_px)?;
+        }
         Ok(())
     }
 }
@@ -61,27 +67,42 @@ enum Pixel {
     Same(u8),
     Tie,
     ShadowTie,
+    AlphaTie,
     Visibility,
     Coverage,
 }
 
 /// A pixel of several samples is a coverage difference when any sample's coverage differs (the
 /// sample masks differ), else a visibility difference when a sample shows another triangle
-/// beyond a depth tie at that sample, else a tie when a sample differs only by a tie; only
-/// where every sample agrees is the resolved colour compared.
+/// beyond a depth tie at that sample, else a tie when a sample differs only by a tie; samples
+/// where either side shows a cut-out whose alpha test is a near tie are left out of both, and
+/// a pixel with such a sample is an alpha tie.  Only where every sample agrees is the resolved
+/// colour compared.
 fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) -> Pixel {
     let n = want.samples.max(1) as usize;
     let i = (y * want.color.width() + x) as usize * n;
     let (a, b) = (&want.triangle[i..i + n], &got.triangle[i..i + n]);
+    let alpha_tie = |s: usize, a: u32, b: u32| {
+        [a, b]
+            .iter()
+            .any(|&t| t != NO_TRIANGLE && reference.alpha_tie_at(t, x, y, s))
+    };
+    let mut alpha = [false; crate::abi::MAX_SAMPLES as usize];
+    for (s, (&a, &b)) in a.iter().zip(b).enumerate() {
+        if a != b && alpha_tie(s, a, b) {
+            alpha[s] = true;
+        }
+    }
     if a.iter()
         .zip(b)
-        .any(|(a, b)| (*a == NO_TRIANGLE) != (*b == NO_TRIANGLE))
+        .zip(&alpha[..n])
+        .any(|((a, b), &t)| !t && (*a == NO_TRIANGLE) != (*b == NO_TRIANGLE))
     {
         return Pixel::Coverage;
     }
     let mut tie = false;
     for (s, (&a, &b)) in a.iter().zip(b).enumerate() {
-        if a != b {
+        if a != b && !alpha[s] {
             let da = reference.sample_depth_at(a, x, y, s);
             let db = reference.sample_depth_at(b, x, y, s);
             match (da, db) {
@@ -92,6 +113,9 @@ fn classify(reference: &Reference, want: &Frame, got: &Frame, x: u32, y: u32) ->
     }
     if tie {
         return Pixel::Tie;
+    }
+    if alpha[..n].contains(&true) {
+        return Pixel::AlphaTie;
     }
     let (pa, pb) = (want.color.get_pixel(x, y), got.color.get_pixel(x, y));
     let d = (0..4).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
@@ -133,6 +157,7 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
                 Pixel::Visibility => r.visibility_px += 1,
                 Pixel::Tie => r.tie_px += 1,
                 Pixel::ShadowTie => r.shadow_tie_px += 1,
+                Pixel::AlphaTie => r.alpha_tie_px += 1,
                 Pixel::Same(d) => {
                     r.max_abs = r.max_abs.max(d);
                     r.colour_px += 1;
@@ -159,7 +184,7 @@ pub fn compare(reference: &Reference, want: &Frame, got: &Frame) -> Result<Agree
 }
 
 /// Writes `want.png`, `got.png` and `diff.png` into `dir`.  In the diff, magenta marks a
-/// coverage difference, red a visibility difference, yellow a depth tie, cyan a shadow tie, and grey levels the
+/// coverage difference, red a visibility difference, yellow a depth tie, cyan a shadow tie, orange an alpha tie, and grey levels the
 /// colour difference (scaled x32) over a dimmed copy of `want`.
 pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -172,6 +197,7 @@ pub fn write_images(dir: &Path, reference: &Reference, want: &Frame, got: &Frame
                 Pixel::Visibility => Rgba([255, 0, 0, 255]),
                 Pixel::Tie => Rgba([255, 255, 0, 255]),
                 Pixel::ShadowTie => Rgba([0, 255, 255, 255]),
+                Pixel::AlphaTie => Rgba([255, 128, 0, 255]),
                 Pixel::Same(0) => {
                     let c = want.color.get_pixel(x, y);
                     Rgba([c[0] / 4, c[1] / 4, c[2] / 4, 255])

@@ -34,6 +34,19 @@
 //!    below it) or a *left* edge (not horizontal, with the triangle's interior to its right), as
 //!    in Vulkan's rasterization rules.  The "no pixel centre" cull of step 5 reads "no sample
 //!    point": the box of pixels a triangle can touch is bounded by [`sample_box`].
+//!
+//!    **Cut-outs.** A covered sample of a triangle whose material is a cut-out
+//!    ([`crate::scene::Cutout`]) is kept only where its alpha test passes.  With `b` the
+//!    barycentrics of the *input* triangle at the sample point (as step 8 rebuilds them),
+//!    `uv = b0 uv0 + b1 uv1 + b2 uv2`, transformed by the alpha map's scale and offset and
+//!    wrapped by its modes, picks the texel `(floor(u W), floor((1 - v) H))` of level 0 (W x H,
+//!    indices wrapped like the coordinates): the nearest texel, whose alpha `a` (0..=255) keeps
+//!    the sample when `a >= T`, with the integer `T = alpha_threshold(alpha, cutoff)` fixed on
+//!    the host.  Without the map, texture coordinates or per-pixel shading (where no map
+//!    applies), `a = 255`.  Both renderers compare the same integers; only the texel index comes
+//!    from f32 barycentrics on the GPU and f64 ones in the reference, so a sample within
+//!    [`ALPHA_TIE_UV`] of a texel boundary whose two sides decide differently is an *alpha tie*,
+//!    reported like a depth tie.  Shadow maps run the same test.
 //! 7. **Visibility**, per sample.  Of the triangles covering a sample, the one with the smallest
 //!    depth z/w at the sample wins; equal depths go to the smaller triangle id.  Triangle ids
 //!    number the scene's triangles object by object, in order.
@@ -67,6 +80,37 @@ use glam::Mat4;
 /// different winners: the GPU evaluates depth in f32 from a plane equation, the reference in
 /// f64 by ray casting, and f32 carries ~6e-8 relative error per operation.
 pub const DEPTH_TIE_EPSILON: f64 = 1e-5;
+
+/// How far, in texture coordinates relative to `1 + |uv|`, the GPU's f32 texture coordinates may
+/// stray from the reference's f64 ones at a sample: the barycentrics carry a few f32 roundings
+/// of products of clip coordinates (~1e-7 relative each), and uv sums three of them weighted.
+/// A cut-out sample whose alpha test changes within this distance is an alpha tie.
+pub const ALPHA_TIE_UV: f64 = 4e-6;
+
+/// The smallest texel alpha (0..=255) a sample of a cut-out with constant `alpha` and threshold
+/// `cutoff` keeps: the least `a` with `alpha * a / 255 >= cutoff`, or 256 when none is (the
+/// surface is absent).  Both renderers compare texel alphas against it as integers.
+///
+/// ```
+/// use fiatlux::raster::alpha_threshold;
+/// assert_eq!(alpha_threshold(1.0, 0.5), 128); // 127/255 < 0.5 <= 128/255
+/// assert_eq!(alpha_threshold(1.0, 0.0), 0);   // everything kept
+/// assert_eq!(alpha_threshold(0.25, 0.5), 256); // nothing kept
+/// ```
+pub fn alpha_threshold(alpha: f32, cutoff: f32) -> u32 {
+    let (alpha, cutoff) = (alpha as f64, cutoff as f64);
+    (0..=255u32)
+        .find(|&a| alpha * (a as f64 / 255.0) >= cutoff)
+        .unwrap_or(256)
+}
+
+/// The threshold of `material`'s cut-out ([`alpha_threshold`]), 0 (keep every sample) when it
+/// has none.
+pub fn material_alpha_threshold(material: &crate::scene::Material) -> u32 {
+    material
+        .cutout
+        .map_or(0, |c| alpha_threshold(c.alpha, c.cutoff))
+}
 
 /// The clip matrix `projection * view * model` of one object, in f32.
 pub fn object_clip_matrix(scene: &Scene, object: usize, width: u32, height: u32) -> Mat4 {

@@ -254,6 +254,9 @@ pub(super) struct Target<'a> {
     pub width: u32,
     pub height: u32,
     pub pattern: &'a Pattern,
+    /// With cut-outs in the scene: whether input triangle `t` keeps a covered sample where its
+    /// barycentrics are `b` (its alpha test, `crate::raster` step 6).
+    pub keeps: Option<&'a (dyn Fn(u32, [f64; 3]) -> bool + Sync)>,
 }
 
 /// Runs coverage and visibility for all fan triangles.  `world(t)` gives the world-space
@@ -350,6 +353,9 @@ fn fill_band(
                     let Some(hit) = target.rays.cast_at(&p, sx, sy) else {
                         continue;
                     };
+                    if target.keeps.is_some_and(|keeps| !keeps(fan.tri, hit.bary)) {
+                        continue;
+                    }
                     let i = ((y - band.first_row) as usize * width as usize + x as usize) * n + s;
                     let (d, id) = (band.depth[i], band.tri[i]);
                     // Smallest depth wins; exactly equal depths go to the smaller id.

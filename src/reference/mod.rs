@@ -62,6 +62,7 @@
 //! Pixels no triangle covers get the scene's background colour, depth `f32::INFINITY` and
 //! triangle [`NO_TRIANGLE`].
 
+mod cutout;
 mod fill;
 mod queries;
 mod setup;
@@ -105,6 +106,8 @@ pub struct Reference {
     merge_surfaces: bool,
     /// The background's rgb, which uncovered samples contribute to a resolved pixel.
     background_rgb: [f64; 3],
+    /// The materials' alpha tests, when some material is a cut-out.
+    cutouts: Option<cutout::Cutouts>,
 }
 
 /// One shading of a pixel: a triangle, where it is shaded (image point), how many of the
@@ -155,7 +158,40 @@ impl Reference {
             per_sample: scene.antialias.per_sample,
             merge_surfaces: scene.antialias.merge_surfaces,
             background_rgb: scene.background.truncate().as_dvec3().to_array(),
+            cutouts: cutout::Cutouts::new(scene),
         })
+    }
+
+    /// Coverage and visibility of every sample (fill), cut-outs tested.
+    fn visibility(&self) -> fill::Visibility {
+        let keeps = |t: u32, b: [f64; 3]| self.keeps(t, b);
+        let target = fill::Target {
+            rays: &self.rays,
+            width: self.width,
+            height: self.height,
+            pattern: &self.pattern,
+            keeps: self
+                .cutouts
+                .as_ref()
+                .map(|_| &keeps as &(dyn Fn(u32, [f64; 3]) -> bool + Sync)),
+        };
+        fill::run(&self.setup.fans, &|t| self.world(t), &target)
+    }
+
+    /// The texture coordinates of input triangle `t` at barycentrics `b`, if its mesh has them.
+    fn uv_at(&self, t: u32, b: [f64; 3]) -> Option<DVec2> {
+        let uv = self.tri_uvs(t)?;
+        Some(uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2])
+    }
+
+    /// Whether input triangle `t` keeps a covered sample at barycentrics `b` (its material's
+    /// alpha test; true without cut-outs).
+    fn keeps(&self, t: u32, b: [f64; 3]) -> bool {
+        let Some(cutouts) = &self.cutouts else {
+            return true;
+        };
+        let material = self.setup.tris[t as usize].material;
+        cutouts.keeps(material, self.maps[material].as_ref(), self.uv_at(t, b))
     }
 
     /// Texture coordinates of input triangle `t`, if its mesh has them.
@@ -243,13 +279,7 @@ impl Reference {
     pub fn render(&self) -> Frame {
         let (w, h) = (self.width, self.height);
         let n = self.pattern.len();
-        let target = fill::Target {
-            rays: &self.rays,
-            width: w,
-            height: h,
-            pattern: &self.pattern,
-        };
-        let vis = fill::run(&self.setup.fans, &|t| self.world(t), &target);
+        let vis = self.visibility();
         // The f64 buffer is the largest one; convert it first so it can be freed before the
         // colour image is allocated (at 16384 x 16384 every buffer is gigabytes).
         let depth: Vec<f32> = vis.depth.iter().map(|&d| d as f32).collect();

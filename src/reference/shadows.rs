@@ -3,7 +3,6 @@
 //! (so coverage is the GPU's bit for bit, depth an independent f64 value), and the lookup and
 //! percentage-closer filter written out again here.
 
-use super::fill;
 use crate::scene::shadow::{cube_face, light_views, ShadowSettings, ShadowView, MAX_SLOPE};
 use crate::scene::Scene;
 use crate::Result;
@@ -90,14 +89,9 @@ impl Map {
         } else {
             let ortho = view.ortho.then_some(view.view_proj);
             let r = super::Reference::through(&depth_scene(scene, view), size, size, ortho)?;
-            // depth_scene has one sample per pixel: a texel per map pixel.
-            let target = fill::Target {
-                rays: &r.rays,
-                width: size,
-                height: size,
-                pattern: &r.pattern,
-            };
-            fill::run(&r.setup.fans, &|t| r.world(t), &target).depth
+            // depth_scene has one sample per pixel: a texel per map pixel.  Cut-outs are tested
+            // as in the image.
+            r.visibility().depth
         };
         Ok(Map {
             size: n,

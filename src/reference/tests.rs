@@ -336,6 +336,7 @@ fn bands_do_not_change_the_result() {
             width: 37,
             height: 23,
             pattern: &pattern,
+            keeps: None,
         };
         let one = fill::run_banded(&r.setup.fans, &world, &target, 1);
         assert!(one.tri.contains(&0) && one.tri.contains(&1) && !one.tri.contains(&2));

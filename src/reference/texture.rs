@@ -46,7 +46,7 @@ pub(super) struct RefMap {
 /// A material's maps, indexed by [`MapKind::index`].
 #[derive(Clone, Debug, Default)]
 pub(super) struct RefMaps {
-    maps: [Option<RefMap>; 6],
+    maps: [Option<RefMap>; 7],
 }
 
 impl RefMaps {
@@ -68,7 +68,7 @@ impl RefMaps {
         Some(out)
     }
 
-    fn get(&self, kind: MapKind) -> Option<&RefMap> {
+    pub(super) fn get(&self, kind: MapKind) -> Option<&RefMap> {
         self.maps[kind.index()].as_ref()
     }
 
@@ -126,12 +126,27 @@ fn wrap_uv(uv: DVec2, wrap: [Wrap; 2]) -> DVec2 {
     DVec2::new(wrap_coord(uv.x, wrap[0]), wrap_coord(uv.y, wrap[1]))
 }
 
-fn nearest(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
+/// The indices of the texel of `level` whose square contains `uv` (not yet transformed by a
+/// map: the caller has).
+fn nearest_index(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> (i64, i64) {
     let st = wrap_uv(uv, wrap);
     let (w, h) = (level.width as i64, level.height as i64);
     let x = wrap_index((st.x * w as f64).floor() as i64, w, wrap[0]);
     let y = wrap_index(((1.0 - st.y) * h as f64).floor() as i64, h, wrap[1]);
+    (x, y)
+}
+
+fn nearest(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
+    let (x, y) = nearest_index(level, uv, wrap);
     texel(level, x, y)
+}
+
+/// The alpha (0..=255) of `map`'s level-0 texel nearest to the untransformed texture
+/// coordinates `uv` (the cut-out rule, `crate::raster` step 6).
+pub(super) fn nearest_alpha(map: &RefMap, uv: DVec2) -> u8 {
+    let level = &map.texture.levels[0];
+    let (x, y) = nearest_index(level, uv * map.scale + map.offset, map.wrap);
+    level.texels[(y * level.width as i64 + x) as usize][3]
 }
 
 fn bilinear(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {

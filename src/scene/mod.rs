@@ -54,6 +54,29 @@ pub struct Material {
     pub blinn: bool,
     /// Texture maps multiplying the coefficients or perturbing the normal (none by default).
     pub maps: MaterialMaps,
+    /// `Some`: the surface has holes where its alpha is below a threshold (glTF's alphaMode
+    /// MASK, MTL's `map_d` and `d`); the alpha channel comes from the
+    /// [`MapKind::Alpha`](texture::MapKind::Alpha) map.
+    pub cutout: Option<Cutout>,
+}
+
+/// A cut-out: the surface is present at a sample where `alpha` times the alpha map's value
+/// there is at least `cutoff` (the rule, exact on both renderers, is step 6 of
+/// [`crate::raster`]).  Shadow maps honour it; the colour of what is kept is unchanged (no
+/// blending).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cutout {
+    /// The constant alpha (glTF's baseColorFactor.a, MTL's `d`), multiplying the map's.
+    pub alpha: f32,
+    /// The threshold (glTF's alphaCutoff, 0.5 by default).
+    pub cutoff: f32,
+}
+
+impl Cutout {
+    /// A cut-out at `cutoff` with a constant alpha of 1 (the map alone decides).
+    pub fn at(cutoff: f32) -> Cutout {
+        Cutout { alpha: 1.0, cutoff }
+    }
 }
 
 /// Where the illumination equation is evaluated.
@@ -173,6 +196,7 @@ impl Material {
             shading: Shading::Phong,
             blinn: false,
             maps: MaterialMaps::default(),
+            cutout: None,
         }
     }
 
@@ -199,6 +223,11 @@ impl Material {
             && self.specular.is_finite()
             && self.shininess.is_finite()
             && self.shininess >= 0.0;
+        if let Some(c) = self.cutout {
+            if !(c.alpha.is_finite() && c.cutoff.is_finite()) {
+                return Err("has a cut-out with a non-finite alpha or cutoff".into());
+            }
+        }
         if usable {
             self.pbr.check()?;
             self.maps.check()

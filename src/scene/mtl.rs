@@ -6,9 +6,8 @@ use super::asset_path;
 use super::mtl_maps::{map_kind, parse_map};
 use super::obj::BumpReading;
 use super::obj_scan::{decode_text, parse_num};
-use super::texture::MapKind;
-use super::texture::{MaterialMaps, TextureCache, TextureMap, Wrap};
-use super::Material;
+use super::texture::{MapKind, MaterialMaps, Texture, TextureCache, TextureMap, Wrap};
+use super::{Cutout, Material};
 use glam::Vec3;
 use std::cell::{Cell, RefCell};
 use std::collections::{HashMap, HashSet};
@@ -27,6 +26,9 @@ pub(super) struct MtlLibraries {
     pub(super) textures: RefCell<TextureCache>,
     /// The maps of each material, by name.
     pub(super) maps: RefCell<HashMap<String, MaterialMaps>>,
+    /// The constant alpha (`d`, or 1 - `Tr`) of each material that states one, by name, with
+    /// the statement (`file line n: `d 0.5``) for a warning.
+    pub(super) dissolve: RefCell<HashMap<String, (f32, String)>>,
     /// How `bump` / `map_Bump` images are read.
     pub(super) bump: BumpReading,
 }
@@ -92,10 +94,10 @@ impl MtlLibraries {
     }
 
     /// Keeps the lines tobj needs (newmtl, Ka, Kd, Ks, Ns) in a form it parses; reads the
-    /// texture maps (relative to the MTL file) into `maps`; warns about bad values, missing or
-    /// unreadable textures and unsupported map options with file and line, once about
-    /// transparency (`d`, `Tr`, `map_d`: ignored) and, once per name, about other properties
-    /// the renderer does not support.
+    /// texture maps (relative to the MTL file) into `maps` (`map_d` as a cut-out's alpha map)
+    /// and the constant alphas (`d`, `Tr`) into `dissolve`; warns about bad values, missing or
+    /// unreadable textures and unsupported map options with file and line, and, once per name,
+    /// about properties the renderer does not support.
     fn check_mtl(&self, text: &str, path: &Path) -> String {
         let mut out = String::with_capacity(text.len());
         let file = path.file_name().map_or_else(
@@ -151,16 +153,17 @@ impl MtlLibraries {
                     }
                     _ => bad(&format!("`{data}` is not a finite exponent >= 0")),
                 },
-                "d" | "Tr" | "map_d" => {
-                    // Not passed on: a `d 0` exported by mistake must not hide a material.
-                    if self
-                        .reported
-                        .borrow_mut()
-                        .insert("transparency".to_string())
-                    {
-                        self.warnings.borrow_mut().push(format!(
-                            "{file} line {number}: `{key}`: transparency is not supported; it is ignored (the material stays opaque)"
-                        ));
+                "d" | "Tr" => {
+                    // Not passed on (tobj would only store it); kept for a `map_d` cut-out.
+                    match (values.first().and_then(|s| parse_num(s)), &current) {
+                        (Some(v), Some(material)) if (0.0..=1.0).contains(&v) => {
+                            let alpha = if key == "Tr" { 1.0 - v } else { v };
+                            let statement = format!("{file} line {number}: `{data}`");
+                            self.dissolve
+                                .borrow_mut()
+                                .insert(material.clone(), (alpha, statement));
+                        }
+                        _ => bad(&format!("`{data}` is not an alpha in [0, 1] after a `newmtl`")),
                     }
                 }
                 _ if map_kind(key).is_some() => {
@@ -211,6 +214,11 @@ impl MtlLibraries {
                                     } else {
                                         kind
                                     };
+                                    let texture = if kind == MapKind::Alpha {
+                                        Texture::as_alpha_mask(&texture)
+                                    } else {
+                                        texture
+                                    };
                                     let map = TextureMap {
                                         scale: statement.scale,
                                         offset: statement.offset,
@@ -243,21 +251,41 @@ impl MtlLibraries {
     }
 }
 
-/// The material `m` with the maps its MTL statements gave it (`maps`, by material name).
+/// The material `m` with the maps its MTL statements gave it (`maps`, by material name) and
+/// its constant alpha (`dissolve`): with a `map_d`, a cut-out at 0.5 of the map's alpha times
+/// `d`.  A constant `d` below 1 without `map_d` is not read (the second value is the warning
+/// saying so): as a cut-out it would remove the whole material, and `d 0` is a common
+/// exporter's mistake.
 pub(super) fn convert_material(
     m: &tobj::Material,
     maps: &HashMap<String, MaterialMaps>,
-) -> Material {
+    dissolve: &HashMap<String, (f32, String)>,
+) -> (Material, Option<String>) {
     let d = Material::default();
-    Material {
-        maps: maps.get(&m.name).cloned().unwrap_or_default(),
+    let maps = maps.get(&m.name).cloned().unwrap_or_default();
+    let stated = dissolve.get(&m.name);
+    let alpha = stated.map(|s| s.0);
+    let masked = maps.get(MapKind::Alpha).is_some();
+    let ignored = stated.filter(|s| s.0 < 1.0 && !masked).map(|(_, statement)| {
+        format!(
+            "{statement}: constant transparency without `map_d` is not supported; material `{}` stays opaque",
+            m.name
+        )
+    });
+    let material = Material {
+        cutout: masked.then(|| Cutout {
+            alpha: alpha.unwrap_or(1.0),
+            cutoff: 0.5,
+        }),
+        maps,
         name: m.name.clone(),
         ambient: m.ambient.map_or(d.ambient, Vec3::from),
         diffuse: m.diffuse.map_or(d.diffuse, Vec3::from),
         specular: m.specular.map_or(d.specular, Vec3::from),
         shininess: m.shininess.unwrap_or(d.shininess),
         ..d
-    }
+    };
+    (material, ignored)
 }
 
 #[cfg(test)]
@@ -361,14 +389,14 @@ mod tests {
         names.sort();
         assert_eq!(
             names,
-            vec!["Ni", "crazy_unknown", "d", "illum", "map_Kd"],
+            vec!["Ni", "crazy_unknown", "d 0.25", "d 0.5", "illum", "map_Kd"],
             "{:?}",
             model.warnings
         );
         assert!(model
             .warnings
             .iter()
-            .any(|w| w.contains("p.mtl line 3") && w.contains("`d`")));
+            .any(|w| w.contains("p.mtl line 3") && w.contains("`d 0.5`")));
     }
 
     /// Archives made on other systems: an MTL library and maps named in another letter case,
@@ -481,7 +509,14 @@ mod tests {
             "{w}"
         );
         assert!(w.contains("t.mtl line 8") && w.contains("`-blendu`"), "{w}");
-        assert_eq!(w.matches("transparency").count(), 1, "{w}");
+        // `map_d` makes b a cut-out of the image's alpha (or grey level) at 0.5.
+        assert!(b.maps.get(MapKind::Alpha).is_some(), "{w}");
+        assert_eq!(b.cutout, Some(crate::scene::Cutout::at(0.5)));
+        // An opaque image is a grey-level mask: its red channel is the alpha.
+        let mask = &b.maps.get(MapKind::Alpha).unwrap().texture;
+        assert_eq!(mask.levels[0].texels[0][3], 200);
+        // a's `d 0` without `map_d` is not read, with one warning.
+        assert_eq!((w.matches("transparency").count(), a.cutout), (1, None), "{w}");
         assert!(w.contains("t.mtl line 5"), "{w}");
         let mesh = &model.meshes[0].0;
         assert_eq!(mesh.uvs.len(), mesh.positions.len());

@@ -1,5 +1,5 @@
 //! The texture-map statements of MTL files (`map_Kd`, `map_Ka`, `map_Ks`, `map_Ns`, `bump` /
-//! `map_Bump`, `norm` / `map_Kn`) and their options: `-s`, `-o`, `-clamp` and `-bm` are
+//! `map_Bump`, `norm` / `map_Kn`, `map_d`) and their options: `-s`, `-o`, `-clamp` and `-bm` are
 //! used; the other options of the MTL specification are skipped with their arguments and
 //! reported.
 
@@ -16,6 +16,7 @@ pub(super) fn map_kind(keyword: &str) -> Option<MapKind> {
         "map_Ns" => MapKind::Shininess,
         "bump" | "map_Bump" | "map_bump" => MapKind::Bump,
         "norm" | "map_Kn" => MapKind::Normal,
+        "map_d" => MapKind::Alpha,
         _ => return None,
     })
 }
@@ -151,6 +152,6 @@ mod tests {
         assert!(parse_map(&[]).is_err());
         assert_eq!(map_kind("map_Bump"), Some(MapKind::Bump));
         assert_eq!(map_kind("norm"), Some(MapKind::Normal));
-        assert_eq!(map_kind("map_d"), None);
+        assert_eq!(map_kind("map_d"), Some(MapKind::Alpha));
     }
 }

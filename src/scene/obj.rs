@@ -162,6 +162,7 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
         failed: Cell::new(false),
         textures: RefCell::new(super::texture::TextureCache::new()),
         maps: RefCell::new(Default::default()),
+        dissolve: RefCell::new(Default::default()),
         bump: options.bump,
     };
     // Polygons come back whole, so that `fan_triangulate` knows which triangle edges are
@@ -188,9 +189,14 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<ObjModel> {
     // MTL failures were already reported, file by file, by the loader.
     let tobj_materials = tobj_materials.unwrap_or_default();
     let maps = libraries.maps.take();
+    let dissolve = libraries.dissolve.take();
     let materials: Vec<Material> = tobj_materials
         .iter()
-        .map(|m| convert_material(m, &maps))
+        .map(|m| {
+            let (material, ignored) = convert_material(m, &maps, &dissolve);
+            warnings.extend(ignored);
+            material
+        })
         .collect();
 
     if !libraries.failed.get() {

@@ -134,6 +134,31 @@ impl Texture {
         [0, 1, 2].map(|c| texel[c] as f32 / 255.0)
     }
 
+    /// The texture read as an alpha mask ([`MapKind::Alpha`]): itself when some texel of level
+    /// 0 is not opaque (the image has an alpha channel in use), else a copy whose alpha is its
+    /// red channel, every level, as grey-level `map_d` masks are meant.
+    ///
+    /// ```
+    /// use fiatlux::scene::texture::Texture;
+    /// use std::sync::Arc;
+    /// let grey = Arc::new(Texture::from_rgba("m", 2, 1, vec![[0, 0, 0, 255], [200, 200, 200, 255]]).unwrap().0);
+    /// assert_eq!(Texture::as_alpha_mask(&grey).levels[0].texels[1][3], 200);
+    /// let rgba = Arc::new(Texture::from_rgba("c", 1, 1, vec![[9, 9, 9, 7]]).unwrap().0);
+    /// assert!(Arc::ptr_eq(&Texture::as_alpha_mask(&rgba), &rgba));
+    /// ```
+    pub fn as_alpha_mask(texture: &Arc<Texture>) -> Arc<Texture> {
+        if texture.levels[0].texels.iter().any(|t| t[3] != 255) {
+            return texture.clone();
+        }
+        let mut mask = Texture::clone(texture);
+        for level in &mut mask.levels {
+            for t in &mut level.texels {
+                t[3] = t[0];
+            }
+        }
+        Arc::new(mask)
+    }
+
     /// Side lengths of level 0.
     pub fn size(&self) -> (u32, u32) {
         (self.levels[0].width, self.levels[0].height)
@@ -242,17 +267,22 @@ pub enum MapKind {
     Bump,
     /// `norm` / `map_Kn`: a tangent-space normal map.
     Normal,
+    /// `map_d`, glTF's base-colour alpha: the alpha channel of a [`crate::scene::Cutout`]
+    /// (the nearest level-0 texel at each sample decides its coverage).  It does not colour
+    /// anything.
+    Alpha,
 }
 
 impl MapKind {
     /// Every kind, in the order of [`MaterialMaps::maps`] (and of the GPU's MAP_* slots).
-    pub const ALL: [MapKind; 6] = [
+    pub const ALL: [MapKind; 7] = [
         MapKind::Diffuse,
         MapKind::Ambient,
         MapKind::Specular,
         MapKind::Shininess,
         MapKind::Bump,
         MapKind::Normal,
+        MapKind::Alpha,
     ];
 
     /// The key of a scene file's material (`"diffuse_map"`, ...).
@@ -264,6 +294,7 @@ impl MapKind {
             MapKind::Shininess => "shininess_map",
             MapKind::Bump => "bump_map",
             MapKind::Normal => "normal_map",
+            MapKind::Alpha => "alpha_map",
         }
     }
 
@@ -349,7 +380,7 @@ impl Wrap {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MaterialMaps {
     /// Indexed by [`MapKind::index`].
-    pub maps: [Option<TextureMap>; 6],
+    pub maps: [Option<TextureMap>; 7],
 }
 
 impl MaterialMaps {

@@ -138,11 +138,10 @@ impl SceneData {
                 normal1: v4(nm.y_axis, 0.0),
                 normal2: v4(nm.z_axis, 0.0),
                 material: material_index,
-                flags: if material.two_sided || depth_only {
-                    0
-                } else {
-                    OBJECT_CULL_BACK
-                },
+                flags: mask([
+                    (!(material.two_sided || depth_only), OBJECT_CULL_BACK),
+                    (raster::material_alpha_threshold(material) > 0, OBJECT_CUTOUT),
+                ]),
                 pad0: 0,
                 pad1: 0,
             });
@@ -185,7 +184,8 @@ impl SceneData {
                         Shading::Toon { .. } => SHADING_TOON,
                         Shading::Pbr => SHADING_PBR,
                     },
-                    if m.blinn { MATERIAL_BLINN } else { 0 },
+                    (if m.blinn { MATERIAL_BLINN } else { 0 })
+                        | raster::material_alpha_threshold(m) << MATERIAL_ALPHA_SHIFT,
                     match m.shading {
                         Shading::Toon { bands } => bands,
                         _ => 0,

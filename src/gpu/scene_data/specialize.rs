@@ -85,10 +85,25 @@ pub(crate) fn spec_key(scene: &Scene, depth_only: bool) -> SpecKey {
         (SPEC_SHADOWS, !depth_only && scene.shadows.any(scene)),
         (SPEC_SHADOW_PCF_R1, shadows.radius() & 1 != 0),
         (SPEC_SHADOW_PCF_R2, shadows.radius() & 2 != 0),
+        (
+            SPEC_ALPHA_TEST,
+            scene.objects.iter().any(|o| {
+                scene
+                    .materials
+                    .get(o.material)
+                    .is_some_and(|m| crate::raster::material_alpha_threshold(m) > 0)
+            }),
+        ),
     ];
-    let kinds = crate::gpu::textures::map_kinds_applied(scene);
+    // The alpha map is read by fill alone, under SPEC_ALPHA_TEST: shade's map constants stop
+    // below it.
+    let kinds = crate::gpu::textures::map_kinds_applied(scene) & ((1 << MAP_SHADED_KINDS) - 1);
     mask(bits.map(|(id, on)| (on, 1u64 << id))) | (kinds as u64) << SPEC_MAP_FIRST
 }
+
+// The map constants SPEC_MAP_FIRST + k of shade's maps end before the next constant.
+const _: () = assert!(SPEC_MAP_FIRST + MAP_SHADED_KINDS == SPEC_MULTISAMPLE);
+const _: () = assert!(MAP_ALPHA == MAP_SHADED_KINDS && MAP_KINDS == MAP_SHADED_KINDS + 1);
 
 /// The material every object draws with (ObjectGpu.material, which names an untextured copy
 /// where a material's maps do not apply), if there are objects and they all draw with one:

@@ -23,6 +23,7 @@ impl MaterialFile {
             &self.shininess_map,
             &self.bump_map,
             &self.normal_map,
+            &self.alpha_map,
         ];
         for (kind, spec) in MapKind::ALL.into_iter().zip(all) {
             let Some(spec) = spec else { continue };
@@ -55,8 +56,22 @@ impl MaterialFile {
                     )));
                 }
             }
+            if kind == MapKind::Alpha {
+                map.texture = crate::scene::texture::Texture::as_alpha_mask(&map.texture);
+            }
             maps.set(kind, Some(map));
         }
         Ok(maps)
+    }
+
+    /// The material's cut-out: with "alpha_map", "alpha" or "alpha_cutoff", at the cutoff
+    /// (default 0.5) with the constant alpha (default 1).
+    pub(super) fn cutout(&self) -> Option<crate::scene::Cutout> {
+        (self.alpha_map.is_some() || self.alpha.is_some() || self.alpha_cutoff.is_some()).then(
+            || crate::scene::Cutout {
+                alpha: self.alpha.unwrap_or(1.0),
+                cutoff: self.alpha_cutoff.unwrap_or(0.5),
+            },
+        )
     }
 }

@@ -186,6 +186,7 @@ pub fn load_scene_views(path: &Path) -> Result<LoadedScene> {
                 (shading, _) => shading,
             },
             blinn: m.blinn,
+            cutout: m.cutout(),
             maps,
         };
         names.insert(name.clone(), scene.add_material(material));

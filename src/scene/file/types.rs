@@ -213,6 +213,13 @@ pub(super) struct MaterialFile {
     pub(super) bump_map: Option<MapFile>,
     /// A tangent-space normal map (OpenGL convention) that replaces the normal.
     pub(super) normal_map: Option<MapFile>,
+    /// A cut-out's alpha: its alpha channel, or the red channel of an image without one.
+    /// Where "alpha" times it is below "alpha_cutoff" the surface has a hole.
+    pub(super) alpha_map: Option<MapFile>,
+    /// A cut-out's constant alpha, multiplying the map's (default 1).
+    pub(super) alpha: Option<f32>,
+    /// The threshold of a cut-out (default 0.5 when "alpha_map" or "alpha" is given).
+    pub(super) alpha_cutoff: Option<f32>,
 }
 
 /// A texture map: a file name (relative to the scene file), or the file with options.

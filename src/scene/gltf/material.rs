@@ -1,7 +1,7 @@
 //! Materials and their textures: the rule onto pbr and Phong, images decoded once.
 
 use super::super::texture::{MapKind, Texture, TextureCache, TextureMap, Wrap};
-use super::super::{Material, Pbr, Shading};
+use super::super::{Cutout, Material, Pbr, Shading};
 use super::data::resolve_uri;
 use super::MAX_SHININESS;
 use ::gltf::texture::WrappingMode;
@@ -70,7 +70,7 @@ pub(super) fn convert_material(
         str::to_string,
     );
     let pbr = m.pbr_metallic_roughness();
-    let [r, g, b, _] = pbr.base_color_factor();
+    let [r, g, b, a] = pbr.base_color_factor();
     let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
     // A metallicRoughnessTexture scales the factors texel by texel (roughness in green,
     // metallic in blue); the Phong coefficients are per material, so its mean does.
@@ -89,10 +89,12 @@ pub(super) fn convert_material(
     }
     let mut material = metallic_roughness(&name, Vec3::new(r, g, b), metallic, roughness);
     material.two_sided = m.double_sided();
-    if let Some(info) = pbr.base_color_texture() {
-        let map = textures.map(&info.texture(), info.tex_coord(), info.texture_transform());
-        material.maps.set(MapKind::Diffuse, map.clone());
-        material.maps.set(MapKind::Ambient, map);
+    let base_map = pbr
+        .base_color_texture()
+        .and_then(|info| textures.map(&info.texture(), info.tex_coord(), info.texture_transform()));
+    if let Some(map) = &base_map {
+        material.maps.set(MapKind::Diffuse, Some(map.clone()));
+        material.maps.set(MapKind::Ambient, Some(map.clone()));
     }
     if let Some(normal) = m.normal_texture() {
         if normal.scale() != 1.0 {
@@ -117,11 +119,21 @@ pub(super) fn convert_material(
             unused.join(", ")
         ));
     }
-    if m.alpha_mode() != ::gltf::material::AlphaMode::Opaque {
-        warnings.push(format!(
-            "material `{name}`: alphaMode {:?} is rendered opaque",
-            m.alpha_mode()
-        ));
+    // MASK: a cut-out of the base colour's alpha (factor times texture) at alphaCutoff.
+    // BLEND has no order-independent rule here yet: it is cut at 0.5 instead, with a warning.
+    let cutoff = match m.alpha_mode() {
+        ::gltf::material::AlphaMode::Opaque => None,
+        ::gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
+        ::gltf::material::AlphaMode::Blend => {
+            warnings.push(format!(
+                "material `{name}`: alphaMode BLEND is not supported; it is rendered as a cut-out at alpha 0.5 (MASK)"
+            ));
+            Some(0.5)
+        }
+    };
+    if let Some(cutoff) = cutoff {
+        material.cutout = Some(Cutout { alpha: a, cutoff });
+        material.maps.set(MapKind::Alpha, base_map);
     }
     material
 }

@@ -27,9 +27,10 @@
 //! - **Materials**: see [`metallic_roughness`] for the rule that maps metallic-roughness
 //!   factors onto the lecture's Phong coefficients; baseColorTexture multiplies k_d and k_a,
 //!   normalTexture is a tangent-space normal map, a metallicRoughnessTexture scales the
-//!   factors by its mean (with a warning), emissiveFactor is the emission.  Occlusion and
-//!   emissive textures, and alpha modes other than OPAQUE, are not applied yet (one warning
-//!   each).
+//!   factors by its mean (with a warning), emissiveFactor is the emission.  alphaMode MASK
+//!   is a cut-out ([`super::Cutout`]) of the base colour's alpha at alphaCutoff; BLEND is cut
+//!   at 0.5 the same way, with a warning.  Occlusion and emissive textures are not applied yet
+//!   (one warning each).
 //!   `doubleSided` is the project's two-sided flag.
 //! - **Samplers**: REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT per axis ([`super::Wrap`]).  Filters
 //!   are the scene's [`super::TextureFilter`], not the sampler's.
