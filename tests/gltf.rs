@@ -566,3 +566,89 @@ fn scene_files_place_gltf_files_like_obj_files() {
     let p = scene.objects[1].transform.transform_point3(Vec3::ZERO);
     assert_eq!(p, Vec3::new(2.0, 0.0, -1.0));
 }
+
+#[test]
+fn alpha_modes_become_cut_outs_with_their_cutoffs() {
+    let dir = Dir::new("alpha");
+    let (mut json, bin) = quad();
+    let material = |json: &Value| {
+        let model = load_glb(&dir, "alpha", json, &bin).unwrap();
+        (model.materials[0].cutout, model.warnings)
+    };
+    assert_eq!(material(&json), (None, vec![]));
+    json["materials"][0]["alphaMode"] = json!("MASK");
+    json["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = json!([1, 1, 1, 0.3]);
+    let (cutout, warnings) = material(&json);
+    assert_eq!(
+        cutout,
+        Some(fiatlux::scene::Cutout {
+            alpha: 0.3,
+            cutoff: 0.5
+        })
+    );
+    assert!(warnings.is_empty(), "{warnings:?}");
+    json["materials"][0]["alphaCutoff"] = json!(0.25);
+    assert_eq!(material(&json).0.map(|c| c.cutoff), Some(0.25));
+    json["materials"][0]["alphaMode"] = json!("BLEND");
+    let (cutout, warnings) = material(&json);
+    assert_eq!(cutout.map(|c| c.cutoff), Some(0.5));
+    assert!(
+        warnings.len() == 1 && warnings[0].contains("BLEND"),
+        "{warnings:?}"
+    );
+}
+
+/// AlphaBlendModeTest: what lies behind its MASK (and BLEND, cut at 0.5) quads shows through
+/// their holes on both renderers, exactly where the quads lose pixels to the cut.
+#[test]
+fn the_alpha_blend_mode_test_shows_the_wall_through_its_masks() {
+    let Some(path) = sample("AlphaBlendModeTest", "glTF") else {
+        return;
+    };
+    let (w, h) = (480, 270);
+    let cut = scene_of(&path, w, h);
+    let mut solid = cut.clone();
+    for m in &mut solid.materials {
+        m.cutout = None;
+    }
+    let masked: Vec<bool> = cut
+        .objects
+        .iter()
+        .map(|o| cut.materials[o.material].cutout.is_some())
+        .collect();
+    assert!(masked.iter().filter(|&&m| m).count() >= 4, "{masked:?}");
+    // Per frame: pixels showing a cut-out object, and pixels showing any other.
+    let split = |scene: &Scene, frame: &fiatlux::Frame| {
+        let mut first = 0u32;
+        let owner: Vec<(std::ops::Range<u32>, bool)> = scene
+            .objects
+            .iter()
+            .zip(&masked)
+            .map(|(o, &m)| {
+                let n = o.mesh.triangles.len() as u32;
+                first += n;
+                (first - n..first, m)
+            })
+            .collect();
+        let (mut on_masks, mut elsewhere) = (0, 0);
+        for t in frame.triangle.iter().filter(|&&t| t != fiatlux::NO_TRIANGLE) {
+            match owner.iter().find(|(r, _)| r.contains(t)) {
+                Some((_, true)) => on_masks += 1,
+                _ => elsewhere += 1,
+            }
+        }
+        (on_masks, elsewhere)
+    };
+    let solid_both = common::check("gltf_alpha_solid", &solid, w, h);
+    let cut_both = common::check("gltf_alpha_cut", &cut, w, h);
+    for (path, s, c) in [
+        ("reference", &solid_both.want, &cut_both.want),
+        ("GPU", &solid_both.got, &cut_both.got),
+    ] {
+        let ((sm, se), (cm, ce)) = (split(&solid, s), split(&cut, c));
+        let lost = sm - cm;
+        assert!(lost > sm / 5, "{path}: the masks lost only {lost} of {sm} px");
+        // Every hole shows what is behind (the wall, nothing else is there).
+        assert_eq!(ce - se, lost, "{path}");
+    }
+}
