@@ -1,8 +1,8 @@
 // Cut-outs (src/raster.rs, step 6): whether a covered sample of a RASTER_CUTOUT triangle is
 // kept.  Included by fill.comp after common.glsl, wide.glsl, texture.glsl and barycentric.glsl.
-// The test reads the triangle's entry in tris[], its material's threshold
+// Per triangle the test reads its entry in tris[], its material's threshold
 // (MATERIAL_ALPHA_SHIFT) and, with an alpha map, its vertices' clip positions and texture
-// coordinates and one texel: scenes without cut-outs compile it out (ALPHA_TEST), and in those
+// coordinates; per sample one texel.  Scenes without cut-outs compile it out (ALPHA_TEST), and in those
 // with, only RASTER_CUTOUT triangles run it.
 
 layout(constant_id = SPEC_ALPHA_TEST) const bool ALPHA_TEST = true;
@@ -15,34 +15,56 @@ vec2 world_uv(uint i) {
     return vec2(as_vec4(w.xy).w, as_vec4(w.zw).w);
 }
 
-// The alpha (0..255) of the level-0 texel of map `slot` whose square contains the transformed
-// uv (the nearest texel).
-uint nearest_alpha(uint slot, vec2 uv) {
-    MapTex t = map_tex(slot);
-    vec4 tr = maps[slot].transform;
-    vec2 st = wrap_uv(uv * tr.xy + tr.zw, t.wrap);
-    int x = wrap_index(int(floor(st.x * float(t.size.x))), t.size.x, t.wrap.x);
-    int y = wrap_index(int(floor((1.0 - st.y) * float(t.size.y))), t.size.y, t.wrap.y);
-    return texels[tex_levels[t.first].offset + uint(y * t.size.x + x)] >> 24;
-}
+// What the alpha test of one triangle reads, loaded once per fill invocation (per bin entry or
+// small triangle), not per sample: lavapipe pays every load per lane.
+struct CutoutTri {
+    uint threshold;  // MATERIAL_ALPHA_SHIFT's
+    bool mapped;     // the alpha map applies (else the texel alpha is 255)
+    vec4 c0, c1, c2; // clip positions
+    vec2 t0, t1, t2; // texture coordinates
+    vec4 transform;  // the map's uv * xy + zw
+    MapTex tex;
+    uint offset;     // level 0's first texel
+};
 
-// Whether the sample at image point `at` (pixels from the top-left corner) of input triangle
-// `tri`, whose material is a cut-out, passes its alpha test.
-bool cutout_keeps(uint tri, vec2 at) {
+// The alpha test's data of input triangle `tri`, whose material is a cut-out.
+CutoutTri cutout_tri(uint tri) {
+    CutoutTri c;
     uvec4 entry = as_uvec4(tris_wide[tri - push.triangle_base].slots_info);
     uint mi = entry.w >> TRI_MATERIAL_SHIFT;
     uvec4 mode = MATERIALS_VARY ? as_uvec4(materials_wide[mi].ks_mode.zw) : frame.material_mode;
-    uint threshold = mode.y >> MATERIAL_ALPHA_SHIFT;
-    uint alpha = 255u;
-    if (HAS_TEXTURES && (mode.w & (1u << MAP_ALPHA)) != 0u) {
+    c.threshold = mode.y >> MATERIAL_ALPHA_SHIFT;
+    c.mapped = HAS_TEXTURES && (mode.w & (1u << MAP_ALPHA)) != 0u;
+    if (c.mapped) {
         load_texture_addresses();
-        vec3 l;
-        vec2 g0, g1, g2;
-        barycentric_planes(clip[entry.x], clip[entry.y], clip[entry.z], at, l, g0, g1, g2);
-        float S = l.x + l.y + l.z;
-        vec3 b = S != 0.0 ? l / S : vec3(1.0 / 3.0);
-        vec2 uv = b.x * world_uv(entry.x) + b.y * world_uv(entry.y) + b.z * world_uv(entry.z);
-        alpha = nearest_alpha(mi * MAP_KINDS + MAP_ALPHA, uv);
+        c.c0 = clip[entry.x];
+        c.c1 = clip[entry.y];
+        c.c2 = clip[entry.z];
+        c.t0 = world_uv(entry.x);
+        c.t1 = world_uv(entry.y);
+        c.t2 = world_uv(entry.z);
+        uint slot = mi * MAP_KINDS + MAP_ALPHA;
+        c.transform = maps[slot].transform;
+        c.tex = map_tex(slot);
+        c.offset = tex_levels[c.tex.first].offset;
     }
-    return alpha >= threshold;
+    return c;
+}
+
+// Whether the sample at image point `at` (pixels from the top-left corner) of the triangle of
+// `c` passes its alpha test: the level-0 texel whose square contains the sample's transformed
+// texture coordinates (the nearest texel) has at least the threshold's alpha.
+bool cutout_keeps(CutoutTri c, vec2 at) {
+    if (!c.mapped) return 255u >= c.threshold;
+    vec3 l;
+    vec2 g0, g1, g2;
+    barycentric_planes(c.c0, c.c1, c.c2, at, l, g0, g1, g2);
+    float S = l.x + l.y + l.z;
+    vec3 b = S != 0.0 ? l / S : vec3(1.0 / 3.0);
+    vec2 uv = b.x * c.t0 + b.y * c.t1 + b.z * c.t2;
+    vec2 st = wrap_uv(uv * c.transform.xy + c.transform.zw, c.tex.wrap);
+    ivec2 n = c.tex.size;
+    int x = wrap_index(int(floor(st.x * float(n.x))), n.x, c.tex.wrap.x);
+    int y = wrap_index(int(floor((1.0 - st.y) * float(n.y))), n.y, c.tex.wrap.y);
+    return (texels[c.offset + uint(y * n.x + x)] >> 24) >= c.threshold;
 }

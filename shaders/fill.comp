@@ -84,6 +84,8 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     bool cut = ALPHA_TEST && (r.flags & RASTER_CUTOUT) != 0u;
+    CutoutTri ct;
+    if (cut) ct = cutout_tri(r.tri);
     // A tile the triangle covers entirely needs no spans: edge functions are affine, so their
     // minimum over the pixel rectangle [lo, hi] is at a corner.
     bool covered = false;
@@ -108,7 +110,7 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
             uint64_t key = depth_key(dp, origin, x, y, id);
-            if (cut && !cutout_keeps(r.tri, vec2(x, y) + 0.5)) continue;
+            if (cut && !cutout_keeps(ct, vec2(x, y) + 0.5)) continue;
             if (write) atomicMin(depth_id[base + uint(x)], key);
         }
     }
@@ -131,6 +133,8 @@ void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
     uint64_t id = uint64_t(r.tri);
     bool write = (r.flags & RASTER_DISCARD) == 0u;  // else measured only (a skip turned off)
     bool cut = ALPHA_TEST && (r.flags & RASTER_CUTOUT) != 0u;
+    CutoutTri ct;
+    if (cut) ct = cutout_tri(r.tri);
     uint n = frame.samples;
     ivec4 sb = frame.sample_box;
     // Every sample of the pixels [lo, hi] inside: the edge functions' minimum over the box of
@@ -172,7 +176,7 @@ void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
                 float d = dp.x * (float(x) + at.x - origin.x) + (dp.y * (float(y) + at.y - origin.y) + dp.z);
                 d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
                 uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
-                if (cut && !cutout_keeps(r.tri, vec2(x, y) + at)) continue;
+                if (cut && !cutout_keeps(ct, vec2(x, y) + at)) continue;
                 if (write) atomicMin(depth_id[(base + uint(x)) * n + s], key);
             }
             corner += e.A * SUB_ONE;

@@ -6,11 +6,9 @@
 mod common;
 
 use common::{gpu, lit, output_dir, render_both, say, Both};
-use fiatlux::{compare, NO_TRIANGLE};
 use fiatlux::scene::texture::Texture;
-use fiatlux::scene::{
-    procedural, Camera, Cutout, Light, MapKind, Material, Scene, TextureMap,
-};
+use fiatlux::scene::{procedural, Camera, Cutout, Light, MapKind, Material, Scene, TextureMap};
+use fiatlux::{compare, NO_TRIANGLE};
 use glam::{Mat4, Vec2, Vec3};
 use std::sync::Arc;
 
@@ -89,7 +87,10 @@ fn check(name: &str, scene: &Scene, w: u32, h: u32) -> Both {
     if !a.within(1) {
         let dir = output_dir(name);
         compare::write_images(&dir, &both.reference, &both.want, &both.got).unwrap();
-        panic!("{name}: the paths disagree: {a}; images in {}", dir.display());
+        panic!(
+            "{name}: the paths disagree: {a}; images in {}",
+            dir.display()
+        );
     }
     // Ties are rare: a sample within a few millionths of a texel boundary.
     assert!(
@@ -138,7 +139,11 @@ fn the_wall_shows_through_the_holes_on_both_paths() {
             lost as f64 > 0.35 * solid_screen as f64 && (lost as f64) < 0.65 * solid_screen as f64,
             "{path}: the screen lost {lost} of {solid_screen} px"
         );
-        assert_eq!(wall - solid_wall, lost, "{path}: the wall shows through every hole");
+        assert_eq!(
+            wall - solid_wall,
+            lost,
+            "{path}: the wall shows through every hole"
+        );
     }
 }
 
@@ -243,5 +248,15 @@ fn without_texture_coordinates_the_constant_alpha_decides() {
     let mut opaque = wall_and_screen(Material::default(), camera());
     opaque.objects[1].mesh = s.objects[1].mesh.clone();
     let solid = render_both(&mut gpu(), "cutout_no_uvs_solid", &opaque, W, H);
-    assert_eq!(pixels_of(&s, &both.got, 1), pixels_of(&opaque, &solid.got, 1));
+    assert_eq!(
+        pixels_of(&s, &both.got, 1),
+        pixels_of(&opaque, &solid.got, 1)
+    );
+}
+
+#[test]
+fn lattice_screens_agree_with_shadows_through_their_holes() {
+    use fiatlux::scene::presets::{lattice_rows, Screens};
+    let s = lattice_rows(6, Screens::Cutout);
+    check("cutout_lattice", &s, 480, 270);
 }

@@ -631,7 +631,11 @@ fn the_alpha_blend_mode_test_shows_the_wall_through_its_masks() {
             })
             .collect();
         let (mut on_masks, mut elsewhere) = (0, 0);
-        for t in frame.triangle.iter().filter(|&&t| t != fiatlux::NO_TRIANGLE) {
+        for t in frame
+            .triangle
+            .iter()
+            .filter(|&&t| t != fiatlux::NO_TRIANGLE)
+        {
             match owner.iter().find(|(r, _)| r.contains(t)) {
                 Some((_, true)) => on_masks += 1,
                 _ => elsewhere += 1,
@@ -647,7 +651,10 @@ fn the_alpha_blend_mode_test_shows_the_wall_through_its_masks() {
     ] {
         let ((sm, se), (cm, ce)) = (split(&solid, s), split(&cut, c));
         let lost = sm - cm;
-        assert!(lost > sm / 5, "{path}: the masks lost only {lost} of {sm} px");
+        assert!(
+            lost > sm / 5,
+            "{path}: the masks lost only {lost} of {sm} px"
+        );
         // Every hole shows what is behind (the wall, nothing else is there).
         assert_eq!(ce - se, lost, "{path}");
     }

@@ -113,6 +113,11 @@ struct BenchArgs {
     /// the error against the time.
     #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "textures", "backends"])]
     shadows: bool,
+    /// Run only the cut-out cost: rows of lattice screens drawn opaque, opaque beside one small
+    /// cut-out, and cut out, at 1 and 4 samples, each timed (1920x1080 by default) with its
+    /// agreement with the CPU reference at 480x270.
+    #[arg(long, conflicts_with_all = ["meshes", "ablation", "models", "scaling", "textures", "shadows", "backends", "plot"])]
+    cutouts: bool,
 }
 
 /// Parses `WxH` with both sides positive.
@@ -169,7 +174,9 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Bench(args) => {
             let options = args.options();
-            if args.shadows {
+            if args.cutouts {
+                fiatlux_cli::bench::run_cutouts(&options)?;
+            } else if args.shadows {
                 fiatlux_cli::bench::run_shadows(&options)?;
             } else if args.textures {
                 fiatlux_cli::bench::run_textures(&options)?;

@@ -20,7 +20,10 @@ impl Cutouts {
             .iter()
             .map(crate::raster::material_alpha_threshold)
             .collect();
-        thresholds.iter().any(|&t| t > 0).then_some(Cutouts { thresholds })
+        thresholds
+            .iter()
+            .any(|&t| t > 0)
+            .then_some(Cutouts { thresholds })
     }
 
     /// Whether a sample of a triangle of `material` is kept, its texture coordinates there
@@ -39,13 +42,20 @@ impl Cutouts {
         };
         let keep = self.keeps(material, maps, Some(uv));
         let reach = (DVec2::ONE + uv.abs()) * ALPHA_TIE_UV;
-        [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0), (0.0, 1.0), (1.0, 0.0)]
-            .iter()
-            .any(|&(dx, dy)| {
-                let moved = uv + reach * DVec2::new(dx, dy);
-                self.keeps(material, maps, Some(moved)) != keep
-                    || self.keeps(material, maps, Some(uv - reach * DVec2::new(dx, dy))) != keep
-            })
+        [
+            (-1.0, -1.0),
+            (-1.0, 1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (0.0, 1.0),
+            (1.0, 0.0),
+        ]
+        .iter()
+        .any(|&(dx, dy)| {
+            let moved = uv + reach * DVec2::new(dx, dy);
+            self.keeps(material, maps, Some(moved)) != keep
+                || self.keeps(material, maps, Some(uv - reach * DVec2::new(dx, dy))) != keep
+        })
     }
 }
 

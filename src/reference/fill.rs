@@ -235,6 +235,9 @@ pub(super) struct Visibility {
     pub tri: Vec<u32>,
     /// Whether the visible fan piece is a kept back face (two-sided material).
     pub back: Vec<bool>,
+    /// With [`Target::alpha_ties`]: whether a triangle covering the sample has an alpha test
+    /// there that is a near tie; empty otherwise.
+    pub alpha_tie: Vec<bool>,
 }
 
 /// Number of worker threads for per-pixel work on an image `rows` high.
@@ -257,6 +260,10 @@ pub(super) struct Target<'a> {
     /// With cut-outs in the scene: whether input triangle `t` keeps a covered sample where its
     /// barycentrics are `b` (its alpha test, `crate::raster` step 6).
     pub keeps: Option<&'a (dyn Fn(u32, [f64; 3]) -> bool + Sync)>,
+    /// Where given: whether input triangle `t`'s alpha test at barycentrics `b` is a near tie;
+    /// every sample where a covering triangle's is gets [`Visibility::alpha_tie`] (shadow maps
+    /// record them so that their lookups can report the tie).
+    pub alpha_ties: Option<&'a (dyn Fn(u32, [f64; 3]) -> bool + Sync)>,
 }
 
 /// Runs coverage and visibility for all fan triangles.  `world(t)` gives the world-space
@@ -287,10 +294,12 @@ pub(super) fn run_banded(
         depth: vec![f64::INFINITY; n],
         tri: vec![crate::abi::NO_TRIANGLE; n],
         back: vec![false; n],
+        alpha_tie: vec![false; if target.alpha_ties.is_some() { n } else { 0 }],
     };
     let rows = band_rows(height, threads);
     let chunk = rows * width as usize * target.pattern.len();
     std::thread::scope(|scope| {
+        let mut ties = vis.alpha_tie.chunks_mut(chunk);
         let bands = vis
             .depth
             .chunks_mut(chunk)
@@ -298,12 +307,14 @@ pub(super) fn run_banded(
             .zip(vis.back.chunks_mut(chunk));
         for (b, ((depth, tri), back)) in bands.enumerate() {
             let first_row = (b * rows) as u32;
+            let alpha_tie = ties.next().unwrap_or_default();
             scope.spawn(move || {
                 let band = Band {
                     first_row,
                     depth,
                     tri,
                     back,
+                    alpha_tie,
                 };
                 fill_band(fans, world, target, band);
             });
@@ -319,6 +330,8 @@ struct Band<'a> {
     depth: &'a mut [f64],
     tri: &'a mut [u32],
     back: &'a mut [bool],
+    /// Empty without [`Target::alpha_ties`].
+    alpha_tie: &'a mut [bool],
 }
 
 /// Coverage and visibility of all `fans` within one band of rows.
@@ -353,10 +366,13 @@ fn fill_band(
                     let Some(hit) = target.rays.cast_at(&p, sx, sy) else {
                         continue;
                     };
+                    let i = ((y - band.first_row) as usize * width as usize + x as usize) * n + s;
+                    if target.alpha_ties.is_some_and(|tie| tie(fan.tri, hit.bary)) {
+                        band.alpha_tie[i] = true;
+                    }
                     if target.keeps.is_some_and(|keeps| !keeps(fan.tri, hit.bary)) {
                         continue;
                     }
-                    let i = ((y - band.first_row) as usize * width as usize + x as usize) * n + s;
                     let (d, id) = (band.depth[i], band.tri[i]);
                     // Smallest depth wins; exactly equal depths go to the smaller id.
                     if hit.depth < d || (hit.depth == d && fan.tri < id) {

@@ -162,9 +162,11 @@ impl Reference {
         })
     }
 
-    /// Coverage and visibility of every sample (fill), cut-outs tested.
-    fn visibility(&self) -> fill::Visibility {
+    /// Coverage and visibility of every sample (fill), cut-outs tested; with `ties`, the
+    /// samples where a cut-out's test is a near tie marked too (an empty list without cut-outs).
+    fn visibility(&self, ties: bool) -> fill::Visibility {
         let keeps = |t: u32, b: [f64; 3]| self.keeps(t, b);
+        let tie = |t: u32, b: [f64; 3]| self.alpha_tie(t, b);
         let target = fill::Target {
             rays: &self.rays,
             width: self.width,
@@ -174,6 +176,8 @@ impl Reference {
                 .cutouts
                 .as_ref()
                 .map(|_| &keeps as &(dyn Fn(u32, [f64; 3]) -> bool + Sync)),
+            alpha_ties: (ties && self.cutouts.is_some())
+                .then_some(&tie as &(dyn Fn(u32, [f64; 3]) -> bool + Sync)),
         };
         fill::run(&self.setup.fans, &|t| self.world(t), &target)
     }
@@ -192,6 +196,16 @@ impl Reference {
         };
         let material = self.setup.tris[t as usize].material;
         cutouts.keeps(material, self.maps[material].as_ref(), self.uv_at(t, b))
+    }
+
+    /// Whether input triangle `t`'s alpha test at barycentrics `b` is a near tie
+    /// ([`cutout::Cutouts::tie`]; false without cut-outs).
+    fn alpha_tie(&self, t: u32, b: [f64; 3]) -> bool {
+        let Some(cutouts) = &self.cutouts else {
+            return false;
+        };
+        let material = self.setup.tris[t as usize].material;
+        cutouts.tie(material, self.maps[material].as_ref(), self.uv_at(t, b))
     }
 
     /// Texture coordinates of input triangle `t`, if its mesh has them.
@@ -279,7 +293,7 @@ impl Reference {
     pub fn render(&self) -> Frame {
         let (w, h) = (self.width, self.height);
         let n = self.pattern.len();
-        let vis = self.visibility();
+        let vis = self.visibility(false);
         // The f64 buffer is the largest one; convert it first so it can be freed before the
         // colour image is allocated (at 16384 x 16384 every buffer is gigabytes).
         let depth: Vec<f32> = vis.depth.iter().map(|&d| d as f32).collect();

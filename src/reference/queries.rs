@@ -52,22 +52,17 @@ impl Reference {
     /// coordinates, so the GPU's f32 coordinates may decide it the other way.  False for a
     /// triangle that is no cut-out, an id or sample out of range, or a missed ray.
     pub fn alpha_tie_at(&self, triangle: u32, x: u32, y: u32, sample: usize) -> bool {
-        let Some(cutouts) = &self.cutouts else {
-            return false;
-        };
-        if triangle as usize >= self.setup.tris.len() || sample >= self.pattern.len() {
+        if self.cutouts.is_none()
+            || triangle as usize >= self.setup.tris.len()
+            || sample >= self.pattern.len()
+        {
             return false;
         }
         let (sx, sy) = self.pattern.image_point(sample, x, y);
         let Some(hit) = self.rays.cast_at(&self.world(triangle), sx, sy) else {
             return false;
         };
-        let material = self.setup.tris[triangle as usize].material;
-        cutouts.tie(
-            material,
-            self.maps[material].as_ref(),
-            self.uv_at(triangle, hit.bary),
-        )
+        self.alpha_tie(triangle, hit.bary)
     }
 
     /// The f64 shaded colour (rgb, each channel clamped to [0, 1]) of `triangle` at pixel

@@ -74,6 +74,9 @@ struct Map {
     texel: f64,
     /// Nearest depth z/w per texel, row-major; infinity where no triangle covers it.
     depth: Vec<f64>,
+    /// Per texel, where the scene has cut-outs: whether a cut-out's alpha test there is a near
+    /// tie, so that the GPU's map may hold another depth (empty without cut-outs).
+    alpha_tie: Vec<bool>,
 }
 
 impl Map {
@@ -84,14 +87,15 @@ impl Map {
         } else {
             view.camera.projection(1.0).as_dmat4() * view.camera.view().as_dmat4()
         };
-        let depth = if view.empty {
-            vec![f64::INFINITY; n * n]
+        let (depth, alpha_tie) = if view.empty {
+            (vec![f64::INFINITY; n * n], Vec::new())
         } else {
             let ortho = view.ortho.then_some(view.view_proj);
             let r = super::Reference::through(&depth_scene(scene, view), size, size, ortho)?;
             // depth_scene has one sample per pixel: a texel per map pixel.  Cut-outs are tested
-            // as in the image.
-            r.visibility().depth
+            // as in the image, and their near ties recorded.
+            let vis = r.visibility(true);
+            (vis.depth, vis.alpha_tie)
         };
         Ok(Map {
             size: n,
@@ -99,6 +103,7 @@ impl Map {
             ortho: view.ortho,
             texel: view.texel as f64,
             depth,
+            alpha_tie,
         })
     }
 }
@@ -227,7 +232,9 @@ impl Shadows {
                 let (x, y) = (x0 + dx, y0 + dy);
                 let n = m.size as i64;
                 let tap = if (0..n).contains(&x) && (0..n).contains(&y) {
-                    Some((m.depth[y as usize * m.size + x as usize], depth))
+                    let k = y as usize * m.size + x as usize;
+                    tie |= m.alpha_tie.get(k) == Some(&true);
+                    Some((m.depth[k], depth))
                 } else if let Source::Point(o) = source {
                     cube_tap(maps, m, o, q, x, y, &mut tie)
                 } else {

@@ -337,6 +337,7 @@ fn bands_do_not_change_the_result() {
             height: 23,
             pattern: &pattern,
             keeps: None,
+            alpha_ties: None,
         };
         let one = fill::run_banded(&r.setup.fans, &world, &target, 1);
         assert!(one.tri.contains(&0) && one.tri.contains(&1) && !one.tri.contains(&2));

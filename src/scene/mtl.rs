@@ -163,7 +163,9 @@ impl MtlLibraries {
                                 .borrow_mut()
                                 .insert(material.clone(), (alpha, statement));
                         }
-                        _ => bad(&format!("`{data}` is not an alpha in [0, 1] after a `newmtl`")),
+                        _ => bad(&format!(
+                            "`{data}` is not an alpha in [0, 1] after a `newmtl`"
+                        )),
                     }
                 }
                 _ if map_kind(key).is_some() => {
@@ -516,7 +518,11 @@ mod tests {
         let mask = &b.maps.get(MapKind::Alpha).unwrap().texture;
         assert_eq!(mask.levels[0].texels[0][3], 200);
         // a's `d 0` without `map_d` is not read, with one warning.
-        assert_eq!((w.matches("transparency").count(), a.cutout), (1, None), "{w}");
+        assert_eq!(
+            (w.matches("transparency").count(), a.cutout),
+            (1, None),
+            "{w}"
+        );
         assert!(w.contains("t.mtl line 5"), "{w}");
         let mesh = &model.meshes[0].0;
         assert_eq!(mesh.uvs.len(), mesh.positions.len());

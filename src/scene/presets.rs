@@ -3,7 +3,8 @@
 //! ([`triangle_soup`]), the icosphere of its sweep ([`sweep_scene`]), the scene of its ablation
 //! ([`away_scene`]), the torus of its scaling ([`scaling_torus`], cut into
 //! many objects by [`split_torus`]), the textured scenes of its
-//! filter comparison ([`checker_floor`], [`textured_sphere`]) and the ring of lights that
+//! filter comparison ([`checker_floor`], [`textured_sphere`]), the cut-out screens of its
+//! alpha-test cost ([`lattice_rows`]) and the ring of lights that
 //! replaces a scene's own ([`ring_lights`]).  They are plain scene descriptions, built from
 //! nothing but code, so the tests use them as fixtures without the benchmark (which lives in
 //! the command line's crate, with the scenes read from files).
@@ -569,6 +570,103 @@ pub fn textured_sphere(filter: TextureFilter, textured: bool) -> Scene {
         Mat4::from_rotation_x(0.4),
         m,
     );
+    s
+}
+
+/// A lattice mask of `cells` x `cells` holes, `side` texels a side: bars of alpha 255 a third
+/// of a cell wide, holes of alpha 0, and a ramp of two texels between them, so that a cut-out's
+/// threshold moves its edges.  The colour is a leaf green.
+pub fn lattice_texture(side: u32, cells: u32) -> Arc<Texture> {
+    let cell = (side / cells).max(1);
+    let bar = cell / 3;
+    let alpha = |t: u32| -> u8 {
+        let d = t % cell;
+        match d {
+            _ if d < bar => 255,
+            _ if d < bar + 2 => 170 - 85 * (d - bar) as u8,
+            _ => 0,
+        }
+    };
+    let mut texels = Vec::with_capacity((side * side) as usize);
+    for y in 0..side {
+        for x in 0..side {
+            texels.push([70, 140, 60, alpha(x).max(alpha(y))]);
+        }
+    }
+    Arc::new(
+        Texture::from_rgba("lattice", side, side, texels)
+            .expect("a well-formed texture")
+            .0,
+    )
+}
+
+/// Which screens of [`lattice_rows`] are cut-outs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Screens {
+    /// None: the scene has no cut-out (the alpha test is compiled out).
+    Opaque,
+    /// Only a small extra screen, off to the side: the alpha-tested variant of fill runs, the
+    /// big screens take the untested path within it.
+    OneSmall,
+    /// Every screen.
+    Cutout,
+}
+
+/// `rows` upright screens, 6 wide and 3 high, one behind another over a floor, with a
+/// [`lattice_texture`] (60% holes) as their alpha map where `screens` says so, lit by a
+/// shadow-casting directional light: a scene of depth complexity where the alpha test runs on
+/// most samples.
+///
+/// ```
+/// use fiatlux::scene::presets::{lattice_rows, Screens};
+/// assert!(lattice_rows(3, Screens::Cutout).materials.iter().any(|m| m.cutout.is_some()));
+/// assert!(lattice_rows(3, Screens::Opaque).materials.iter().all(|m| m.cutout.is_none()));
+/// ```
+pub fn lattice_rows(rows: u32, screens: Screens) -> Scene {
+    let mut s = Scene::new(Camera {
+        eye: Vec3::new(0.8, 1.6, 5.0),
+        target: Vec3::new(0.0, 1.2, 0.0),
+        far: 100.0,
+        ..Camera::default()
+    });
+    s.ambient = Vec3::splat(0.25);
+    s.lights = vec![
+        Light::directional(Vec3::new(-0.3, -1.0, -0.5), Vec3::splat(0.8)),
+        Light::point(Vec3::new(3.0, 4.0, 6.0), Vec3::splat(0.4), Vec3::X),
+    ];
+    s.shadows.set(0, true);
+    let floor = s.add_material(Material::matte(Vec3::new(0.6, 0.55, 0.45)));
+    s.add_object(procedural::plane(20.0, 20.0, 4), Mat4::IDENTITY, floor);
+    let screen = |cut: bool| {
+        let mut m = Material::plastic(Vec3::ONE);
+        m.two_sided = true;
+        m.maps.set(
+            MapKind::Diffuse,
+            Some(TextureMap {
+                scale: Vec2::new(4.0, 2.0),
+                ..TextureMap::new(lattice_texture(256, 8))
+            }),
+        );
+        if cut {
+            m.maps
+                .set(MapKind::Alpha, m.maps.get(MapKind::Diffuse).cloned());
+            m.cutout = Some(Cutout::at(0.5));
+        }
+        m
+    };
+    let big = s.add_material(screen(screens == Screens::Cutout));
+    let upright = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let mesh = Arc::new(procedural::plane(6.0, 3.0, 2));
+    for k in 0..rows {
+        let at = Vec3::new(0.15 * k as f32, 1.5, -1.2 * k as f32);
+        s.add_instance(&mesh, Mat4::from_translation(at) * upright, big);
+    }
+    if screens == Screens::OneSmall {
+        let small = s.add_material(screen(true));
+        let at =
+            Mat4::from_translation(Vec3::new(-3.6, 0.3, 1.0)) * Mat4::from_scale(Vec3::splat(0.1));
+        s.add_object(procedural::plane(6.0, 3.0, 2), at * upright, small);
+    }
     s
 }
 

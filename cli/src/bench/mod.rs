@@ -82,6 +82,7 @@
 mod ablation;
 mod area;
 mod bvh;
+mod cutouts;
 mod loader;
 mod models;
 mod plot;
@@ -96,6 +97,7 @@ mod textures;
 mod timing;
 
 pub use ablation::{ablate, ablation_configs, ablation_table, run_ablation, AblationRecord};
+pub use cutouts::{run_cutouts, CutoutRecord, CUTOUT_BENCH_SIZE, CUTOUT_ERROR_SIZE, CUTOUT_ROWS};
 pub use loader::{loader_table, LoaderRecord};
 pub use models::{run_models, ModelRecord};
 pub use plot::plot;

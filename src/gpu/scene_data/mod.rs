@@ -140,7 +140,10 @@ impl SceneData {
                 material: material_index,
                 flags: mask([
                     (!(material.two_sided || depth_only), OBJECT_CULL_BACK),
-                    (raster::material_alpha_threshold(material) > 0, OBJECT_CUTOUT),
+                    (
+                        raster::material_alpha_threshold(material) > 0,
+                        OBJECT_CUTOUT,
+                    ),
                 ]),
                 pad0: 0,
                 pad1: 0,
