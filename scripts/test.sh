@@ -21,7 +21,7 @@ cargo test --workspace --features compile-shaders,fiatlux/schema --doc
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --lib --no-deps --features compile-shaders
 # The examples, as a user runs them (shipped SPIR-V, default features); images go to target/.
 mkdir -p target/examples-out
-for example in render_obj custom_scene compare_backends; do
+for example in render_obj custom_scene compare_backends cutouts; do
     (cd target/examples-out && cargo run --quiet --manifest-path ../../Cargo.toml --example "$example")
 done
 echo "target/ after the suite: $(du -sh target | cut -f1)"
