@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Installs what fiatlux needs on Debian 12 when it is missing: a C/C++ toolchain, shaderc and
 # glslang (static archives, linked by build.rs), the Vulkan loader, Mesa's lavapipe CPU driver,
-# the validation layer, a font for the benchmark's plot labels, and a Rust toolchain (Debian's cargo is too old).
+# the validation layer, a font for the benchmark's plot labels, Python with venv (for the Python
+# package), and a Rust toolchain (Debian's cargo is too old).
 set -euo pipefail
 
-packages=(build-essential libshaderc-dev libvulkan1 mesa-vulkan-drivers vulkan-validationlayers fonts-dejavu-core curl ca-certificates)
+# python3 and python3-venv build and test the Python package (python/).
+packages=(build-essential libshaderc-dev libvulkan1 mesa-vulkan-drivers vulkan-validationlayers fonts-dejavu-core curl ca-certificates python3 python3-venv)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

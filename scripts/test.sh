@@ -24,4 +24,10 @@ mkdir -p target/examples-out
 for example in render_obj custom_scene compare_backends cutouts; do
     (cd target/examples-out && cargo run --quiet --manifest-path ../../Cargo.toml --example "$example")
 done
-echo "target/ after the suite: $(du -sh target | cut -f1)"
+# The Python package (python/): built by pip (maturin, release) into a venv of its own, then its
+# pytest suite, which compares its arrays with the command line's files.
+venv=target/python-venv
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+"$venv/bin/pip" install --quiet --disable-pip-version-check ./python pytest
+FIATLUX_CLI="$PWD/target/debug/fiatlux" "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests
+echo "target/ after the suite: $(du -sh target python/target | cut -f1 | paste -sd+)"
