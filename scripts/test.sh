@@ -29,5 +29,8 @@ done
 venv=target/python-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/pip" install --quiet --disable-pip-version-check ./python pytest
+# Ray Data for the cluster example's test (python/tests/test_ray.py skips, saying so, without it).
+"$venv/bin/pip" install --quiet --disable-pip-version-check "ray[data]" ||
+    echo "test.sh: Ray could not be installed; the Ray example's test will be skipped" >&2
 FIATLUX_CLI="$PWD/target/debug/fiatlux" "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests
 echo "target/ after the suite: $(du -sh target python/target | cut -f1 | paste -sd+)"

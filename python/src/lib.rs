@@ -15,6 +15,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 create_exception!(
     _fiatlux,
@@ -363,14 +364,18 @@ fn orbit(scene: &Scene, n: u32) -> Vec<Camera> {
 /// What a render returns, by name.
 const OUTPUTS: [&str; 6] = ["color", "depth", "normals", "ids", "object_ids", "material_ids"];
 
-/// Renders frames on the compute path ("gpu") or the CPU reference ("cpu").
-#[pyclass(module = "fiatlux._fiatlux", unsendable)]
+/// Renders frames on the compute path ("gpu") or the CPU reference ("cpu").  Usable from any
+/// Python thread (Ray Data calls its actors from a thread pool); frames of one renderer are
+/// rendered one at a time.
+#[pyclass(module = "fiatlux._fiatlux")]
 struct Renderer {
     width: u32,
     height: u32,
     samples: u32,
     /// `None`: the CPU reference.
-    gpu: Option<GpuRenderer>,
+    gpu: Mutex<Option<GpuRenderer>>,
+    /// The device, in words.
+    device: String,
 }
 
 /// The frame's buffers as numpy arrays, taken over without a copy (colour keeps its alpha
@@ -418,7 +423,7 @@ fn arrays<'py>(py: Python<'py>, scene: &LibScene, frame: Frame, want: &[String])
 
 impl Renderer {
     /// Renders `scene` through `camera` (the scene's own when `None`) with the GIL released.
-    fn frame(&mut self, py: Python<'_>, scene: &LibScene, camera: Option<&LibCamera>, want: &[String]) -> PyResult<Frame> {
+    fn frame(&self, py: Python<'_>, scene: &LibScene, camera: Option<&LibCamera>, want: &[String]) -> PyResult<Frame> {
         for name in want {
             if !OUTPUTS.contains(&name.as_str()) {
                 return Err(err(format!("output \"{name}\" is none of {}", OUTPUTS.join(", "))));
@@ -435,10 +440,15 @@ impl Renderer {
             triangle: want.iter().any(|o| o != "color" && o != "depth"),
         };
         let (w, h) = (self.width, self.height);
-        let gpu = self.gpu.as_mut();
-        let result = py.detach(move || match gpu {
-            Some(g) => g.render_with(&s, w, h, outputs),
-            None => fiatlux::reference::render(&s, w, h),
+        let gpu = &self.gpu;
+        let result = py.detach(move || {
+            // A panic while rendering poisons the lock; the renderer is still whole (a frame
+            // leaves no state behind that the next one depends on).
+            let mut guard = gpu.lock().unwrap_or_else(|p| p.into_inner());
+            match guard.as_mut() {
+                Some(g) => g.render_with(&s, w, h, outputs),
+                None => fiatlux::reference::render(&s, w, h),
+            }
         });
         result.map_err(err)
     }
@@ -456,11 +466,16 @@ impl Renderer {
             "cpu" => None,
             other => return Err(err(format!("backend \"{other}\" is neither gpu nor cpu"))),
         };
+        let device = match &gpu {
+            Some(g) => format!("{} ({})", g.device().name, g.device().device_type),
+            None => "cpu reference".into(),
+        };
         Ok(Renderer {
             width,
             height,
             samples,
-            gpu,
+            gpu: Mutex::new(gpu),
+            device,
         })
     }
 
@@ -474,25 +489,22 @@ impl Renderer {
     }
     #[getter]
     fn backend(&self) -> &'static str {
-        if self.gpu.is_some() {
-            "gpu"
-        } else {
+        if self.device == "cpu reference" {
             "cpu"
+        } else {
+            "gpu"
         }
     }
     /// The device the compute path runs on ("cpu reference" for the CPU backend).
     #[getter]
     fn device(&self) -> String {
-        match &self.gpu {
-            Some(g) => format!("{} ({})", g.device().name, g.device().device_type),
-            None => "cpu reference".into(),
-        }
+        self.device.clone()
     }
 
     /// One frame of `scene` through `camera`: a dict of numpy arrays, by output name.
     #[pyo3(signature = (scene, camera=None, outputs=vec!["color".to_string()]))]
     fn _render<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         scene: &Scene,
         camera: Option<Camera>,
