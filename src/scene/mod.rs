@@ -56,7 +56,7 @@ pub struct Material {
     pub maps: MaterialMaps,
     /// `Some`: the surface has holes where its alpha is below a threshold (glTF's alphaMode
     /// MASK, MTL's `map_d` and `d`); the alpha channel comes from the
-    /// [`MapKind::Alpha`](texture::MapKind::Alpha) map.
+    /// [`MapKind::Alpha`] map.
     pub cutout: Option<Cutout>,
 }
 
