@@ -5,14 +5,13 @@
 //! CPU reference.
 
 use super::report::{opt, threads_label};
-use super::timing::ms_since;
+use super::timing::interleaved_rounds;
 use super::{median, progress_bar, BenchOptions};
 use fiatlux::gpu::GpuRenderer;
 use fiatlux::reference::Reference;
 use fiatlux::scene::presets::{lattice_rows, Screens};
 use fiatlux::scene::Scene;
-use fiatlux::Result;
-use std::time::Instant;
+use fiatlux::{Result, Stage};
 
 /// Rows of screens, one behind another.
 pub const CUTOUT_ROWS: u32 = 6;
@@ -76,22 +75,9 @@ pub fn run_cutouts(options: &BenchOptions) -> Result<Vec<CutoutRecord>> {
         bar.inc(1);
     }
     let rounds = options.frames.max(1);
-    let mut totals = vec![Vec::new(); configs.len()];
-    let mut fills = vec![Vec::new(); configs.len()];
-    for _ in 0..rounds {
-        for (k, (_, _, scene)) in configs.iter().enumerate() {
-            let t = Instant::now();
-            let frame = gpu.render(scene, w, h)?;
-            let wall = ms_since(t);
-            match &frame.stats.stage_ms {
-                Some(st) => {
-                    totals[k].push(st.total());
-                    fills[k].push(st.fill);
-                }
-                None => totals[k].push(wall),
-            }
-        }
-    }
+    let scenes: Vec<&Scene> = configs.iter().map(|c| &c.2).collect();
+    let (totals, fills) =
+        interleaved_rounds(&mut gpu, &scenes, (w, h), rounds as usize, Stage::Fill)?;
     bar.finish_and_clear();
     let records: Vec<CutoutRecord> = configs
         .iter()

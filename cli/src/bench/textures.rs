@@ -4,14 +4,13 @@
 //! same scene untextured.
 
 use super::report::{opt, threads_label};
-use super::timing::ms_since;
+use super::timing::interleaved_rounds;
 use super::{median, progress_bar, BenchOptions};
 use fiatlux::gpu::GpuRenderer;
 use fiatlux::reference::Reference;
 use fiatlux::scene::presets::{checker_floor, textured_sphere};
 use fiatlux::scene::{Scene, TextureFilter};
-use fiatlux::Result;
-use std::time::Instant;
+use fiatlux::{Result, Stage};
 
 /// Supersampling of the ground truth, per axis: 16x16 reference samples per pixel.
 pub const SUPERSAMPLE: u32 = 16;
@@ -118,22 +117,9 @@ pub fn run_textures(options: &BenchOptions) -> Result<Vec<TextureRecord>> {
         bar.inc(1);
     }
     let rounds = options.frames.max(1);
-    let mut totals = vec![Vec::new(); configs.len()];
-    let mut shades = vec![Vec::new(); configs.len()];
-    for _ in 0..rounds {
-        for (k, (_, _, scene)) in configs.iter().enumerate() {
-            let t = Instant::now();
-            let frame = gpu.render(scene, w, h)?;
-            let wall = ms_since(t);
-            match &frame.stats.stage_ms {
-                Some(st) => {
-                    totals[k].push(st.total());
-                    shades[k].push(st.shade);
-                }
-                None => totals[k].push(wall),
-            }
-        }
-    }
+    let scenes: Vec<&Scene> = configs.iter().map(|c| &c.2).collect();
+    let (totals, shades) =
+        interleaved_rounds(&mut gpu, &scenes, (w, h), rounds as usize, Stage::Shade)?;
     bar.finish_and_clear();
     let records: Vec<TextureRecord> = configs
         .iter()

@@ -90,6 +90,36 @@ pub(super) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
+/// Times `scenes` on `gpu` at `w` x `h` round by round: `rounds` rounds of one frame of each
+/// scene in order, so that a drift of the machine's speed reaches every scene alike.  Per
+/// scene, its frames' GPU times (the sum of the stage timestamps, or the wall time where the
+/// device has no timestamps) and their `stage` times.
+pub(super) fn interleaved_rounds(
+    gpu: &mut GpuRenderer,
+    scenes: &[&Scene],
+    (w, h): (u32, u32),
+    rounds: usize,
+    stage: fiatlux::Stage,
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let mut totals = vec![Vec::new(); scenes.len()];
+    let mut stages = vec![Vec::new(); scenes.len()];
+    for _ in 0..rounds {
+        for (k, scene) in scenes.iter().enumerate() {
+            let t = Instant::now();
+            let frame = gpu.render(scene, w, h)?;
+            let wall = ms_since(t);
+            match &frame.stats.stage_ms {
+                Some(st) => {
+                    totals[k].push(st.total());
+                    stages[k].push(st[stage]);
+                }
+                None => totals[k].push(wall),
+            }
+        }
+    }
+    Ok((totals, stages))
+}
+
 /// Timings of one backend on one scene, and its last frame.
 pub(super) struct Timed {
     pub(super) frame: Frame,
