@@ -22,7 +22,8 @@ struct CutoutTri {
     bool mapped;     // the alpha map applies (else the texel alpha is 255)
     vec4 c0, c1, c2; // clip positions
     vec2 t0, t1, t2; // texture coordinates
-    vec4 transform;  // the map's uv * xy + zw
+    vec4 transform;  // the map's uv * xy + uv.yx * cross + zw
+    vec2 cross;
     MapTex tex;
     uint offset;     // level 0's first texel
 };
@@ -45,6 +46,7 @@ CutoutTri cutout_tri(uint tri) {
         c.t2 = world_uv(entry.z);
         uint slot = mi * MAP_KINDS + MAP_ALPHA;
         c.transform = maps[slot].transform;
+        c.cross = vec2(maps[slot].cross_u, maps[slot].cross_v);
         c.tex = map_tex(slot);
         c.offset = tex_levels[c.tex.first].offset;
     }
@@ -62,7 +64,7 @@ bool cutout_keeps(CutoutTri c, vec2 at) {
     float S = l.x + l.y + l.z;
     vec3 b = S != 0.0 ? l / S : vec3(1.0 / 3.0);
     vec2 uv = b.x * c.t0 + b.y * c.t1 + b.z * c.t2;
-    vec2 st = wrap_uv(uv * c.transform.xy + c.transform.zw, c.tex.wrap);
+    vec2 st = wrap_uv(uv * c.transform.xy + uv.yx * c.cross + c.transform.zw, c.tex.wrap);
     ivec2 n = c.tex.size;
     int x = wrap_index(int(floor(st.x * float(n.x))), n.x, c.tex.wrap.x);
     int y = wrap_index(int(floor((1.0 - st.y) * float(n.y))), n.y, c.tex.wrap.y);

@@ -160,10 +160,21 @@ vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
     return sum / n;
 }
 
+// A direction (a derivative) in texture coordinates through map `slot`'s transform: its
+// scale and a rotation's cross terms, without the offset.
+vec2 map_along(uint slot, vec2 d) {
+    return d * maps[slot].transform.xy + d.yx * vec2(maps[slot].cross_u, maps[slot].cross_v);
+}
+
+// Texture coordinates uv through map `slot`'s whole transform (MTL -s / -o, or
+// KHR_texture_transform's offset, rotation and scale).
+vec2 map_uv(uint slot, vec2 uv) {
+    return map_along(slot, uv) + maps[slot].transform.zw;
+}
+
 // Map `slot` at untransformed texture coordinates uv with screen derivatives dx, dy.
 vec4 map_at(uint slot, vec2 uv, vec2 dx, vec2 dy) {
-    vec4 tr = maps[slot].transform;
-    return sample_map(slot, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy);
+    return sample_map(slot, map_uv(slot, uv), map_along(slot, dx), map_along(slot, dy));
 }
 
 // The bump map's slope (along u, along v) at transformed coordinates uv: central differences
@@ -213,7 +224,7 @@ void apply_maps(uint mi, vec2 t0, vec2 t1, vec2 t2, vec3 p0, vec3 p1, vec3 p2, v
         // of -s mirrors it).
         uint slot = base + MAP_BUMP;
         vec4 tr = maps[slot].transform;
-        vec2 F = bump_slope(slot, uv * tr.xy + tr.zw) * vec2(length(Pu), length(Pv)) * sign(tr.xy);
+        vec2 F = bump_slope(slot, map_uv(slot, uv)) * vec2(length(Pu), length(Pv)) * sign(tr.xy);
         float s = dot(cross(Pu, Pv), N);
         if (abs(s) > 0.0) {
             vec3 bumped = N + (F.x * cross(N, Pv) - F.y * cross(N, Pu)) / s;
@@ -224,15 +235,20 @@ void apply_maps(uint mi, vec2 t0, vec2 t1, vec2 t2, vec3 p0, vec3 p1, vec3 p2, v
     if (normal_map) {
         uint slot = base + MAP_NORMAL;
         vec4 tr = maps[slot].transform;
-        vec3 c = sample_map(slot, uv * tr.xy + tr.zw, dx * tr.xy, dy * tr.xy).rgb * 2.0 - 1.0;
-        // Tangent frame: dP/du made orthogonal to N, the bitangent N x T turned towards dP/dv;
-        // a negative -s flips the axis it scales.
-        vec3 T = (Pu - N * dot(N, Pu)) * sign(tr.x);
+        vec3 c = map_at(slot, uv, dx, dy).rgb * 2.0 - 1.0;
+        // Tangent frame: the tangent along the transformed u made orthogonal to N, the
+        // bitangent N x T turned towards the tangent along the transformed v.  Those tangents
+        // are [dP/du' dP/dv'] = [Pu Pv] A^-1 for the transform's matrix A, up to the positive
+        // factor 1 / |det A| (so a negative -s flips the axis it scales).
+        float su = tr.x, sv = tr.y, cu = maps[slot].cross_u, cv = maps[slot].cross_v;
+        float s = sign(su * sv - cu * cv);
+        vec3 Tu = (Pu * sv - Pv * cv) * s, Tv = (Pv * su - Pu * cu) * s;
+        vec3 T = Tu - N * dot(N, Tu);
         float lt = length(T);
         if (lt > 0.0) {
             T /= lt;
             vec3 B = cross(N, T);
-            if (dot(B, Pv * sign(tr.y)) < 0.0) B = -B;
+            if (dot(B, Tv) < 0.0) B = -B;
             vec3 mapped = T * c.x + B * c.y + N * c.z;
             float len = length(mapped);
             if (len > 0.0) N = mapped / len;

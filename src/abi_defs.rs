@@ -618,10 +618,11 @@ macro_rules! with_abi {
                     width: uint,
                     /// Height of level 0 in texels; level k is max(1, height >> k) high.
                     height: uint,
-                    /// Unused.
-                    pad0: uint,
-                    /// Unused.
-                    pad1: uint,
+                    /// A rotated transform's cross terms: u' = transform.x u + cross_u v +
+                    /// transform.z ...
+                    cross_u: float,
+                    /// ... and v' = cross_v u + transform.y v + transform.w.
+                    cross_v: float,
                 }
                 /// One mip level of a texture in texels[].
                 struct TexLevelGpu {

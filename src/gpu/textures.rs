@@ -130,8 +130,8 @@ impl TextureData {
                             strength: map.strength,
                             width: map.texture.size().0,
                             height: map.texture.size().1,
-                            pad0: 0,
-                            pad1: 0,
+                            cross_u: map.cross.x,
+                            cross_v: map.cross.y,
                         }
                     }
                 });

@@ -39,8 +39,30 @@ pub(super) struct RefMap {
     texture: Arc<Texture>,
     scale: DVec2,
     offset: DVec2,
+    cross: DVec2,
     wrap: [Wrap; 2],
     strength: f64,
+}
+
+impl RefMap {
+    /// Texture coordinates `uv` transformed: scale, the cross terms of a rotation, offset.
+    fn at(&self, uv: DVec2) -> DVec2 {
+        self.along(uv) + self.offset
+    }
+
+    /// A direction (a derivative) in texture coordinates transformed, without the offset.
+    fn along(&self, d: DVec2) -> DVec2 {
+        d * self.scale + DVec2::new(d.y, d.x) * self.cross
+    }
+
+    /// Directions of the world tangents along the transformed u and v, from dP/du `pu` and
+    /// dP/dv `pv` of the untransformed ones: [dP/du' dP/dv'] = [pu pv] A^-1, A the transform's
+    /// matrix, each up to the positive factor 1 / |det A|.
+    fn tangents(&self, pu: DVec3, pv: DVec3) -> (DVec3, DVec3) {
+        let (a, e, b, d) = (self.scale.x, self.scale.y, self.cross.x, self.cross.y);
+        let s = sign(a * e - b * d);
+        ((pu * e - pv * d) * s, (pv * a - pu * b) * s)
+    }
 }
 
 /// A material's maps, indexed by [`MapKind::index`].
@@ -61,6 +83,7 @@ impl RefMaps {
                 texture: map.texture.clone(),
                 scale: map.scale.as_dvec2(),
                 offset: map.offset.as_dvec2(),
+                cross: map.cross.as_dvec2(),
                 wrap: map.wrap,
                 strength: map.strength as f64,
             });
@@ -84,7 +107,7 @@ impl RefMaps {
             return None;
         }
         let map = self.get(kind)?;
-        let l = lod(&map.texture, filter, tc.dx * map.scale, tc.dy * map.scale)?;
+        let l = lod(&map.texture, filter, map.along(tc.dx), map.along(tc.dy))?;
         Some((l, (map.texture.levels.len() - 1) as f64))
     }
 }
@@ -145,7 +168,7 @@ fn nearest(level: &TextureLevel, uv: DVec2, wrap: [Wrap; 2]) -> DVec4 {
 /// coordinates `uv` (the cut-out rule, `crate::raster` step 6).
 pub(super) fn nearest_alpha(map: &RefMap, uv: DVec2) -> u8 {
     let level = &map.texture.levels[0];
-    let (x, y) = nearest_index(level, uv * map.scale + map.offset, map.wrap);
+    let (x, y) = nearest_index(level, map.at(uv), map.wrap);
     level.texels[(y * level.width as i64 + x) as usize][3]
 }
 
@@ -213,7 +236,7 @@ fn anisotropic_count(major: f64, minor: f64) -> f64 {
 
 /// `map` at texture coordinates `uv` (not yet transformed) with screen derivatives `dx`, `dy`.
 fn sample(map: &RefMap, filter: TextureFilter, uv: DVec2, dx: DVec2, dy: DVec2) -> DVec4 {
-    let (uv, dx, dy) = (uv * map.scale + map.offset, dx * map.scale, dy * map.scale);
+    let (uv, dx, dy) = (map.at(uv), map.along(dx), map.along(dy));
     let t = &*map.texture;
     match filter {
         TextureFilter::Nearest => nearest(&t.levels[0], uv, map.wrap),
@@ -241,7 +264,7 @@ fn sample(map: &RefMap, filter: TextureFilter, uv: DVec2, dx: DVec2, dy: DVec2) 
 /// The bump map's slope along u and v at `uv` (not yet transformed): the height difference
 /// per level-0 texel (central differences one texel apart, halved) times the strength.
 fn bump_slope(map: &RefMap, uv: DVec2) -> DVec2 {
-    let uv = uv * map.scale + map.offset;
+    let uv = map.at(uv);
     let level = &map.texture.levels[0];
     let step = DVec2::new(1.0 / level.width as f64, 1.0 / level.height as f64);
     let h = |d: DVec2| bilinear(level, uv + d, map.wrap).x;
@@ -351,11 +374,13 @@ pub(super) fn apply(
     }
     if let Some(map) = maps.get(MapKind::Normal) {
         let c = sample(map, filter, tc.uv, tc.dx, tc.dy).truncate() * 2.0 - 1.0;
-        let t = (pu - *n * n.dot(pu)) * sign(map.scale.x);
+        // The tangent frame of the transformed coordinates (a negative scale flips its axis).
+        let (tu, tv) = map.tangents(pu, pv);
+        let t = tu - *n * n.dot(tu);
         if t.length() > 0.0 {
             let t = t.normalize();
             let mut b = n.cross(t);
-            if b.dot(pv * sign(map.scale.y)) < 0.0 {
+            if b.dot(tv) < 0.0 {
                 b = -b;
             }
             let mapped = t * c.x + b * c.y + *n * c.z;

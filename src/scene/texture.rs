@@ -313,6 +313,10 @@ pub struct TextureMap {
     pub scale: Vec2,
     /// `-o`: ... then this is added.
     pub offset: Vec2,
+    /// The off-diagonal terms of a rotated transform (KHR_texture_transform's rotation):
+    /// u' = scale.x u + cross.x v + offset.x and v' = cross.y u + scale.y v + offset.y.  Zero
+    /// for MTL and scene-file maps.
+    pub cross: Vec2,
     /// How coordinates outside [0, 1] read the texture, for u and for v (`-clamp on`: both
     /// [`Wrap::Clamp`]; the default repeats).
     pub wrap: [Wrap; 2],
@@ -328,6 +332,7 @@ impl TextureMap {
             texture,
             scale: Vec2::ONE,
             offset: Vec2::ZERO,
+            cross: Vec2::ZERO,
             wrap: [Wrap::Repeat; 2],
             strength: 1.0,
         }
@@ -404,7 +409,11 @@ impl MaterialMaps {
     pub fn check(&self) -> Result<(), String> {
         for (kind, map) in MapKind::ALL.iter().zip(&self.maps) {
             let Some(map) = map else { continue };
-            if !(map.scale.is_finite() && map.offset.is_finite() && map.strength.is_finite()) {
+            if !(map.scale.is_finite()
+                && map.offset.is_finite()
+                && map.cross.is_finite()
+                && map.strength.is_finite())
+            {
                 return Err(format!(
                     "has a {} with a non-finite scale, offset or strength",
                     kind.scene_key()

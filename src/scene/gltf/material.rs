@@ -210,18 +210,17 @@ impl<'a> Textures<'a> {
         };
         map.wrap = [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())];
         if let Some(tt) = transform {
-            // glTF's v runs down the image, the project's up: v_project = 1 - v_gltf, so
-            // v' = 1 - (v sy + oy) becomes v_project sy + (1 - sy - oy).
+            // The extension's uv' = T R S uv, R = [[cos r, sin r], [-sin r, cos r]], in glTF's
+            // coordinates, whose v runs down the image; the project's runs up
+            // (v_project = 1 - v_gltf on both sides), which turns it into
+            //   u' =  c sx u - s sy v + (s sy + ox),
+            //   v' =  s sx u + c sy v + (1 - c sy - oy).
             let [ox, oy] = tt.offset();
             let [sx, sy] = tt.scale();
-            map.scale = Vec2::new(sx, sy);
-            map.offset = Vec2::new(ox, 1.0 - sy - oy);
-            if tt.rotation() != 0.0 {
-                self.warnings.push(format!(
-                    "texture {}: KHR_texture_transform's rotation is ignored",
-                    texture.index()
-                ));
-            }
+            let (s, c) = tt.rotation().sin_cos();
+            map.scale = Vec2::new(c * sx, c * sy);
+            map.cross = Vec2::new(-s * sy, s * sx);
+            map.offset = Vec2::new(s * sy + ox, 1.0 - c * sy - oy);
         }
         Some(map)
     }

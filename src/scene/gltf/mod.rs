@@ -34,7 +34,7 @@
 //!   `doubleSided` is the project's two-sided flag.
 //! - **Samplers**: REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT per axis ([`super::Wrap`]).  Filters
 //!   are the scene's [`super::TextureFilter`], not the sampler's.
-//!   KHR_texture_transform's offset and scale apply; a rotation is ignored with a warning.
+//!   KHR_texture_transform's offset, rotation and scale apply.
 //! - **KHR_lights_punctual**: point, spot and directional lights with I_p = colour x
 //!   intensity / pi (glTF's intensities are photometric and its diffuse BRDF is k_d / pi,
 //!   the lecture's diffuse term k_d I_p (N.L)); inverse-square falloff times the range window
