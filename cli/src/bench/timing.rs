@@ -90,6 +90,9 @@ pub(super) fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
+/// Per scene, the milliseconds of each of its timed frames.
+pub(super) type PerScene = Vec<Vec<f64>>;
+
 /// Times `scenes` on `gpu` at `w` x `h` round by round: `rounds` rounds of one frame of each
 /// scene in order, so that a drift of the machine's speed reaches every scene alike.  Per
 /// scene, its frames' GPU times (the sum of the stage timestamps, or the wall time where the
@@ -100,7 +103,7 @@ pub(super) fn interleaved_rounds(
     (w, h): (u32, u32),
     rounds: usize,
     stage: fiatlux::Stage,
-) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+) -> Result<(PerScene, PerScene)> {
     let mut totals = vec![Vec::new(); scenes.len()];
     let mut stages = vec![Vec::new(); scenes.len()];
     for _ in 0..rounds {
