@@ -260,3 +260,29 @@ fn lattice_screens_agree_with_shadows_through_their_holes() {
     let s = lattice_rows(6, Screens::Cutout);
     check("cutout_lattice", &s, 480, 270);
 }
+
+#[test]
+fn a_lone_cutout_object_shows_the_background_through_its_holes() {
+    // One object with one material: setup reads the cut-out flag, and fill the material's
+    // threshold, from the frame's uniforms instead of the object and material tables.
+    let mut s = lit(camera());
+    let m = s.add_material(cutout_material(1.0));
+    s.add_object(
+        procedural::plane(2.4, 2.4, 3),
+        Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        m,
+    );
+    let cut = check("cutout_alone", &s, W, H);
+    s.materials[m].cutout = None;
+    let solid = check("cutout_alone_solid", &s, W, H);
+    for (path, c, o) in [
+        ("reference", &cut.want, &solid.want),
+        ("GPU", &cut.got, &solid.got),
+    ] {
+        let (kept, all) = (c.covered_pixels(), o.covered_pixels());
+        assert!(
+            kept as f64 > 0.35 * all as f64 && (kept as f64) < 0.65 * all as f64,
+            "{path}: {kept} of {all} px kept"
+        );
+    }
+}
