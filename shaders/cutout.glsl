@@ -64,9 +64,6 @@ bool cutout_keeps(CutoutTri c, vec2 at) {
     float S = l.x + l.y + l.z;
     vec3 b = S != 0.0 ? l / S : vec3(1.0 / 3.0);
     vec2 uv = b.x * c.t0 + b.y * c.t1 + b.z * c.t2;
-    vec2 st = wrap_uv(uv * c.transform.xy + uv.yx * c.cross + c.transform.zw, c.tex.wrap);
-    ivec2 n = c.tex.size;
-    int x = wrap_index(int(floor(st.x * float(n.x))), n.x, c.tex.wrap.x);
-    int y = wrap_index(int(floor((1.0 - st.y) * float(n.y))), n.y, c.tex.wrap.y);
-    return (texels[c.offset + uint(y * n.x + x)] >> 24) >= c.threshold;
+    vec2 st = transform_along(c.transform, c.cross, uv) + c.transform.zw;
+    return (texels[c.offset + uint(nearest_texel(c.tex.size, c.tex.wrap, st))] >> 24) >= c.threshold;
 }

@@ -109,8 +109,8 @@ void fill(RasterTri r, ivec2 lo, ivec2 hi) {
         }
         uint base = (uint(y) - frame.band_y0) * frame.width;  // the buffer holds the band only
         for (int x = int(x0); x <= int(x1); ++x) {
-            uint64_t key = depth_key(dp, origin, x, y, id);
             if (cut && !cutout_keeps(ct, vec2(x, y) + 0.5)) continue;
+            uint64_t key = depth_key(dp, origin, x, y, id);
             if (write) atomicMin(depth_id[base + uint(x)], key);
         }
     }
@@ -173,10 +173,10 @@ void fill_samples(RasterTri r, ivec2 lo, ivec2 hi) {
                 // The sample's position in pixels, exact; the origin taken off after it is
                 // added, in the one-sample path's order of operations.
                 vec2 at = vec2(o) / float(SUBPIXEL_ONE);
+                if (cut && !cutout_keeps(ct, vec2(x, y) + at)) continue;
                 float d = dp.x * (float(x) + at.x - origin.x) + (dp.y * (float(y) + at.y - origin.y) + dp.z);
                 d = d >= 0.0 ? min(d, 1.0) : (d < 0.0 ? 0.0 : 1.0);
                 uint64_t key = (uint64_t(floatBitsToUint(d)) << 32) | id;
-                if (cut && !cutout_keeps(ct, vec2(x, y) + at)) continue;
                 if (write) atomicMin(depth_id[(base + uint(x)) * n + s], key);
             }
             corner += e.A * SUB_ONE;

@@ -95,14 +95,19 @@ ivec2 level_size(MapTex t, uint k) {
     return max(t.size >> ivec2(int(k)), ivec2(1));
 }
 
+// The index of the texel whose square contains uv, in a level of s texels with wrap modes
+// `wrap` (row-major: y * s.x + x).
+int nearest_texel(ivec2 s, uvec2 wrap, vec2 uv) {
+    vec2 st = wrap_uv(uv, wrap);
+    int x = wrap_index(int(floor(st.x * float(s.x))), s.x, wrap.x);
+    int y = wrap_index(int(floor((1.0 - st.y) * float(s.y))), s.y, wrap.y);
+    return y * s.x + x;
+}
+
 // The texel of level k whose square contains uv.
 vec4 sample_nearest(MapTex t, uint k, vec2 uv) {
     uint off = tex_levels[t.first + k].offset;
-    ivec2 s = level_size(t, k);
-    vec2 st = wrap_uv(uv, t.wrap);
-    int x = wrap_index(int(floor(st.x * float(s.x))), s.x, t.wrap.x);
-    int y = wrap_index(int(floor((1.0 - st.y) * float(s.y))), s.y, t.wrap.y);
-    return fetch(off, s.x, x, y);
+    return unpackUnorm4x8(texels[off + uint(nearest_texel(level_size(t, k), t.wrap, uv))]);
 }
 
 // Bilinear between the four texel centres of level k around uv.
@@ -160,10 +165,15 @@ vec4 sample_map(uint slot, vec2 uv, vec2 dx, vec2 dy) {
     return sum / n;
 }
 
-// A direction (a derivative) in texture coordinates through map `slot`'s transform: its
-// scale and a rotation's cross terms, without the offset.
+// A direction (a derivative) in texture coordinates through a map's transform `tr` and cross
+// terms `cross` (MapGpu): its scale and a rotation's cross terms, without the offset.
+vec2 transform_along(vec4 tr, vec2 cross, vec2 d) {
+    return d * tr.xy + d.yx * cross;
+}
+
+// The same for map `slot`.
 vec2 map_along(uint slot, vec2 d) {
-    return d * maps[slot].transform.xy + d.yx * vec2(maps[slot].cross_u, maps[slot].cross_v);
+    return transform_along(maps[slot].transform, vec2(maps[slot].cross_u, maps[slot].cross_v), d);
 }
 
 // Texture coordinates uv through map `slot`'s whole transform (MTL -s / -o, or

@@ -4,12 +4,14 @@
 //! read-back).  The friendlier surface (result objects, lights by class, `_repr_png_`) is the
 //! package's Python half, `fiatlux/__init__.py`.
 
+use fiatlux::glam::{Mat4, Vec2, Vec3};
 use fiatlux::gpu::GpuRenderer;
 use fiatlux::scene::views;
-use fiatlux::scene::{Camera as LibCamera, Light, Material as LibMaterial, Mesh, Scene as LibScene, Shading};
+use fiatlux::scene::{
+    Camera as LibCamera, Light, Material as LibMaterial, Mesh, Scene as LibScene, Shading,
+};
 use fiatlux::{Frame, Outputs};
-use fiatlux::glam::{Mat4, Vec2, Vec3};
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -130,7 +132,13 @@ impl Material {
         two_sided: bool,
     ) -> PyResult<Self> {
         let d = vec3(diffuse);
-        let mut m = LibMaterial::new("python", ambient.map_or(d * 0.25, vec3), d, vec3(specular), shininess);
+        let mut m = LibMaterial::new(
+            "python",
+            ambient.map_or(d * 0.25, vec3),
+            d,
+            vec3(specular),
+            shininess,
+        );
         m.shading = match shading {
             "flat" => Shading::Flat,
             "gouraud" => Shading::Gouraud,
@@ -162,9 +170,16 @@ struct Scene {
 fn rows3(a: &PyReadonlyArray2<'_, f32>, what: &str) -> PyResult<Vec<Vec3>> {
     let view = a.as_array();
     if view.ncols() != 3 {
-        return Err(err(format!("{what} must have shape (N, 3), not {:?}", view.shape())));
+        return Err(err(format!(
+            "{what} must have shape (N, 3), not {:?}",
+            view.shape()
+        )));
     }
-    Ok(view.rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect())
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| Vec3::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 #[pymethods]
@@ -184,7 +199,9 @@ impl Scene {
     #[staticmethod]
     #[pyo3(signature = (path, aspect=4.0 / 3.0))]
     fn load(path: PathBuf, aspect: f32) -> PyResult<Self> {
-        let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         if is_json {
             let loaded = fiatlux::scene::file::load_scene_views(&path).map_err(err)?;
             return Ok(Scene {
@@ -268,14 +285,21 @@ impl Scene {
         let positions = rows3(&vertices, "vertices")?;
         let f = faces.as_array();
         if f.ncols() != 3 {
-            return Err(err(format!("faces must have shape (M, 3), not {:?}", f.shape())));
+            return Err(err(format!(
+                "faces must have shape (M, 3), not {:?}",
+                f.shape()
+            )));
         }
         let triangles: Vec<[u32; 3]> = f.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
         let mut mesh = Mesh::from_triangles(positions, triangles).map_err(err)?;
         if let Some(n) = normals {
             let n = rows3(&n, "normals")?;
             if n.len() != mesh.positions.len() {
-                return Err(err(format!("{} normals for {} vertices", n.len(), mesh.positions.len())));
+                return Err(err(format!(
+                    "{} normals for {} vertices",
+                    n.len(),
+                    mesh.positions.len()
+                )));
             }
             mesh.normals = n.iter().map(|v| v.normalize_or_zero()).collect();
         }
@@ -288,7 +312,11 @@ impl Scene {
                     t.shape()
                 )));
             }
-            mesh.uvs = t.rows().into_iter().map(|r| Vec2::new(r[0], r[1])).collect();
+            mesh.uvs = t
+                .rows()
+                .into_iter()
+                .map(|r| Vec2::new(r[0], r[1]))
+                .collect();
         }
         mesh.validate().map_err(err)?;
         let m = match transform {
@@ -296,16 +324,23 @@ impl Scene {
             Some(t) => {
                 let t = t.as_array();
                 if t.shape() != [4, 4] {
-                    return Err(err(format!("transform must have shape (4, 4), not {:?}", t.shape())));
+                    return Err(err(format!(
+                        "transform must have shape (4, 4), not {:?}",
+                        t.shape()
+                    )));
                 }
                 // Row-major rows in; glam is column-major.
-                Mat4::from_cols_array_2d(&std::array::from_fn(|c| std::array::from_fn(|r| t[[r, c]])))
+                Mat4::from_cols_array_2d(&std::array::from_fn(|c| {
+                    std::array::from_fn(|r| t[[r, c]])
+                }))
             }
         };
         if !m.is_finite() {
             return Err(err("transform has a non-finite entry"));
         }
-        let material = self.inner.add_material(material.map_or_else(LibMaterial::default, |m| m.inner));
+        let material = self
+            .inner
+            .add_material(material.map_or_else(LibMaterial::default, |m| m.inner));
         self.inner.add_object(mesh, m, material);
         Ok(self.inner.objects.len() - 1)
     }
@@ -323,9 +358,16 @@ impl Scene {
         cutoff_degrees: f32,
         exponent: f32,
     ) -> PyResult<()> {
-        let need = |v: Option<[f32; 3]>, what: &str| v.map(vec3).ok_or_else(|| err(format!("a {kind} light needs a {what}")));
+        let need = |v: Option<[f32; 3]>, what: &str| {
+            v.map(vec3)
+                .ok_or_else(|| err(format!("a {kind} light needs a {what}")))
+        };
         let light = match kind {
-            "point" => Light::point(need(position, "position")?, vec3(intensity), vec3(attenuation)),
+            "point" => Light::point(
+                need(position, "position")?,
+                vec3(intensity),
+                vec3(attenuation),
+            ),
             "directional" => Light::directional(need(direction, "direction")?, vec3(intensity)),
             "spot" => Light::spot(
                 need(position, "position")?,
@@ -335,7 +377,11 @@ impl Scene {
                 vec3(intensity),
                 vec3(attenuation),
             ),
-            other => return Err(err(format!("light kind \"{other}\" is none of point, spot, directional"))),
+            other => {
+                return Err(err(format!(
+                    "light kind \"{other}\" is none of point, spot, directional"
+                )))
+            }
         };
         self.inner.lights.push(light);
         Ok(())
@@ -362,7 +408,14 @@ fn orbit(scene: &Scene, n: u32) -> Vec<Camera> {
 }
 
 /// What a render returns, by name.
-const OUTPUTS: [&str; 6] = ["color", "depth", "normals", "ids", "object_ids", "material_ids"];
+const OUTPUTS: [&str; 6] = [
+    "color",
+    "depth",
+    "normals",
+    "ids",
+    "object_ids",
+    "material_ids",
+];
 
 /// Renders frames on the compute path ("gpu") or the CPU reference ("cpu").  Usable from any
 /// Python thread (Ray Data calls its actors from a thread pool); frames of one renderer are
@@ -380,7 +433,12 @@ struct Renderer {
 
 /// The frame's buffers as numpy arrays, taken over without a copy (colour keeps its alpha
 /// channel: the package slices it away as a view).
-fn arrays<'py>(py: Python<'py>, scene: &LibScene, frame: Frame, want: &[String]) -> PyResult<Bound<'py, PyDict>> {
+fn arrays<'py>(
+    py: Python<'py>,
+    scene: &LibScene,
+    frame: Frame,
+    want: &[String],
+) -> PyResult<Bound<'py, PyDict>> {
     let (w, h) = frame.color.dimensions();
     let (w, h) = (w as usize, h as usize);
     let n = frame.samples.max(1) as usize;
@@ -405,28 +463,47 @@ fn arrays<'py>(py: Python<'py>, scene: &LibScene, frame: Frame, want: &[String])
         triangle,
         ..
     } = frame;
-    let pixel_major = |v: Vec<f32>| -> PyResult<Bound<'py, PyArray1<f32>>> { Ok(v.into_pyarray(py)) };
     if has("depth") {
         // With several samples the buffer holds every sample: keep the first of each pixel.
-        let d = if n > 1 { depth.iter().step_by(n).copied().collect() } else { depth };
-        out.set_item("depth", pixel_major(d)?.reshape([h, w])?)?;
+        let d: Vec<f32> = if n > 1 {
+            depth.iter().step_by(n).copied().collect()
+        } else {
+            depth
+        };
+        out.set_item("depth", d.into_pyarray(py).reshape([h, w])?)?;
     }
     if has("ids") {
-        let t: Vec<u32> = if n > 1 { triangle.iter().step_by(n).copied().collect() } else { triangle };
+        let t: Vec<u32> = if n > 1 {
+            triangle.iter().step_by(n).copied().collect()
+        } else {
+            triangle
+        };
         out.set_item("ids", t.into_pyarray(py).reshape([h, w])?)?;
     }
     if has("color") {
-        out.set_item("rgba", color.into_raw().into_pyarray(py).reshape([h, w, 4])?)?;
+        out.set_item(
+            "rgba",
+            color.into_raw().into_pyarray(py).reshape([h, w, 4])?,
+        )?;
     }
     Ok(out)
 }
 
 impl Renderer {
     /// Renders `scene` through `camera` (the scene's own when `None`) with the GIL released.
-    fn frame(&self, py: Python<'_>, scene: &LibScene, camera: Option<&LibCamera>, want: &[String]) -> PyResult<Frame> {
+    fn frame(
+        &self,
+        py: Python<'_>,
+        scene: &LibScene,
+        camera: Option<&LibCamera>,
+        want: &[String],
+    ) -> PyResult<Frame> {
         for name in want {
             if !OUTPUTS.contains(&name.as_str()) {
-                return Err(err(format!("output \"{name}\" is none of {}", OUTPUTS.join(", "))));
+                return Err(err(format!(
+                    "output \"{name}\" is none of {}",
+                    OUTPUTS.join(", ")
+                )));
             }
         }
         let mut s = scene.clone();
@@ -489,10 +566,10 @@ impl Renderer {
     }
     #[getter]
     fn backend(&self) -> &'static str {
-        if self.device == "cpu reference" {
-            "cpu"
-        } else {
+        if self.gpu.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
             "gpu"
+        } else {
+            "cpu"
         }
     }
     /// The device the compute path runs on ("cpu reference" for the CPU backend).
@@ -510,7 +587,12 @@ impl Renderer {
         camera: Option<Camera>,
         outputs: Vec<String>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let frame = self.frame(py, &scene.inner, camera.as_ref().map(|c| &c.inner), &outputs)?;
+        let frame = self.frame(
+            py,
+            &scene.inner,
+            camera.as_ref().map(|c| &c.inner),
+            &outputs,
+        )?;
         arrays(py, &scene.inner, frame, &outputs)
     }
 }

@@ -26,36 +26,31 @@ impl Cutouts {
             .then_some(Cutouts { thresholds })
     }
 
+    /// Whether `material` is a cut-out (its threshold is above 0).
+    pub(super) fn applies(&self, material: usize) -> bool {
+        self.thresholds[material] > 0
+    }
+
     /// Whether a sample of a triangle of `material` is kept, its texture coordinates there
     /// `uv` (`None` without texture coordinates) and its material's maps `maps` (`None` where no
     /// map applies).
     pub(super) fn keeps(&self, material: usize, maps: Option<&RefMaps>, uv: Option<DVec2>) -> bool {
-        let threshold = self.thresholds[material];
-        threshold == 0 || alpha(maps, uv) as u32 >= threshold
+        alpha(maps, uv) as u32 >= self.thresholds[material]
     }
 
     /// Whether the test of [`Cutouts::keeps`] changes within [`ALPHA_TIE_UV`] of `uv` (in each
-    /// axis, relative to 1 + |uv|): the GPU's f32 coordinates may decide it either way.
+    /// axis, relative to 1 + |uv|; the eight neighbours of a square that wide): the GPU's f32
+    /// coordinates may decide it either way.
     pub(super) fn tie(&self, material: usize, maps: Option<&RefMaps>, uv: Option<DVec2>) -> bool {
-        let (Some(uv), true) = (uv, self.thresholds[material] > 0) else {
+        let Some(uv) = uv else {
             return false;
         };
         let keep = self.keeps(material, maps, Some(uv));
         let reach = (DVec2::ONE + uv.abs()) * ALPHA_TIE_UV;
-        [
-            (-1.0, -1.0),
-            (-1.0, 1.0),
-            (1.0, -1.0),
-            (1.0, 1.0),
-            (0.0, 1.0),
-            (1.0, 0.0),
-        ]
-        .iter()
-        .any(|&(dx, dy)| {
-            let moved = uv + reach * DVec2::new(dx, dy);
-            self.keeps(material, maps, Some(moved)) != keep
-                || self.keeps(material, maps, Some(uv - reach * DVec2::new(dx, dy))) != keep
-        })
+        (-1..=1)
+            .flat_map(|dx| (-1..=1).map(move |dy| DVec2::new(dx as f64, dy as f64)))
+            .filter(|d| *d != DVec2::ZERO)
+            .any(|d| self.keeps(material, maps, Some(uv + reach * d)) != keep)
     }
 }
 

@@ -188,24 +188,29 @@ impl Reference {
         Some(uv[0] * b[0] + uv[1] * b[1] + uv[2] * b[2])
     }
 
-    /// Whether input triangle `t` keeps a covered sample at barycentrics `b` (its material's
-    /// alpha test; true without cut-outs).
-    fn keeps(&self, t: u32, b: [f64; 3]) -> bool {
-        let Some(cutouts) = &self.cutouts else {
-            return true;
-        };
+    /// The cut-outs and the material of input triangle `t`, when its material is one.  Called
+    /// for every covered sample of a scene with cut-outs: the material is checked before any
+    /// texture coordinate is interpolated.
+    fn cutout_of(&self, t: u32) -> Option<(&cutout::Cutouts, usize)> {
+        let cutouts = self.cutouts.as_ref()?;
         let material = self.setup.tris[t as usize].material;
-        cutouts.keeps(material, self.maps[material].as_ref(), self.uv_at(t, b))
+        cutouts.applies(material).then_some((cutouts, material))
+    }
+
+    /// Whether input triangle `t` keeps a covered sample at barycentrics `b` (its material's
+    /// alpha test; true for a triangle that is no cut-out).
+    fn keeps(&self, t: u32, b: [f64; 3]) -> bool {
+        self.cutout_of(t).is_none_or(|(cutouts, material)| {
+            cutouts.keeps(material, self.maps[material].as_ref(), self.uv_at(t, b))
+        })
     }
 
     /// Whether input triangle `t`'s alpha test at barycentrics `b` is a near tie
-    /// ([`cutout::Cutouts::tie`]; false without cut-outs).
+    /// ([`cutout::Cutouts::tie`]; false for a triangle that is no cut-out).
     fn alpha_tie(&self, t: u32, b: [f64; 3]) -> bool {
-        let Some(cutouts) = &self.cutouts else {
-            return false;
-        };
-        let material = self.setup.tris[t as usize].material;
-        cutouts.tie(material, self.maps[material].as_ref(), self.uv_at(t, b))
+        self.cutout_of(t).is_some_and(|(cutouts, material)| {
+            cutouts.tie(material, self.maps[material].as_ref(), self.uv_at(t, b))
+        })
     }
 
     /// Texture coordinates of input triangle `t`, if its mesh has them.
